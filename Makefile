@@ -1,0 +1,132 @@
+# vibrod — top-level build.  GNU make; everything lands under $(B).
+#
+# Layout of the build (one rule per kind of thing, no per-file rules):
+#   protocol/*.c          -> $(B)/libproto.a     frame codec (pure)
+#   observer/*.c          -> $(B)/libobserver.a  model, integrators, estimator (pure)
+#   daemon/*.c (no main)  -> $(B)/libshell.a     I/O shell helpers (sockets, logs, ...)
+#   daemon/vibrod.c       -> $(B)/vibrod
+#   daemon/vibroctl.c     -> $(B)/vibroctl
+#   tests/plant/*.c       -> $(B)/vibro-plant
+#   tests/unit/test_X.c   -> $(B)/tests/test_X   (cmocka; links the archives listed
+#                                                  in TEST_LIBS_test_X, default: all)
+
+B        ?= build
+PREFIX   ?= /usr/local
+DESTDIR  ?=
+BINDIR    = $(PREFIX)/bin
+SBINDIR   = $(PREFIX)/sbin
+MANDIR    = $(PREFIX)/share/man
+SYSCONFDIR ?= /etc
+PKG_CONFIG ?= pkg-config
+SYSTEMD_UNITDIR ?= $(shell $(PKG_CONFIG) --variable=systemdsystemunitdir systemd 2>/dev/null || echo /lib/systemd/system)
+VERSION  := $(shell git describe --always --dirty 2>/dev/null || echo 0.1)
+
+CC       ?= cc
+WARN      = -Wall -Wextra -Werror -Wshadow -Wconversion -Wno-sign-conversion \
+            -Wstrict-prototypes -Wmissing-prototypes -Wformat=2 -Wundef -Wvla \
+            -Wpointer-arith -Wcast-qual -Wwrite-strings
+OPT      ?= -O2 -g
+PKGS      = libsocketcan libsystemd inih
+PKG_CFLAGS := $(shell $(PKG_CONFIG) --cflags $(PKGS) 2>/dev/null)
+PKG_LIBS   := $(shell $(PKG_CONFIG) --libs $(PKGS) 2>/dev/null)
+CMOCKA_LIBS := $(shell $(PKG_CONFIG) --libs cmocka 2>/dev/null || echo -lcmocka)
+CPPFLAGS += -I. -DVIBRO_VERSION='"$(VERSION)"' -D_GNU_SOURCE
+CFLAGS   ?=
+CFLAGS   += -std=gnu11 $(OPT) $(WARN) -MMD -MP $(PKG_CFLAGS)
+LDLIBS   += $(PKG_LIBS) -lm
+
+PROTO_SRC := $(wildcard protocol/*.c)
+OBS_SRC   := $(wildcard observer/*.c)
+MAINS     := daemon/vibrod.c daemon/vibroctl.c
+SHELL_SRC := $(filter-out $(MAINS),$(wildcard daemon/*.c))
+PLANT_SRC := $(wildcard tests/plant/*.c)
+TEST_SRC  := $(wildcard tests/unit/test_*.c)
+
+obj = $(patsubst %.c,$(B)/obj/%.o,$(1))
+PROTO_A := $(B)/libproto.a
+OBS_A   := $(B)/libobserver.a
+SHELL_A := $(B)/libshell.a
+ALL_A   := $(SHELL_A) $(OBS_A) $(PROTO_A)
+
+PROGS := $(if $(wildcard daemon/vibrod.c),$(B)/vibrod) \
+         $(if $(wildcard daemon/vibroctl.c),$(B)/vibroctl) \
+         $(if $(PLANT_SRC),$(B)/vibro-plant)
+TESTS := $(patsubst tests/unit/%.c,$(B)/tests/%,$(TEST_SRC))
+
+.PHONY: all check unit integration demo install clean format format-check deps
+.DEFAULT_GOAL := all
+
+all: $(PROGS) $(TESTS)
+
+# ---- archives and programs ------------------------------------------------
+$(B)/obj/%.o: %.c
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@ $<
+
+$(PROTO_A): $(call obj,$(PROTO_SRC))
+$(OBS_A): $(call obj,$(OBS_SRC))
+$(SHELL_A): $(call obj,$(SHELL_SRC))
+$(ALL_A):
+	@mkdir -p $(@D)
+	rm -f $@ && $(AR) rcs $@ $^
+
+$(B)/vibrod: $(call obj,daemon/vibrod.c) $(ALL_A)
+$(B)/vibroctl: $(call obj,daemon/vibroctl.c) $(SHELL_A) $(PROTO_A)
+$(B)/vibro-plant: $(call obj,$(PLANT_SRC)) $(ALL_A)
+$(PROGS):
+	$(CC) $(LDFLAGS) -o $@ $(filter %.o,$^) $(filter %.a,$^) $(LDLIBS)
+
+# Unit tests: each links the archives named in TEST_LIBS_<name> (default all),
+# so a test of the codec does not need the observer to build.
+TEST_LIBS_test_proto := $(PROTO_A)
+define test_rule
+$(B)/tests/$(1): $(call obj,tests/unit/$(1).c) $$(or $$(TEST_LIBS_$(1)),$(ALL_A))
+	@mkdir -p $$(@D)
+	$$(CC) $$(LDFLAGS) -o $$@ $$(filter %.o,$$^) $$(filter %.a,$$^) $$(LDLIBS) $(CMOCKA_LIBS)
+endef
+$(foreach t,$(patsubst tests/unit/%.c,%,$(TEST_SRC)),$(eval $(call test_rule,$(t))))
+
+-include $(shell find $(B)/obj -name '*.d' 2>/dev/null)
+
+# ---- checks -----------------------------------------------------------------
+deps:
+	@sh tests/deps.sh
+
+# `make check` = deps, build, format, unit tests, integration tests on vcan
+# (natively or in the VM), then one summary line "N passed, N failed".
+check: deps
+	@$(MAKE) --no-print-directory all
+	@B=$(B) sh tests/run-tests.sh
+
+unit: all
+	@B=$(B) ONLY=unit sh tests/run-tests.sh
+
+integration: all
+	@B=$(B) ONLY=integration sh tests/run-tests.sh
+
+FORMAT_FILES = $(shell git ls-files '*.c' '*.h' 2>/dev/null)
+format-check:
+	@out=$$(for f in $(FORMAT_FILES); do clang-format --dry-run -Werror "$$f" >/dev/null 2>&1 || echo "$$f"; done); \
+	if [ -n "$$out" ]; then echo "format-check: these files differ from .clang-format (run 'make format'):"; echo "$$out"; exit 1; fi; \
+	echo "format-check: ok"
+
+format:
+	clang-format -i $(FORMAT_FILES)
+
+demo: deps
+	@$(MAKE) --no-print-directory all
+	@sh tests/demo.sh
+
+# ---- install ------------------------------------------------------------------
+install: all
+	install -d $(DESTDIR)$(SBINDIR) $(DESTDIR)$(BINDIR) $(DESTDIR)$(SYSTEMD_UNITDIR) \
+		$(DESTDIR)$(SYSCONFDIR)/vibrod $(DESTDIR)$(MANDIR)/man5 $(DESTDIR)$(MANDIR)/man8
+	$(if $(wildcard $(B)/vibrod),install -m 0755 $(B)/vibrod $(DESTDIR)$(SBINDIR)/vibrod)
+	$(if $(wildcard $(B)/vibroctl),install -m 0755 $(B)/vibroctl $(DESTDIR)$(BINDIR)/vibroctl)
+	$(if $(wildcard systemd/vibrod.service),sed 's|@SBINDIR@|$(SBINDIR)|g' systemd/vibrod.service > $(DESTDIR)$(SYSTEMD_UNITDIR)/vibrod.service)
+	$(if $(wildcard config/vibrod.conf.example),install -m 0644 config/vibrod.conf.example $(DESTDIR)$(SYSCONFDIR)/vibrod/vibrod.conf.example)
+	$(foreach m,$(wildcard docs/*.5),install -m 0644 $(m) $(DESTDIR)$(MANDIR)/man5/;)
+	$(foreach m,$(wildcard docs/*.8),install -m 0644 $(m) $(DESTDIR)$(MANDIR)/man8/;)
+
+clean:
+	rm -rf $(B)
