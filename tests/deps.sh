@@ -13,7 +13,7 @@ set -eu
 PKGS="
 pkg-config make gcc
 libsocketcan-dev libsystemd-dev libinih-dev libcmocka-dev
-can-utils iproute2
+can-utils iproute2 cpio kmod
 qemu-system-x86 linux-image-amd64 busybox-static
 gnuplot-nox
 python3-canmatrix
