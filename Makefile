@@ -96,6 +96,7 @@ deps:
 # (natively or in the VM), then one summary line "N passed, N failed".
 check: deps
 	@$(MAKE) --no-print-directory all
+	@$(MAKE) --no-print-directory format-check
 	@B=$(B) sh tests/run-tests.sh
 
 unit: all

@@ -1,0 +1,92 @@
+#!/bin/sh
+# tests/run-tests.sh — the runner behind `make check` (and `make unit`,
+# `make integration`).  It runs, in order:
+#   unit         every cmocka binary $B/tests/test_* (TAP output, each case counted)
+#   host         every tests/host/t_*.sh (one case each; exit 0 = pass)
+#   integration  every tests/integration/t_*.sh, all inside ONE vcan session
+#                of tests/vm/run (natively or one VM boot), one case each
+# and ends with the summary line "N passed, N failed" alone on its line.
+# It exits non-zero when anything failed or could not run: a binary that
+# crashes, or an integration run that never reported, counts as a failure.
+#
+# Environment: B (build dir, default build), ONLY (unit|host|integration|all).
+set -u
+B=${B:-build}
+ONLY=${ONLY:-all}
+res=$B/test-results
+rm -rf "$res"
+mkdir -p "$res"
+pass=0
+fail=0
+
+# count FILE: adds the file's TAP "ok" / "not ok" lines to the totals.
+count() {
+	p=$(grep -c '^ok ' "$1")
+	f=$(grep -c '^not ok ' "$1")
+	pass=$((pass + p))
+	fail=$((fail + f))
+}
+
+want() { [ "$ONLY" = all ] || [ "$ONLY" = "$1" ]; }
+
+if want unit; then
+	for t in "$B"/tests/test_*; do
+		[ -x "$t" ] || continue
+		name=$(basename "$t")
+		out=$res/unit-$name.tap
+		CMOCKA_MESSAGE_OUTPUT=TAP timeout 600 "$t" >"$out" 2>&1
+		rc=$?
+		p=$(grep -c '^ok ' "$out")
+		f=$(grep -c '^not ok ' "$out")
+		if [ "$rc" -ne 0 ] && [ "$f" -eq 0 ]; then
+			# Crashed or aborted outside a test case: that is a failure too.
+			echo "not ok - $name exited with status $rc outside any test case" >>"$out"
+		fi
+		count "$out"
+		printf 'unit %-28s %3d passed, %d failed\n' "$name" "$p" "$(grep -c '^not ok ' "$out")"
+		if [ "$rc" -ne 0 ]; then
+			grep -E '^(not ok|#)' "$out" | head -40 | sed 's/^/    /'
+		fi
+	done
+fi
+
+if want host; then
+	for t in tests/host/t_*.sh; do
+		[ -e "$t" ] || continue
+		name=$(basename "$t" .sh)
+		log=$res/host-$name.log
+		if B=$B timeout 600 sh "$t" >"$log" 2>&1; then
+			echo "ok - $name" >>"$res/host.tap"
+			echo "host $name: ok"
+		else
+			echo "not ok - $name" >>"$res/host.tap"
+			echo "host $name: FAILED (log: $log)"
+			tail -n 20 "$log" | sed 's/^/    /'
+		fi
+	done
+	[ -e "$res/host.tap" ] && count "$res/host.tap"
+fi
+
+if want integration && ls tests/integration/t_*.sh >/dev/null 2>&1; then
+	echo "integration: starting the vcan session (tests/vm/run; a VM boot takes ~10 s)"
+	tap=$res/integration.tap
+	# The guest writes the TAP file into the build tree, which tests/vm/run
+	# shares writable with the VM.
+	tests/vm/run -- sh tests/integration/run-all "$B" "$tap"
+	rc=$?
+	if [ -s "$tap" ]; then
+		count "$tap"
+		planned=$(sed -n 's/^1\.\.\([0-9]*\)$/\1/p' "$tap")
+		seen=$(grep -cE '^(ok|not ok) ' "$tap")
+		if [ -z "$planned" ] || [ "$seen" -lt "$planned" ]; then
+			echo "integration: the run stopped early (${seen} of ${planned:-?} tests reported)"
+			fail=$((fail + 1))
+		fi
+	else
+		echo "integration: no results came back (tests/vm/run exit $rc)"
+		fail=$((fail + 1))
+	fi
+fi
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ] && [ "$pass" -gt 0 ]
