@@ -3,6 +3,7 @@
 # Layout of the build (one rule per kind of thing, no per-file rules):
 #   protocol/*.c          -> $(B)/libproto.a     frame codec (pure)
 #   observer/*.c          -> $(B)/libobserver.a  model, integrators, estimator (pure)
+#   daemon/core/*.c       -> $(B)/libcore.a      control core: supervision, modes (pure)
 #   daemon/*.c (no main)  -> $(B)/libshell.a     I/O shell helpers (sockets, logs, ...)
 #   daemon/vibrod.c       -> $(B)/vibrod
 #   daemon/vibroctl.c     -> $(B)/vibroctl
@@ -39,6 +40,7 @@ PROTO_SRC := $(wildcard protocol/*.c)
 OBS_SRC   := $(wildcard observer/*.c)
 MAINS     := daemon/vibrod.c daemon/vibroctl.c
 SHELL_SRC := $(filter-out $(MAINS),$(wildcard daemon/*.c))
+CORE_SRC  := $(wildcard daemon/core/*.c)
 PLANT_SRC := $(wildcard tests/plant/*.c)
 TEST_SRC  := $(wildcard tests/unit/test_*.c)
 
@@ -46,7 +48,8 @@ obj = $(patsubst %.c,$(B)/obj/%.o,$(1))
 PROTO_A := $(B)/libproto.a
 OBS_A   := $(B)/libobserver.a
 SHELL_A := $(B)/libshell.a
-ALL_A   := $(SHELL_A) $(OBS_A) $(PROTO_A)
+CORE_A  := $(B)/libcore.a
+ALL_A   := $(SHELL_A) $(CORE_A) $(OBS_A) $(PROTO_A)
 
 PROGS := $(if $(wildcard daemon/vibrod.c),$(B)/vibrod) \
          $(if $(wildcard daemon/vibroctl.c),$(B)/vibroctl) \
@@ -66,6 +69,7 @@ $(B)/obj/%.o: %.c
 $(PROTO_A): $(call obj,$(PROTO_SRC))
 $(OBS_A): $(call obj,$(OBS_SRC))
 $(SHELL_A): $(call obj,$(SHELL_SRC))
+$(CORE_A): $(call obj,$(CORE_SRC))
 $(ALL_A):
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
@@ -79,6 +83,10 @@ $(PROGS):
 # Unit tests: each links the archives named in TEST_LIBS_<name> (default all),
 # so a test of the codec does not need the observer to build.
 TEST_LIBS_test_proto := $(PROTO_A)
+TEST_LIBS_test_supervise := $(CORE_A)
+TEST_LIBS_test_model := $(OBS_A)
+TEST_LIBS_test_waveform := $(OBS_A)
+$(B)/vibro-plant: LDLIBS += -pthread
 define test_rule
 $(B)/tests/$(1): $(call obj,tests/unit/$(1).c) $$(or $$(TEST_LIBS_$(1)),$(ALL_A))
 	@mkdir -p $$(@D)
