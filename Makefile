@@ -4,6 +4,7 @@
 #   protocol/*.c          -> $(B)/libproto.a     frame codec (pure)
 #   observer/*.c          -> $(B)/libobserver.a  model, integrators, estimator (pure)
 #   daemon/core/*.c       -> $(B)/libcore.a      control core: supervision, modes (pure)
+#   config/*.c            -> $(B)/libconfig.a    configuration (inih)
 #   daemon/*.c (no main)  -> $(B)/libshell.a     I/O shell helpers (sockets, logs, ...)
 #   daemon/vibrod.c       -> $(B)/vibrod
 #   daemon/vibroctl.c     -> $(B)/vibroctl
@@ -41,6 +42,7 @@ OBS_SRC   := $(wildcard observer/*.c)
 MAINS     := daemon/vibrod.c daemon/vibroctl.c
 SHELL_SRC := $(filter-out $(MAINS),$(wildcard daemon/*.c))
 CORE_SRC  := $(wildcard daemon/core/*.c)
+CONFIG_SRC := $(wildcard config/*.c)
 PLANT_SRC := $(wildcard tests/plant/*.c)
 TEST_SRC  := $(wildcard tests/unit/test_*.c)
 
@@ -49,7 +51,8 @@ PROTO_A := $(B)/libproto.a
 OBS_A   := $(B)/libobserver.a
 SHELL_A := $(B)/libshell.a
 CORE_A  := $(B)/libcore.a
-ALL_A   := $(SHELL_A) $(CORE_A) $(OBS_A) $(PROTO_A)
+CONFIG_A := $(B)/libconfig.a
+ALL_A   := $(SHELL_A) $(CONFIG_A) $(CORE_A) $(OBS_A) $(PROTO_A)
 
 PROGS := $(if $(wildcard daemon/vibrod.c),$(B)/vibrod) \
          $(if $(wildcard daemon/vibroctl.c),$(B)/vibroctl) \
@@ -70,6 +73,7 @@ $(PROTO_A): $(call obj,$(PROTO_SRC))
 $(OBS_A): $(call obj,$(OBS_SRC))
 $(SHELL_A): $(call obj,$(SHELL_SRC))
 $(CORE_A): $(call obj,$(CORE_SRC))
+$(CONFIG_A): $(call obj,$(CONFIG_SRC))
 $(ALL_A):
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
