@@ -1,0 +1,156 @@
+/* calib.c — Table 1 rows 1-4: run the model on each case, score it against
+ * the paper, print the comparison (vibro-plant calib). */
+#include "tests/plant/calib.h"
+
+#include <errno.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tests/plant/plant.h"
+
+struct calib_job {
+	const struct model_params *base;
+	double duration;
+	int first, count; /* run indices: run = 2*case + link */
+	struct calib_result *res;
+	int rc;
+};
+
+static int calib_one(const struct model_params *base, double duration, int run,
+		     struct calib_result *res)
+{
+	struct model_params p = *base;
+	double u[MODEL_NU];
+	int ci = run / 2, link = run % 2;
+	model_case_apply(&model_cases[ci], link, &p, u);
+	return plant_measure(&p, u, duration, INTEG_RK4, res->w[ci][link]);
+}
+
+static void *calib_worker(void *arg)
+{
+	struct calib_job *j = arg;
+	j->rc = 0;
+	for (int r = j->first; r < j->first + j->count && j->rc == 0; r++)
+		j->rc = calib_one(j->base, j->duration, r, j->res);
+	return NULL;
+}
+
+int plant_calib_eval(const struct model_params *base, double duration, struct calib_result *res)
+{
+	struct calib_job jobs[2] = {
+		{ base, duration, 0, 4, res, 0 },
+		{ base, duration, 4, 4, res, 0 },
+	};
+	pthread_t th;
+	int threaded = pthread_create(&th, NULL, calib_worker, &jobs[1]) == 0;
+	if (!threaded)
+		jobs[0].count = 8;
+	calib_worker(&jobs[0]);
+	if (threaded)
+		pthread_join(th, NULL);
+	return jobs[0].rc < 0 ? jobs[0].rc : jobs[1].rc;
+}
+
+/* Scaled error of one entry; *ok set when within tolerance and same character. */
+static double entry_cost(const struct wave_result *w, double a_t, double f_t, int *ok)
+{
+	int want_sust = a_t > 0.0;
+	double c = 0.0, ef, ea = 0.0;
+	if (w->sustained != want_sust)
+		c += 25.0;
+	double f = want_sust ? w->f : w->f_raw;
+	ef = f > 0.0 ? (f / f_t - 1.0) / CALIB_FTOL : 10.0;
+	if (want_sust)
+		ea = w->a > 0.0 ? (w->a / a_t - 1.0) / CALIB_ATOL : 10.0;
+	c += ef * ef + ea * ea;
+	/* Steep walls at the tolerances so the search prefers all-in. */
+	c += 20.0 * (fmax(0.0, fabs(ef) - 0.9) + fmax(0.0, fabs(ea) - 0.9));
+	*ok = w->sustained == want_sust && fabs(ef) <= 1.0 && fabs(ea) <= 1.0;
+	return c;
+}
+
+double plant_calib_cost(const struct calib_result *res, int *nok)
+{
+	double c = 0.0;
+	*nok = 0;
+	for (int ci = 0; ci < MODEL_NCASES; ci++)
+		for (int j = 0; j < 2; j++) {
+			const struct model_case_entry *e = &model_cases[ci].ch[j];
+			int ok;
+			c += entry_cost(&res->w[ci][0][j], e->a, e->f, &ok);
+			*nok += ok;
+			c += entry_cost(&res->w[ci][1][j], e->a_link, e->f_link, &ok);
+			*nok += ok;
+		}
+	return c;
+}
+
+static void print_cell(FILE *out, const struct wave_result *w, double a_t, double f_t)
+{
+	int ok;
+	entry_cost(w, a_t, f_t, &ok);
+	char am[32], at[32];
+	if (w->sustained)
+		snprintf(am, sizeof(am), "%.2f", w->a * 1e3);
+	else
+		snprintf(am, sizeof(am), "fading");
+	if (a_t > 0.0)
+		snprintf(at, sizeof(at), "%.2f", a_t * 1e3);
+	else
+		snprintf(at, sizeof(at), "fading");
+	double f = w->sustained ? w->f : w->f_raw;
+	fprintf(out, " %s | %s | %.2f | %.2f | %+.0f%% | %s |", at, am, f_t, f,
+		100.0 * (f / f_t - 1.0), ok ? "ok" : "MISS");
+}
+
+void plant_calib_print(FILE *out, const struct calib_result *res)
+{
+	fprintf(out, "| row | ch | link | A paper mm | A model mm | f paper Hz | f model Hz | df | "
+		     "verdict |\n");
+	fprintf(out, "|---|---|---|---|---|---|---|---|---|\n");
+	for (int ci = 0; ci < MODEL_NCASES; ci++)
+		for (int link = 0; link < 2; link++)
+			for (int j = 0; j < 2; j++) {
+				const struct model_case_entry *e = &model_cases[ci].ch[j];
+				fprintf(out, "| %d | %d | %s |", model_cases[ci].row, j + 1,
+					link ? "on" : "off");
+				print_cell(out, &res->w[ci][link][j], link ? e->a_link : e->a,
+					   link ? e->f_link : e->f);
+				fputc('\n', out);
+			}
+}
+
+int plant_calib_main(int argc, char **argv)
+{
+	struct plant_rig rig;
+	double duration = CALIB_DURATION;
+	plant_rig_default(&rig);
+	for (int i = 1; i < argc; i++) {
+		if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
+			if (plant_rig_set(&rig, argv[++i]) < 0)
+				return 2;
+		} else if (strcmp(argv[i], "--duration") == 0 && i + 1 < argc) {
+			duration = atof(argv[++i]);
+		} else {
+			fprintf(stderr,
+				"vibro-plant calib: unknown argument '%s'; usage: vibro-plant "
+				"calib [--set KEY=VALUE]... [--duration S]\n",
+				argv[i]);
+			return 2;
+		}
+	}
+	struct calib_result res;
+	int rc = plant_calib_eval(&rig.p, duration, &res);
+	if (rc < 0) {
+		fprintf(stderr, "vibro-plant calib: simulation failed: %s\n", strerror(-rc));
+		return 1;
+	}
+	int nok;
+	double cost = plant_calib_cost(&res, &nok);
+	plant_calib_print(stdout, &res);
+	printf("\n%d of 16 entries within tolerance (f 10%%, A 30%%, character); cost %.3f\n", nok,
+	       cost);
+	return 0;
+}

@@ -1,0 +1,198 @@
+/* fit.c — reproducible calibration search (vibro-plant fit): seeded random
+ * sampling of the shared constants, then Nelder–Mead from the best sample.
+ * Each cost evaluation runs the 8 Table 1 cases on two threads. */
+#include <errno.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tests/plant/calib.h"
+#include "tests/plant/plant.h"
+
+struct fit_dim {
+	const char *name;   /* printed name */
+	const char *key[2]; /* model keys set to the same value (second may be NULL) */
+	double lo, hi;	    /* search bounds */
+};
+
+/* One shared value for both chambers: the issue asks for one set unless a
+ * difference can be justified, and none is. */
+static const struct fit_dim fit_dims[] = {
+	{ "c", { "c1", "c2" }, 1000.0, 15000.0 }, { "k", { "k1", "k2" }, 0.0, 40.0 },
+	{ "rs", { "rs1", "rs2" }, 0.003, 0.04 },  { "rx", { "rx1", "rx2" }, 0.002, 0.03 },
+	{ "mu", { "mu", NULL }, 0.3, 1.0 },	  { "mue", { "mue", NULL }, 0.3, 1.0 },
+	{ "beta", { "beta", NULL }, 1.0, 1.4 },	  { "cc", { "cc", NULL }, 100.0, 3000.0 },
+};
+#define NDIM (int)(sizeof(fit_dims) / sizeof(fit_dims[0]))
+
+static uint64_t fit_rand(uint64_t *s)
+{
+	*s ^= *s << 13;
+	*s ^= *s >> 7;
+	*s ^= *s << 17;
+	return *s;
+}
+
+static double fit_uniform(uint64_t *s)
+{
+	return (double)(fit_rand(s) >> 11) / 9007199254740992.0;
+}
+
+/* Unit-cube coordinates z in [0,1] -> parameters. */
+static void fit_apply(const double *z, struct model_params *p)
+{
+	for (int d = 0; d < NDIM; d++) {
+		double zc = fmin(1.0, fmax(0.0, z[d]));
+		double v = fit_dims[d].lo + zc * (fit_dims[d].hi - fit_dims[d].lo);
+		for (int k = 0; k < 2 && fit_dims[d].key[k]; k++)
+			model_param_set(p, fit_dims[d].key[k], v);
+	}
+}
+
+static double fit_cost(const struct model_params *base, const double *z, int *nok)
+{
+	struct model_params p = *base;
+	struct calib_result res;
+	double pen = 0.0;
+	fit_apply(z, &p);
+	for (int d = 0; d < NDIM; d++)
+		pen += 100.0 * (fmax(0.0, -z[d]) + fmax(0.0, z[d] - 1.0));
+	if (plant_calib_eval(&p, CALIB_DURATION, &res) < 0) {
+		*nok = 0;
+		return 1e9;
+	}
+	return plant_calib_cost(&res, nok) + pen;
+}
+
+static void fit_print(const char *tag, const double *z, double cost, int nok)
+{
+	printf("%s cost %.3f ok %d/16:", tag, cost, nok);
+	for (int d = 0; d < NDIM; d++)
+		printf(" %s=%.6g", fit_dims[d].name,
+		       fit_dims[d].lo +
+			   fmin(1.0, fmax(0.0, z[d])) * (fit_dims[d].hi - fit_dims[d].lo));
+	printf("\n");
+	fflush(stdout);
+}
+
+/* Nelder–Mead on the unit cube, iters cost evaluations at most. */
+static void fit_simplex(const struct model_params *base, double *best, double *fbest, int iters)
+{
+	double s[NDIM + 1][NDIM], f[NDIM + 1];
+	int nok;
+	for (int i = 0; i <= NDIM; i++) {
+		memcpy(s[i], best, sizeof(s[i]));
+		if (i > 0)
+			s[i][i - 1] += s[i][i - 1] > 0.5 ? -0.08 : 0.08;
+		f[i] = i == 0 ? *fbest : fit_cost(base, s[i], &nok);
+	}
+	for (int it = 0; it < iters; it++) {
+		int hi = 0, lo = 0;
+		for (int i = 1; i <= NDIM; i++) {
+			if (f[i] > f[hi])
+				hi = i;
+			if (f[i] < f[lo])
+				lo = i;
+		}
+		int nh = lo;
+		for (int i = 0; i <= NDIM; i++)
+			if (i != hi && f[i] > f[nh])
+				nh = i;
+		double cen[NDIM], xr[NDIM], xe[NDIM];
+		for (int d = 0; d < NDIM; d++) {
+			cen[d] = 0.0;
+			for (int i = 0; i <= NDIM; i++)
+				if (i != hi)
+					cen[d] += s[i][d] / NDIM;
+			xr[d] = cen[d] + (cen[d] - s[hi][d]);
+		}
+		double fr = fit_cost(base, xr, &nok);
+		if (fr < f[lo]) {
+			for (int d = 0; d < NDIM; d++)
+				xe[d] = cen[d] + 2.0 * (cen[d] - s[hi][d]);
+			double fe = fit_cost(base, xe, &nok);
+			memcpy(s[hi], fe < fr ? xe : xr, sizeof(xr));
+			f[hi] = fmin(fe, fr);
+		} else if (fr < f[nh]) {
+			memcpy(s[hi], xr, sizeof(xr));
+			f[hi] = fr;
+		} else {
+			for (int d = 0; d < NDIM; d++)
+				xe[d] = cen[d] + 0.5 * (s[hi][d] - cen[d]);
+			double fc = fit_cost(base, xe, &nok);
+			if (fc < f[hi]) {
+				memcpy(s[hi], xe, sizeof(xe));
+				f[hi] = fc;
+			} else {
+				for (int i = 0; i <= NDIM; i++)
+					for (int d = 0; i != lo && d < NDIM; d++)
+						s[i][d] = s[lo][d] + 0.5 * (s[i][d] - s[lo][d]);
+				for (int i = 0; i <= NDIM; i++)
+					if (i != lo)
+						f[i] = fit_cost(base, s[i], &nok);
+			}
+		}
+		for (int i = 0; i <= NDIM; i++)
+			if (f[i] < *fbest) {
+				*fbest = f[i];
+				memcpy(best, s[i], sizeof(s[i]));
+				fit_cost(base, best, &nok);
+				fit_print("simplex", best, *fbest, nok);
+			}
+	}
+}
+
+static int fit_usage(void)
+{
+	fprintf(stderr,
+		"usage: vibro-plant fit [--samples N] [--iter N] [--seed S] "
+		"[--set KEY=VALUE]...\n"
+		"  searches the shared constants against Table 1 rows 1-4 (docs/model.md)\n");
+	return 2;
+}
+
+int plant_fit_main(int argc, char **argv)
+{
+	struct plant_rig rig;
+	int samples = 200, iters = 150;
+	uint64_t seed = 7;
+	plant_rig_default(&rig);
+	for (int i = 1; i < argc; i++) {
+		if (strcmp(argv[i], "--samples") == 0 && i + 1 < argc)
+			samples = atoi(argv[++i]);
+		else if (strcmp(argv[i], "--iter") == 0 && i + 1 < argc)
+			iters = atoi(argv[++i]);
+		else if (strcmp(argv[i], "--seed") == 0 && i + 1 < argc)
+			seed = (uint64_t)strtoull(argv[++i], NULL, 10) | 1u;
+		else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
+			if (plant_rig_set(&rig, argv[++i]) < 0)
+				return 2;
+		} else
+			return fit_usage();
+	}
+	double best[NDIM], z[NDIM], fbest;
+	int nok;
+	/* Start from the current defaults, mapped into the cube. */
+	for (int d = 0; d < NDIM; d++) {
+		double v;
+		model_param_get(&rig.p, fit_dims[d].key[0], &v);
+		best[d] = (v - fit_dims[d].lo) / (fit_dims[d].hi - fit_dims[d].lo);
+	}
+	fbest = fit_cost(&rig.p, best, &nok);
+	fit_print("start", best, fbest, nok);
+	for (int s = 0; s < samples; s++) {
+		for (int d = 0; d < NDIM; d++)
+			z[d] = fit_uniform(&seed);
+		double f = fit_cost(&rig.p, z, &nok);
+		if (f < fbest) {
+			fbest = f;
+			memcpy(best, z, sizeof(z));
+			fit_print("sample", best, fbest, nok);
+		}
+	}
+	fit_simplex(&rig.p, best, &fbest, iters);
+	fit_cost(&rig.p, best, &nok);
+	fit_print("best", best, fbest, nok);
+	return 0;
+}
