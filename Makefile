@@ -88,6 +88,7 @@ $(PROGS):
 # so a test of the codec does not need the observer to build.
 TEST_LIBS_test_proto := $(PROTO_A)
 TEST_LIBS_test_supervise := $(CORE_A)
+TEST_LIBS_test_core := $(CORE_A) $(PROTO_A)
 TEST_LIBS_test_model := $(OBS_A)
 TEST_LIBS_test_waveform := $(OBS_A)
 $(B)/vibro-plant: LDLIBS += -pthread

@@ -1,0 +1,115 @@
+/* core.h — vibrod's control core: everything the daemon decides, nothing it
+ * does.  No I/O, no clock, no allocation, fixed-size state.
+ *
+ * Data flows one way.  The shell (daemon/vibrod.c, or --replay) decodes
+ * nothing itself: it hands the core raw frames with their receive time,
+ * control ticks, and interface events; the core decodes them
+ * (protocol/proto.h), runs node supervision (supervise.h) and the mode logic,
+ * and fills a struct core_out with what the shell must do: frames to send,
+ * log lines, and notifications for systemd.  The same core runs live, in
+ * --replay, and in the unit tests.
+ *
+ * Times are seconds on one monotonic clock chosen by the shell.
+ */
+#ifndef VIBRO_CORE_H
+#define VIBRO_CORE_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "daemon/core/supervise.h"
+#include "protocol/proto.h"
+
+#define CORE_MAX_FRAMES 16
+#define CORE_MAX_LOGS	4
+#define CORE_LOG_LEN	200
+
+/* Log levels are syslog's (sd-daemon's <N> prefixes). */
+enum core_level { CORE_ERR = 3, CORE_WARNING = 4, CORE_NOTICE = 5, CORE_INFO = 6 };
+
+struct core_out {
+	struct canfd_frame frame[CORE_MAX_FRAMES];
+	bool fd[CORE_MAX_FRAMES];
+	unsigned n_frames;
+	unsigned dropped_frames; /* more than CORE_MAX_FRAMES in one call: a bug */
+	struct {
+		enum core_level level;
+		char text[CORE_LOG_LEN];
+	} log[CORE_MAX_LOGS];
+	unsigned n_logs;
+	bool ready;	     /* send READY=1 now (once per start and per reload) */
+	bool status_changed; /* the STATUS= line changed */
+	bool stopped;	     /* safe stop complete: the shell may exit */
+};
+
+/* What the interface said, from error frames or libsocketcan's state. */
+enum core_bus_event {
+	CORE_BUS_UP,
+	CORE_BUS_DOWN,	    /* ENETDOWN / EPOLLERR: interface gone or down */
+	CORE_BUS_OFF,	    /* controller bus-off */
+	CORE_BUS_PASSIVE,   /* error passive (warning only) */
+	CORE_BUS_RESTARTED, /* back to error active after a restart */
+	CORE_BUS_RX_OVERFLOW,
+};
+
+struct core_cfg {
+	struct proto_config proto;
+	double consumer_timeout_s[3]; /* per REG1, REG2, ADC */
+	bool required[3];
+	double hb_period_s;	    /* the daemon's own heartbeat */
+	double setpoint_period_s;   /* RPDO refresh: regulators see a live master */
+	double status_period_s;	    /* status frames */
+	double safe_stop_timeout_s; /* how long to wait for the regulators to vent */
+	double vent_tol_pa;	    /* actual pressure counted as vented */
+	double restart_hold_s;	    /* NMT start at most this often per node */
+};
+
+enum core_phase {
+	CORE_PH_STARTING, /* waiting for the required nodes */
+	CORE_PH_RUNNING,
+	CORE_PH_STOPPING, /* safe stop: set points 0, waiting for the vent */
+	CORE_PH_STOPPED,
+};
+
+struct core_reg_view {
+	bool seen;
+	double actual_pa, setpoint_echo_pa;
+	uint16_t status;
+	double t;
+};
+
+struct core {
+	struct core_cfg cfg;
+	struct sup sup;
+	enum core_phase phase;
+	uint8_t mode;	 /* enum proto_mode */
+	uint32_t faults; /* enum proto_fault bits, latched until reset */
+	double sp_pa[2]; /* set points commanded now, gauge */
+	uint16_t control;
+	struct core_reg_view reg[2];
+	double t, t_stop;
+	double next_hb, next_sp, next_status;
+	bool ready_sent, bus_up;
+	uint8_t last_seq; /* last accepted command */
+	uint8_t rx_seq;	  /* last command received, accepted or not */
+	bool rx_seq_valid;
+	uint8_t reply_seq, reply_result, reject_count;
+	unsigned long rx_frames, rx_bad[10], rx_foreign;
+};
+
+void core_cfg_default(struct core_cfg *cfg);
+/* 0, or -EINVAL when the configuration cannot be supervised. */
+int core_init(struct core *c, const struct core_cfg *cfg, double t);
+void core_on_frame(struct core *c, const struct canfd_frame *f, bool fd, double t,
+		   struct core_out *out);
+void core_on_tick(struct core *c, double t, struct core_out *out);
+void core_on_bus(struct core *c, enum core_bus_event ev, double t, struct core_out *out);
+/* SIGTERM: command both regulators to 0 and wait for them to vent. */
+void core_request_stop(struct core *c, double t, struct core_out *out);
+/* One line for systemd's STATUS= (mode, frequency, amplitude, pressures, fault). */
+void core_status_line(const struct core *c, char *buf, size_t len);
+/* True while nothing is wrong: the shell only pets the watchdog then. */
+bool core_healthy(const struct core *c);
+const char *core_mode_name(uint8_t mode);
+
+#endif
