@@ -87,6 +87,7 @@ $(PROGS):
 # Unit tests: each links the archives named in TEST_LIBS_<name> (default all),
 # so a test of the codec does not need the observer to build.
 TEST_LIBS_test_proto := $(PROTO_A)
+TEST_LIBS_test_proto_fuzz := $(PROTO_A)
 TEST_LIBS_test_supervise := $(CORE_A)
 TEST_LIBS_test_core := $(CORE_A) $(PROTO_A)
 TEST_LIBS_test_model := $(OBS_A)
