@@ -1,0 +1,258 @@
+/* test_model.c — the vibroactuator model, its parameter table, the
+ * integrators, the calibration against Table 1 and the laws of Section 4.4. */
+#include <errno.h>
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "observer/integrate.h"
+#include "observer/model.h"
+#include "observer/waveform.h"
+
+#define FS  2000.0
+#define DUR 2.0
+#define CAP 4100
+static double rec1[CAP], rec2[CAP], work[CAP];
+
+#define assert_near(a, b, tol)                                                                     \
+	do {                                                                                       \
+		double a_ = (a), b_ = (b);                                                         \
+		if (!(fabs(a_ - b_) <= (tol)))                                                     \
+			fail_msg("%s = %.6g, expected %.6g +- %.3g", #a, a_, b_, (double)(tol));   \
+	} while (0)
+
+/* Run from rest at supply ratios (q1, q2) and analyse both elements. */
+static void measure(const struct model_params *p, double q1, double q2, enum integ_method m,
+		    struct wave_result w[2])
+{
+	double u[MODEL_NU] = { q1 * MODEL_PA, q2 * MODEL_PA };
+	struct integ_run r = { .method = m,
+			       .h = INTEG_RT_STEP,
+			       .dt = 1.0 / FS,
+			       .duration = DUR,
+			       .rtol = 1e-8,
+			       .x1 = rec1,
+			       .x2 = rec2,
+			       .cap = CAP };
+	struct wave_limits lim = wave_limits_default();
+	model_rest_state(r.x);
+	assert_int_equal(integ_model_run(p, u, &r), 0);
+	assert_int_equal(wave_analyse(rec1, r.n, FS, &lim, work, &w[0]), 0);
+	assert_int_equal(wave_analyse(rec2, r.n, FS, &lim, work, &w[1]), 0);
+}
+
+/* ---- parameter table ----------------------------------------------------- */
+static void test_param_table_has_issue_keys(void **st)
+{
+	(void)st;
+	static const char *keys[] = { "m1",  "m2",  "rk1", "rk2", "ra1", "ra2", "r1", "r2", "lk1",
+				      "lk2", "lt1", "lt2", "c1",  "c2",	 "k1",	"k2", "c3", "k3" };
+	struct model_params p = model_params_default();
+	for (size_t i = 0; i < sizeof(keys) / sizeof(keys[0]); i++) {
+		const struct model_param_desc *d = model_param_find(keys[i]);
+		double v;
+		if (!d)
+			fail_msg("key %s missing from the parameter table", keys[i]);
+		assert_int_equal(model_param_get(&p, keys[i], &v), 0);
+		assert_near(v, d->def, 0.0);
+	}
+	for (size_t i = 0; i < model_param_count(); i++) {
+		const struct model_param_desc *d = model_param_at(i);
+		assert_true(d->min <= d->def && d->def <= d->max);
+		assert_true(d->unit[0] != '\0' && d->doc[0] != '\0');
+		assert_ptr_equal(model_param_find(d->key), d); /* keys are unique */
+	}
+	assert_null(model_param_at(model_param_count()));
+}
+
+static void test_param_set_checks_key_and_range(void **st)
+{
+	(void)st;
+	struct model_params p = model_params_default();
+	double v;
+	assert_int_equal(model_param_set(&p, "nosuch", 1.0), -ENOENT);
+	assert_int_equal(model_param_set(&p, "m1", -1.0), -ERANGE);
+	assert_int_equal(model_param_set(&p, "m1", NAN), -ERANGE);
+	assert_int_equal(model_param_set(&p, "m2", 2.5), 0);
+	assert_near(p.ch[1].m, 2.5, 0.0);
+	assert_int_equal(model_param_set(&p, "lk1", 0.010), 0);
+	assert_near(p.ch[0].lk, 0.010, 0.0);
+	assert_int_equal(model_param_get(&p, "c3", &v), 0);
+	assert_near(v, p.c3, 0.0);
+	assert_int_equal(model_param_get(&p, "nosuch", &v), -ENOENT);
+}
+
+/* ---- De Saint-Venant–Wantzel orifice law ----------------------------------- */
+static void test_orifice_law(void **st)
+{
+	(void)st;
+	struct model_params p = model_params_default();
+	double rho = 2e5 / (p.rgas * p.ts), mua = 1e-5;
+	double crit = pow(2.0 / (p.kap + 1.0), p.kap / (p.kap - 1.0));
+	/* Choked: independent of the downstream pressure. */
+	double w1 = model_orifice_flow(&p, mua, 2e5, rho, 0.3e5, 1.0);
+	double w2 = model_orifice_flow(&p, mua, 2e5, rho, 0.5e5, 1.0);
+	assert_near(w1, w2, 1e-15);
+	/* Textbook choked value: mu A p sqrt(k/(R T) (2/(k+1))^((k+1)/(k-1))). */
+	assert_near(w1, mua * 2e5 * sqrt(1.4 / (287.0 * 293.15) * pow(2.0 / 2.4, 6.0)), 1e-9);
+	/* Continuous at the critical ratio and at the laminar junction. */
+	double a = model_orifice_flow(&p, mua, 2e5, rho, 2e5 * crit * (1 - 1e-9), 1.0);
+	double b = model_orifice_flow(&p, mua, 2e5, rho, 2e5 * crit * (1 + 1e-9), 1.0);
+	assert_near(a, b, 1e-9 * a);
+	a = model_orifice_flow(&p, mua, 2e5, rho, 2e5 * p.sigl * (1 - 1e-9), 1.0);
+	b = model_orifice_flow(&p, mua, 2e5, rho, 2e5 * p.sigl * (1 + 1e-9), 1.0);
+	assert_near(a, b, 1e-6 * a);
+	/* Finite slope at sigma -> 1, zero flow at equal pressures, reversal. */
+	double s = (model_orifice_flow(&p, mua, 2e5, rho, 2e5 - 1.0, rho) -
+		    model_orifice_flow(&p, mua, 2e5, rho, 2e5 - 2.0, rho));
+	assert_true(fabs(s) < 1e-6 && s < 0.0);
+	assert_near(model_orifice_flow(&p, mua, 2e5, rho, 2e5, rho), 0.0, 0.0);
+	/* Reversed: the same magnitude the other way. */
+	assert_near(model_orifice_flow(&p, mua, 0.5e5, 1.0, 2e5, rho), -w2, 1e-15);
+}
+
+/* ---- signs of the right-hand side ------------------------------------------ */
+static void test_deriv_signs(void **st)
+{
+	(void)st;
+	struct model_params p = model_params_default();
+	double x[MODEL_NX], dx[MODEL_NX], u[MODEL_NU] = { 1.6e5, 1.0e5 };
+	model_rest_state(x);
+	assert_int_equal(model_deriv(&p, 0.0, x, u, dx), 0);
+	assert_true(dx[MODEL_PK1] > 0.0);      /* supply fills chamber 1 */
+	assert_near(dx[MODEL_PK2], 0.0, 1e-9); /* chamber 2 at atmosphere stays */
+	assert_true(dx[MODEL_V1] <= 0.0);      /* preload holds element 1 on its seat */
+	x[MODEL_PK1] = 1.5e5;		       /* enough pressure lifts it */
+	assert_int_equal(model_deriv(&p, 0.0, x, u, dx), 0);
+	assert_true(dx[MODEL_V1] > 0.0);
+	model_rest_state(x);
+	x[MODEL_X1] = 2e-3; /* the link pulls element 2 along */
+	assert_int_equal(model_deriv(&p, 0.0, x, u, dx), 0);
+	assert_true(dx[MODEL_V2] > 0.0);
+	double still = dx[MODEL_PK1];
+	x[MODEL_V1] = 0.1; /* the chamber grows as the element lifts: pk1 falls */
+	assert_int_equal(model_deriv(&p, 0.0, x, u, dx), 0);
+	assert_true(dx[MODEL_PK1] < still);
+	x[MODEL_PK1] = 1.3e5; /* an open gap vents: a higher pk1 fills slower */
+	x[MODEL_V1] = 0.0;
+	assert_int_equal(model_deriv(&p, 0.0, x, u, dx), 0);
+	assert_true(dx[MODEL_PK1] < still);
+	x[MODEL_PK1] = -1.0;
+	assert_int_equal(model_deriv(&p, 0.0, x, u, dx), -EINVAL);
+}
+
+/* ---- integrators ---------------------------------------------------------- */
+static int rhs_osc(double t, const double *x, double *dx, void *ctx)
+{
+	(void)t;
+	(void)ctx;
+	dx[0] = x[1];
+	dx[1] = -x[0];
+	return 0;
+}
+
+static double rk4_error(double h)
+{
+	double x[2] = { 1.0, 0.0 }, t = 0.0;
+	long n = lround(2.0 * M_PI / h);
+	h = 2.0 * M_PI / (double)n;
+	for (long i = 0; i < n; i++, t += h)
+		integ_rk4_step(rhs_osc, NULL, t, x, 2, h);
+	return hypot(x[0] - 1.0, x[1]);
+}
+
+static void test_rk4_is_fourth_order(void **st)
+{
+	(void)st;
+	double ratio = rk4_error(0.02) / rk4_error(0.01);
+	assert_near(ratio, 16.0, 1.0);
+}
+
+static void test_dp45_meets_tolerance(void **st)
+{
+	(void)st;
+	struct integ_dp45 s;
+	double x[2] = { 1.0, 0.0 }, t = 0.0;
+	integ_dp45_init(&s, 1e-9, 1e-9, 1.0);
+	assert_int_equal(integ_dp45_advance(&s, rhs_osc, NULL, &t, x, 2, NULL, 20.0 * M_PI), 0);
+	assert_near(t, 20.0 * M_PI, 0.0);
+	assert_near(x[0], 1.0, 1e-6);
+	assert_near(x[1], 0.0, 1e-6);
+	assert_true(s.rejected < s.accepted / 4);
+}
+
+/* Element dropped onto its seat with the pneumatics made negligible: it must
+ * bounce with less energy each time (no energy gain) and come to rest after
+ * a finite number of contacts (no chatter). */
+static void test_seat_contact_loses_energy_without_chatter(void **st)
+{
+	(void)st;
+	struct model_params p = model_params_default();
+	struct integ_model_ctx ctx = { .p = &p, .u = { MODEL_PA, MODEL_PA } };
+	p.ch[0].rk = p.ch[0].ra = p.ch[0].rs = p.ch[0].rx = 1e-3;
+	p.ch[0].lk = 0.5;
+	p.mue = 0.05;
+	p.ch[0].k = 0.0;
+	p.ch[0].lt = 0.0;
+	p.c3 = p.k3 = 0.0;
+	double x[MODEL_NX], t = 0.0, e_prev = INFINITY;
+	int contacts = 0, in_contact = 0;
+	model_rest_state(x);
+	x[MODEL_X1] = 1e-3;
+	x[MODEL_V1] = -0.5;
+	for (int i = 0; i < 20000; i++, t += INTEG_RT_STEP) {
+		assert_int_equal(
+		    integ_rk4_step(integ_model_rhs, &ctx, t, x, MODEL_NX, INTEG_RT_STEP), 0);
+		if (x[MODEL_X1] < 0.0 && !in_contact) {
+			double e = model_mech_energy(&p, x);
+			assert_true(e < e_prev);
+			e_prev = e;
+			contacts++;
+		}
+		in_contact = x[MODEL_X1] < 0.0;
+	}
+	assert_true(contacts >= 2);
+	assert_true(contacts < 40);
+	assert_near(x[MODEL_V1], 0.0, 1e-4);
+}
+
+/* ---- RK4 at the real-time step against the reference ----------------------- */
+static void test_rk4_agrees_with_reference(void **st)
+{
+	(void)st;
+	for (int ci = 0; ci < MODEL_NCASES; ci++)
+		for (int link = 0; link < 2; link++) {
+			struct model_params p = model_params_default();
+			double u[MODEL_NU];
+			struct wave_result a[2], b[2];
+			model_case_apply(&model_cases[ci], link, &p, u);
+			measure(&p, u[0] / MODEL_PA, u[1] / MODEL_PA, INTEG_RK4, a);
+			measure(&p, u[0] / MODEL_PA, u[1] / MODEL_PA, INTEG_DP45, b);
+			for (int j = 0; j < 2; j++) {
+				if (!b[j].sustained)
+					continue;
+				assert_true(a[j].sustained);
+				assert_near(a[j].f, b[j].f, 0.005 * b[j].f);
+				assert_near(a[j].a, b[j].a, 0.01 * b[j].a);
+			}
+		}
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_param_table_has_issue_keys),
+		cmocka_unit_test(test_param_set_checks_key_and_range),
+		cmocka_unit_test(test_orifice_law),
+		cmocka_unit_test(test_deriv_signs),
+		cmocka_unit_test(test_rk4_is_fourth_order),
+		cmocka_unit_test(test_dp45_meets_tolerance),
+		cmocka_unit_test(test_seat_contact_loses_energy_without_chatter),
+		cmocka_unit_test(test_rk4_agrees_with_reference),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
