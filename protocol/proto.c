@@ -604,3 +604,64 @@ int proto_decode_as(const struct proto_config *cfg, enum proto_frame want,
 	}
 	return decode_payload(cfg, want, f, fd, msg, ev);
 }
+
+/* ---- sample frames (for docs, the canmatrix cross-check and the plant) ----- */
+
+static uint64_t sample_rng(uint64_t *s)
+{
+	*s ^= *s << 13;
+	*s ^= *s >> 7;
+	*s ^= *s << 17;
+	return *s;
+}
+
+static int64_t sample_value(const struct proto_config *cfg, const struct proto_frame_def *fd,
+			    const struct proto_signal *s, unsigned variant, uint64_t *seed)
+{
+	int64_t lo, hi;
+	raw_limits(cfg, fd, s, &lo, &hi);
+	if (s->vals) {
+		int64_t pick[32];
+		unsigned n = 0;
+		for (const struct proto_value_name *v = s->vals; v->name && n < 32; v++)
+			if (v->value >= lo && v->value <= hi)
+				pick[n++] = v->value;
+		unsigned i = variant == 0   ? 0
+			     : variant == 1 ? n - 1
+					    : (unsigned)(sample_rng(seed) % n);
+		return pick[i];
+	}
+	if (s->mask)
+		return variant == 0   ? 0
+		       : variant == 1 ? s->mask
+				      : (int64_t)(sample_rng(seed) & s->mask);
+	if (variant < 2)
+		return variant ? hi : lo;
+	return lo + (int64_t)(sample_rng(seed) % (uint64_t)(hi - lo + 1));
+}
+
+int proto_sample_frame(const struct proto_config *cfg, enum proto_frame f, unsigned variant,
+		       struct canfd_frame *out)
+{
+	if (!cfg || !out || (unsigned)f >= PROTO_F_COUNT)
+		return PROTO_E_ARG;
+	const struct proto_frame_def *fd = &proto_frames[f];
+	const struct proto_layout *l = fd->layout;
+	uint64_t seed =
+	    0x2545F4914F6CDD1Dull ^ ((uint64_t)variant * 0x9E3779B97F4A7C15ull) ^ (uint64_t)f;
+	memset(out, 0, sizeof(*out));
+	out->can_id = proto_cob_id(cfg, f);
+	out->len = l->len;
+	for (unsigned i = 0; i < l->n_sig; i++) {
+		const struct proto_signal *s = &l->sig[i];
+		for (unsigned k = 0; k < s->count; k++) {
+			uint64_t raw = (uint64_t)sample_value(cfg, fd, s, variant, &seed);
+			put_bits(out->data, s->start + k * s->stride, s->len,
+				 raw & ((1ULL << s->len) - 1));
+		}
+	}
+	/* NMT to a random node we do not know would not decode: address all */
+	if (l->kind == PROTO_K_NMT && variant >= 1)
+		out->data[1] = variant == 1 ? cfg->node[PROTO_NODE_REG2] : 0;
+	return PROTO_OK;
+}

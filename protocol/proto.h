@@ -425,6 +425,10 @@ int proto_encode_can(const struct proto_config *cfg, enum proto_frame f, const v
 /* Find the frame for a COB-ID (PROTO_F_NONE if none). */
 enum proto_frame proto_frame_by_id(const struct proto_config *cfg, uint32_t can_id);
 enum proto_frame proto_frame_by_name(const char *name);
+/* A valid frame with every signal at its minimum (variant 0), maximum (1), or
+ * pseudo-random valid values (2, 3, ...: deterministic per variant). */
+int proto_sample_frame(const struct proto_config *cfg, enum proto_frame f, unsigned variant,
+		       struct canfd_frame *out);
 
 /* ---- text output (for vibroctl, logs and the daemon's --replay) ----------- */
 

@@ -1,0 +1,60 @@
+#!/bin/sh
+# vibroctl's command line: usage errors exit 2 with one line saying what is
+# wrong; decode turns a candump log into one line per frame; a CAN command on
+# a missing interface fails with exit 1 and names the interface.
+set -u
+B=${B:-build}
+name=t_vibroctl_cli
+ctl=$B/vibroctl
+[ -x "$ctl" ] || { echo "$name: $ctl is not built (make B=$B $ctl)"; exit 1; }
+tmp=$(mktemp -d) || exit 1
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "$name: $*"; exit 1; }
+
+# usage errors: exit 2, exactly one line on stderr, nothing on stdout
+for args in "" "bogus" "-i vcan0 mode" "-i vcan0 mode warp" "-i vcan0 mode autovibration --law cubic" \
+	"-i vcan0 mode idle --law harmonic" "-i vcan0 mode pulsating --p1 0.5" "-i vcan0 mode idle --p2 3psi" \
+	"--node reg1=0 dbc" "--node reg1=0x01 dbc" "--cob NOPE=0x100 dbc" "--timeout -1 status" "status" \
+	"-i vcan0 status --bogus" "-i vcan0 target" "decode a b" "--frobnicate" "-i"; do
+	# shellcheck disable=SC2086
+	"$ctl" $args >"$tmp/out" 2>"$tmp/err"
+	rc=$?
+	[ $rc -eq 2 ] || fail "'vibroctl $args' exited $rc, expected 2 (usage error)"
+	[ "$(wc -l <"$tmp/err")" -eq 1 ] || fail "'vibroctl $args' printed $(wc -l <"$tmp/err") lines on stderr, expected 1: $(cat "$tmp/err")"
+	[ ! -s "$tmp/out" ] || fail "'vibroctl $args' printed on stdout: $(cat "$tmp/out")"
+done
+
+"$ctl" --version | grep -q '^vibroctl ' || fail "--version does not print 'vibroctl VERSION'"
+"$ctl" --help | grep -q 'usage: vibroctl' || fail "--help does not print the usage"
+
+# decode: known frames, an unknown one, a bad length, a comment; stdin and file
+cat >"$tmp/log" <<'LOG'
+# a comment line
+(1735270496.916858) can0 181#0202113400000000
+(1735270496.917000) can0 210#01005802
+(1735270496.918000) can0 123#00
+(1735270496.919000) can0 190#0B00
+LOG
+echo "(1735270496.920000) can0 2A0##1$(printf '%0128d' 0)" >>"$tmp/log"
+"$ctl" decode "$tmp/log" >"$tmp/dec" 2>"$tmp/err" || fail "decode of a valid log failed: $(cat "$tmp/err")"
+[ "$(wc -l <"$tmp/dec")" -eq 5 ] || fail "decode printed $(wc -l <"$tmp/dec") lines for 5 frames"
+grep -q 'STATUS_MODE .*mode=AUTOVIBRATION .*law=harmonic state=RAMPING last_seq=52' "$tmp/dec" || fail "STATUS_MODE decoded wrongly: $(sed -n 1p "$tmp/dec")"
+grep -q 'REG1_SETPOINT .*control=0x0001 setpoint=60000Pa' "$tmp/dec" || fail "REG1_SETPOINT decoded wrongly: $(sed -n 2p "$tmp/dec")"
+grep -q '0x123: identifier not in the protocol' "$tmp/dec" || fail "unknown ID not reported: $(sed -n 3p "$tmp/dec")"
+grep -q 'REG1_ACTUAL 0x190: payload length 2, expected 6' "$tmp/dec" || fail "short frame not reported: $(sed -n 4p "$tmp/dec")"
+grep -q 'ADC_SAMPLES_FD' "$tmp/dec" || fail "CAN FD frame not decoded: $(sed -n 5p "$tmp/dec")"
+"$ctl" decode --json <"$tmp/log" | sed -n 2p | grep -q '"frame":"REG1_SETPOINT".*"setpoint":60000' || fail "decode --json from stdin is wrong"
+
+printf '181#00\nnot a frame\n' >"$tmp/bad"
+"$ctl" decode "$tmp/bad" >/dev/null 2>"$tmp/err"
+[ $? -eq 1 ] || fail "decode of a log with a bad line must exit 1"
+grep -q "$tmp/bad:2:" "$tmp/err" || fail "bad line not reported as FILE:LINE: $(cat "$tmp/err")"
+"$ctl" decode "$tmp/none" 2>"$tmp/err"
+[ $? -eq 1 ] && grep -q "$tmp/none" "$tmp/err" || fail "missing file not reported: $(cat "$tmp/err")"
+
+# a live command on an interface that does not exist (or a kernel without CAN)
+"$ctl" -i nosuchcan0 --timeout 0.2 status >/dev/null 2>"$tmp/err"
+rc=$?
+[ $rc -eq 1 ] || fail "status on a missing interface exited $rc, expected 1"
+grep -q 'nosuchcan0' "$tmp/err" || fail "error does not name the interface: $(cat "$tmp/err")"
+exit 0
