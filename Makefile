@@ -8,7 +8,8 @@
 #   daemon/*.c (no main)  -> $(B)/libshell.a     I/O shell helpers (sockets, logs, ...)
 #   daemon/vibrod.c       -> $(B)/vibrod
 #   daemon/vibroctl.c     -> $(B)/vibroctl
-#   tests/plant/*.c       -> $(B)/vibro-plant
+#   tests/plant/*.c       -> $(B)/vibro-plant    (all but main.c also in libplant.a,
+#                                                  so unit tests can use the plant's nodes)
 #   tests/unit/test_X.c   -> $(B)/tests/test_X   (cmocka; links the archives listed
 #                                                  in TEST_LIBS_test_X, default: all)
 
@@ -52,11 +53,13 @@ OBS_A   := $(B)/libobserver.a
 SHELL_A := $(B)/libshell.a
 CORE_A  := $(B)/libcore.a
 CONFIG_A := $(B)/libconfig.a
+PLANT_A := $(B)/libplant.a
 ALL_A   := $(SHELL_A) $(CONFIG_A) $(CORE_A) $(OBS_A) $(PROTO_A)
 
 PROGS := $(if $(wildcard daemon/vibrod.c),$(B)/vibrod) \
          $(if $(wildcard daemon/vibroctl.c),$(B)/vibroctl) \
          $(if $(PLANT_SRC),$(B)/vibro-plant)
+PROGS += $(B)/config-gen
 TESTS := $(patsubst tests/unit/%.c,$(B)/tests/%,$(TEST_SRC))
 
 .PHONY: all check unit integration demo install clean format format-check deps
@@ -74,13 +77,15 @@ $(OBS_A): $(call obj,$(OBS_SRC))
 $(SHELL_A): $(call obj,$(SHELL_SRC))
 $(CORE_A): $(call obj,$(CORE_SRC))
 $(CONFIG_A): $(call obj,$(CONFIG_SRC))
-$(ALL_A):
+$(PLANT_A): $(call obj,$(filter-out tests/plant/main.c,$(PLANT_SRC)))
+$(ALL_A) $(PLANT_A):
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
 
 $(B)/vibrod: $(call obj,daemon/vibrod.c) $(ALL_A)
 $(B)/vibroctl: $(call obj,daemon/vibroctl.c) $(SHELL_A) $(PROTO_A)
-$(B)/vibro-plant: $(call obj,$(PLANT_SRC)) $(ALL_A)
+$(B)/vibro-plant: $(call obj,tests/plant/main.c) $(PLANT_A) $(ALL_A)
+$(B)/config-gen: $(call obj,tests/host/config_gen.c) $(CONFIG_A) $(OBS_A) $(PROTO_A)
 $(PROGS):
 	$(CC) $(LDFLAGS) -o $@ $(filter %.o,$^) $(filter %.a,$^) $(LDLIBS)
 
@@ -90,8 +95,10 @@ TEST_LIBS_test_proto := $(PROTO_A)
 TEST_LIBS_test_proto_fuzz := $(PROTO_A)
 TEST_LIBS_test_supervise := $(CORE_A)
 TEST_LIBS_test_core := $(CORE_A) $(PROTO_A)
+TEST_LIBS_test_plant_nodes := $(PLANT_A) $(OBS_A) $(PROTO_A)
 TEST_LIBS_test_model := $(OBS_A)
 TEST_LIBS_test_waveform := $(OBS_A)
+TEST_LIBS_test_config := $(CONFIG_A) $(OBS_A) $(PROTO_A)
 $(B)/vibro-plant: LDLIBS += -pthread
 define test_rule
 $(B)/tests/$(1): $(call obj,tests/unit/$(1).c) $$(or $$(TEST_LIBS_$(1)),$(ALL_A))

@@ -1,0 +1,202 @@
+/* test_plant_nodes.c — the simulated rig's CAN nodes (tests/plant/nodes.c):
+ * CANopen boot and NMT, regulator dynamics and venting, ADC sampling, faults. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "tests/plant/nodes.h"
+
+/* Everything the plant sent, decoded, counted by frame. */
+struct sink {
+	struct proto_config pc;
+	unsigned count[PROTO_F_COUNT];
+	unsigned bad;
+	struct proto_event last[PROTO_F_COUNT];
+	double t_last[PROTO_F_COUNT];
+	unsigned adc_samples[4];
+};
+
+static void collect(void *ctx, double t, const struct canfd_frame *f, bool fd)
+{
+	struct sink *s = ctx;
+	struct proto_event ev;
+	if (proto_decode(&s->pc, f, fd, &ev) < 0) {
+		s->bad++;
+		return;
+	}
+	s->count[ev.frame]++;
+	s->last[ev.frame] = ev;
+	s->t_last[ev.frame] = t;
+	if (ev.kind == PROTO_K_ADC)
+		for (unsigned i = 0; i < ev.u.adc.n; i++)
+			s->adc_samples[ev.u.adc.chan[i]]++;
+}
+
+struct fixture {
+	struct plant_cfg cfg;
+	struct plant pl;
+	struct sink sink;
+};
+
+static int setup(void **state)
+{
+	static struct fixture fx;
+	memset(&fx, 0, sizeof(fx));
+	plant_cfg_default(&fx.cfg);
+	fx.sink.pc = fx.cfg.proto;
+	plant_init(&fx.pl, &fx.cfg);
+	*state = &fx;
+	return 0;
+}
+
+static void rx(struct fixture *fx, enum proto_frame f, const void *msg)
+{
+	struct canfd_frame fr;
+	assert_true(proto_encode(&fx->cfg.proto, f, msg, &fr) >= 0);
+	assert_true(plant_rx(&fx->pl, &fr, false) >= 0);
+}
+
+static void master_hb(struct fixture *fx)
+{
+	struct proto_heartbeat hb = { .state = PROTO_HB_OPERATIONAL };
+	rx(fx, PROTO_F_DAEMON_HB, &hb);
+}
+
+static void start_all(struct fixture *fx)
+{
+	struct proto_nmt m = { .cs = PROTO_NMT_START, .node = 0 };
+	rx(fx, PROTO_F_NMT, &m);
+}
+
+static void setpoints(struct fixture *fx, double p1, double p2)
+{
+	struct proto_reg_setpoint sp = { .control = PROTO_CW_ENABLE, .setpoint_pa = p1 };
+	rx(fx, PROTO_F_REG1_SETPOINT, &sp);
+	sp.setpoint_pa = p2;
+	rx(fx, PROTO_F_REG2_SETPOINT, &sp);
+}
+
+/* Runs the plant for dt seconds with the master's heartbeat every 100 ms. */
+static void run_with_master(struct fixture *fx, double dt)
+{
+	double end = fx->pl.t + dt;
+	while (fx->pl.t < end - 1e-9) {
+		master_hb(fx);
+		assert_int_equal(plant_advance(&fx->pl, fx->pl.t + 0.1, collect, &fx->sink), 0);
+	}
+}
+
+static void test_boot_then_preop_until_nmt_start(void **state)
+{
+	struct fixture *fx = *state;
+	assert_int_equal(plant_advance(&fx->pl, 0.5, collect, &fx->sink), 0);
+	assert_int_equal(fx->sink.bad, 0);
+	/* boot-up at 0, then a heartbeat every 100 ms: 1 + 5 per node */
+	assert_int_equal(fx->sink.count[PROTO_F_REG1_HB], 6);
+	assert_int_equal(fx->sink.count[PROTO_F_ADC_HB], 6);
+	assert_int_equal(fx->sink.last[PROTO_F_REG2_HB].u.hb.state, PROTO_HB_PREOP);
+	assert_int_equal(fx->sink.count[PROTO_F_ADC_SAMPLES], 0); /* no PDOs in pre-op */
+	assert_int_equal(fx->sink.count[PROTO_F_REG1_ACTUAL], 0);
+	start_all(fx);
+	assert_int_equal(plant_advance(&fx->pl, 1.5, collect, &fx->sink), 0);
+	assert_int_equal(fx->sink.last[PROTO_F_REG2_HB].u.hb.state, PROTO_HB_OPERATIONAL);
+	/* 1 s of 2 kHz on two channels, 3 samples a frame */
+	assert_in_range(fx->sink.adc_samples[0], 1999, 2001);
+	assert_in_range(fx->sink.adc_samples[1], 1999, 2001);
+	assert_in_range(fx->sink.count[PROTO_F_REG1_ACTUAL], 99, 101); /* 10 ms */
+}
+
+static void test_regulator_needs_master_and_enable(void **state)
+{
+	struct fixture *fx = *state;
+	start_all(fx);
+	setpoints(fx, 60e3, 100e3);
+	/* No master heartbeat ever seen: the regulators stay vented. */
+	assert_int_equal(plant_advance(&fx->pl, 0.5, collect, &fx->sink), 0);
+	assert_true(fx->pl.reg[0].out_pa == 0.0);
+	assert_true(fx->sink.last[PROTO_F_REG1_ACTUAL].u.actual.status & PROTO_SW_VENTED);
+	run_with_master(fx, 1.0);
+	struct proto_reg_actual *a = &fx->sink.last[PROTO_F_REG1_ACTUAL].u.actual;
+	assert_true(a->actual_pa > 59e3 && a->actual_pa < 61e3); /* 20 time constants */
+	assert_true(a->status & PROTO_SW_IN_TOL);
+	assert_false(a->status & PROTO_SW_VENTED);
+	a = &fx->sink.last[PROTO_F_REG2_ACTUAL].u.actual;
+	assert_true(a->actual_pa > 99e3 && a->actual_pa < 101e3);
+	double u[MODEL_NU];
+	plant_supply(&fx->pl, u);
+	assert_true(u[1] > MODEL_PA + 99e3 && u[1] < MODEL_PA + 101e3);
+}
+
+static void test_vents_when_master_heartbeat_stops(void **state)
+{
+	struct fixture *fx = *state;
+	start_all(fx);
+	setpoints(fx, 60e3, 60e3);
+	run_with_master(fx, 1.0);
+	assert_true(fx->pl.reg[0].out_pa > 59e3);
+	unsigned emcy = fx->sink.count[PROTO_F_REG1_EMCY];
+	/* The master falls silent: after its 1 s timeout both vent. */
+	assert_int_equal(plant_advance(&fx->pl, fx->pl.t + 0.9, collect, &fx->sink), 0);
+	assert_true(fx->pl.reg[0].out_pa > 59e3);
+	assert_int_equal(plant_advance(&fx->pl, fx->pl.t + 1.0, collect, &fx->sink), 0);
+	assert_true(fx->pl.reg[0].out_pa < 1e3);
+	assert_true(fx->pl.reg[1].out_pa < 1e3);
+	assert_int_equal(fx->sink.count[PROTO_F_REG1_EMCY], emcy + 1);
+	assert_int_equal(fx->sink.last[PROTO_F_REG1_EMCY].u.emcy.code, PROTO_EMCY_HEARTBEAT);
+}
+
+static void test_fault_switches(void **state)
+{
+	struct fixture *fx = *state;
+	const char *why;
+	start_all(fx);
+	setpoints(fx, 60e3, 60e3);
+	assert_int_equal(plant_fault(&fx->pl, "silent adc", &why), 0);
+	assert_int_equal(plant_fault(&fx->pl, "stuck reg2", &why), 0);
+	assert_int_not_equal(plant_fault(&fx->pl, "silent reg9", &why), 0);
+	assert_non_null(why);
+	assert_int_not_equal(plant_fault(&fx->pl, "corrupt 2", &why), 0);
+	run_with_master(fx, 0.5);
+	assert_int_equal(fx->sink.count[PROTO_F_ADC_HB], 0);
+	assert_int_equal(fx->sink.count[PROTO_F_ADC_SAMPLES], 0);
+	assert_true(fx->pl.reg[1].out_pa == 0.0); /* stuck where it was */
+	assert_true(fx->pl.reg[0].out_pa > 50e3);
+	assert_int_equal(plant_fault(&fx->pl, "clear", &why), 0);
+	assert_int_equal(plant_fault(&fx->pl, "corrupt 1", &why), 0);
+	run_with_master(fx, 0.2);
+	assert_true(fx->sink.bad > 0);
+	assert_true(fx->pl.corrupted > 0);
+}
+
+static void test_autovibration_shows_in_accelerometer(void **state)
+{
+	struct fixture *fx = *state;
+	/* The default rig (Table 1 row 1) self-oscillates at its supplies. */
+	start_all(fx);
+	setpoints(fx, 60e3, 100e3);
+	run_with_master(fx, 2.0);
+	double amax = 0;
+	for (int i = 0; i < 2000; i++) {
+		master_hb(fx);
+		plant_advance(&fx->pl, fx->pl.t + 0.0005, collect, &fx->sink);
+		double a = fx->sink.last[PROTO_F_ADC_SAMPLES].u.adc.accel[0];
+		amax = a > amax ? a : amax;
+	}
+	assert_true(amax > 10.0); /* m/s^2: far above the 0.5 m/s^2 noise */
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test_setup(test_boot_then_preop_until_nmt_start, setup),
+		cmocka_unit_test_setup(test_regulator_needs_master_and_enable, setup),
+		cmocka_unit_test_setup(test_vents_when_master_heartbeat_stops, setup),
+		cmocka_unit_test_setup(test_fault_switches, setup),
+		cmocka_unit_test_setup(test_autovibration_shows_in_accelerometer, setup),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
