@@ -59,7 +59,7 @@ ALL_A   := $(SHELL_A) $(CONFIG_A) $(CORE_A) $(OBS_A) $(PROTO_A)
 PROGS := $(if $(wildcard daemon/vibrod.c),$(B)/vibrod) \
          $(if $(wildcard daemon/vibroctl.c),$(B)/vibroctl) \
          $(if $(PLANT_SRC),$(B)/vibro-plant)
-PROGS += $(B)/config-gen
+PROGS += $(if $(wildcard tests/host/config_gen.c),$(B)/config-gen)
 TESTS := $(patsubst tests/unit/%.c,$(B)/tests/%,$(TEST_SRC))
 
 .PHONY: all check unit integration demo install clean format format-check deps
