@@ -1,0 +1,204 @@
+/* config.h — vibrod's configuration: one table of keys, one fixed-size struct.
+ *
+ * Every key (section, name, type, unit, default, range, doc, place in struct
+ * vibro_config) is described once in config/config_table.c.  Parsing,
+ * validation, defaults, config/vibrod.conf.example and docs/vibrod.conf.5 are
+ * all driven by that table, so they cannot disagree.  The [rig] section is not
+ * in that table: its keys are the model's own parameter table
+ * (observer/model.h, model_param_at()), the single definition of each model
+ * parameter, so the daemon's rig and vibro-plant's --set use the same names.
+ *
+ * Units: pressures are GAUGE pressures in Pa, as on the bus (absolute = gauge
+ * + 100000 Pa; the paper's ratio P/Pa = 1 + gauge/100000), [rig] values are SI.
+ *
+ * config_load() and config_load_string() are the only functions that read
+ * anything; everything else is pure and never allocates.
+ */
+#ifndef VIBRO_CONFIG_H
+#define VIBRO_CONFIG_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "observer/model.h"
+#include "protocol/proto.h"
+
+#define CONFIG_DEFAULT_PATH "/etc/vibrod/vibrod.conf"
+#define CONFIG_MAX_STEPS    32 /* [program] step lines */
+#define CONFIG_IFNAME_LEN   16 /* IFNAMSIZ, including the terminating NUL */
+
+/* Status of the loader.  Every error comes with one line of text. */
+enum config_status {
+	CONFIG_OK = 0,
+	CONFIG_E_IO = -1,	/* file cannot be opened or read */
+	CONFIG_E_SYNTAX = -2,	/* not "[section]", "key = value" or a comment */
+	CONFIG_E_SECTION = -3,	/* unknown section */
+	CONFIG_E_KEY = -4,	/* unknown key, key outside a section, or key given twice */
+	CONFIG_E_VALUE = -5,	/* value does not parse (number, bool, name, step) */
+	CONFIG_E_RANGE = -6,	/* value outside the key's range */
+	CONFIG_E_CONFLICT = -7, /* keys that are fine alone but not together */
+	CONFIG_E_ARG = -8,	/* NULL argument */
+};
+
+/* The regimes that have their own supply pressures in [modes]. */
+enum config_regime {
+	CONFIG_REGIME_AIR_CUSHION = 0,	/* P1 of Figure 15 */
+	CONFIG_REGIME_HARMONIC,		/* P2, autovibration, harmonic law */
+	CONFIG_REGIME_NON_HARMONIC,	/* P2, autovibration, non-harmonic law */
+	CONFIG_REGIME_PULSATING,	/* pulsating law */
+	CONFIG_REGIME_AIR_CUSHION_HIGH, /* P3 of Figure 15 */
+	CONFIG_REGIME_COUNT,
+};
+
+struct config_supply {
+	double p1_pa, p2_pa; /* supply set points of regulator 1 and 2, gauge */
+};
+
+/* One [program] step: "step = MODE[:LAW] DURATION|until_confirmed [freq=HZ] [amp=M]". */
+struct config_step {
+	uint8_t mode;	       /* enum proto_mode, 0..PROTO_MODE_LAST_COMMANDABLE */
+	uint8_t law;	       /* enum proto_law; PROTO_LAW_DEFAULT except for autovibration */
+	bool until_confirmed;  /* the step ends when the mode machine confirms the regime */
+	double duration_s;     /* time in the mode (after confirmation); 0 with until_confirmed */
+	double target_freq_hz; /* autovibration only: frequency to hold, 0 = none */
+	double target_amp_m;   /* autovibration only: amplitude to hold, 0 = none */
+	unsigned line;	       /* line of the config file, for messages (0 = not from a file) */
+};
+
+struct vibro_config {
+	struct {
+		char interface[CONFIG_IFNAME_LEN];
+		bool fd;	       /* open the socket for CAN FD (CAN_RAW_FD_FRAMES) */
+		uint32_t bitrate;      /* bit/s; 0 = leave the interface as it is */
+		uint32_t data_bitrate; /* CAN FD data phase bit/s; 0 = leave as it is */
+		uint32_t restart_ms;   /* bus-off automatic restart; 0 = off */
+		uint32_t rcvbuf;       /* SO_RCVBUF bytes; 0 = system default */
+	} can;
+	/* Node IDs, scalings and set point limits of the protocol. */
+	struct proto_config proto;
+	struct {
+		uint32_t heartbeat_ms; /* period of the daemon's own heartbeat */
+		/* heartbeat consumer timeout per node (index enum proto_node; the
+		 * daemon's entry is unused) */
+		uint32_t timeout_ms[PROTO_NODE_COUNT];
+		bool required[PROTO_NODE_COUNT]; /* READY waits for it; its loss is a fault */
+	} nodes;
+	struct {
+		uint32_t tick_hz;	    /* control tick rate */
+		double safe_stop_timeout_s; /* wait for the regulators to confirm 0 */
+		uint32_t status_period_ms;  /* period of the status frames */
+		uint32_t adc_rate_hz;	    /* expected ADC sample rate per channel */
+		int32_t accel_channel[2];   /* ADC channel on element 1 / 2; -1 = none */
+	} control;
+	struct {
+		bool mlock;	  /* mlockall(MCL_CURRENT | MCL_FUTURE) at start */
+		int32_t priority; /* SCHED_FIFO priority 1..99; 0 = normal scheduling */
+	} realtime;
+	struct {
+		/* set point maxima per regulator live in proto.sp_max[] */
+		double overpressure_pa[2]; /* estimated P_k1 / P_k2 above this: FAULT */
+		double track_tol_pa;	   /* regulator actual vs set point tolerance */
+		double track_time_s;	   /* ... exceeded this long: FAULT */
+	} limits;
+	struct model_params rig; /* [rig]: the model parameters of this rig */
+	struct {
+		struct config_supply supply[CONFIG_REGIME_COUNT];
+		uint8_t default_law;	  /* enum proto_law used when a command says DEFAULT */
+		double ramp_pa_s;	  /* set point ramp rate between modes */
+		double confirm_timeout_s; /* time to confirm the target regime */
+	} modes;
+	struct {
+		struct config_step step[CONFIG_MAX_STEPS];
+		unsigned n_steps;
+		bool loop;	/* start again after the last step */
+		bool autostart; /* run the program when the daemon is ready */
+	} program;
+};
+
+/* ---- loading ----------------------------------------------------------------- */
+
+/* Built-in defaults: `vibrod -i vcan0` works against `vibro-plant bus` with
+ * them.  Node IDs, scalings and set point limits come from
+ * proto_config_default(), [rig] from model_params_default(). */
+void config_defaults(struct vibro_config *cfg);
+
+/* Defaults, then the file at path.  Returns CONFIG_OK or a negative enum
+ * config_status; on error out is unspecified (keep the old config) and err
+ * holds ONE line: "FILE:LINE: [section] key = value: reason; what to do". */
+int config_load(const char *path, struct vibro_config *out, char *err, size_t errlen);
+/* The same from a string; name is used in messages in place of a file name. */
+int config_load_string(const char *text, const char *name, struct vibro_config *out, char *err,
+		       size_t errlen);
+/* Cross-field checks of a complete config (also run by the loaders); on error
+ * one line naming the key.  Pure. */
+int config_validate(const struct vibro_config *cfg, char *err, size_t errlen);
+
+/* ---- queries for the mode machine ------------------------------------------- */
+
+/* Supply set points of a mode and law (law DEFAULT: modes.default_law for
+ * autovibration).  IDLE, FAULT and STOPPING give 0/0.  Returns 0, or -EINVAL
+ * for a mode that has no supply (RAMPING) or an unknown law. */
+int config_mode_supply(const struct vibro_config *cfg, uint8_t mode, uint8_t law,
+		       struct config_supply *out);
+/* Whether the configured rig can show a law at all (the paper, Section 4.4:
+ * the non-harmonic law needs chambers of different length, lk1 != lk2).
+ * Returns true, or false with one line in why (may be NULL). */
+bool config_law_reachable(const struct vibro_config *cfg, uint8_t law, char *why, size_t whylen);
+
+/* Names as they appear in the config and in logs. */
+const char *config_mode_name(uint8_t mode); /* "idle", "air_cushion", ... or NULL */
+const char *config_law_name(uint8_t law);   /* "default", "harmonic", "non_harmonic" */
+const char *config_strerror(int status);
+
+/* ---- output -------------------------------------------------------------------- */
+
+typedef void (*config_sink)(void *ctx, const char *text);
+
+/* The config as INI text that config_load() reads back to the same values.
+ * With docs, every key is preceded by its doc, unit, range and default as
+ * comments: config_write_ini(defaults, true) is config/vibrod.conf.example. */
+void config_write_ini(const struct vibro_config *cfg, bool docs, config_sink put, void *ctx);
+/* config/vibrod.conf.example: the defaults, documented. */
+void config_write_example(config_sink put, void *ctx);
+/* docs/vibrod.conf.5: the man page in man(7) roff. */
+void config_write_man(config_sink put, void *ctx);
+
+/* ---- the key table ------------------------------------------------------------- */
+
+enum config_type {
+	CONFIG_T_BOOL,	 /* bool: true/false, yes/no, on/off, 1/0 */
+	CONFIG_T_U8,	 /* uint8_t, decimal or 0x hex */
+	CONFIG_T_U32,	 /* uint32_t, decimal or 0x hex */
+	CONFIG_T_I32,	 /* int32_t, decimal */
+	CONFIG_T_F64,	 /* double, finite */
+	CONFIG_T_IFNAME, /* char[CONFIG_IFNAME_LEN], a network interface name */
+	CONFIG_T_LAW,	 /* uint8_t enum proto_law: harmonic or non_harmonic */
+	CONFIG_T_STEP,	 /* a [program] step, appended to program.step[] */
+};
+
+#define CONFIG_F_HEX	0x1u /* written in hex (node IDs) */
+#define CONFIG_F_REPEAT 0x2u /* may be given more than once (step) */
+#define CONFIG_F_PROTO	0x4u /* default from proto_config_default(), def unused */
+
+struct config_key {
+	const char *section;
+	const char *key;
+	enum config_type type;
+	const char *unit;    /* "" when dimensionless or not a number */
+	double def;	     /* default of numbers and bools (1 = true) */
+	const char *def_str; /* default of names (interface, law) */
+	double min, max;     /* accepted range of numbers (inclusive) */
+	const char *doc;     /* one line */
+	size_t offset;	     /* offsetof(struct vibro_config, ...) */
+	unsigned flags;	     /* CONFIG_F_* */
+};
+
+/* Keys of every section except [rig]; index 0 .. config_key_count()-1, NULL beyond. */
+size_t config_key_count(void);
+const struct config_key *config_key_at(size_t i);
+const struct config_key *config_key_find(const char *section, const char *key);
+/* Sections in file order, NULL-terminated; "rig" is among them. */
+extern const char *const config_sections[];
+
+#endif

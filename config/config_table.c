@@ -1,0 +1,200 @@
+/* config_table.c — the one table of configuration keys.
+ *
+ * Parsing, validation, defaults, config/vibrod.conf.example and
+ * docs/vibrod.conf.5 are all generated from it.  [rig] is not here: those keys
+ * are observer/model.h's parameter table.  Mode pressures are gauge Pa; the
+ * paper gives supply ratios P/Pa (absolute), so a ratio R is (R - 1) * 1e5 Pa.
+ */
+#include "config/config.h"
+
+#include <string.h>
+
+#define OFF(field) offsetof(struct vibro_config, field)
+#define KPA	   1e3
+
+/* Pressures the regulators can reach, gauge: the protocol's 16-bit signal at
+ * 100 Pa/LSB tops out near 6.5 MPa; nobody runs this rig above 1 MPa. */
+#define P_MAX 1e6
+
+#define NODE(name, idx, what)                                                                      \
+	{                                                                                          \
+		"nodes", name "_id", CONFIG_T_U8, "", 0, NULL, 1, 127, "CANopen node ID of " what, \
+		    OFF(proto.node[idx]), CONFIG_F_HEX | CONFIG_F_PROTO                            \
+	}
+#define TIMEOUT(name, idx, what)                                                                   \
+	{                                                                                          \
+		"nodes", name "_timeout_ms", CONFIG_T_U32, "ms", 500, NULL, 10, 60000,             \
+		    "heartbeat consumer timeout of " what                                          \
+		    " (a few of its 100 ms producer periods)",                                     \
+		    OFF(nodes.timeout_ms[idx]), 0                                                  \
+	}
+#define REQUIRED(name, idx, what)                                                                  \
+	{                                                                                          \
+		"nodes", name "_required", CONFIG_T_BOOL, "", 1, NULL, 0, 1,                       \
+		    "READY waits for " what                                                        \
+		    " and losing its heartbeat is a fault (false: only logged)",                   \
+		    OFF(nodes.required[idx]), 0                                                    \
+	}
+#define SUPPLY(name, r, p1, p2, what)                                                              \
+	{ "modes",                                                                                 \
+	  name "_p1_pa",                                                                           \
+	  CONFIG_T_F64,                                                                            \
+	  "Pa",                                                                                    \
+	  p1,                                                                                      \
+	  NULL,                                                                                    \
+	  0,                                                                                       \
+	  P_MAX,                                                                                   \
+	  "supply 1 (gauge) in " what,                                                             \
+	  OFF(modes.supply[r].p1_pa),                                                              \
+	  0 },                                                                                     \
+	{                                                                                          \
+		"modes", name "_p2_pa", CONFIG_T_F64, "Pa", p2, NULL, 0, P_MAX,                    \
+		    "supply 2 (gauge) in " what, OFF(modes.supply[r].p2_pa), 0                     \
+	}
+
+static const struct config_key config_key_table[] = {
+	/* [can] */
+	{ "can", "interface", CONFIG_T_IFNAME, "", 0, "vcan0", 0, 0,
+	  "CAN network interface (vibrod -i overrides it)", OFF(can.interface), 0 },
+	{ "can", "fd", CONFIG_T_BOOL, "", 0, NULL, 0, 1,
+	  "CAN FD frames (ADC sends 28 samples per frame); the interface must have FD on",
+	  OFF(can.fd), 0 },
+	{ "can", "bitrate", CONFIG_T_U32, "bit/s", 0, NULL, 0, 1000000,
+	  "nominal bit rate set at start (needs CAP_NET_ADMIN); 0 = leave the interface as it is",
+	  OFF(can.bitrate), 0 },
+	{ "can", "data_bitrate", CONFIG_T_U32, "bit/s", 0, NULL, 0, 12000000,
+	  "CAN FD data phase bit rate set at start (with fd and bitrate); 0 = leave as it is",
+	  OFF(can.data_bitrate), 0 },
+	{ "can", "restart_ms", CONFIG_T_U32, "ms", 0, NULL, 0, 60000,
+	  "bus-off automatic restart delay set at start (needs CAP_NET_ADMIN); 0 = off",
+	  OFF(can.restart_ms), 0 },
+	{ "can", "rcvbuf", CONFIG_T_U32, "bytes", 0, NULL, 0, 67108864,
+	  "socket receive buffer (SO_RCVBUF); 0 = system default; raise it if RX drops grow",
+	  OFF(can.rcvbuf), 0 },
+
+	/* [nodes] */
+	NODE("daemon", PROTO_NODE_DAEMON, "vibrod itself (heartbeat, EMCY, status)"),
+	NODE("reg1", PROTO_NODE_REG1, "pressure regulator 1 (supply of chamber 1)"),
+	NODE("reg2", PROTO_NODE_REG2, "pressure regulator 2 (supply of chamber 2)"),
+	NODE("adc", PROTO_NODE_ADC, "the accelerometer ADC node"),
+	{ "nodes", "heartbeat_ms", CONFIG_T_U32, "ms", 100, NULL, 10, 10000,
+	  "period of vibrod's own heartbeat (the regulators vent when it stops)",
+	  OFF(nodes.heartbeat_ms), 0 },
+	TIMEOUT("reg1", PROTO_NODE_REG1, "regulator 1"),
+	TIMEOUT("reg2", PROTO_NODE_REG2, "regulator 2"),
+	TIMEOUT("adc", PROTO_NODE_ADC, "the ADC node"),
+	REQUIRED("reg1", PROTO_NODE_REG1, "regulator 1"),
+	REQUIRED("reg2", PROTO_NODE_REG2, "regulator 2"),
+	REQUIRED("adc", PROTO_NODE_ADC, "the ADC node"),
+	{ "nodes", "pressure_scale", CONFIG_T_F64, "Pa/LSB", 0, NULL, 1e-3, 1e5,
+	  "scale of every pressure signal on the bus (must match the regulators)",
+	  OFF(proto.pressure_scale), CONFIG_F_PROTO },
+	{ "nodes", "accel_scale", CONFIG_T_F64, "(m/s^2)/LSB", 0, NULL, 1e-6, 100,
+	  "scale of the ADC samples (must match the ADC node)", OFF(proto.accel_scale),
+	  CONFIG_F_PROTO },
+
+	/* [control] */
+	{ "control", "tick_hz", CONFIG_T_U32, "Hz", 1000, NULL, 100, 10000,
+	  "control tick rate: mode machine, ramps, supervision and status", OFF(control.tick_hz),
+	  0 },
+	{ "control", "safe_stop_timeout_s", CONFIG_T_F64, "s", 2, NULL, 0.1, 60,
+	  "on stop, wait this long for both regulators to report 0 before exiting anyway",
+	  OFF(control.safe_stop_timeout_s), 0 },
+	{ "control", "status_period_ms", CONFIG_T_U32, "ms", 100, NULL, 1, 10000,
+	  "period of the status frames and of the systemd STATUS= line (at least one tick)",
+	  OFF(control.status_period_ms), 0 },
+	{ "control", "adc_rate_hz", CONFIG_T_U32, "Hz", 2000, NULL, 1000, 5000,
+	  "expected ADC sample rate per channel (the observer's step)", OFF(control.adc_rate_hz),
+	  0 },
+	{ "control", "accel1_channel", CONFIG_T_I32, "", 0, NULL, -1, PROTO_ADC_CHANNELS - 1,
+	  "ADC channel of the accelerometer on element 1; -1 = none (working body only)",
+	  OFF(control.accel_channel[0]), 0 },
+	{ "control", "accel2_channel", CONFIG_T_I32, "", 1, NULL, -1, PROTO_ADC_CHANNELS - 1,
+	  "ADC channel of the accelerometer on element 2, the working body; -1 = none",
+	  OFF(control.accel_channel[1]), 0 },
+
+	/* [realtime] */
+	{ "realtime", "mlock", CONFIG_T_BOOL, "", 0, NULL, 0, 1,
+	  "lock all memory (mlockall); one warning and go on when not permitted",
+	  OFF(realtime.mlock), 0 },
+	{ "realtime", "priority", CONFIG_T_I32, "", 0, NULL, 0, 99,
+	  "SCHED_FIFO priority 1..99; 0 = normal scheduling; one warning when not permitted",
+	  OFF(realtime.priority), 0 },
+
+	/* [limits] */
+	{ "limits", "reg1_max_pa", CONFIG_T_F64, "Pa", 0, NULL, 1 * KPA, P_MAX,
+	  "highest set point sent to regulator 1 (gauge); commands above it are refused",
+	  OFF(proto.sp_max[0]), CONFIG_F_PROTO },
+	{ "limits", "reg2_max_pa", CONFIG_T_F64, "Pa", 0, NULL, 1 * KPA, P_MAX,
+	  "highest set point sent to regulator 2 (gauge); commands above it are refused",
+	  OFF(proto.sp_max[1]), CONFIG_F_PROTO },
+	{ "limits", "pk1_max_pa", CONFIG_T_F64, "Pa", 900 * KPA, NULL, 1 * KPA, 2 * P_MAX,
+	  "estimated chamber pressure P_k1 (gauge) above this: FAULT",
+	  OFF(limits.overpressure_pa[0]), 0 },
+	{ "limits", "pk2_max_pa", CONFIG_T_F64, "Pa", 900 * KPA, NULL, 1 * KPA, 2 * P_MAX,
+	  "estimated chamber pressure P_k2 (gauge) above this: FAULT",
+	  OFF(limits.overpressure_pa[1]), 0 },
+	{ "limits", "track_tol_pa", CONFIG_T_F64, "Pa", 20 * KPA, NULL, 100, P_MAX,
+	  "largest difference between a regulator's actual pressure and its set point that counts "
+	  "as following",
+	  OFF(limits.track_tol_pa), 0 },
+	{ "limits", "track_time_s", CONFIG_T_F64, "s", 1, NULL, 0.01, 60,
+	  "a regulator outside track_tol_pa for longer than this: FAULT", OFF(limits.track_time_s),
+	  0 },
+
+	/* [modes]: defaults from the paper's conditions (Section 4.4, Table 1
+	 * row 1, Figure 15) as gauge Pa; check them against `vibro-plant map`
+	 * for your rig.  Idle is always 0/0. */
+	SUPPLY("air_cushion", CONFIG_REGIME_AIR_CUSHION, 10 * KPA, 10 * KPA,
+	       "air cushion (P1 of Figure 15: lifted, below self-excitation)"),
+	SUPPLY("autovibration_harmonic", CONFIG_REGIME_HARMONIC, 60 * KPA, 100 * KPA,
+	       "autovibration, harmonic law (paper: P/Pa 1.6 and 2.0)"),
+	SUPPLY("autovibration_non_harmonic", CONFIG_REGIME_NON_HARMONIC, 50 * KPA, 60 * KPA,
+	       "autovibration, non-harmonic law (paper: P/Pa 1.5 and 1.6, needs lk1 != lk2)"),
+	SUPPLY("pulsating", CONFIG_REGIME_PULSATING, 0, 250 * KPA,
+	       "pulsating law (paper: P1/Pa 1.0, P2/Pa above 3.0)"),
+	SUPPLY("air_cushion_high", CONFIG_REGIME_AIR_CUSHION_HIGH, 400 * KPA, 400 * KPA,
+	       "air cushion at high pressure (P3 of Figure 15)"),
+	{ "modes", "autovibration_law", CONFIG_T_LAW, "", 0, "harmonic", 0, 0,
+	  "law of autovibration when a command or step names none: harmonic or non_harmonic",
+	  OFF(modes.default_law), 0 },
+	{ "modes", "ramp_pa_s", CONFIG_T_F64, "Pa/s", 200 * KPA, NULL, 1 * KPA, 10 * P_MAX,
+	  "rate at which set points move between modes", OFF(modes.ramp_pa_s), 0 },
+	{ "modes", "confirm_timeout_s", CONFIG_T_F64, "s", 3, NULL, 0.1, 600,
+	  "time after a ramp for the observer to confirm the regime (then retry once, then FAULT)",
+	  OFF(modes.confirm_timeout_s), 0 },
+
+	/* [program] */
+	{ "program", "step", CONFIG_T_STEP, "", 0, NULL, 0, 0,
+	  "MODE[:LAW] DURATION|until_confirmed [freq=HZ] [amp=M]; one line per step, in order",
+	  OFF(program.step), CONFIG_F_REPEAT },
+	{ "program", "loop", CONFIG_T_BOOL, "", 0, NULL, 0, 1,
+	  "start again at the first step after the last one", OFF(program.loop), 0 },
+	{ "program", "autostart", CONFIG_T_BOOL, "", 0, NULL, 0, 1,
+	  "run the program as soon as vibrod is ready (else on command)", OFF(program.autostart),
+	  0 },
+};
+
+#define NKEYS (sizeof(config_key_table) / sizeof(config_key_table[0]))
+
+const char *const config_sections[] = { "can", "nodes", "control", "realtime", "limits",
+					"rig", "modes", "program", NULL };
+
+size_t config_key_count(void)
+{
+	return NKEYS;
+}
+
+const struct config_key *config_key_at(size_t i)
+{
+	return i < NKEYS ? &config_key_table[i] : NULL;
+}
+
+const struct config_key *config_key_find(const char *section, const char *key)
+{
+	for (size_t i = 0; i < NKEYS; i++)
+		if (strcmp(config_key_table[i].section, section) == 0 &&
+		    strcmp(config_key_table[i].key, key) == 0)
+			return &config_key_table[i];
+	return NULL;
+}

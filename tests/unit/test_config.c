@@ -1,0 +1,638 @@
+/* test_config.c — the configuration module (config/): defaults, every key,
+ * every class of error and its message, the [rig] keys through the model
+ * table, and the generated example file. */
+#include <errno.h>
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "config/config.h"
+#include "config/config_impl.h"
+
+#define NAME "t.conf"
+
+static char err[512];
+
+struct text {
+	char buf[65536];
+	size_t n;
+};
+
+static void put_text(void *ctx, const char *s)
+{
+	struct text *t = ctx;
+	size_t l = strlen(s);
+	assert_true(t->n + l < sizeof(t->buf));
+	memcpy(t->buf + t->n, s, l + 1);
+	t->n += l;
+}
+
+static void ini_of(const struct vibro_config *cfg, struct text *t)
+{
+	t->n = 0;
+	t->buf[0] = 0;
+	config_write_ini(cfg, false, put_text, t);
+}
+
+/* Equal texts, or a failure naming the first line that differs. */
+static void assert_same_text(const char *got, const char *want)
+{
+	size_t line = 1, start = 0, i = 0;
+	for (; got[i] && got[i] == want[i]; i++)
+		if (got[i] == '\n') {
+			line++;
+			start = i + 1;
+		}
+	if (got[i] == want[i])
+		return;
+	const char *g = got + start, *w = want + start;
+	fail_msg("line %zu differs: got '%.*s', want '%.*s'", line, (int)strcspn(g, "\n"), g,
+		 (int)strcspn(w, "\n"), w);
+}
+
+static int load(const char *text, struct vibro_config *cfg)
+{
+	err[0] = 0;
+	return config_load_string(text, NAME, cfg, err, sizeof(err));
+}
+
+/* The error must be ONE line that names the place and the key. */
+static void expect_error(const char *text, int status, const char *where, const char *key)
+{
+	struct vibro_config cfg;
+	int rc = load(text, &cfg);
+	if (rc != status || !strstr(err, where) || !strstr(err, key) || strchr(err, '\n'))
+		fail_msg("config:\n%s\nwant status %d with '%s' and '%s', got %d: %s", text, status,
+			 where, key, rc, err);
+}
+
+/* ---- defaults ------------------------------------------------------------------ */
+
+static void test_defaults_valid_and_as_documented(void **state)
+{
+	(void)state;
+	struct vibro_config c;
+	config_defaults(&c);
+	assert_int_equal(config_validate(&c, err, sizeof(err)), CONFIG_OK);
+	struct proto_config pc;
+	proto_config_default(&pc);
+	assert_string_equal(c.can.interface, "vcan0");
+	assert_false(c.can.fd);
+	assert_int_equal(c.can.bitrate, 0);
+	assert_int_equal(c.can.restart_ms, 0);
+	assert_memory_equal(c.proto.node, pc.node, sizeof(pc.node));
+	assert_int_equal(c.proto.node[PROTO_NODE_DAEMON], 1);
+	assert_int_equal(c.proto.node[PROTO_NODE_REG1], 0x10);
+	assert_int_equal(c.proto.node[PROTO_NODE_REG2], 0x11);
+	assert_int_equal(c.proto.node[PROTO_NODE_ADC], 0x20);
+	assert_true(c.proto.sp_max[0] == pc.sp_max[0] && c.proto.sp_max[1] == pc.sp_max[1]);
+	assert_int_equal(c.nodes.heartbeat_ms, 100);
+	for (int n = PROTO_NODE_REG1; n < PROTO_NODE_COUNT; n++) {
+		assert_int_equal(c.nodes.timeout_ms[n], 500);
+		assert_true(c.nodes.required[n]);
+	}
+	assert_int_equal(c.control.tick_hz, 1000);
+	assert_true(c.control.safe_stop_timeout_s == 2.0);
+	assert_int_equal(c.control.adc_rate_hz, 2000);
+	assert_int_equal(c.control.accel_channel[0], 0);
+	assert_int_equal(c.control.accel_channel[1], 1);
+	assert_false(c.realtime.mlock);
+	assert_int_equal(c.realtime.priority, 0);
+	struct model_params mp = model_params_default();
+	assert_memory_equal(&c.rig, &mp, sizeof(mp));
+	assert_true(c.modes.supply[CONFIG_REGIME_HARMONIC].p1_pa == 60e3);
+	assert_true(c.modes.supply[CONFIG_REGIME_HARMONIC].p2_pa == 100e3);
+	assert_true(c.modes.supply[CONFIG_REGIME_PULSATING].p1_pa == 0);
+	assert_int_equal(c.modes.default_law, PROTO_LAW_HARMONIC);
+	assert_int_equal(c.program.n_steps, 0);
+	assert_false(c.program.autostart);
+}
+
+/* The table's default of every key is what config_defaults() gives. */
+static void test_table_defaults_match_struct(void **state)
+{
+	(void)state;
+	struct vibro_config c;
+	config_defaults(&c);
+	char v[64], d[64];
+	for (size_t i = 0; i < config_key_count(); i++) {
+		const struct config_key *k = config_key_at(i);
+		if (k->flags & CONFIG_F_PROTO || k->type == CONFIG_T_STEP)
+			continue;
+		config_value_str(&c, k, v, sizeof(v));
+		if (k->type == CONFIG_T_IFNAME || k->type == CONFIG_T_LAW)
+			snprintf(d, sizeof(d), "%s", k->def_str);
+		else if (k->type == CONFIG_T_BOOL)
+			snprintf(d, sizeof(d), "%s", k->def ? "true" : "false");
+		else
+			config_num_str(k->def, d, sizeof(d));
+		if (strcmp(v, d) != 0)
+			fail_msg("[%s] %s: struct default %s, table default %s", k->section, k->key,
+				 v, d);
+		if (k->type != CONFIG_T_BOOL && k->type != CONFIG_T_IFNAME &&
+		    k->type != CONFIG_T_LAW && !(k->def >= k->min && k->def <= k->max))
+			fail_msg("[%s] %s: default outside its own range", k->section, k->key);
+	}
+}
+
+static void test_empty_file_gives_defaults(void **state)
+{
+	(void)state;
+	struct vibro_config c, d;
+	static struct text a, b;
+	assert_int_equal(load("", &c), CONFIG_OK);
+	config_defaults(&d);
+	ini_of(&c, &a);
+	ini_of(&d, &b);
+	assert_same_text(a.buf, b.buf);
+	assert_int_equal(load("; only a comment\n# another\n\n[can]\n", &c), CONFIG_OK);
+}
+
+/* ---- every key ------------------------------------------------------------------ */
+
+/* A valid value different from the default, or NULL to use the midpoint. */
+static const char *special_value(const struct config_key *k, const char **extra)
+{
+	*extra = "";
+	if (strcmp(k->key, "accel1_channel") == 0 || strcmp(k->key, "accel2_channel") == 0)
+		return "2";
+	if (strcmp(k->key, "data_bitrate") == 0) {
+		*extra = "[can]\nfd = true\n";
+		return "2000000";
+	}
+	if (strcmp(k->key, "autovibration_law") == 0) {
+		*extra = "[rig]\nlk1 = 0.01\n";
+		return "non_harmonic";
+	}
+	if (strcmp(k->key, "reg1_max_pa") == 0 || strcmp(k->key, "reg2_max_pa") == 0)
+		return "600000";
+	if (strcmp(k->key, "loop") == 0 || strcmp(k->key, "autostart") == 0) {
+		*extra = "[program]\nstep = idle 1s\n";
+		return "true";
+	}
+	if (k->type == CONFIG_T_IFNAME)
+		return "can1";
+	return NULL;
+}
+
+static void test_every_key_parses(void **state)
+{
+	(void)state;
+	char text[512], val[64], got[64], def[64];
+	struct vibro_config c, d;
+	config_defaults(&d);
+	for (size_t i = 0; i < config_key_count(); i++) {
+		const struct config_key *k = config_key_at(i);
+		if (k->type == CONFIG_T_STEP)
+			continue;
+		const char *extra;
+		const char *sv = special_value(k, &extra);
+		if (sv)
+			snprintf(val, sizeof(val), "%s", sv);
+		else if (k->type == CONFIG_T_BOOL)
+			snprintf(val, sizeof(val), "%s", k->def ? "false" : "true");
+		else {
+			double m = (k->min + k->max) / 2;
+			if (k->type != CONFIG_T_F64)
+				m = floor(m);
+			config_num_str(m, val, sizeof(val));
+		}
+		snprintf(text, sizeof(text), "%s[%s]\n%s = %s\n", extra, k->section, k->key, val);
+		if (load(text, &c) != CONFIG_OK)
+			fail_msg("%s-> %s", text, err);
+		config_value_str(&c, k, got, sizeof(got));
+		config_value_str(&d, k, def, sizeof(def));
+		if (strcmp(got, def) == 0)
+			fail_msg("%s-> still the default %s", text, def);
+		if (strtod(got, NULL) != strtod(val, NULL) && strcmp(got, val) != 0)
+			fail_msg("%s-> %s", text, got);
+	}
+}
+
+/* Direct field checks: the generic test above reads fields through the same
+ * offsets it writes, so a wrong offset in the table would pass it. */
+static void test_keys_land_in_their_fields(void **state)
+{
+	(void)state;
+	struct vibro_config c;
+	const char *text = "[can]\n"
+			   "interface = can1\n"
+			   "fd = yes\n"
+			   "bitrate = 500000\n"
+			   "data_bitrate = 2000000\n"
+			   "restart_ms = 100\n"
+			   "[nodes]\n"
+			   "daemon_id = 0x02\n"
+			   "reg1_id = 0x12\n"
+			   "reg2_id = 19\n"
+			   "adc_id = 0x21\n"
+			   "heartbeat_ms = 50\n"
+			   "reg2_timeout_ms = 300\n"
+			   "adc_required = off\n"
+			   "[control]\n"
+			   "tick_hz = 2000\n"
+			   "safe_stop_timeout_s = 1.5\n"
+			   "status_period_ms = 20\n"
+			   "adc_rate_hz = 5000\n"
+			   "accel1_channel = -1\n"
+			   "[realtime]\n"
+			   "mlock = true\n"
+			   "priority = 80\n"
+			   "[limits]\n"
+			   "reg2_max_pa = 700000\n"
+			   "pk1_max_pa = 850000\n"
+			   "track_tol_pa = 15000\n"
+			   "track_time_s = 0.5\n"
+			   "[modes]\n"
+			   "pulsating_p2_pa = 300000\n"
+			   "air_cushion_p1_pa = 12e3\n"
+			   "ramp_pa_s = 1e5\n"
+			   "confirm_timeout_s = 4\n";
+	assert_int_equal(load(text, &c), CONFIG_OK);
+	assert_string_equal(c.can.interface, "can1");
+	assert_true(c.can.fd);
+	assert_int_equal(c.can.bitrate, 500000);
+	assert_int_equal(c.can.data_bitrate, 2000000);
+	assert_int_equal(c.can.restart_ms, 100);
+	assert_int_equal(c.proto.node[PROTO_NODE_DAEMON], 2);
+	assert_int_equal(c.proto.node[PROTO_NODE_REG1], 0x12);
+	assert_int_equal(c.proto.node[PROTO_NODE_REG2], 19);
+	assert_int_equal(c.proto.node[PROTO_NODE_ADC], 0x21);
+	assert_int_equal(c.nodes.heartbeat_ms, 50);
+	assert_int_equal(c.nodes.timeout_ms[PROTO_NODE_REG1], 500);
+	assert_int_equal(c.nodes.timeout_ms[PROTO_NODE_REG2], 300);
+	assert_false(c.nodes.required[PROTO_NODE_ADC]);
+	assert_true(c.nodes.required[PROTO_NODE_REG1]);
+	assert_int_equal(c.control.tick_hz, 2000);
+	assert_true(c.control.safe_stop_timeout_s == 1.5);
+	assert_int_equal(c.control.status_period_ms, 20);
+	assert_int_equal(c.control.adc_rate_hz, 5000);
+	assert_int_equal(c.control.accel_channel[0], -1);
+	assert_true(c.realtime.mlock);
+	assert_int_equal(c.realtime.priority, 80);
+	assert_true(c.proto.sp_max[1] == 700000);
+	assert_true(c.proto.sp_max[0] == 800000);
+	assert_true(c.limits.overpressure_pa[0] == 850000);
+	assert_true(c.limits.track_tol_pa == 15000);
+	assert_true(c.limits.track_time_s == 0.5);
+	assert_true(c.modes.supply[CONFIG_REGIME_PULSATING].p2_pa == 300000);
+	assert_true(c.modes.supply[CONFIG_REGIME_AIR_CUSHION].p1_pa == 12000);
+	assert_true(c.modes.ramp_pa_s == 1e5);
+	assert_true(c.modes.confirm_timeout_s == 4);
+}
+
+static void test_program_steps(void **state)
+{
+	(void)state;
+	struct vibro_config c;
+	const char *text = "[program]\n"
+			   "step = air_cushion 2s\n"
+			   "  step = autovibration:harmonic until_confirmed ; indented, comment\n"
+			   "step = autovibration 10 freq=17 amp=0.001\n"
+			   "step = idle 0.5s\n"
+			   "loop = yes\n"
+			   "autostart = on\n";
+	assert_int_equal(load(text, &c), CONFIG_OK);
+	assert_int_equal(c.program.n_steps, 4);
+	assert_true(c.program.loop && c.program.autostart);
+	const struct config_step *s = c.program.step;
+	assert_int_equal(s[0].mode, PROTO_MODE_AIR_CUSHION);
+	assert_true(s[0].duration_s == 2 && !s[0].until_confirmed);
+	assert_int_equal(s[0].line, 2);
+	assert_int_equal(s[1].mode, PROTO_MODE_AUTOVIBRATION);
+	assert_int_equal(s[1].law, PROTO_LAW_HARMONIC);
+	assert_true(s[1].until_confirmed);
+	assert_int_equal(s[1].line, 3);
+	assert_int_equal(s[2].law, PROTO_LAW_DEFAULT);
+	assert_true(s[2].duration_s == 10 && s[2].target_freq_hz == 17 &&
+		    s[2].target_amp_m == 0.001);
+	assert_int_equal(s[3].mode, PROTO_MODE_IDLE);
+	assert_true(s[3].duration_s == 0.5);
+}
+
+/* ---- [rig] through the model table --------------------------------------------- */
+
+static void test_rig_keys_from_model_table(void **state)
+{
+	(void)state;
+	struct vibro_config c;
+	assert_int_equal(load("[rig]\nm1 = 2.5\nlk2 = 0.03\n", &c), CONFIG_OK);
+	assert_true(c.rig.ch[0].m == 2.5);
+	assert_true(c.rig.ch[1].lk == 0.03);
+	char text[128], num[32];
+	for (size_t i = 0; i < model_param_count(); i++) {
+		const struct model_param_desc *d = model_param_at(i);
+		double want = d->min + (d->max - d->min) / 3;
+		config_num_str(want, num, sizeof(num));
+		snprintf(text, sizeof(text), "[rig]\n%s = %s\n", d->key, num);
+		if (load(text, &c) != CONFIG_OK)
+			fail_msg("%s-> %s", text, err);
+		double got = -1;
+		assert_int_equal(model_param_get(&c.rig, d->key, &got), 0);
+		if (got != want)
+			fail_msg("%s-> %g", text, got);
+	}
+	expect_error("[rig]\nm1 = 1000\n", CONFIG_E_RANGE, NAME ":2:", "m1");
+	expect_error("[rig]\nm1 = 1000\n", CONFIG_E_RANGE, "0.01..100 (kg)", "default 1");
+	expect_error("[rig]\nmass1 = 1\n", CONFIG_E_KEY, NAME ":2:", "mass1");
+	expect_error("[rig]\nm1 = heavy\n", CONFIG_E_VALUE, NAME ":2:", "m1");
+	expect_error("[rig]\nm1 = 1\nm1 = 2\n", CONFIG_E_KEY, NAME ":3:", "first on line 2");
+}
+
+/* ---- errors ---------------------------------------------------------------------- */
+
+static void test_error_message_format(void **state)
+{
+	(void)state;
+	struct vibro_config c;
+	assert_int_equal(load("[control]\ntick_hz = 50\n", &c), CONFIG_E_RANGE);
+	assert_string_equal(err, "t.conf:2: [control] tick_hz = 50: out of range 100..10000 (Hz); "
+				 "set a value in range or remove the key for the default 1000");
+}
+
+static void test_unknown_section_and_key(void **state)
+{
+	(void)state;
+	expect_error("[can]\ninterface = can0\n[contorl]\ntick_hz = 500\n", CONFIG_E_SECTION,
+		     NAME ":3:", "[contorl]");
+	/* a misspelt section with no keys in it is still an error */
+	expect_error("[can]\n\n[realtme]\n", CONFIG_E_SECTION, NAME ":3:", "realtme");
+	expect_error("[Can]\n", CONFIG_E_SECTION, NAME ":1:", "[Can]");
+	expect_error("[control]\ntick_hz = 500\ntikc_hz = 5\n", CONFIG_E_KEY,
+		     NAME ":3:", "tikc_hz");
+	expect_error("[control]\ntikc_hz = 5\n", CONFIG_E_KEY, "tick_hz", "known" /* list */);
+	expect_error("tick_hz = 500\n", CONFIG_E_KEY, NAME ":1:", "tick_hz");
+	expect_error("[control]\ntick_hz = 500\ntick_hz = 600\n", CONFIG_E_KEY,
+		     NAME ":3:", "first on line 2");
+}
+
+static void test_bad_values(void **state)
+{
+	(void)state;
+	expect_error("[control]\ntick_hz = 1k\n", CONFIG_E_VALUE, NAME ":2:", "tick_hz");
+	expect_error("[control]\ntick_hz = -5\n", CONFIG_E_RANGE, NAME ":2:", "tick_hz");
+	expect_error("[control]\ntick_hz = 1000.5\n", CONFIG_E_VALUE, NAME ":2:", "tick_hz");
+	expect_error("[control]\ntick_hz = 010\n", CONFIG_E_RANGE, NAME ":2:", "tick_hz");
+	expect_error("[control]\nsafe_stop_timeout_s = nan\n", CONFIG_E_VALUE,
+		     NAME ":2:", "safe_stop_timeout_s");
+	expect_error("[control]\nsafe_stop_timeout_s = 2 s\n", CONFIG_E_VALUE,
+		     NAME ":2:", "safe_stop_timeout_s");
+	expect_error("[control]\nsafe_stop_timeout_s =\n", CONFIG_E_VALUE,
+		     NAME ":2:", "safe_stop_timeout_s");
+	expect_error("[nodes]\nreg1_id = 0x80\n", CONFIG_E_RANGE, NAME ":2:", "reg1_id");
+	expect_error("[nodes]\nreg1_id = 0xZZ\n", CONFIG_E_VALUE, NAME ":2:", "reg1_id");
+	expect_error("[realtime]\nmlock = maybe\n", CONFIG_E_VALUE, NAME ":2:", "mlock");
+	expect_error("[realtime]\npriority = 100\n", CONFIG_E_RANGE, NAME ":2:", "priority");
+	expect_error("[can]\ninterface = a/b\n", CONFIG_E_VALUE, NAME ":2:", "interface");
+	expect_error("[can]\ninterface = averyveryverylongname\n", CONFIG_E_VALUE,
+		     NAME ":2:", "interface");
+	expect_error("[modes]\nautovibration_law = chaotic\n", CONFIG_E_VALUE,
+		     NAME ":2:", "autovibration_law");
+	expect_error("[modes]\npulsating_p2_pa = -1\n", CONFIG_E_RANGE,
+		     NAME ":2:", "pulsating_p2_pa");
+}
+
+static void test_bad_program_steps(void **state)
+{
+	(void)state;
+	const char *bad[] = {
+		"step = chaos 2s",		     /* unknown mode */
+		"step = pulsating:harmonic 2s",	     /* law on a mode without laws */
+		"step = autovibration:chaotic 2s",   /* unknown law */
+		"step = air_cushion",		     /* no duration */
+		"step = air_cushion two",	     /* bad duration */
+		"step = air_cushion 0s",	     /* not positive */
+		"step = air_cushion -3",	     /* not positive */
+		"step = air_cushion 2s freq=10",     /* target outside autovibration */
+		"step = autovibration 2s freq=abc",  /* bad number */
+		"step = autovibration 2s freq=5000", /* out of range */
+		"step = autovibration 2s speed=3",   /* unknown token */
+		"step = AIR_CUSHION 2s",	     /* names are case-sensitive */
+	};
+	char text[128];
+	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		snprintf(text, sizeof(text), "[program]\nstep = idle 1s\n%s\n", bad[i]);
+		expect_error(text, CONFIG_E_VALUE, NAME ":3:", "[program] step");
+	}
+	/* the law is fine alone, but the default rig has lk1 == lk2 */
+	expect_error("[program]\nstep = idle 1s\nstep = autovibration:non_harmonic 5s\n",
+		     CONFIG_E_CONFLICT, NAME ":3:", "lk1");
+	struct vibro_config c;
+	assert_int_equal(
+	    load("[rig]\nlk1 = 0.01\n[program]\nstep = autovibration:non_harmonic 5s\n", &c),
+	    CONFIG_OK);
+	static char many[4096];
+	size_t n = (size_t)snprintf(many, sizeof(many), "[program]\n");
+	for (int i = 0; i < CONFIG_MAX_STEPS + 1; i++)
+		n += (size_t)snprintf(many + n, sizeof(many) - n, "step = idle 1s\n");
+	expect_error(many, CONFIG_E_RANGE, NAME ":34:", "step");
+	expect_error("[program]\nautostart = true\n", CONFIG_E_CONFLICT, NAME ":2:", "autostart");
+	expect_error("[program]\nloop = true\n", CONFIG_E_CONFLICT, NAME ":2:", "loop");
+}
+
+static void test_conflicts_name_the_key(void **state)
+{
+	(void)state;
+	/* reg1 takes regulator 2's default ID: the line is the one in the file */
+	expect_error("[nodes]\nreg1_id = 0x11\n", CONFIG_E_CONFLICT, NAME ":2: [nodes] reg1_id",
+		     "reg2_id");
+	expect_error("[nodes]\nadc_id = 0x10\n", CONFIG_E_CONFLICT, NAME ":2:", "reg1_id");
+	expect_error("[nodes]\nadc_id = 1\n", CONFIG_E_CONFLICT, NAME ":2:", "daemon_id");
+	/* a mode pressure above the regulator limit: either key may be in the file */
+	expect_error("[limits]\n\nreg2_max_pa = 200000\n", CONFIG_E_CONFLICT,
+		     NAME ":3: [limits] reg2_max_pa", "pulsating_p2_pa");
+	expect_error("[modes]\npulsating_p2_pa = 850000\n", CONFIG_E_CONFLICT,
+		     NAME ":2: [modes] pulsating_p2_pa", "reg2_max_pa");
+	expect_error("[limits]\npk1_max_pa = 400000\n", CONFIG_E_CONFLICT,
+		     NAME ":2:", "air_cushion_high_p1_pa");
+	expect_error("[control]\nstatus_period_ms = 1\ntick_hz = 500\n", CONFIG_E_CONFLICT,
+		     NAME ":2:", "status_period_ms");
+	expect_error("[control]\naccel2_channel = 0\n", CONFIG_E_CONFLICT,
+		     NAME ":2:", "accel1_channel");
+	expect_error("[control]\naccel1_channel = -1\naccel2_channel = -1\n", CONFIG_E_CONFLICT,
+		     NAME ":3:", "accel2_channel");
+	expect_error("[can]\ndata_bitrate = 2000000\n", CONFIG_E_CONFLICT, NAME ":2:", "fd");
+	expect_error("[modes]\nautovibration_law = non_harmonic\n", CONFIG_E_CONFLICT,
+		     NAME ":2:", "lk1");
+}
+
+static void test_syntax_and_io_errors(void **state)
+{
+	(void)state;
+	expect_error("[can]\nthis line has no equals sign\n", CONFIG_E_SYNTAX,
+		     NAME ":2:", "syntax");
+	expect_error("[can\ninterface = can0\n", CONFIG_E_SYNTAX, NAME ":1:", "syntax");
+	/* a syntax error before a bad key is the one reported */
+	expect_error("[can]\nnonsense\ntikc = 1\n", CONFIG_E_SYNTAX, NAME ":2:", "syntax");
+	static char longline[400];
+	memset(longline, 0, sizeof(longline));
+	snprintf(longline, sizeof(longline), "[can]\n; ");
+	memset(longline + strlen(longline), 'x', 300);
+	strcat(longline, "\ninterface = can0\n");
+	expect_error(longline, CONFIG_E_SYNTAX, NAME ":2:", "longer than");
+	struct vibro_config c;
+	err[0] = 0;
+	assert_int_equal(config_load("/nonexistent/vibrod.conf", &c, err, sizeof(err)),
+			 CONFIG_E_IO);
+	assert_non_null(strstr(err, "/nonexistent/vibrod.conf"));
+	assert_int_equal(errno, ENOENT);
+}
+
+/* A failed load leaves the running config alone (SIGHUP keeps it). */
+static void test_failed_load_keeps_config(void **state)
+{
+	(void)state;
+	struct vibro_config c;
+	assert_int_equal(load("[control]\ntick_hz = 777\n", &c), CONFIG_OK);
+	assert_int_equal(load("[control]\ntick_hz = 500\nbogus = 1\n", &c), CONFIG_E_KEY);
+	assert_int_equal(c.control.tick_hz, 777);
+}
+
+/* ---- queries --------------------------------------------------------------------- */
+
+static void test_mode_supply_and_laws(void **state)
+{
+	(void)state;
+	struct vibro_config c;
+	struct config_supply s;
+	char why[256];
+	config_defaults(&c);
+	assert_int_equal(config_mode_supply(&c, PROTO_MODE_IDLE, 0, &s), 0);
+	assert_true(s.p1_pa == 0 && s.p2_pa == 0);
+	assert_int_equal(config_mode_supply(&c, PROTO_MODE_AUTOVIBRATION, PROTO_LAW_DEFAULT, &s),
+			 0);
+	assert_true(s.p1_pa == 60e3 && s.p2_pa == 100e3);
+	assert_int_equal(
+	    config_mode_supply(&c, PROTO_MODE_AUTOVIBRATION, PROTO_LAW_NON_HARMONIC, &s), 0);
+	assert_true(s.p1_pa == 50e3 && s.p2_pa == 60e3);
+	assert_int_equal(config_mode_supply(&c, PROTO_MODE_PULSATING, 0, &s), 0);
+	assert_true(s.p1_pa == 0 && s.p2_pa == 250e3);
+	assert_int_equal(config_mode_supply(&c, PROTO_MODE_RAMPING, 0, &s), -EINVAL);
+	assert_int_equal(config_mode_supply(&c, PROTO_MODE_AUTOVIBRATION, 9, &s), -EINVAL);
+	assert_true(config_law_reachable(&c, PROTO_LAW_HARMONIC, why, sizeof(why)));
+	assert_false(config_law_reachable(&c, PROTO_LAW_NON_HARMONIC, why, sizeof(why)));
+	assert_non_null(strstr(why, "lk1"));
+	c.rig.ch[0].lk = 0.01;
+	assert_true(config_law_reachable(&c, PROTO_LAW_NON_HARMONIC, why, sizeof(why)));
+	assert_string_equal(config_mode_name(PROTO_MODE_AIR_CUSHION_HIGH), "air_cushion_high");
+	assert_string_equal(config_law_name(PROTO_LAW_NON_HARMONIC), "non_harmonic");
+}
+
+/* ---- generated text ------------------------------------------------------------ */
+
+static void test_write_ini_round_trip(void **state)
+{
+	(void)state;
+	struct vibro_config c, back;
+	static struct text a, b;
+	const char *text = "[can]\ninterface = can7\n[rig]\nlk1 = 0.012\nc3 = 0\n"
+			   "[modes]\nramp_pa_s = 123456.5\n[program]\n"
+			   "step = autovibration:non_harmonic 2.25s freq=17.5 amp=2e-05\n"
+			   "step = idle until_confirmed\nloop = true\n";
+	assert_int_equal(load(text, &c), CONFIG_OK);
+	ini_of(&c, &a);
+	if (load(a.buf, &back) != CONFIG_OK)
+		fail_msg("%s\n-> %s", a.buf, err);
+	ini_of(&back, &b);
+	assert_same_text(a.buf, b.buf);
+	assert_int_equal(back.program.n_steps, 2);
+	assert_true(back.program.step[0].target_amp_m == 2e-05);
+	assert_true(back.rig.ch[0].lk == 0.012);
+}
+
+static void test_example_text_loads_as_defaults(void **state)
+{
+	(void)state;
+	static struct text ex, a, b;
+	struct vibro_config c, d;
+	config_write_example(put_text, &ex);
+	if (load(ex.buf, &c) != CONFIG_OK)
+		fail_msg("example -> %s", err);
+	config_defaults(&d);
+	ini_of(&c, &a);
+	ini_of(&d, &b);
+	assert_same_text(a.buf, b.buf);
+	char want[128];
+	for (size_t i = 0; i < config_key_count(); i++) {
+		snprintf(want, sizeof(want),
+			 "\n%s%s = ", config_key_at(i)->type == CONFIG_T_STEP ? ";" : "",
+			 config_key_at(i)->key);
+		if (!strstr(ex.buf, want))
+			fail_msg("example lacks %s", want);
+	}
+	for (size_t i = 0; i < model_param_count(); i++) {
+		snprintf(want, sizeof(want), "\n%s = ", model_param_at(i)->key);
+		if (!strstr(ex.buf, want))
+			fail_msg("example lacks %s", want);
+	}
+}
+
+/* The committed example file (tests run from the repository root). */
+static void test_example_file_loads_as_defaults(void **state)
+{
+	(void)state;
+	struct vibro_config c, d;
+	static struct text a, b;
+	if (config_load("config/vibrod.conf.example", &c, err, sizeof(err)) != CONFIG_OK)
+		fail_msg("%s", err);
+	config_defaults(&d);
+	ini_of(&c, &a);
+	ini_of(&d, &b);
+	assert_same_text(a.buf, b.buf);
+}
+
+static void test_man_page_has_every_key(void **state)
+{
+	(void)state;
+	static struct text man;
+	config_write_man(put_text, &man);
+	assert_non_null(strstr(man.buf, ".TH VIBROD.CONF 5"));
+	char want[128];
+	for (size_t i = 0; i < config_key_count(); i++) {
+		snprintf(want, sizeof(want), "\n.B %s\n", config_key_at(i)->key);
+		if (!strstr(man.buf, want))
+			fail_msg("man page lacks %s", want);
+	}
+	for (size_t i = 0; i < model_param_count(); i++) {
+		snprintf(want, sizeof(want), "\n.B %s\n", model_param_at(i)->key);
+		if (!strstr(man.buf, want))
+			fail_msg("man page lacks %s", want);
+	}
+	for (size_t i = 0; config_sections[i]; i++) {
+		snprintf(want, sizeof(want), "\n.SS [%s]\n", config_sections[i]);
+		assert_non_null(strstr(man.buf, want));
+	}
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_defaults_valid_and_as_documented),
+		cmocka_unit_test(test_table_defaults_match_struct),
+		cmocka_unit_test(test_empty_file_gives_defaults),
+		cmocka_unit_test(test_every_key_parses),
+		cmocka_unit_test(test_keys_land_in_their_fields),
+		cmocka_unit_test(test_program_steps),
+		cmocka_unit_test(test_rig_keys_from_model_table),
+		cmocka_unit_test(test_error_message_format),
+		cmocka_unit_test(test_unknown_section_and_key),
+		cmocka_unit_test(test_bad_values),
+		cmocka_unit_test(test_bad_program_steps),
+		cmocka_unit_test(test_conflicts_name_the_key),
+		cmocka_unit_test(test_syntax_and_io_errors),
+		cmocka_unit_test(test_failed_load_keeps_config),
+		cmocka_unit_test(test_mode_supply_and_laws),
+		cmocka_unit_test(test_write_ini_round_trip),
+		cmocka_unit_test(test_example_text_loads_as_defaults),
+		cmocka_unit_test(test_example_file_loads_as_defaults),
+		cmocka_unit_test(test_man_page_has_every_key),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
