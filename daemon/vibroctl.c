@@ -686,7 +686,7 @@ static void status_take(struct status_view *v, const struct proto_event *ev)
 	}
 }
 
-/* One line per update: when all four status frames arrived, or 100 ms after
+/* One line per update: when all four status frames arrived, or 200 ms after
  * the first of a burst (a daemon may send some less often). */
 static int status_loop(const struct ctl *c, int s, bool follow, bool json)
 {
@@ -694,7 +694,7 @@ static int status_loop(const struct ctl *c, int s, bool follow, bool json)
 	double deadline = now_s() + c->timeout_s;
 	bool printed = false;
 	for (;;) {
-		double until = v.have ? fmin(v.first_t + 0.1, deadline) : deadline;
+		double until = v.have ? fmin(v.first_t + 0.2, deadline) : deadline;
 		if (follow && !v.have)
 			until = now_s() + 3600;
 		struct proto_event ev;
@@ -705,7 +705,7 @@ static int status_loop(const struct ctl *c, int s, bool follow, bool json)
 		}
 		if (rc == 1 && ev.frame >= PROTO_F_STATUS_MODE && ev.frame <= PROTO_F_STATUS_TRACK)
 			status_take(&v, &ev);
-		bool burst_over = v.have && (v.have == 0xF || now_s() >= v.first_t + 0.1);
+		bool burst_over = v.have && (v.have == 0xF || now_s() >= v.first_t + 0.2);
 		if (burst_over) {
 			json ? print_status_json(&v) : print_status_text(&v);
 			fflush(stdout);

@@ -1,6 +1,7 @@
 /* proto_gen.c — the DBC file and docs/protocol.md, generated from the frame
  * table so that neither can drift from the codec. */
 #include <inttypes.h>
+#include <stdbool.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
@@ -210,6 +211,53 @@ static void md_values(char *buf, size_t n, const struct proto_signal *s)
 						off ? ", " : "", v->value, v->name);
 }
 
+static bool bit_covered(const struct proto_layout *l, unsigned bit)
+{
+	for (unsigned i = 0; i < l->n_sig; i++) {
+		const struct proto_signal *s = &l->sig[i];
+		for (unsigned k = 0; k < s->count; k++) {
+			unsigned st = s->start + k * s->stride;
+			if (bit >= st && bit < st + s->len)
+				return true;
+		}
+	}
+	return false;
+}
+
+/* Reserved bit ranges, so the byte tables are complete. */
+static void md_reserved(const struct sink *o, const struct proto_layout *l)
+{
+	char buf[200];
+	size_t off = 0;
+	buf[0] = 0;
+	for (unsigned b = 0; b < l->len * 8u && off < sizeof(buf); b++) {
+		if (bit_covered(l, b))
+			continue;
+		unsigned e = b;
+		while (e + 1 < l->len * 8u && !bit_covered(l, e + 1))
+			e++;
+		off += (size_t)snprintf(buf + off, sizeof(buf) - off, "%s%u.%u-%u.%u",
+					off ? ", " : "", b / 8, b % 8, e / 8, e % 8);
+		b = e;
+	}
+	if (buf[0])
+		emit(o, "\nReserved, must be 0 (byte.bit): %s.\n", buf);
+}
+
+static void md_example(const struct sink *o, const struct proto_config *cfg, enum proto_frame f)
+{
+	struct proto_candump r;
+	char line[300], dec[1200];
+	memset(&r, 0, sizeof(r));
+	if (proto_sample_frame(cfg, f, 2, &r.frame) != PROTO_OK)
+		return;
+	r.fd = proto_frames[f].layout->fd;
+	if (proto_candump_format(&r, line, sizeof(line)) < 0)
+		return;
+	proto_format_frame(cfg, &r.frame, r.fd, false, dec, sizeof(dec));
+	emit(o, "\nExample (candump, then `vibroctl decode`):\n\n```\n%s\n%s\n```\n", line, dec);
+}
+
 static void md_layout(const struct sink *o, const struct proto_config *cfg, enum proto_frame f)
 {
 	const struct proto_frame_def *d = &proto_frames[f];
@@ -241,6 +289,8 @@ static void md_layout(const struct sink *o, const struct proto_config *cfg, enum
 		     s->unit[0] ? s->unit : "-", phys(cfg, s, lo), phys(cfg, s, hi), s->comment,
 		     vals[0] ? ": " : "", vals);
 	}
+	md_reserved(o, l);
+	md_example(o, cfg, f);
 	emit(o, "\n");
 }
 

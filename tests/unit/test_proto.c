@@ -546,6 +546,26 @@ static void test_generators(void **state)
 	assert_non_null(strstr(big, "### STATUS_TRACK (0x481, 8 bytes)"));
 }
 
+/* Sample frames (used by docs and the canmatrix cross-check) are all valid. */
+static void test_sample_frames(void **state)
+{
+	(void)state;
+	for (unsigned fi = 0; fi < PROTO_F_COUNT; fi++)
+		for (unsigned v = 0; v < 50; v++) {
+			struct canfd_frame f, back;
+			struct proto_event ev;
+			assert_int_equal(proto_sample_frame(&cfg, (enum proto_frame)fi, v, &f),
+					 PROTO_OK);
+			int rc = proto_decode(&cfg, &f, proto_frames[fi].layout->fd, &ev);
+			if (rc != PROTO_OK)
+				fail_msg("sample %u of %s does not decode: %s", v,
+					 proto_frames[fi].name, proto_strerror(rc));
+			assert_int_equal(ev.frame, (enum proto_frame)fi);
+			assert_int_equal(proto_encode(&cfg, ev.frame, &ev.u, &back), PROTO_OK);
+			assert_true(tu_same_frame(&f, &back));
+		}
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -563,6 +583,7 @@ int main(void)
 		cmocka_unit_test_setup(test_candump_format, setup),
 		cmocka_unit_test_setup(test_format, setup),
 		cmocka_unit_test_setup(test_generators, setup),
+		cmocka_unit_test_setup(test_sample_frames, setup),
 	};
 	return cmocka_run_group_tests_name("proto", tests, NULL, NULL);
 }

@@ -1,0 +1,75 @@
+#!/bin/sh
+# vibroctl against a scripted "daemon" on vcan0 (cansend plays vibrod's
+# status frames and replies): status, status --json/--follow, mode with an
+# accepted and a rejected reply, reset without a reply, and the exact bytes
+# of a mode command on the bus.  Needs vcan0 up (tests/vm/run provides it).
+set -u
+B=${B:-build}
+T=${T:-$(mktemp -d)}
+name=t_vibroctl_vcan
+ctl=$B/vibroctl
+fail() { echo "$name: $*"; exit 1; }
+[ -x "$ctl" ] || fail "$ctl is not built"
+
+# One status burst of a daemon in AUTOVIBRATION/harmonic, P1 60 kPa, sent in
+# one go by canplayer as a real daemon would (cansend per frame is too slow
+# in the VM to look like one burst).
+cat >"$T/burst.log" <<'LOG'
+(0.000000) vcan0 181#0202310700000000
+(0.000000) vcan0 281#5802640058026400
+(0.000000) vcan0 381#89071706805712AC
+(0.000000) vcan0 481#0000000001070000
+LOG
+burst() { canplayer -t -I "$T/burst.log"; }
+
+# 1. one decoded status line, JSON
+"$ctl" -i vcan0 --timeout 8 status --json >"$T/st.json" 2>"$T/st.err" &
+pid=$!
+sleep 2
+burst
+wait $pid || fail "status --json failed: $(cat "$T/st.err")"
+grep -q '"mode":"AUTOVIBRATION".*"law":"harmonic".*"state":"CONFIRMED"' "$T/st.json" || fail "status --json: $(cat "$T/st.json")"
+grep -q '"pk1_pa":60000,"pk2_pa":10000' "$T/st.json" || fail "status --json pressures: $(cat "$T/st.json")"
+grep -q '"f1_hz":19.29' "$T/st.json" || fail "status --json frequency: $(cat "$T/st.json")"
+
+# 2. --follow: one line per burst
+"$ctl" -i vcan0 status --follow >"$T/follow" 2>&1 &
+pid=$!
+sleep 2
+burst
+sleep 1
+burst
+sleep 1
+kill $pid
+[ "$(grep -c '^mode=AUTOVIBRATION' "$T/follow")" -eq 2 ] || fail "status --follow: expected 2 lines: $(cat "$T/follow")"
+
+# 3. no daemon: clear failure
+"$ctl" -i vcan0 --timeout 0.5 status >/dev/null 2>"$T/err"
+[ $? -eq 1 ] || fail "status without a daemon must exit 1"
+grep -q 'no status from vibrod on vcan0' "$T/err" || fail "no-daemon message: $(cat "$T/err")"
+
+# 4. the bytes of a mode command
+candump -n 1 -L vcan0,201:7FF >"$T/cmd.log" &
+cpid=$!
+sleep 1
+"$ctl" -i vcan0 mode autovibration --law non_harmonic --p1 1.6 --p2 60kPa --seq 7 --no-wait || fail "mode --no-wait failed"
+wait $cpid
+grep -q ' 201#0701023258025802$' "$T/cmd.log" || fail "MODE_CMD bytes on the bus: $(cat "$T/cmd.log")"
+
+# 5. accepted and rejected replies
+(sleep 2; cansend vcan0 481#0000000000080000) &
+"$ctl" -i vcan0 --timeout 8 mode pulsating --seq 8 >"$T/out" 2>&1 || fail "accepted mode command failed: $(cat "$T/out")"
+grep -q 'MODE_CMD seq 8: ACCEPTED' "$T/out" || fail "accepted reply not shown: $(cat "$T/out")"
+wait
+(sleep 2; cansend vcan0 481#0000000000090301) &
+"$ctl" -i vcan0 --timeout 8 mode autovibration --law non_harmonic --seq 9 >"$T/out" 2>&1
+rc=$?
+wait
+[ $rc -eq 1 ] || fail "rejected mode command exited $rc, expected 1"
+grep -q 'rejected MODE_CMD seq 9: LAW_UNREACHABLE' "$T/out" || fail "reject reason not shown: $(cat "$T/out")"
+
+# 6. reset with nobody answering
+"$ctl" -i vcan0 --timeout 0.5 reset --seq 10 >/dev/null 2>"$T/err"
+[ $? -eq 1 ] || fail "reset without a reply must exit 1"
+grep -q 'no reply from vibrod to MODE_CMD seq 10 on vcan0' "$T/err" || fail "no-reply message: $(cat "$T/err")"
+exit 0
