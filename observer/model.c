@@ -14,33 +14,61 @@ void model_rest_state(double x[MODEL_NX])
 	x[MODEL_PK2] = MODEL_PA;
 }
 
-/* Flow function psi(sigma) so that mdot = mu A sqrt(pu rhou) psi. */
-static double orifice_psi(double kap, double sig)
+static void orifice_k(double kap, double sigl, struct model_orifice_k *k)
 {
-	double crit = pow(2.0 / (kap + 1.0), kap / (kap - 1.0));
-	if (sig <= crit)
-		return sqrt(kap * pow(2.0 / (kap + 1.0), (kap + 1.0) / (kap - 1.0)));
-	double s1 = pow(sig, 1.0 / kap);
-	double g = s1 * s1 - sig * s1;
-	return sqrt(2.0 * kap / (kap - 1.0) * (g > 0.0 ? g : 0.0));
+	k->kap = kap;
+	k->sigl = sigl;
+	k->crit = pow(2.0 / (kap + 1.0), kap / (kap - 1.0));
+	k->psic = sqrt(kap * pow(2.0 / (kap + 1.0), (kap + 1.0) / (kap - 1.0)));
+	k->inv_kap = 1.0 / kap;
+	k->coef = 2.0 * kap / (kap - 1.0);
+	double s1 = pow(sigl, k->inv_kap);
+	k->psil = sqrt(k->coef * fmax(0.0, s1 * s1 - sigl * s1));
+}
+
+void model_params_derive(struct model_params *p)
+{
+	orifice_k(p->kap, p->sigl, &p->ok);
+}
+
+/* Flow function psi(sigma) so that mdot = mu A sqrt(pu rhou) psi.  The
+ * subsonic law has an infinite slope at sigma = 1; a linear branch through
+ * psi(sigl) keeps the right-hand side Lipschitz. */
+static double orifice_psi(const struct model_orifice_k *k, double sig)
+{
+	if (sig <= k->crit)
+		return k->psic;
+	if (sig > k->sigl)
+		return k->psil * (1.0 - sig) / (1.0 - k->sigl);
+	double s1 = pow(sig, k->inv_kap);
+	return sqrt(k->coef * fmax(0.0, s1 * s1 - sig * s1));
+}
+
+static double orifice_flow_k(const struct model_orifice_k *k, double mua, double pu, double rhou,
+			     double pd, double rhod)
+{
+	if (mua <= 0.0)
+		return 0.0;
+	if (pd > pu)
+		return -orifice_flow_k(k, mua, pd, rhod, pu, rhou);
+	return mua * sqrt(pu * rhou) * orifice_psi(k, pd / pu);
+}
+
+/* The cached constants, or fresh ones if kap/sigl were written directly. */
+static const struct model_orifice_k *orifice_consts(const struct model_params *p,
+						    struct model_orifice_k *tmp)
+{
+	if (p->ok.kap == p->kap && p->ok.sigl == p->sigl)
+		return &p->ok;
+	orifice_k(p->kap, p->sigl, tmp);
+	return tmp;
 }
 
 double model_orifice_flow(const struct model_params *p, double mua, double pu, double rhou,
 			  double pd, double rhod)
 {
-	if (mua <= 0.0)
-		return 0.0;
-	if (pd > pu)
-		return -model_orifice_flow(p, mua, pd, rhod, pu, rhou);
-	double sig = pd / pu;
-	double psi;
-	/* The subsonic law has an infinite slope at sigma = 1; a linear branch
-	 * through psi(sigl) keeps the right-hand side Lipschitz. */
-	if (sig > p->sigl)
-		psi = orifice_psi(p->kap, p->sigl) * (1.0 - sig) / (1.0 - p->sigl);
-	else
-		psi = orifice_psi(p->kap, sig);
-	return mua * sqrt(pu * rhou) * psi;
+	struct model_orifice_k tmp;
+	return orifice_flow_k(orifice_consts(p, &tmp), mua, pu, rhou, pd, rhod);
 }
 
 /* Seat reaction: a stiff spring-damper that only pushes (never sticks). */
@@ -62,8 +90,9 @@ static double exhaust_area(const struct model_chamber *c, double x)
 }
 
 /* dpk/dt of Eq. (9) for one chamber. */
-static int chamber_dp(const struct model_params *p, const struct model_chamber *c, double x,
-		      double v, double pk, double ps, double *dp)
+static int chamber_dp(const struct model_params *p, const struct model_orifice_k *k,
+		      const struct model_chamber *c, double x, double v, double pk, double ps,
+		      double *dp)
 {
 	double vol = M_PI * (c->rk * c->rk * c->lk + c->ra * c->ra * x);
 	if (!(pk > 0.0) || !(ps > 0.0) || !(vol > 0.0))
@@ -71,8 +100,8 @@ static int chamber_dp(const struct model_params *p, const struct model_chamber *
 	double rs = ps / (p->rgas * p->ts);
 	double rk = rs * pow(pk / ps, 1.0 / p->beta);
 	double ra = MODEL_PA / (p->rgas * p->ts);
-	double win = model_orifice_flow(p, p->mu * M_PI * c->r * c->r, ps, rs, pk, rk);
-	double wout = model_orifice_flow(p, p->mue * exhaust_area(c, x), pk, rk, MODEL_PA, ra);
+	double win = orifice_flow_k(k, p->mu * M_PI * c->r * c->r, ps, rs, pk, rk);
+	double wout = orifice_flow_k(k, p->mue * exhaust_area(c, x), pk, rk, MODEL_PA, ra);
 	*dp = ((win - wout) / rk - M_PI * c->ra * c->ra * v) * p->beta * pk / vol;
 	return 0;
 }
@@ -81,6 +110,8 @@ int model_deriv(const struct model_params *p, double t, const double x[MODEL_NX]
 		const double u[MODEL_NU], double dx[MODEL_NX])
 {
 	(void)t;
+	struct model_orifice_k tmp;
+	const struct model_orifice_k *k = orifice_consts(p, &tmp);
 	/* Link assembled relaxed with both elements seated: stretch x1 - x2. */
 	double flink = -p->c3 * (x[MODEL_X1] - x[MODEL_X2]) - p->k3 * (x[MODEL_V1] - x[MODEL_V2]);
 	for (int j = 0; j < 2; j++) {
@@ -90,7 +121,7 @@ int model_deriv(const struct model_params *p, double t, const double x[MODEL_NX]
 			   c->k * vj + seat_force(p, xj, vj) + (j == 0 ? flink : -flink);
 		dx[2 * j] = vj;
 		dx[2 * j + 1] = f / c->m;
-		int rc = chamber_dp(p, c, xj, vj, pk, u[j], &dx[MODEL_PK1 + j]);
+		int rc = chamber_dp(p, k, c, xj, vj, pk, u[j], &dx[MODEL_PK1 + j]);
 		if (rc < 0)
 			return rc;
 	}

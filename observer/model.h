@@ -51,7 +51,20 @@ struct model_params {
 	double kc;   /* seat contact stiffness [N/m] */
 	double cc;   /* seat contact damping [N s/m] */
 	double sigl; /* pressure ratio above which the orifice law is linear [-] */
+	/* Derived constants of the orifice law, filled by model_params_default()
+	 * and model_param_set(); the model recomputes them itself when kap or
+	 * sigl were written directly, so they can never be stale. */
+	struct model_orifice_k {
+		double kap, sigl;     /* the values they were derived from */
+		double crit;	      /* critical pressure ratio */
+		double psic;	      /* flow function when choked */
+		double psil;	      /* flow function at sigl */
+		double inv_kap, coef; /* 1/kap, 2 kap/(kap-1) */
+	} ok;
 };
+
+/* Refresh p->ok after kap or sigl changed. */
+void model_params_derive(struct model_params *p);
 
 /* Default parameter set: the calibrated row-1 rig of Table 1 (docs/model.md). */
 struct model_params model_params_default(void);

@@ -25,30 +25,31 @@ static const struct model_param_desc model_param_table[] = {
 	  OFF(ch[0].lt) },
 	{ "lt2", "m", 0.002, 0.0, 0.05, "initial tightening (spring preload) of element 2",
 	  OFF(ch[1].lt) },
-	{ "c1", "N/m", 3000.0, 0.0, 1e6, "spring rate of element 1", OFF(ch[0].c) },
-	{ "c2", "N/m", 3000.0, 0.0, 1e6, "spring rate of element 2", OFF(ch[1].c) },
-	{ "k1", "N*s/m", 5.0, 0.0, 1e4, "viscous damping of element 1", OFF(ch[0].k) },
-	{ "k2", "N*s/m", 5.0, 0.0, 1e4, "viscous damping of element 2", OFF(ch[1].k) },
+	{ "c1", "N/m", 4435.48, 0.0, 1e6, "spring rate of element 1", OFF(ch[0].c) },
+	{ "c2", "N/m", 4435.48, 0.0, 1e6, "spring rate of element 2", OFF(ch[1].c) },
+	{ "k1", "N*s/m", 11.6593, 0.0, 1e4, "viscous damping of element 1", OFF(ch[0].k) },
+	{ "k2", "N*s/m", 11.6593, 0.0, 1e4, "viscous damping of element 2", OFF(ch[1].k) },
 	{ "c3", "N/m", 5900.0, 0.0, 1e6, "synchronising link spring rate (0 = no link)", OFF(c3) },
 	{ "k3", "N*s/m", 30.0, 0.0, 1e4, "synchronising link damping (0 = no link)", OFF(k3) },
-	{ "rs1", "m", 0.025, 1e-3, 0.2, "seat radius 1: exhaust gap area 2*pi*rs1*x1",
+	{ "rs1", "m", 0.00281677, 1e-3, 0.2, "seat radius 1: exhaust gap area 2*pi*rs1*x1",
 	  OFF(ch[0].rs) },
-	{ "rs2", "m", 0.025, 1e-3, 0.2, "seat radius 2: exhaust gap area 2*pi*rs2*x2",
+	{ "rs2", "m", 0.00281677, 1e-3, 0.2, "seat radius 2: exhaust gap area 2*pi*rs2*x2",
 	  OFF(ch[1].rs) },
-	{ "rx1", "m", 0.010, 1e-3, 0.2, "exhaust port radius 1: gap area saturates at pi*rx1^2",
-	  OFF(ch[0].rx) },
-	{ "rx2", "m", 0.010, 1e-3, 0.2, "exhaust port radius 2: gap area saturates at pi*rx2^2",
-	  OFF(ch[1].rx) },
-	{ "mu", "1", 0.8, 0.05, 1.0, "discharge coefficient of the supply throttles", OFF(mu) },
-	{ "mue", "1", 0.6, 0.05, 1.0, "discharge coefficient of the exhaust gaps", OFF(mue) },
-	{ "beta", "1", 1.4, 1.0, 1.67, "polytropic exponent of the chamber gas (Eq. 9)",
+	{ "rx1", "m", 0.00746227, 1e-3, 0.2,
+	  "exhaust port radius 1: gap area saturates at pi*rx1^2", OFF(ch[0].rx) },
+	{ "rx2", "m", 0.00746227, 1e-3, 0.2,
+	  "exhaust port radius 2: gap area saturates at pi*rx2^2", OFF(ch[1].rx) },
+	{ "mu", "1", 0.994656, 0.05, 1.0, "discharge coefficient of the supply throttles",
+	  OFF(mu) },
+	{ "mue", "1", 0.323659, 0.05, 1.0, "discharge coefficient of the exhaust gaps", OFF(mue) },
+	{ "beta", "1", 1.24132, 1.0, 1.67, "polytropic exponent of the chamber gas (Eq. 9)",
 	  OFF(beta) },
 	{ "kap", "1", 1.4, 1.1, 1.67, "isentropic exponent of air in the orifice law", OFF(kap) },
 	{ "rgas", "J/(kg*K)", 287.0, 100.0, 5000.0, "specific gas constant of the supply gas",
 	  OFF(rgas) },
 	{ "ts", "K", 293.15, 200.0, 500.0, "supply gas temperature", OFF(ts) },
 	{ "kc", "N/m", 2e6, 1e4, 1e8, "seat contact stiffness", OFF(kc) },
-	{ "cc", "N*s/m", 1000.0, 0.0, 1e5, "seat contact damping (push only, never sticks)",
+	{ "cc", "N*s/m", 1040.12, 0.0, 1e5, "seat contact damping (push only, never sticks)",
 	  OFF(cc) },
 	{ "sigl", "1", 0.995, 0.9, 0.99999, "pressure ratio above which orifice flow is laminar",
 	  OFF(sigl) },
@@ -87,6 +88,7 @@ int model_param_set(struct model_params *p, const char *key, double value)
 	if (!isfinite(value) || value < d->min || value > d->max)
 		return -ERANGE;
 	*param_slot(p, d) = value;
+	model_params_derive(p);
 	return 0;
 }
 
@@ -105,5 +107,6 @@ struct model_params model_params_default(void)
 	memset(&p, 0, sizeof(p));
 	for (size_t i = 0; i < NPARAM; i++)
 		*param_slot(&p, &model_param_table[i]) = model_param_table[i].def;
+	model_params_derive(&p);
 	return p;
 }

@@ -24,6 +24,13 @@ static int calib_one(const struct model_params *base, double duration, int run,
 	struct model_params p = *base;
 	double u[MODEL_NU];
 	int ci = run / 2, link = run % 2;
+	if (run >= 2 * MODEL_NCASES) {
+		int high = run == 2 * MODEL_NCASES + 1;
+		model_case_apply(&model_cases[0], !high, &p, u);
+		u[0] = (high ? CALIB_P_HIGH : CALIB_P1_LOW) * MODEL_PA;
+		u[1] = (high ? CALIB_P_HIGH : CALIB_P2_LOW) * MODEL_PA;
+		return plant_measure(&p, u, duration, INTEG_RK4, high ? res->high : res->low);
+	}
 	model_case_apply(&model_cases[ci], link, &p, u);
 	return plant_measure(&p, u, duration, INTEG_RK4, res->w[ci][link]);
 }
@@ -40,13 +47,13 @@ static void *calib_worker(void *arg)
 int plant_calib_eval(const struct model_params *base, double duration, struct calib_result *res)
 {
 	struct calib_job jobs[2] = {
-		{ base, duration, 0, 4, res, 0 },
-		{ base, duration, 4, 4, res, 0 },
+		{ base, duration, 0, 5, res, 0 },
+		{ base, duration, 5, 5, res, 0 },
 	};
 	pthread_t th;
 	int threaded = pthread_create(&th, NULL, calib_worker, &jobs[1]) == 0;
 	if (!threaded)
-		jobs[0].count = 8;
+		jobs[0].count = 10;
 	calib_worker(&jobs[0]);
 	if (threaded)
 		pthread_join(th, NULL);
@@ -84,6 +91,19 @@ double plant_calib_cost(const struct calib_result *res, int *nok)
 			c += entry_cost(&res->w[ci][1][j], e->a_link, e->f_link, &ok);
 			*nok += ok;
 		}
+	return c;
+}
+
+double plant_calib_regime_cost(const struct calib_result *res, int *nok)
+{
+	double c = 0.0;
+	*nok = 0;
+	for (int j = 0; j < 2; j++) {
+		int low_ok = res->low[j].sustained;
+		int high_ok = res->high[j].law == WAVE_AIR_CUSHION;
+		c += (low_ok ? 0.0 : 25.0) + (high_ok ? 0.0 : 25.0);
+		*nok += low_ok + high_ok;
+	}
 	return c;
 }
 
@@ -147,10 +167,16 @@ int plant_calib_main(int argc, char **argv)
 		fprintf(stderr, "vibro-plant calib: simulation failed: %s\n", strerror(-rc));
 		return 1;
 	}
-	int nok;
-	double cost = plant_calib_cost(&res, &nok);
+	int nok, rok;
+	double cost = plant_calib_cost(&res, &nok) + plant_calib_regime_cost(&res, &rok);
 	plant_calib_print(stdout, &res);
 	printf("\n%d of 16 entries within tolerance (f 10%%, A 30%%, character); cost %.3f\n", nok,
 	       cost);
+	for (int j = 0; j < 2; j++)
+		printf(
+		    "row-1 rig element %d: P/Pa = %.1f/%.1f with link: %s (want sustained); P/Pa "
+		    "= %.1f without: %s (want air_cushion)\n",
+		    j + 1, CALIB_P1_LOW, CALIB_P2_LOW, wave_law_name(res.low[j].law), CALIB_P_HIGH,
+		    wave_law_name(res.high[j].law));
 	return 0;
 }

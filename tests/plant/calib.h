@@ -11,14 +11,26 @@
 #define CALIB_FTOL     0.10 /* frequency tolerance of issue item 3 */
 #define CALIB_ATOL     0.30 /* amplitude tolerance of issue item 3 */
 
+/* Extra regime runs on the row-1 rig that keep the calibration physical
+ * (Section 4.4 and Figure 15): autovibration at the low end of the harmonic
+ * law (P1/Pa = 1.2, P2/Pa = 2.0, with the link), air cushion again at high
+ * supply. */
+#define CALIB_P1_LOW 1.2
+#define CALIB_P2_LOW 2.0
+#define CALIB_P_HIGH 8.0
+
 struct calib_result {
 	struct wave_result w[MODEL_NCASES][2][2]; /* [case][link][chamber] */
+	struct wave_result low[2];		  /* row-1 rig, link, CALIB_P1_LOW, CALIB_P2_LOW */
+	struct wave_result high[2];		  /* row-1 rig, no link, P/Pa = CALIB_P_HIGH */
 };
 
 /* Run all 8 cases (4 rows, link off/on) on two threads. */
 int plant_calib_eval(const struct model_params *base, double duration, struct calib_result *res);
 /* Sum of scaled squared errors; *nok = entries within tolerance (of 16). */
 double plant_calib_cost(const struct calib_result *res, int *nok);
+/* Regime checks (4 of them): cost 25 per miss, *nok = checks passed. */
+double plant_calib_regime_cost(const struct calib_result *res, int *nok);
 void plant_calib_print(FILE *out, const struct calib_result *res);
 
 #endif

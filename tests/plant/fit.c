@@ -20,7 +20,7 @@ struct fit_dim {
  * difference can be justified, and none is. */
 static const struct fit_dim fit_dims[] = {
 	{ "c", { "c1", "c2" }, 1000.0, 15000.0 }, { "k", { "k1", "k2" }, 0.0, 40.0 },
-	{ "rs", { "rs1", "rs2" }, 0.003, 0.04 },  { "rx", { "rx1", "rx2" }, 0.002, 0.03 },
+	{ "rs", { "rs1", "rs2" }, 0.001, 0.03 },  { "rx", { "rx1", "rx2" }, 0.001, 0.02 },
 	{ "mu", { "mu", NULL }, 0.3, 1.0 },	  { "mue", { "mue", NULL }, 0.3, 1.0 },
 	{ "beta", { "beta", NULL }, 1.0, 1.4 },	  { "cc", { "cc", NULL }, 100.0, 3000.0 },
 };
@@ -62,12 +62,15 @@ static double fit_cost(const struct model_params *base, const double *z, int *no
 		*nok = 0;
 		return 1e9;
 	}
-	return plant_calib_cost(&res, nok) + pen;
+	int rok;
+	double c = plant_calib_cost(&res, nok) + plant_calib_regime_cost(&res, &rok) + pen;
+	*nok += rok;
+	return c;
 }
 
 static void fit_print(const char *tag, const double *z, double cost, int nok)
 {
-	printf("%s cost %.3f ok %d/16:", tag, cost, nok);
+	printf("%s cost %.3f ok %d/20:", tag, cost, nok);
 	for (int d = 0; d < NDIM; d++)
 		printf(" %s=%.6g", fit_dims[d].name,
 		       fit_dims[d].lo +

@@ -17,6 +17,7 @@ static void plant_usage(FILE *out)
 		     "  params  the parameter table (--markdown for docs/model.md)\n"
 		     "  calib   the model against Table 1 rows 1-4 of the paper\n"
 		     "  fit     reproducible calibration search\n"
+		     "  bench   speed of the real-time integrator\n"
 		     "  --help, --version\n");
 }
 
@@ -47,6 +48,8 @@ int main(int argc, char **argv)
 		return plant_calib_main(argc - 1, argv + 1);
 	if (strcmp(cmd, "fit") == 0)
 		return plant_fit_main(argc - 1, argv + 1);
+	if (strcmp(cmd, "bench") == 0)
+		return plant_bench_main(argc - 1, argv + 1);
 	fprintf(stderr, "vibro-plant: unknown command '%s'; try vibro-plant --help\n", cmd);
 	return 2;
 }

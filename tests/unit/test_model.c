@@ -197,7 +197,7 @@ static void test_seat_contact_loses_energy_without_chatter(void **st)
 	p.ch[0].lk = 0.5;
 	p.mue = 0.05;
 	p.ch[0].k = 0.0;
-	p.ch[0].lt = 0.0;
+	p.ch[0].lt = 2e-3; /* preload: at rest the element sits on its seat */
 	p.c3 = p.k3 = 0.0;
 	double x[MODEL_NX], t = 0.0, e_prev = INFINITY;
 	int contacts = 0, in_contact = 0;
@@ -242,6 +242,92 @@ static void test_rk4_agrees_with_reference(void **st)
 		}
 }
 
+/* ---- calibration: Table 1 rows 1-4 (issue item 3) -------------------------- */
+static void check_entry(int row, int ch, int link, const struct wave_result *w, double a_t,
+			double f_t)
+{
+	int want = a_t > 0.0;
+	double f = want ? w->f : w->f_raw;
+	if (w->sustained != want)
+		fail_msg("row %d chamber %d link %d: %s, paper %s", row, ch, link,
+			 w->sustained ? "sustained" : "fading", want ? "sustained" : "fading");
+	if (!(fabs(f / f_t - 1.0) <= 0.10))
+		fail_msg("row %d chamber %d link %d: f = %.2f Hz, paper %.2f Hz (10%%)", row, ch,
+			 link, f, f_t);
+	if (want && !(fabs(w->a / a_t - 1.0) <= 0.30))
+		fail_msg("row %d chamber %d link %d: A = %.2f mm, paper %.2f mm (30%%)", row, ch,
+			 link, w->a * 1e3, a_t * 1e3);
+}
+
+static void test_calibration_table1_rows_1_to_4(void **st)
+{
+	(void)st;
+	for (int ci = 0; ci < MODEL_NCASES; ci++)
+		for (int link = 0; link < 2; link++) {
+			struct model_params p = model_params_default();
+			double u[MODEL_NU];
+			struct wave_result w[2];
+			model_case_apply(&model_cases[ci], link, &p, u);
+			measure(&p, u[0] / MODEL_PA, u[1] / MODEL_PA, INTEG_RK4, w);
+			for (int j = 0; j < 2; j++) {
+				const struct model_case_entry *e = &model_cases[ci].ch[j];
+				check_entry(model_cases[ci].row, j + 1, link, &w[j],
+					    link ? e->a_link : e->a, link ? e->f_link : e->f);
+			}
+			/* With the link both elements run at one frequency. */
+			if (link)
+				assert_near(w[0].f_raw, w[1].f_raw, 0.005 * w[1].f_raw);
+		}
+}
+
+/* ---- Section 4.4 and Figure 15 --------------------------------------------- */
+static void test_harmonic_law(void **st)
+{
+	(void)st;
+	/* lk1 = lk2 = 40 mm, m1 = 1.0, m2 = 1.5 kg, with the link (the default rig). */
+	static const double pts[][2] = {
+		{ 1.2, 2.0 }, { 1.4, 1.8 }, { 1.6, 1.6 }, { 1.6, 2.0 }, { 1.9, 2.0 }
+	};
+	for (size_t i = 0; i < sizeof(pts) / sizeof(pts[0]); i++) {
+		struct model_params p = model_params_default();
+		struct wave_result w[2];
+		measure(&p, pts[i][0], pts[i][1], INTEG_RK4, w);
+		for (int j = 0; j < 2; j++)
+			if (w[j].law != WAVE_HARMONIC)
+				fail_msg(
+				    "P/Pa = %.1f/%.1f element %d: %s (THD %.3f, AM %.3f), want "
+				    "harmonic",
+				    pts[i][0], pts[i][1], j + 1, wave_law_name(w[j].law), w[j].thd,
+				    w[j].am);
+	}
+}
+
+enum { SEQ_REST, SEQ_CUSHION, SEQ_VIBRATION };
+
+static void test_regime_sequence_figure15(void **st)
+{
+	(void)st;
+	static const double ps[] = { 1.0, 1.05, 1.1, 1.2, 1.4, 1.6, 2.0,
+				     2.5, 3.0,	4.0, 5.0, 6.0, 8.0 };
+	int seq[16], n = 0;
+	for (size_t i = 0; i < sizeof(ps) / sizeof(ps[0]); i++) {
+		struct model_params p = model_params_default();
+		struct wave_result w[2];
+		measure(&p, ps[i], ps[i], INTEG_RK4, w);
+		/* The working body is element 2 (paper, Section 4.3). */
+		int r = w[1].law == WAVE_IDLE	       ? SEQ_REST
+			: w[1].law == WAVE_AIR_CUSHION ? SEQ_CUSHION
+						       : SEQ_VIBRATION;
+		if (n == 0 || seq[n - 1] != r)
+			seq[n++] = r;
+	}
+	assert_int_equal(n, 4);
+	assert_int_equal(seq[0], SEQ_REST);
+	assert_int_equal(seq[1], SEQ_CUSHION);
+	assert_int_equal(seq[2], SEQ_VIBRATION);
+	assert_int_equal(seq[3], SEQ_CUSHION);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -253,6 +339,9 @@ int main(void)
 		cmocka_unit_test(test_dp45_meets_tolerance),
 		cmocka_unit_test(test_seat_contact_loses_energy_without_chatter),
 		cmocka_unit_test(test_rk4_agrees_with_reference),
+		cmocka_unit_test(test_calibration_table1_rows_1_to_4),
+		cmocka_unit_test(test_harmonic_law),
+		cmocka_unit_test(test_regime_sequence_figure15),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
