@@ -350,7 +350,8 @@ static void perr(struct cfg_parse *p, int status, const char *fmt, ...)
 		return;
 	p->err = status;
 	p->err_line = p->line;
-	int n = snprintf(p->msg, p->msglen, "%s:%u: ", p->name, p->line);
+	int n = p->line ? snprintf(p->msg, p->msglen, "%s:%u: ", p->name, p->line)
+			: snprintf(p->msg, p->msglen, "%s: ", p->name);
 	if (n < 0 || (size_t)n >= p->msglen)
 		return;
 	va_list ap;
@@ -961,7 +962,7 @@ static int run_parse(struct cfg_parse *p, struct vibro_config *out)
 		perr(p, CONFIG_E_IO, "inih could not parse (status %d)", ret);
 	}
 	if (p->file && ferror(p->file) && !p->err) {
-		perr(p, CONFIG_E_IO, "read error: %s; check the file and its disk",
+		perr(p, CONFIG_E_IO, "read error: %s; give a readable regular file",
 		     strerror(errno));
 	}
 	if (p->err)
@@ -1019,6 +1020,39 @@ int config_load(const char *path, struct vibro_config *out, char *err, size_t er
 	int rc = run_parse(&p, out);
 	fclose(f);
 	return rc;
+}
+
+int config_set(struct vibro_config *cfg, const char *section, const char *key, const char *value,
+	       char *err, size_t errlen)
+{
+	char dummy[1];
+	if (!err || !errlen) {
+		err = dummy;
+		errlen = sizeof(dummy);
+	}
+	err[0] = 0;
+	if (!cfg || !section || !key || !value) {
+		snprintf(err, errlen, "config_set: missing argument");
+		return CONFIG_E_ARG;
+	}
+	struct vibro_config tmp = *cfg;
+	struct cfg_parse p = { .cfg = &tmp, .name = "command line", .msg = err, .msglen = errlen };
+	if (!known_section(section, strlen(section))) {
+		char known[160];
+		list_sections(known, sizeof(known));
+		perr(&p, CONFIG_E_SECTION, "unknown section [%s]; the sections are %s", section,
+		     known);
+		return p.err;
+	}
+	cfg_handler(&p, section, key, value);
+	if (p.err)
+		return p.err;
+	struct blame b = { p.name, NULL, err, errlen };
+	int rc = validate(&tmp, &b);
+	if (rc)
+		return rc;
+	*cfg = tmp;
+	return CONFIG_OK;
 }
 
 /* ---- queries ---------------------------------------------------------------- */

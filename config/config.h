@@ -130,6 +130,12 @@ int config_load(const char *path, struct vibro_config *out, char *err, size_t er
 /* The same from a string; name is used in messages in place of a file name. */
 int config_load_string(const char *text, const char *name, struct vibro_config *out, char *err,
 		       size_t errlen);
+/* Set one key of an already loaded config, as from the command line (e.g.
+ * vibrod -i IFACE is config_set(cfg, "can", "interface", IFACE)): the same
+ * parsing, range and cross-field checks as in a file; messages start with
+ * "command line: ".  On error cfg is unchanged. */
+int config_set(struct vibro_config *cfg, const char *section, const char *key, const char *value,
+	       char *err, size_t errlen);
 /* Cross-field checks of a complete config (also run by the loaders); on error
  * one line naming the key.  Pure. */
 int config_validate(const struct vibro_config *cfg, char *err, size_t errlen);

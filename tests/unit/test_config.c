@@ -153,6 +153,9 @@ static void test_empty_file_gives_defaults(void **state)
 	ini_of(&d, &b);
 	assert_same_text(a.buf, b.buf);
 	assert_int_equal(load("; only a comment\n# another\n\n[can]\n", &c), CONFIG_OK);
+	/* DOS line ends and a UTF-8 byte order mark are fine */
+	assert_int_equal(load("\xef\xbb\xbf[control]\r\ntick_hz = 500\r\n", &c), CONFIG_OK);
+	assert_int_equal(c.control.tick_hz, 500);
 }
 
 /* ---- every key ------------------------------------------------------------------ */
@@ -495,6 +498,26 @@ static void test_failed_load_keeps_config(void **state)
 	assert_int_equal(c.control.tick_hz, 777);
 }
 
+static void test_config_set(void **state)
+{
+	(void)state;
+	struct vibro_config c;
+	config_defaults(&c);
+	assert_int_equal(config_set(&c, "can", "interface", "vcan1", err, sizeof(err)), CONFIG_OK);
+	assert_string_equal(c.can.interface, "vcan1");
+	assert_int_equal(config_set(&c, "rig", "lk1", "0.01", err, sizeof(err)), CONFIG_OK);
+	assert_true(c.rig.ch[0].lk == 0.01);
+	assert_int_equal(config_set(&c, "can", "interface", "a/b", err, sizeof(err)),
+			 CONFIG_E_VALUE);
+	assert_non_null(strstr(err, "command line: [can] interface = a/b"));
+	assert_string_equal(c.can.interface, "vcan1");
+	assert_int_equal(config_set(&c, "nodes", "reg1_id", "0x11", err, sizeof(err)),
+			 CONFIG_E_CONFLICT);
+	assert_int_equal(c.proto.node[PROTO_NODE_REG1], 0x10);
+	assert_int_equal(config_set(&c, "canbus", "x", "1", err, sizeof(err)), CONFIG_E_SECTION);
+	assert_non_null(strstr(err, "[canbus]"));
+}
+
 /* ---- queries --------------------------------------------------------------------- */
 
 static void test_mode_supply_and_laws(void **state)
@@ -628,6 +651,7 @@ int main(void)
 		cmocka_unit_test(test_conflicts_name_the_key),
 		cmocka_unit_test(test_syntax_and_io_errors),
 		cmocka_unit_test(test_failed_load_keeps_config),
+		cmocka_unit_test(test_config_set),
 		cmocka_unit_test(test_mode_supply_and_laws),
 		cmocka_unit_test(test_write_ini_round_trip),
 		cmocka_unit_test(test_example_text_loads_as_defaults),
