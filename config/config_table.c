@@ -143,16 +143,22 @@ static const struct config_key config_key_table[] = {
 	  0 },
 
 	/* [modes]: defaults from the paper's conditions (Section 4.4, Table 1
-	 * row 1, Figure 15) as gauge Pa; check them against `vibro-plant map`
-	 * for your rig.  Idle is always 0/0. */
+	 * row 1, Figure 15) as gauge Pa.  Checked with `vibro-plant map` on the
+	 * default (calibrated row-1) rig, 2 s runs: 1.1/1.1 is air cushion,
+	 * 1.6/2.0 harmonic at 16.3 Hz, 5/5 air cushion.  The non-harmonic and
+	 * pulsating values are the paper's for its other geometries; the
+	 * default rig cannot show them (lk1 == lk2), and the model as calibrated
+	 * today shows air cushion there too, so take them from the map of your
+	 * rig.  Idle is always 0/0. */
 	SUPPLY("air_cushion", CONFIG_REGIME_AIR_CUSHION, 10 * KPA, 10 * KPA,
 	       "air cushion (P1 of Figure 15: lifted, below self-excitation)"),
 	SUPPLY("autovibration_harmonic", CONFIG_REGIME_HARMONIC, 60 * KPA, 100 * KPA,
 	       "autovibration, harmonic law (paper: P/Pa 1.6 and 2.0)"),
 	SUPPLY("autovibration_non_harmonic", CONFIG_REGIME_NON_HARMONIC, 50 * KPA, 60 * KPA,
 	       "autovibration, non-harmonic law (paper: P/Pa 1.5 and 1.6, needs lk1 != lk2)"),
-	SUPPLY("pulsating", CONFIG_REGIME_PULSATING, 0, 250 * KPA,
-	       "pulsating law (paper: P1/Pa 1.0, P2/Pa above 3.0)"),
+	SUPPLY(
+	    "pulsating", CONFIG_REGIME_PULSATING, 0, 250 * KPA,
+	    "pulsating law (paper: P1/Pa 1.0, P2/Pa above 3.0, rig lk1 10 mm, lk2 30 mm, 1.57 kg)"),
 	SUPPLY("air_cushion_high", CONFIG_REGIME_AIR_CUSHION_HIGH, 400 * KPA, 400 * KPA,
 	       "air cushion at high pressure (P3 of Figure 15)"),
 	{ "modes", "autovibration_law", CONFIG_T_LAW, "", 0, "harmonic", 0, 0,
