@@ -340,6 +340,15 @@ struct cfg_parse {
 	unsigned key_line[MAX_TRACKED]; /* where each key was set, 0 = not set */
 };
 
+/* Messages go to one log line: a value with control characters in it (a
+ * stray CR) must not break it. */
+static void one_line(char *msg)
+{
+	for (; *msg; msg++)
+		if ((unsigned char)*msg < 0x20 || *msg == 0x7f)
+			*msg = '?';
+}
+
 static void perr(struct cfg_parse *p, int status, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
@@ -358,6 +367,7 @@ static void perr(struct cfg_parse *p, int status, const char *fmt, ...)
 	va_start(ap, fmt);
 	vsnprintf(p->msg + n, p->msglen - (size_t)n, fmt, ap);
 	va_end(ap);
+	one_line(p->msg);
 }
 
 static int src_getc(struct cfg_parse *p)
@@ -795,6 +805,7 @@ static int conflict(const struct blame *b, const struct vibro_config *cfg, const
 		vsnprintf(b->msg + n, b->msglen - (size_t)n, fmt, ap);
 		va_end(ap);
 	}
+	one_line(b->msg);
 	return CONFIG_E_CONFLICT;
 }
 

@@ -634,6 +634,70 @@ static void test_man_page_has_every_key(void **state)
 	}
 }
 
+/* Garbage built from config-like pieces never crashes the loader, and every
+ * rejection is one non-empty line naming the file. */
+static void test_garbage_is_rejected_cleanly(void **state)
+{
+	(void)state;
+	static const char *const piece[] = {
+		"[can]",
+		"[rig]",
+		"[program]",
+		"[",
+		"]",
+		"=",
+		" = ",
+		";",
+		"#",
+		"\n",
+		"\r\n",
+		"  ",
+		"tick_hz",
+		"step",
+		"m1",
+		"0x",
+		"1e309",
+		"-",
+		"autovibration:",
+		"until_confirmed",
+		"interface",
+		"vcan0",
+		"\xff",
+		"\r",
+		"\t",
+		"\x1b",
+		"freq=",
+		"true",
+		"[control]",
+		"12345678901234567890",
+	};
+	const size_t np = sizeof(piece) / sizeof(piece[0]);
+	static char text[2048];
+	uint32_t seed = 12345;
+	struct vibro_config c;
+	for (int iter = 0; iter < 3000; iter++) {
+		size_t n = 0;
+		int len = 1 + (int)(seed % 40);
+		for (int j = 0; j < len; j++) {
+			seed = seed * 1103515245u + 12345u;
+			const char *pc = piece[(seed >> 8) % np];
+			size_t l = strlen(pc);
+			if (n + l + 1 >= sizeof(text))
+				break;
+			memcpy(text + n, pc, l);
+			n += l;
+		}
+		text[n] = 0;
+		int rc = load(text, &c);
+		assert_true(rc <= CONFIG_OK && rc >= CONFIG_E_ARG);
+		if (rc != CONFIG_OK) {
+			assert_true(strncmp(err, NAME, strlen(NAME)) == 0);
+			for (const char *e = err; *e; e++)
+				assert_true((unsigned char)*e >= 0x20);
+		}
+	}
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -657,6 +721,7 @@ int main(void)
 		cmocka_unit_test(test_example_text_loads_as_defaults),
 		cmocka_unit_test(test_example_file_loads_as_defaults),
 		cmocka_unit_test(test_man_page_has_every_key),
+		cmocka_unit_test(test_garbage_is_rejected_cleanly),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
