@@ -123,9 +123,10 @@ struct vibro_config {
  * proto_config_default(), [rig] from model_params_default(). */
 void config_defaults(struct vibro_config *cfg);
 
-/* Defaults, then the file at path.  Returns CONFIG_OK or a negative enum
- * config_status; on error out is unspecified (keep the old config) and err
- * holds ONE line: "FILE:LINE: [section] key = value: reason; what to do". */
+/* Defaults, then the file at path, then config_validate().  Returns CONFIG_OK
+ * or a negative enum config_status; on error *out is left as it was (a reload
+ * keeps the running config), err holds ONE line "FILE:LINE: [section] key =
+ * value: reason; what to do", and for CONFIG_E_IO errno is fopen's. */
 int config_load(const char *path, struct vibro_config *out, char *err, size_t errlen);
 /* The same from a string; name is used in messages in place of a file name. */
 int config_load_string(const char *text, const char *name, struct vibro_config *out, char *err,
