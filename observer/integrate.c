@@ -163,6 +163,10 @@ int integ_model_run(const struct model_params *p, const double u[MODEL_NU], stru
 	double t = 0.0;
 	if (!(r->h > 0.0) || !(r->dt >= r->h) || !r->x1)
 		return -EINVAL;
+	/* RK4 takes whole steps per sample: a fractional ratio would stretch
+	 * the time base of the record. */
+	if (fabs(r->dt / r->h - round(r->dt / r->h)) > 1e-9)
+		return -EINVAL;
 	if (ns > r->cap)
 		return -ENOSPC;
 	integ_dp45_init(&dp, r->rtol, r->rtol, r->h);

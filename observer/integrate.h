@@ -8,8 +8,10 @@
 #include "observer/model.h"
 
 #define INTEG_MAX_N 8
-/* Real-time step of the observer and of the plant [s] (docs/model.md). */
-#define INTEG_RT_STEP 1.0e-4
+/* Real-time step of the observer and of the plant [s] (docs/model.md):
+ * 4 kHz, two steps per 2 kHz record sample, within 0.5 % in frequency and
+ * 1 % in amplitude of the Dormand–Prince reference. */
+#define INTEG_RT_STEP 2.5e-4
 
 /* dx = f(t, x); returns 0 or a negative errno that aborts the step. */
 typedef int (*integ_rhs_fn)(double t, const double *x, double *dx, void *ctx);

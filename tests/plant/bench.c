@@ -5,10 +5,10 @@
 
 #include "tests/plant/plant.h"
 
-static double bench_now(void)
+static double bench_clock(clockid_t id)
 {
 	struct timespec t;
-	clock_gettime(CLOCK_MONOTONIC, &t);
+	clock_gettime(id, &t);
 	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
@@ -34,15 +34,19 @@ int plant_bench_main(int argc, char **argv)
 	long steps = (long)(seconds / INTEG_RT_STEP);
 	plant_rig_supply(&rig, ctx.u);
 	model_rest_state(x);
-	double t0 = bench_now();
+	double t0 = bench_clock(CLOCK_MONOTONIC), c0 = bench_clock(CLOCK_PROCESS_CPUTIME_ID);
 	for (long i = 0; i < steps; i++, t += INTEG_RT_STEP)
 		if (integ_rk4_step(integ_model_rhs, &ctx, t, x, MODEL_NX, INTEG_RT_STEP) < 0) {
 			fprintf(stderr, "vibro-plant bench: the model failed at t = %.4f s\n", t);
 			return 1;
 		}
-	double wall = bench_now() - t0;
-	printf("rk4 h=%g s: %.0f simulated s in %.3f s wall on one core = %.0f x real time "
-	       "(%.0f ns per step)\n",
-	       INTEG_RT_STEP, seconds, wall, seconds / wall, 1e9 * wall / (double)steps);
+	double wall = bench_clock(CLOCK_MONOTONIC) - t0;
+	double cpu = bench_clock(CLOCK_PROCESS_CPUTIME_ID) - c0;
+	/* CPU time as well: on a shared machine the wall clock counts the
+	 * other processes too. */
+	printf("rk4 h=%g s: %.0f simulated s in %.3f s wall (%.3f s CPU) on one core = %.0f x real "
+	       "time by wall clock, %.0f x by CPU time (%.0f ns per step)\n",
+	       INTEG_RT_STEP, seconds, wall, cpu, seconds / wall, seconds / cpu,
+	       1e9 * cpu / (double)steps);
 	return 0;
 }

@@ -12,14 +12,15 @@
 
 struct calib_job {
 	const struct model_params *base;
+	enum integ_method method;
 	double duration;
 	int first, count; /* run indices: run = 2*case + link */
 	struct calib_result *res;
 	int rc;
 };
 
-static int calib_one(const struct model_params *base, double duration, int run,
-		     struct calib_result *res)
+static int calib_one(const struct model_params *base, enum integ_method method, double duration,
+		     int run, struct calib_result *res)
 {
 	struct model_params p = *base;
 	double u[MODEL_NU];
@@ -29,10 +30,10 @@ static int calib_one(const struct model_params *base, double duration, int run,
 		model_case_apply(&model_cases[0], !high, &p, u);
 		u[0] = (high ? CALIB_P_HIGH : CALIB_P1_LOW) * MODEL_PA;
 		u[1] = (high ? CALIB_P_HIGH : CALIB_P2_LOW) * MODEL_PA;
-		return plant_measure(&p, u, duration, INTEG_RK4, high ? res->high : res->low);
+		return plant_measure(&p, u, duration, method, high ? res->high : res->low);
 	}
 	model_case_apply(&model_cases[ci], link, &p, u);
-	return plant_measure(&p, u, duration, INTEG_RK4, res->w[ci][link]);
+	return plant_measure(&p, u, duration, method, res->w[ci][link]);
 }
 
 static void *calib_worker(void *arg)
@@ -40,15 +41,16 @@ static void *calib_worker(void *arg)
 	struct calib_job *j = arg;
 	j->rc = 0;
 	for (int r = j->first; r < j->first + j->count && j->rc == 0; r++)
-		j->rc = calib_one(j->base, j->duration, r, j->res);
+		j->rc = calib_one(j->base, j->method, j->duration, r, j->res);
 	return NULL;
 }
 
-int plant_calib_eval(const struct model_params *base, double duration, struct calib_result *res)
+int plant_calib_eval(const struct model_params *base, enum integ_method method, double duration,
+		     struct calib_result *res)
 {
 	struct calib_job jobs[2] = {
-		{ base, duration, 0, 5, res, 0 },
-		{ base, duration, 5, 5, res, 0 },
+		{ base, method, duration, 0, 5, res, 0 },
+		{ base, method, duration, 5, 5, res, 0 },
 	};
 	pthread_t th;
 	int threaded = pthread_create(&th, NULL, calib_worker, &jobs[1]) == 0;
@@ -107,6 +109,41 @@ double plant_calib_regime_cost(const struct calib_result *res, int *nok)
 	return c;
 }
 
+/* Section 4.4: lk1 = 10, lk2 = 40 mm, P/Pa = 1.5/1.6 (non-harmonic); lk1 =
+ * 10, lk2 = 30 mm, m2 = 1.57 kg, P/Pa = 1.0/3.5 (pulsating); both with the
+ * row-1 rig otherwise and the link on. */
+static void law_rig(int which, struct model_params *p, double u[MODEL_NU])
+{
+	model_case_apply(&model_cases[0], 1, p, u);
+	p->ch[0].lk = 0.010;
+	p->ch[1].lk = which ? 0.030 : 0.040;
+	if (which)
+		p->ch[1].m = 1.57;
+	u[0] = (which ? 1.0 : 1.5) * MODEL_PA;
+	u[1] = (which ? 3.5 : 1.6) * MODEL_PA;
+}
+
+double plant_calib_law_cost(const struct model_params *base, double duration, int *nok,
+			    struct wave_result w[2])
+{
+	struct wave_limits lim = wave_limits_default();
+	double c = 0.0;
+	*nok = 0;
+	for (int which = 0; which < 2; which++) {
+		struct model_params p = *base;
+		double u[MODEL_NU];
+		struct wave_result r[2];
+		law_rig(which, &p, u);
+		if (plant_measure(&p, u, duration, INTEG_RK4, r) < 0)
+			return 50.0;
+		w[which] = r[1];
+		double m = which ? r[1].am / lim.am_max : r[1].thd / lim.thd_max;
+		c += r[1].sustained ? 25.0 * fmax(0.0, 1.1 - m) : 25.0 + 5.0;
+		*nok += r[1].law == (which ? WAVE_PULSATING : WAVE_NON_HARMONIC);
+	}
+	return c;
+}
+
 static void print_cell(FILE *out, const struct wave_result *w, double a_t, double f_t)
 {
 	int ok;
@@ -146,6 +183,7 @@ int plant_calib_main(int argc, char **argv)
 {
 	struct plant_rig rig;
 	double duration = CALIB_DURATION;
+	enum integ_method method = INTEG_RK4;
 	plant_rig_default(&rig);
 	for (int i = 1; i < argc; i++) {
 		if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
@@ -153,16 +191,18 @@ int plant_calib_main(int argc, char **argv)
 				return 2;
 		} else if (strcmp(argv[i], "--duration") == 0 && i + 1 < argc) {
 			duration = atof(argv[++i]);
+		} else if (strcmp(argv[i], "--method") == 0 && i + 1 < argc) {
+			method = strcmp(argv[++i], "dp45") == 0 ? INTEG_DP45 : INTEG_RK4;
 		} else {
 			fprintf(stderr,
 				"vibro-plant calib: unknown argument '%s'; usage: vibro-plant "
-				"calib [--set KEY=VALUE]... [--duration S]\n",
+				"calib [--set KEY=VALUE]... [--duration S] [--method rk4|dp45]\n",
 				argv[i]);
 			return 2;
 		}
 	}
 	struct calib_result res;
-	int rc = plant_calib_eval(&rig.p, duration, &res);
+	int rc = plant_calib_eval(&rig.p, method, duration, &res);
 	if (rc < 0) {
 		fprintf(stderr, "vibro-plant calib: simulation failed: %s\n", strerror(-rc));
 		return 1;
@@ -172,6 +212,13 @@ int plant_calib_main(int argc, char **argv)
 	plant_calib_print(stdout, &res);
 	printf("\n%d of 16 entries within tolerance (f 10%%, A 30%%, character); cost %.3f\n", nok,
 	       cost);
+	struct wave_result lw[2];
+	plant_calib_law_cost(&rig.p, duration, &rok, lw);
+	printf("non-harmonic law (lk1 10 mm, P/Pa 1.5/1.6, link): element 2 %s, THD %.3f\n",
+	       wave_law_name(lw[0].law), lw[0].thd);
+	printf("pulsating law (lk 10/30 mm, m2 1.57 kg, P/Pa 1.0/3.5, link): element 2 %s, AM "
+	       "%.3f\n",
+	       wave_law_name(lw[1].law), lw[1].am);
 	for (int j = 0; j < 2; j++)
 		printf(
 		    "row-1 rig element %d: P/Pa = %.1f/%.1f with link: %s (want sustained); P/Pa "

@@ -4,6 +4,7 @@
 
 #include <stdio.h>
 
+#include "observer/integrate.h"
 #include "observer/model.h"
 #include "observer/waveform.h"
 
@@ -26,9 +27,16 @@ struct calib_result {
 };
 
 /* Run all 8 cases (4 rows, link off/on) on two threads. */
-int plant_calib_eval(const struct model_params *base, double duration, struct calib_result *res);
+int plant_calib_eval(const struct model_params *base, enum integ_method method, double duration,
+		     struct calib_result *res);
 /* Sum of scaled squared errors; *nok = entries within tolerance (of 16). */
 double plant_calib_cost(const struct calib_result *res, int *nok);
+/* The non-harmonic and pulsating laws of Section 4.4 (with the link), as
+ * graded costs (0 when element 2 follows the law, up to 25 each); *nok =
+ * laws reproduced (0..2); w gets element 2 of each run. */
+double plant_calib_law_cost(const struct model_params *base, double duration, int *nok,
+			    struct wave_result w[2]);
+
 /* Regime checks (4 of them): cost 25 per miss, *nok = checks passed. */
 double plant_calib_regime_cost(const struct calib_result *res, int *nok);
 void plant_calib_print(FILE *out, const struct calib_result *res);

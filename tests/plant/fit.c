@@ -50,6 +50,8 @@ static void fit_apply(const double *z, struct model_params *p)
 	}
 }
 
+static int fit_laws; /* set once by the command line before any search */
+
 static double fit_cost(const struct model_params *base, const double *z, int *nok)
 {
 	struct model_params p = *base;
@@ -58,19 +60,24 @@ static double fit_cost(const struct model_params *base, const double *z, int *no
 	fit_apply(z, &p);
 	for (int d = 0; d < NDIM; d++)
 		pen += 100.0 * (fmax(0.0, -z[d]) + fmax(0.0, z[d] - 1.0));
-	if (plant_calib_eval(&p, CALIB_DURATION, &res) < 0) {
+	if (plant_calib_eval(&p, INTEG_RK4, CALIB_DURATION, &res) < 0) {
 		*nok = 0;
 		return 1e9;
 	}
 	int rok;
 	double c = plant_calib_cost(&res, nok) + plant_calib_regime_cost(&res, &rok) + pen;
 	*nok += rok;
+	if (fit_laws) {
+		struct wave_result lw[2];
+		c += plant_calib_law_cost(&p, CALIB_DURATION, &rok, lw);
+		*nok += rok;
+	}
 	return c;
 }
 
 static void fit_print(const char *tag, const double *z, double cost, int nok)
 {
-	printf("%s cost %.3f ok %d/20:", tag, cost, nok);
+	printf("%s cost %.3f ok %d/%d:", tag, cost, nok, fit_laws ? 22 : 20);
 	for (int d = 0; d < NDIM; d++)
 		printf(" %s=%.6g", fit_dims[d].name,
 		       fit_dims[d].lo +
@@ -150,7 +157,7 @@ static int fit_usage(void)
 {
 	fprintf(stderr,
 		"usage: vibro-plant fit [--samples N] [--iter N] [--seed S] "
-		"[--set KEY=VALUE]...\n"
+		"[--laws] [--set KEY=VALUE]...\n"
 		"  searches the shared constants against Table 1 rows 1-4 (docs/model.md)\n");
 	return 2;
 }
@@ -168,6 +175,8 @@ int plant_fit_main(int argc, char **argv)
 			iters = atoi(argv[++i]);
 		else if (strcmp(argv[i], "--seed") == 0 && i + 1 < argc)
 			seed = (uint64_t)strtoull(argv[++i], NULL, 10) | 1u;
+		else if (strcmp(argv[i], "--laws") == 0)
+			fit_laws = 1;
 		else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
 			if (plant_rig_set(&rig, argv[++i]) < 0)
 				return 2;

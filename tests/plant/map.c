@@ -72,7 +72,9 @@ static int map_write_png(const struct map_job *j, const char *csv, const char *p
 	}
 	double d1 = j->n1 > 1 ? (j->b1 - j->a1) / (j->n1 - 1) : 0.1;
 	double d2 = j->n2 > 1 ? (j->b2 - j->a2) / (j->n2 - 1) : 0.1;
-	fprintf(g, "set terminal pngcairo size 900,700\nset output '%s'\n", png);
+	fprintf(
+	    g, "set terminal pngcairo size 1000,700\nset rmargin at screen 0.80\nset output '%s'\n",
+	    png);
 	fprintf(g, "set datafile separator ','\nset xlabel 'P1/Pa'\nset ylabel 'P2/Pa'\n");
 	fprintf(g, "set title 'vibro-plant map: law of element 2 (working body), %.2g s runs'\n",
 		j->duration);
