@@ -129,8 +129,11 @@ static int run_interval(const struct run_opts *o, struct run_io *io, struct inte
 			return rc;
 		if (o->method != INTEG_DP45)
 			*t += INTEG_RT_STEP;
-		if (io->trace)
-			run_trace_row(io->trace, *t, x, ctx.u);
+		if (io->trace) {
+			double un[MODEL_NU]; /* the supply at the row's own time */
+			run_supply(o, io, *t, un);
+			run_trace_row(io->trace, *t, x, un);
+		}
 	}
 	return 0;
 }

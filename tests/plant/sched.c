@@ -79,23 +79,28 @@ int plant_sched_load(struct plant_sched *s, const char *path)
 
 void plant_sched_at(const struct plant_sched *s, double t, double *p1, double *p2)
 {
-	size_t i = 0;
 	if (t <= s->t[0] || s->n == 1) {
-		i = t <= s->t[0] ? 0 : s->n - 1;
-		*p1 = s->p1[i];
-		*p2 = s->p2[i];
+		*p1 = s->p1[0];
+		*p2 = s->p2[0];
 		return;
 	}
-	while (i + 1 < s->n && s->t[i + 1] < t)
-		i++;
-	if (i + 1 == s->n) {
-		*p1 = s->p1[i];
-		*p2 = s->p2[i];
+	if (t >= s->t[s->n - 1]) {
+		*p1 = s->p1[s->n - 1];
+		*p2 = s->p2[s->n - 1];
 		return;
 	}
-	double a = (t - s->t[i]) / (s->t[i + 1] - s->t[i]);
-	*p1 = s->p1[i] + a * (s->p1[i + 1] - s->p1[i]);
-	*p2 = s->p2[i] + a * (s->p2[i + 1] - s->p2[i]);
+	/* Binary search: called at every integration step. */
+	size_t lo = 0, hi = s->n - 1;
+	while (hi - lo > 1) {
+		size_t mid = lo + (hi - lo) / 2;
+		if (s->t[mid] <= t)
+			lo = mid;
+		else
+			hi = mid;
+	}
+	double a = (t - s->t[lo]) / (s->t[hi] - s->t[lo]);
+	*p1 = s->p1[lo] + a * (s->p1[hi] - s->p1[lo]);
+	*p2 = s->p2[lo] + a * (s->p2[hi] - s->p2[lo]);
 }
 
 void plant_sched_free(struct plant_sched *s)
