@@ -158,7 +158,7 @@ static void print_cell(FILE *out, const struct wave_result *w, double a_t, doubl
 	else
 		snprintf(at, sizeof(at), "fading");
 	double f = w->sustained ? w->f : w->f_raw;
-	fprintf(out, " %s | %s | %.2f | %.2f | %+.0f%% | %s |", at, am, f_t, f,
+	fprintf(out, " %s | %s | %.2f | %.2f | %+.1f%% | %s |", at, am, f_t, f,
 		100.0 * (f / f_t - 1.0), ok ? "ok" : "MISS");
 }
 
