@@ -116,11 +116,14 @@ int canbus_recv(int sock, struct canfd_frame *frame, bool *fd, struct timespec *
 	if (n == 0)
 		return 0;
 	struct iovec iov = { .iov_base = frame, .iov_len = sizeof(*frame) };
-	char ctrl[CMSG_SPACE(sizeof(struct timespec))];
+	union { /* aligned for struct cmsghdr, as CMSG_FIRSTHDR expects */
+		char buf[CMSG_SPACE(sizeof(struct timespec))];
+		struct cmsghdr align;
+	} ctrl;
 	struct msghdr msg = { .msg_iov = &iov,
 			      .msg_iovlen = 1,
-			      .msg_control = ctrl,
-			      .msg_controllen = sizeof(ctrl) };
+			      .msg_control = ctrl.buf,
+			      .msg_controllen = sizeof(ctrl.buf) };
 	ssize_t r = recvmsg(sock, &msg, 0);
 	if (r < 0)
 		return errno == EAGAIN ? 0 : -errno;

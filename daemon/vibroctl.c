@@ -857,6 +857,64 @@ static int cmd_samples(const struct ctl *c, int argc, char **argv)
 	return 0;
 }
 
+/* Live decode of everything on the bus, one line per frame. */
+static int monitor_loop(const struct ctl *c, int s, bool json, unsigned long count)
+{
+	double deadline = count ? now_s() + c->timeout_s : 0;
+	unsigned long seen = 0;
+	while (!count || seen < count) {
+		int wait_ms = count ? (int)ceil(fmax(deadline - now_s(), 0) * 1000) : -1;
+		struct proto_candump r;
+		memset(&r, 0, sizeof(r));
+		struct timespec ts;
+		int rc = canbus_recv(s, &r.frame, &r.fd, &ts, wait_ms);
+		if (rc < 0) {
+			char why[300];
+			return ctl_fail("%s", canbus_strerror(rc, c->iface, why, sizeof(why)));
+		}
+		if (rc == 0)
+			return ctl_fail("monitor: %lu of %lu frames seen on %s within %.1f s", seen,
+					count, c->iface, c->timeout_s);
+		r.has_time = true;
+		r.sec = ts.tv_sec;
+		r.usec = (int32_t)(ts.tv_nsec / 1000);
+		snprintf(r.iface, sizeof(r.iface), "%s", c->iface);
+		print_decoded(c, &r, json);
+		fflush(stdout);
+		seen++;
+	}
+	return 0;
+}
+
+static int cmd_monitor(const struct ctl *c, int argc, char **argv)
+{
+	bool json = false;
+	unsigned long count = 0;
+	for (int i = 1; i < argc; i++) {
+		if (!strcmp(argv[i], "--json")) {
+			json = true;
+		} else if (!strcmp(argv[i], "--count")) {
+			if (i + 1 >= argc || !parse_uint(argv[i + 1], 1000000000UL, &count) ||
+			    !count)
+				return ctl_usage(
+				    "monitor --count: need a positive number of frames");
+			i++;
+		} else {
+			return ctl_usage("monitor: unknown argument '%s' (use --json, --count N)",
+					 argv[i]);
+		}
+	}
+	if (!c->iface)
+		return ctl_usage("this command needs the CAN interface: -i IFACE");
+	char why[300];
+	int s = canbus_open(c->iface, (c->fd ? CANBUS_FD : 0) | CANBUS_TIMESTAMPS);
+	if (s < 0)
+		return ctl_fail("%s", canbus_strerror(s, c->iface, why, sizeof(why)));
+	int rc = monitor_loop(c, s, json, count);
+	canbus_close(s);
+	return rc;
+}
+
 /* ---- main ------------------------------------------------------------------------- */
 
 struct ctl_command {
@@ -867,7 +925,7 @@ struct ctl_command {
 static const struct ctl_command commands[] = {
 	{ "mode", cmd_mode },	  { "target", cmd_target },   { "reset", cmd_reset },
 	{ "status", cmd_status }, { "decode", cmd_decode },   { "dbc", cmd_dbc },
-	{ "doc", cmd_doc },	  { "samples", cmd_samples },
+	{ "doc", cmd_doc },	  { "samples", cmd_samples }, { "monitor", cmd_monitor },
 };
 
 int main(int argc, char **argv)
@@ -878,8 +936,9 @@ int main(int argc, char **argv)
 	if (rc)
 		return rc < 0 ? 0 : rc;
 	if (optind >= argc)
-		return ctl_usage("no command given (mode, target, reset, status, decode, dbc, doc, "
-				 "samples)");
+		return ctl_usage(
+		    "no command given (mode, target, reset, status, monitor, decode, dbc, "
+		    "doc, samples)");
 	const char *name = argv[optind];
 	for (size_t i = 0; i < sizeof(commands) / sizeof(commands[0]); i++)
 		if (!strcmp(name, commands[i].name))

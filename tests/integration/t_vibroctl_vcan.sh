@@ -72,4 +72,22 @@ grep -q 'rejected MODE_CMD seq 9: LAW_UNREACHABLE' "$T/out" || fail "reject reas
 "$ctl" -i vcan0 --timeout 0.5 reset --seq 10 >/dev/null 2>"$T/err"
 [ $? -eq 1 ] || fail "reset without a reply must exit 1"
 grep -q 'no reply from vibrod to MODE_CMD seq 10 on vcan0' "$T/err" || fail "no-reply message: $(cat "$T/err")"
+
+# 7. monitor: live decode, classic and CAN FD (vcan0 needs MTU 72 for FD)
+mtu=$(cat /sys/class/net/vcan0/mtu)
+if [ "$mtu" != 72 ]; then
+	ip link set vcan0 down && ip link set vcan0 mtu 72 && ip link set vcan0 up ||
+		fail "cannot set vcan0 MTU 72 for CAN FD"
+fi
+"$ctl" -i vcan0 --fd --timeout 8 monitor --count 2 --json >"$T/mon" 2>&1 &
+pid=$!
+sleep 2
+cansend vcan0 710#05
+cansend vcan0 "2A0##1$(printf '01%0126d' 0)"
+wait $pid || fail "monitor --count 2 failed: $(cat "$T/mon")"
+if [ "$mtu" != 72 ]; then
+	ip link set vcan0 down && ip link set vcan0 mtu "$mtu" && ip link set vcan0 up
+fi
+grep -q '"iface":"vcan0","frame":"REG1_HB".*"state":"OPERATIONAL"' "$T/mon" || fail "monitor: heartbeat: $(cat "$T/mon")"
+grep -q '"frame":"ADC_SAMPLES_FD".*"seq":1,' "$T/mon" || fail "monitor: CAN FD samples: $(cat "$T/mon")"
 exit 0
