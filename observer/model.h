@@ -84,8 +84,9 @@ void model_rest_state(double x[MODEL_NX]);
 double model_orifice_flow(const struct model_params *p, double mua, double pu, double rhou,
 			  double pd, double rhod);
 
-/* Total mechanical + pneumatic-free energy is not conserved; this returns the
- * mechanical energy (kinetic + spring + link + contact) for tests. */
+/* Mechanical energy (kinetic + springs + link + seat contact) [J]: the gas
+ * exchanges work with it, so it is not conserved; the tests use it to show
+ * that a seat impact never adds energy. */
 double model_mech_energy(const struct model_params *p, const double x[MODEL_NX]);
 
 /* ---- parameter table: the single definition of every key ---------------- */

@@ -1,0 +1,47 @@
+#!/bin/sh
+# cli-test.sh — black-box checks of vibro-plant run/map/params (issue 7 item 5).
+# Usage: B=build-model sh tests/plant/cli-test.sh    (exit 0 = all passed)
+set -u
+B=${B:-build}
+P=$B/vibro-plant
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fails=0
+ok() { echo "ok - $1"; }
+bad() { echo "not ok - $1"; fails=$((fails + 1)); }
+expect_rc() { # want description cmd...
+	want=$1 desc=$2
+	shift 2
+	"$@" >"$T/out" 2>"$T/err"
+	rc=$?
+	if [ "$rc" -eq "$want" ]; then ok "$desc (exit $rc)"; else bad "$desc: exit $rc, want $want"; fi
+}
+[ -x "$P" ] || { echo "cli-test: $P not built" >&2; exit 1; }
+
+expect_rc 0 "run --json" "$P" run --json --duration 1
+if python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); c=d["chamber1"]; assert set(d)=={"chamber1","chamber2"}; assert isinstance(c["sustained"],bool) and c["law"] and c["A_m"]>0 and c["f_hz"]>0' "$T/out"; then
+	ok "run --json prints one object with A_m, f_hz, sustained, law"
+else
+	bad "run --json output: $(cat "$T/out")"
+fi
+expect_rc 2 "unknown key" "$P" run --set nosuch=1
+grep -q "nosuch" "$T/err" && [ "$(wc -l <"$T/err")" -eq 1 ] && ok "unknown key: one line naming it" || bad "unknown key message: $(cat "$T/err")"
+expect_rc 2 "value out of range" "$P" run --set m1=-1
+grep -q "m1.*0.01 .. 100" "$T/err" && ok "out of range names the range" || bad "range message: $(cat "$T/err")"
+expect_rc 2 "not a number" "$P" run --set c1=abc
+expect_rc 2 "--candump not available yet" "$P" run --candump "$T/c.log"
+printf 't_s,p1,p2\n0,1.0,1.0\n0.2,1.6,2.0\n' >"$T/s.csv"
+expect_rc 0 "run --schedule --trace" "$P" run --schedule "$T/s.csv" --duration 0.5 --trace "$T/t.csv"
+head -1 "$T/t.csv" | grep -q '^t_s,x1_m,v1_mps,x2_m,v2_mps,pk1_pa,pk2_pa,p1_pa,p2_pa' && ok "trace header" || bad "trace header: $(head -1 "$T/t.csv")"
+tail -1 "$T/t.csv" | grep -q ',160000,200000$' && ok "trace follows the schedule" || bad "trace end: $(tail -1 "$T/t.csv")"
+printf 't_s,p1,p2\n0,1.0\n' >"$T/bad.csv"
+expect_rc 2 "malformed schedule" "$P" run --schedule "$T/bad.csv"
+grep -q "bad.csv:2" "$T/err" && ok "schedule error names file:line" || bad "schedule message: $(cat "$T/err")"
+expect_rc 0 "map 3x3" "$P" map --p1 1:2:3 --p2 1:2:3 --duration 0.3 --out "$T/map"
+[ "$(wc -l <"$T/map/map.csv")" -eq 10 ] && ok "map csv has 9 points" || bad "map csv lines: $(wc -l <"$T/map/map.csv")"
+[ -s "$T/map/map.png" ] && head -c 8 "$T/map/map.png" | grep -q PNG && ok "map png written" || bad "map png missing"
+expect_rc 2 "map bad grid" "$P" map --p1 1:2 --p2 1:2:3
+expect_rc 0 "params --markdown" "$P" params --markdown
+grep -q '^| c3 | N/m |' "$T/out" && ok "params table has c3" || bad "params table"
+echo "cli-test: $fails failed"
+[ "$fails" -eq 0 ]
