@@ -333,6 +333,11 @@ static void md_config(const struct sink *o)
 	     "node IDs outside 1..127, duplicate COB-IDs, and limits that do not fit INT16. A "
 	     "frame's COB-ID is its function base plus the node ID of its node, unless a COB-ID "
 	     "override is set for it.\n\n");
+	emit(o,
+	     "In vibrod.conf the same settings are the `[nodes]` keys `daemon_id`, `reg1_id`, "
+	     "`reg2_id`, `adc_id`, `pressure_scale`, `accel_scale` and the `[limits]` keys "
+	     "`reg1_max_pa`, `reg2_max_pa` (see vibrod.conf(5)); the regulators and the ADC node "
+	     "must be set to the same node IDs and scalings.\n\n");
 	emit(o, "vibroctl takes the same settings on its command line, before the command:\n\n"
 		"```\nvibroctl --node reg1=0x12 --node daemon=5 --cob STATUS_MODE=0x190 "
 		"--pressure-scale 50 -i can0 status\n```\n\n");
