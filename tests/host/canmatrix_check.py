@@ -51,6 +51,7 @@ def main(dbc, samples, ours):
         if frame.name != mine["frame"] or frame.size != len(data):
             print(f"{where}: DBC says {frame.name}/{frame.size} bytes, we say {mine['frame']}/{len(data)}")
             bad += 1
+            continue
         theirs = frame.decode(data)
         if set(theirs) != set(mine["signals"]):
             print(f"{where}: signal sets differ: DBC {sorted(theirs)} vs ours {sorted(mine['signals'])}")
