@@ -31,27 +31,30 @@ void model_params_derive(struct model_params *p)
 	orifice_k(p->kap, p->sigl, &p->ok);
 }
 
-/* Flow function psi(sigma) so that mdot = mu A sqrt(pu rhou) psi.  The
- * subsonic law has an infinite slope at sigma = 1; a linear branch through
- * psi(sigl) keeps the right-hand side Lipschitz. */
-static double orifice_psi(const struct model_orifice_k *k, double sig)
+/* Flow function psi(sigma) so that mdot = mu A sqrt(pu rhou) psi; lsig =
+ * log(sigma), so that sigma^(1/kap) costs one exp (the caller has the logs
+ * of the pressures anyway).  The subsonic law has an infinite slope at
+ * sigma = 1; a linear branch through psi(sigl) keeps the right-hand side
+ * Lipschitz. */
+static double orifice_psi(const struct model_orifice_k *k, double sig, double lsig)
 {
 	if (sig <= k->crit)
 		return k->psic;
 	if (sig > k->sigl)
 		return k->psil * (1.0 - sig) / (1.0 - k->sigl);
-	double s1 = pow(sig, k->inv_kap);
+	double s1 = exp(lsig * k->inv_kap);
 	return sqrt(k->coef * fmax(0.0, s1 * s1 - sig * s1));
 }
 
+/* lpu, lpd: natural logs of pu and pd. */
 static double orifice_flow_k(const struct model_orifice_k *k, double mua, double pu, double rhou,
-			     double pd, double rhod)
+			     double lpu, double pd, double rhod, double lpd)
 {
 	if (mua <= 0.0)
 		return 0.0;
 	if (pd > pu)
-		return -orifice_flow_k(k, mua, pd, rhod, pu, rhou);
-	return mua * sqrt(pu * rhou) * orifice_psi(k, pd / pu);
+		return -orifice_flow_k(k, mua, pd, rhod, lpd, pu, rhou, lpu);
+	return mua * sqrt(pu * rhou) * orifice_psi(k, pd / pu, lpd - lpu);
 }
 
 /* The cached constants, or fresh ones if kap/sigl were written directly. */
@@ -68,7 +71,9 @@ double model_orifice_flow(const struct model_params *p, double mua, double pu, d
 			  double pd, double rhod)
 {
 	struct model_orifice_k tmp;
-	return orifice_flow_k(orifice_consts(p, &tmp), mua, pu, rhou, pd, rhod);
+	if (!(pu > 0.0) || !(pd > 0.0))
+		return 0.0;
+	return orifice_flow_k(orifice_consts(p, &tmp), mua, pu, rhou, log(pu), pd, rhod, log(pd));
 }
 
 /* Seat reaction: a stiff spring-damper that only pushes (never sticks). */
@@ -97,11 +102,15 @@ static int chamber_dp(const struct model_params *p, const struct model_orifice_k
 	double vol = M_PI * (c->rk * c->rk * c->lk + c->ra * c->ra * x);
 	if (!(pk > 0.0) || !(ps > 0.0) || !(vol > 0.0))
 		return -EINVAL;
+	/* Logs once per chamber: the polytropic density and both orifice laws
+	 * need powers of the same pressure ratios. */
+	double lpk = log(pk), lps = log(ps), lpa = log(MODEL_PA);
 	double rs = ps / (p->rgas * p->ts);
-	double rk = rs * pow(pk / ps, 1.0 / p->beta);
+	double rk = rs * exp((lpk - lps) / p->beta);
 	double ra = MODEL_PA / (p->rgas * p->ts);
-	double win = orifice_flow_k(k, p->mu * M_PI * c->r * c->r, ps, rs, pk, rk);
-	double wout = orifice_flow_k(k, p->mue * exhaust_area(c, x), pk, rk, MODEL_PA, ra);
+	double win = orifice_flow_k(k, p->mu * M_PI * c->r * c->r, ps, rs, lps, pk, rk, lpk);
+	double wout =
+	    orifice_flow_k(k, p->mue * exhaust_area(c, x), pk, rk, lpk, MODEL_PA, ra, lpa);
 	*dp = ((win - wout) / rk - M_PI * c->ra * c->ra * v) * p->beta * pk / vol;
 	return 0;
 }
