@@ -102,6 +102,17 @@ static void test_fuzz_roundtrip(void **state)
 		int rc = proto_decode(&cfg, &in, fd, &ev);
 		assert_true(rc == PROTO_OK || (rc < 0 && rc >= PROTO_E_FORMAT));
 		(void)proto_format_frame(&cfg, &in, fd, (n & 1) != 0, line, sizeof(line));
+		/* decoding as one given frame agrees with decoding as any frame */
+		enum proto_frame want = (enum proto_frame)below(PROTO_F_COUNT);
+		struct proto_event ev2;
+		struct proto_event scratch; /* its union holds any message */
+		int rc2 = proto_decode_as(&cfg, want, &in, fd, &scratch.u, &ev2);
+		if (rc2 == PROTO_OK &&
+		    (ev.frame != want || (rc != PROTO_OK && ev.kind != PROTO_K_NMT)))
+			fail_msg("frame #%u: decode_as(%s) ok but decode gave %s", n,
+				 proto_frames[want].name, proto_strerror(rc));
+		if (rc == PROTO_OK && ev.frame == want)
+			assert_int_equal(rc2, PROTO_OK);
 		if (rc < 0) {
 			err_per_class[-rc]++;
 			continue;
