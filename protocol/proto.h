@@ -408,13 +408,19 @@ double proto_signal_scale(const struct proto_config *cfg, const struct proto_sig
  * struct can_frame.  Returns PROTO_OK, PROTO_CLAMPED, or a negative error. */
 int proto_encode(const struct proto_config *cfg, enum proto_frame f, const void *msg,
 		 struct canfd_frame *out);
-/* Decode f as frame `want`: PROTO_E_ID if the ID is another function,
- * PROTO_E_NODE if it is the same function for another node. */
+/* Decode f as frame `want` into msg (the struct of its kind; may be NULL to
+ * only validate): PROTO_E_ID if the ID is another function, PROTO_E_NODE if it
+ * is the same function for another node.  ev may be NULL. */
 int proto_decode_as(const struct proto_config *cfg, enum proto_frame want,
 		    const struct canfd_frame *f, bool fd, void *msg, struct proto_event *ev);
 /* Decode any frame of the protocol into ev.  fd: the frame was read as CAN FD
  * (read() returned CANFD_MTU).  ev->frame is set as soon as the ID matched,
- * even when the payload is then rejected. */
+ * even when the payload is then rejected, so a bad MODE_CMD can still be
+ * answered.  Order of checks: format (RTR/EFF/error flag), ID (PROTO_E_ID, or
+ * PROTO_E_NODE for a CANopen function code of an unknown node), classic vs
+ * FD, exact length, reserved bits, ranges; an NMT command addressed to a node
+ * not in cfg is PROTO_E_NODE too.  Error frames are the caller's business:
+ * check CAN_ERR_FLAG before calling. */
 int proto_decode(const struct proto_config *cfg, const struct canfd_frame *f, bool fd,
 		 struct proto_event *ev);
 /* Classic-frame conveniences. */
