@@ -203,7 +203,7 @@ static int parse_cob_opt(struct ctl *c, const char *arg)
 	name[eq - arg] = 0;
 	enum proto_frame f = proto_frame_by_name(name);
 	if (f == PROTO_F_NONE)
-		return ctl_usage("--cob %s: unknown frame '%s' (see 'vibroctl doc')", arg, name);
+		return ctl_usage("--cob %s: unknown frame '%s'", arg, name);
 	c->cfg.cob_id[f] = (uint32_t)id;
 	return 0;
 }
@@ -915,6 +915,154 @@ static int cmd_monitor(const struct ctl *c, int argc, char **argv)
 	return rc;
 }
 
+/* ---- encode / send: any frame from signal values ----------------------------------- */
+
+/* Signal and array index named by "name" or "nameI" (e.g. sample2). */
+static const struct proto_signal *signal_by_key(enum proto_frame f, const char *key, size_t n,
+						unsigned *idx)
+{
+	const struct proto_layout *l = proto_frames[f].layout;
+	for (unsigned i = 0; i < l->n_sig; i++) {
+		const struct proto_signal *s = &l->sig[i];
+		size_t sl = strlen(s->name);
+		if (sl > n || strncmp(key, s->name, sl))
+			continue;
+		if (s->count == 1 && sl == n) {
+			*idx = 0;
+			return s;
+		}
+		unsigned long k;
+		char num[8];
+		if (s->count > 1 && n - sl > 0 && n - sl < sizeof(num)) {
+			memcpy(num, key + sl, n - sl);
+			num[n - sl] = 0;
+			if (parse_uint(num, s->count - 1, &k) && isdigit((unsigned char)num[0])) {
+				*idx = (unsigned)k;
+				return s;
+			}
+		}
+	}
+	return NULL;
+}
+
+static void store_field(const struct proto_signal *s, void *msg, unsigned idx, double v)
+{
+	static const size_t esz[] = { [PROTO_FT_U8] = 1,
+				      [PROTO_FT_U16] = 2,
+				      [PROTO_FT_U32] = 4,
+				      [PROTO_FT_BOOL] = sizeof(bool),
+				      [PROTO_FT_F64] = sizeof(double) };
+	char *p = (char *)msg + s->foff + idx * esz[s->ftype];
+	switch (s->ftype) {
+	case PROTO_FT_U8:
+		*(uint8_t *)p = (uint8_t)v;
+		break;
+	case PROTO_FT_U16:
+		*(uint16_t *)p = (uint16_t)v;
+		break;
+	case PROTO_FT_U32:
+		*(uint32_t *)p = (uint32_t)v;
+		break;
+	case PROTO_FT_BOOL:
+		*(bool *)p = v != 0;
+		break;
+	default:
+		*(double *)p = v;
+		break;
+	}
+}
+
+/* One "signal=value" argument; integers accept 0x..., named values their name. */
+static int set_signal(enum proto_frame f, void *msg, const char *arg)
+{
+	const char *eq = strchr(arg, '=');
+	unsigned idx;
+	const struct proto_signal *s = eq ? signal_by_key(f, arg, (size_t)(eq - arg), &idx) : NULL;
+	if (!s)
+		return ctl_usage("%s: '%s' is not SIGNAL=VALUE with a signal of %s",
+				 proto_frames[f].name, arg, proto_frames[f].name);
+	const char *val = eq + 1;
+	int named = s->vals ? lookup_name(s, val, s->raw_max) : -1;
+	unsigned long u;
+	double v;
+	if (named >= 0)
+		v = named;
+	else if (s->ftype != PROTO_FT_F64 && parse_uint(val, 0xFFFFFFFFUL, &u))
+		v = (double)u;
+	else if (s->ftype != PROTO_FT_F64 || !parse_double(val, &v))
+		return ctl_usage("%s: value '%s' of %s is not a %s", proto_frames[f].name, val,
+				 s->name, s->vals ? "known name or number" : "number");
+	if (s->ftype != PROTO_FT_F64 && (v < (double)s->raw_min || v > (double)s->raw_max))
+		return ctl_usage("%s: %s=%s is outside %lld..%lld", proto_frames[f].name, s->name,
+				 val, (long long)s->raw_min, (long long)s->raw_max);
+	store_field(s, msg, idx, v);
+	return 0;
+}
+
+static int build_frame(const struct ctl *c, int argc, char **argv, struct canfd_frame *out,
+		       enum proto_frame *fr)
+{
+	if (argc < 2)
+		return ctl_usage("%s: which frame? e.g. REG1_SETPOINT", argv[0]);
+	enum proto_frame f = proto_frame_by_name(argv[1]);
+	if (f == PROTO_F_NONE)
+		return ctl_usage("%s: unknown frame '%s'", argv[0], argv[1]);
+	struct proto_event msg;
+	memset(&msg, 0, sizeof(msg));
+	for (int i = 2; i < argc; i++) {
+		int rc = set_signal(f, &msg.u, argv[i]);
+		if (rc)
+			return rc;
+	}
+	int rc = proto_encode(&c->cfg, f, &msg.u, out);
+	if (rc < 0)
+		return ctl_usage("%s %s: cannot encode: %s", argv[0], argv[1], proto_strerror(rc));
+	if (rc == PROTO_CLAMPED)
+		fprintf(stderr, "%s: warning: %s: a value was clamped to its limits\n", ctl_prog,
+			proto_frames[f].name);
+	*fr = f;
+	return 0;
+}
+
+static int cmd_encode(const struct ctl *c, int argc, char **argv)
+{
+	struct proto_candump r;
+	enum proto_frame f;
+	memset(&r, 0, sizeof(r));
+	int rc = build_frame(c, argc, argv, &r.frame, &f);
+	if (rc)
+		return rc;
+	r.fd = proto_frames[f].layout->fd;
+	char line[300];
+	if (proto_candump_format(&r, line, sizeof(line)) < 0)
+		return ctl_fail("encode: cannot format the frame");
+	printf("%s\n", line);
+	return 0;
+}
+
+static int cmd_send(const struct ctl *c, int argc, char **argv)
+{
+	struct canfd_frame fr;
+	enum proto_frame f;
+	int rc = build_frame(c, argc, argv, &fr, &f);
+	if (rc)
+		return rc;
+	if (!c->iface)
+		return ctl_usage("this command needs the CAN interface: -i IFACE");
+	bool fd = proto_frames[f].layout->fd;
+	char why[300];
+	int s = canbus_open(c->iface, fd ? CANBUS_FD : 0);
+	if (s < 0)
+		return ctl_fail("%s", canbus_strerror(s, c->iface, why, sizeof(why)));
+	canbus_set_filters(s, NULL, 0); /* send only */
+	rc = canbus_send(s, &fr, fd);
+	canbus_close(s);
+	if (rc < 0)
+		return ctl_fail("sending %s: %s", proto_frames[f].name,
+				canbus_strerror(rc, c->iface, why, sizeof(why)));
+	return 0;
+}
+
 /* ---- main ------------------------------------------------------------------------- */
 
 struct ctl_command {
@@ -926,6 +1074,7 @@ static const struct ctl_command commands[] = {
 	{ "mode", cmd_mode },	  { "target", cmd_target },   { "reset", cmd_reset },
 	{ "status", cmd_status }, { "decode", cmd_decode },   { "dbc", cmd_dbc },
 	{ "doc", cmd_doc },	  { "samples", cmd_samples }, { "monitor", cmd_monitor },
+	{ "encode", cmd_encode }, { "send", cmd_send },
 };
 
 int main(int argc, char **argv)

@@ -15,7 +15,9 @@ fail() { echo "$name: $*"; exit 1; }
 for args in "" "bogus" "-i vcan0 mode" "-i vcan0 mode warp" "-i vcan0 mode autovibration --law cubic" \
 	"-i vcan0 mode idle --law harmonic" "-i vcan0 mode pulsating --p1 0.5" "-i vcan0 mode idle --p2 3psi" \
 	"--node reg1=0 dbc" "--node reg1=0x01 dbc" "--cob NOPE=0x100 dbc" "--timeout -1 status" "status" \
-	"-i vcan0 status --bogus" "-i vcan0 target" "decode a b" "--frobnicate" "-i"; do
+	"-i vcan0 status --bogus" "-i vcan0 target" "decode a b" "--frobnicate" "-i" \
+	"encode" "encode NOPE" "encode REG1_SETPOINT bogus=1" "encode MODE_CMD mode=9" \
+	"encode ADC_SAMPLES sample3=1" "encode MODE_CMD law=cubic" "send REG1_HB state=5"; do
 	# shellcheck disable=SC2086
 	"$ctl" $args >"$tmp/out" 2>"$tmp/err"
 	rc=$?
@@ -51,6 +53,15 @@ printf '181#00\nnot a frame\n' >"$tmp/bad"
 grep -q "$tmp/bad:2:" "$tmp/err" || fail "bad line not reported as FILE:LINE: $(cat "$tmp/err")"
 "$ctl" decode "$tmp/none" 2>"$tmp/err"
 [ $? -eq 1 ] && grep -q "$tmp/none" "$tmp/err" || fail "missing file not reported: $(cat "$tmp/err")"
+
+# encode: any frame from signal values, named values accepted
+[ "$("$ctl" encode REG1_SETPOINT control=1 setpoint=60000)" = "210#01005802" ] || fail "encode REG1_SETPOINT"
+[ "$("$ctl" encode MODE_CMD seq=3 cmd=SET_MODE mode=autovibration law=harmonic p1_valid=1 p1=60000)" = "201#0301021158020000" ] ||
+	fail "encode MODE_CMD: $("$ctl" encode MODE_CMD seq=3 cmd=SET_MODE mode=autovibration law=harmonic p1_valid=1 p1=60000)"
+[ "$("$ctl" encode REG1_SETPOINT setpoint=9e6 2>/dev/null)" = "210#0000401F" ] || fail "encode must clamp the set point to 800 kPa"
+"$ctl" encode REG1_SETPOINT setpoint=9e6 2>&1 >/dev/null | grep -q clamped || fail "encode does not warn about clamping"
+"$ctl" encode STATUS_MODE mode=FAULT faults=0x21 | "$ctl" decode | grep -q 'mode=FAULT .*faults=0x00000021(hb_reg1,bus_off)' ||
+	fail "encode | decode of STATUS_MODE"
 
 # a live command on an interface that does not exist (or a kernel without CAN)
 "$ctl" -i nosuchcan0 --timeout 0.2 status >/dev/null 2>"$tmp/err"

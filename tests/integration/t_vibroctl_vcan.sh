@@ -56,6 +56,14 @@ sleep 1
 wait $cpid
 grep -q ' 201#0701023258025802$' "$T/cmd.log" || fail "MODE_CMD bytes on the bus: $(cat "$T/cmd.log")"
 
+# 4b. send: any frame from signal values
+candump -n 1 -L vcan0,090:7FF >"$T/emcy.log" &
+cpid=$!
+sleep 1
+"$ctl" -i vcan0 send REG1_EMCY code=0xFF01 detail=1 || fail "send REG1_EMCY failed"
+wait $cpid
+grep -q ' 090#01FF000100000000$' "$T/emcy.log" || fail "send REG1_EMCY bytes: $(cat "$T/emcy.log")"
+
 # 5. accepted and rejected replies
 (sleep 2; cansend vcan0 481#0000000000080000) &
 "$ctl" -i vcan0 --timeout 8 mode pulsating --seq 8 >"$T/out" 2>&1 || fail "accepted mode command failed: $(cat "$T/out")"
