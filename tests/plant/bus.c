@@ -320,7 +320,9 @@ static int tick(struct bus *b)
 	read_bus(b);
 	/* Advance in 1 ms slices so the trace keeps its rate when a late tick
 	 * makes us catch up several milliseconds at once. */
-	while (b->pl.t + 1e-9 < t) {
+	/* The plant moves in whole integration steps: stop when less than half
+	 * a step is left, or this loop would wait for a step that never comes. */
+	while (t - b->pl.t >= 0.5 * INTEG_RT_STEP) {
 		double step_to = b->pl.t + 0.001 < t ? b->pl.t + 0.001 : t;
 		int rc = plant_advance(&b->pl, step_to, emit, b);
 		write_trace(b);
