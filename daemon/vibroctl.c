@@ -336,18 +336,21 @@ struct cmd_opts {
 };
 
 /* The daemon ignores a repeated or older counter, so continue from the last
- * one it reports; without a report, start from the clock. */
+ * command it saw (STATUS_TRACK.reply_seq, rejected ones included); the last
+ * accepted one (STATUS_MODE.last_seq) is only a fallback, and without any
+ * status the clock is. */
 static uint8_t learn_seq(const struct ctl *c, int s)
 {
 	struct proto_event ev;
 	double deadline = now_s() + fmin(c->timeout_s, 1.5);
+	int fallback = -1;
 	while (next_event(c, s, deadline, &ev) == 1) {
 		if (ev.frame == PROTO_F_STATUS_TRACK)
 			return (uint8_t)(ev.u.status_track.reply_seq + 1);
 		if (ev.frame == PROTO_F_STATUS_MODE)
-			return (uint8_t)(ev.u.status_mode.last_seq + 1);
+			fallback = ev.u.status_mode.last_seq + 1;
 	}
-	return (uint8_t)time(NULL);
+	return (uint8_t)(fallback >= 0 ? fallback : time(NULL));
 }
 
 static int send_frame(const struct ctl *c, int s, enum proto_frame f, const void *msg)

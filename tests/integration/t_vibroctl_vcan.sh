@@ -56,6 +56,19 @@ sleep 1
 wait $cpid
 grep -q ' 201#0701023258025802$' "$T/cmd.log" || fail "MODE_CMD bytes on the bus: $(cat "$T/cmd.log")"
 
+# 4a. without --seq, continue after the last command the daemon saw
+# (STATUS_TRACK.reply_seq 9 here), not after the last accepted one (7)
+sed 's/481#0000000001070000/481#0000000001090600/' "$T/burst.log" >"$T/burst9.log"
+candump -n 1 -L vcan0,201:7FF >"$T/seq.log" &
+cpid=$!
+sleep 1
+(for i in 1 2 3 4 5 6; do canplayer -t -I "$T/burst9.log"; sleep 0.3; done) &
+bpid=$!
+"$ctl" -i vcan0 --timeout 5 mode idle --no-wait || fail "mode idle --no-wait failed"
+wait $cpid
+wait $bpid
+grep -q ' 201#0A01000000000000$' "$T/seq.log" || fail "expected seq 10 after reply_seq 9: $(cat "$T/seq.log")"
+
 # 4b. send: any frame from signal values
 candump -n 1 -L vcan0,090:7FF >"$T/emcy.log" &
 cpid=$!
