@@ -2,6 +2,8 @@
 #include "daemon/canif.h"
 
 #include <errno.h>
+#include <stdio.h>
+#include <unistd.h>
 #include <libsocketcan.h>
 #include <linux/can/netlink.h>
 
@@ -36,6 +38,13 @@ enum canif_state canif_state(const char *iface)
 	}
 }
 
+bool canif_has_controller(const char *iface)
+{
+	char path[80];
+	snprintf(path, sizeof(path), "/sys/class/net/%s/device", iface);
+	return access(path, F_OK) == 0 && canif_state(iface) != CANIF_UNKNOWN;
+}
+
 const char *canif_state_name(enum canif_state st)
 {
 	static const char *const names[] = { "error-active", "error-warning", "error-passive",
@@ -54,7 +63,7 @@ int canif_configure(const char *iface, uint32_t bitrate, uint32_t restart_ms)
 {
 	int rc = 0;
 	errno = 0;
-	if (canif_state(iface) == CANIF_UNKNOWN)
+	if (!canif_has_controller(iface))
 		return -EOPNOTSUPP;
 	if (can_do_stop(iface) != 0)
 		return err_of();

@@ -14,6 +14,7 @@
 #ifndef VIBRO_CANIF_H
 #define VIBRO_CANIF_H
 
+#include <stdbool.h>
 #include <stdint.h>
 
 enum canif_state {
@@ -26,6 +27,10 @@ enum canif_state {
 	CANIF_UNKNOWN, /* no controller (vcan) or no answer */
 };
 
+/* True when iface is backed by a device (not vcan/vxcan) that reports a
+ * controller state.  Asked without libsocketcan first, because libsocketcan
+ * prints to stderr about interfaces that have no CAN link data. */
+bool canif_has_controller(const char *iface);
 /* Controller state of iface; CANIF_UNKNOWN when it has none. */
 enum canif_state canif_state(const char *iface);
 const char *canif_state_name(enum canif_state st);

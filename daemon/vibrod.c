@@ -1,0 +1,567 @@
+/* vibrod.c — the daemon: a thin I/O shell around the control core.
+ *
+ * One thread, one epoll loop over four descriptors:
+ *   the CAN_RAW socket  frames and error frames  -> core_on_frame / core_on_bus
+ *   a timerfd           the control tick (1 kHz)  -> core_on_tick
+ *   a signalfd          SIGTERM/SIGINT: safe stop; SIGHUP: reload
+ *   a timerfd           1 Hz housekeeping: STATUS=, interface state, reopen
+ * Whatever the core returns (frames, log lines, READY) is carried out here
+ * and nowhere else.  Everything is set up before the loop; the loop itself
+ * allocates nothing.
+ *
+ * Why one thread and a timerfd rather than an RT thread sleeping with
+ * clock_nanosleep(TIMER_ABSTIME): the core's work per tick is a few
+ * microseconds and every input arrives through the same loop, so a single
+ * SCHED_FIFO thread has no lock and no queue between I/O and control.  On
+ * PREEMPT_RT a timerfd expiry is delivered through softirq context, which
+ * adds latency that clock_nanosleep in hard-irq context avoids; if tick
+ * jitter ever matters more than the simplicity, split the tick into its own
+ * thread then.
+ */
+#include <errno.h>
+#include <getopt.h>
+#include <signal.h>
+#include <stdbool.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/epoll.h>
+#include <sys/mman.h>
+#include <sys/signalfd.h>
+#include <sys/timerfd.h>
+#include <sched.h>
+#include <time.h>
+#include <unistd.h>
+#include <linux/can/error.h>
+
+#include "config/config.h"
+#include "daemon/canbus.h"
+#include "daemon/canif.h"
+#include "daemon/cansock.h"
+#include "daemon/core/core.h"
+#include "daemon/log.h"
+#include "daemon/notify.h"
+
+#define EX_CONFIG 78 /* sysexits.h: configuration error */
+
+enum { EV_CAN = 1, EV_TICK, EV_SIGNAL, EV_HOUSE };
+
+struct daemon {
+	struct vibro_config cfg;
+	const char *cfg_path; /* NULL: built-in defaults */
+	const char *iface_override;
+	struct core_cfg ccfg;
+	struct core core;
+	struct cansock sock;
+	bool sock_open;
+	int ep, tick_fd, sig_fd, house_fd;
+	struct notify nt;
+	double rt_offset; /* CLOCK_REALTIME - CLOCK_MONOTONIC, for kernel timestamps */
+	unsigned long overruns, rx_drops, tx_errors;
+	struct log_limit overrun_ll, tx_ll, drop_ll;
+	bool stopping;
+	bool has_ctrl; /* a real controller with a state (not vcan) */
+};
+
+static double clock_s(clockid_t id)
+{
+	struct timespec ts;
+	clock_gettime(id, &ts);
+	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static double now(void)
+{
+	return clock_s(CLOCK_MONOTONIC);
+}
+
+/* ---- configuration ---------------------------------------------------------- */
+
+static void core_cfg_from(const struct vibro_config *vc, struct core_cfg *cc)
+{
+	core_cfg_default(cc);
+	cc->proto = vc->proto;
+	for (int i = 0; i < 3; i++) {
+		cc->consumer_timeout_s[i] = vc->nodes.timeout_ms[PROTO_NODE_REG1 + i] / 1e3;
+		cc->required[i] = vc->nodes.required[PROTO_NODE_REG1 + i];
+	}
+	cc->hb_period_s = vc->nodes.heartbeat_ms / 1e3;
+	cc->status_period_s = vc->control.status_period_ms / 1e3;
+	cc->safe_stop_timeout_s = vc->control.safe_stop_timeout_s;
+}
+
+/* Loads path (or the defaults when path is NULL and the default file does
+ * not exist) into *out.  Returns 0 or EX_CONFIG with the reason logged. */
+static int load_config(const char *path, const char *iface, struct vibro_config *out)
+{
+	char err[512];
+	if (!path && access(CONFIG_DEFAULT_PATH, F_OK) == 0)
+		path = CONFIG_DEFAULT_PATH;
+	if (!path) {
+		config_defaults(out);
+	} else if (config_load(path, out, err, sizeof(err)) != CONFIG_OK) {
+		log_msg(LOG_L_ERR, "%s", err);
+		return EX_CONFIG;
+	}
+	if (iface)
+		snprintf(out->can.interface, sizeof(out->can.interface), "%s", iface);
+	return 0;
+}
+
+/* ---- CAN ------------------------------------------------------------------------ */
+
+/* Kernel filters: every identifier the protocol defines that someone other
+ * than us sends.  Everything else never reaches user space. */
+static unsigned build_filters(const struct proto_config *pc, struct can_filter *f)
+{
+	unsigned n = 0;
+	for (int i = 0; i < PROTO_F_COUNT && n < CANSOCK_MAX_FILTERS; i++) {
+		if (proto_frames[i].sender == PROTO_NODE_DAEMON)
+			continue;
+		f[n].can_id = proto_cob_id(pc, (enum proto_frame)i);
+		f[n].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
+		n++;
+	}
+	return n;
+}
+
+static int open_bus(struct daemon *d)
+{
+	struct can_filter f[CANSOCK_MAX_FILTERS];
+	unsigned n = build_filters(&d->cfg.proto, f);
+	const can_err_mask_t errs = CAN_ERR_BUSOFF | CAN_ERR_CRTL | CAN_ERR_BUSERROR |
+				    CAN_ERR_RESTARTED | CAN_ERR_TX_TIMEOUT;
+	int rc = cansock_open(&d->sock, d->cfg.can.interface, d->cfg.can.fd, f, n, errs);
+	if (rc != 0)
+		return rc;
+	struct epoll_event ev = { .events = EPOLLIN, .data.u32 = EV_CAN };
+	if (epoll_ctl(d->ep, EPOLL_CTL_ADD, d->sock.fd, &ev) != 0) {
+		rc = -errno;
+		cansock_close(&d->sock);
+		return rc;
+	}
+	d->sock_open = true;
+	return 0;
+}
+
+static void close_bus(struct daemon *d)
+{
+	if (!d->sock_open)
+		return;
+	epoll_ctl(d->ep, EPOLL_CTL_DEL, d->sock.fd, NULL);
+	cansock_close(&d->sock);
+	d->sock_open = false;
+}
+
+static bool iface_up(const char *iface)
+{
+	char path[64], buf[32];
+	snprintf(path, sizeof(path), "/sys/class/net/%s/flags", iface);
+	FILE *fp = fopen(path, "re");
+	if (!fp)
+		return false;
+	bool up = fgets(buf, sizeof(buf), fp) && (strtoul(buf, NULL, 16) & 0x1u);
+	fclose(fp);
+	return up;
+}
+
+static void apply(struct daemon *d, struct core_out *out);
+
+static void bus_lost(struct daemon *d, int err)
+{
+	struct core_out out = { 0 };
+	log_msg(LOG_L_ERR,
+		"CAN interface %s: %s; safe state kept, reopening once it is up again "
+		"(check 'ip link show %s')",
+		d->cfg.can.interface, strerror(-err), d->cfg.can.interface);
+	close_bus(d);
+	core_on_bus(&d->core, CORE_BUS_DOWN, now(), &out);
+	apply(d, &out);
+}
+
+static void try_reopen(struct daemon *d)
+{
+	if (d->sock_open || !iface_up(d->cfg.can.interface))
+		return;
+	int rc = open_bus(d);
+	if (rc != 0)
+		return; /* logged once when it went down; try again next second */
+	struct core_out out = { 0 };
+	log_msg(LOG_L_NOTICE, "CAN interface %s is up again: reopened", d->cfg.can.interface);
+	core_on_bus(&d->core, CORE_BUS_UP, now(), &out);
+	apply(d, &out);
+}
+
+static void on_error_frame(struct daemon *d, const struct canfd_frame *f, struct core_out *out)
+{
+	double t = now();
+	if (f->can_id & CAN_ERR_BUSOFF) {
+		core_on_bus(&d->core, CORE_BUS_OFF, t, out);
+		if (d->cfg.can.restart_ms == 0) {
+			int rc = canif_restart(d->cfg.can.interface);
+			log_msg(rc ? LOG_L_ERR : LOG_L_NOTICE, "CAN %s bus-off: restart %s%s",
+				d->cfg.can.interface, rc ? "failed: " : "requested",
+				rc ? strerror(-rc) : "");
+		}
+	}
+	if (f->can_id & CAN_ERR_RESTARTED)
+		core_on_bus(&d->core, CORE_BUS_RESTARTED, t, out);
+	if ((f->can_id & CAN_ERR_CRTL) &&
+	    (f->data[1] & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)))
+		core_on_bus(&d->core, CORE_BUS_PASSIVE, t, out);
+	if ((f->can_id & CAN_ERR_CRTL) &&
+	    (f->data[1] & (CAN_ERR_CRTL_RX_OVERFLOW | CAN_ERR_CRTL_TX_OVERFLOW)))
+		core_on_bus(&d->core, CORE_BUS_RX_OVERFLOW, t, out);
+}
+
+/* Reads until the socket is empty (bounded, so one busy bus cannot starve
+ * the tick). */
+static void on_can(struct daemon *d, uint32_t events)
+{
+	struct cansock_rx rx;
+	if (events & EPOLLERR) {
+		int err = 0;
+		socklen_t len = sizeof(err);
+		getsockopt(d->sock.fd, SOL_SOCKET, SO_ERROR, &err, &len);
+		bus_lost(d, err ? -err : -EIO);
+		return;
+	}
+	for (int i = 0; i < 256; i++) {
+		int rc = cansock_recv(&d->sock, &rx);
+		if (rc == 0)
+			return;
+		if (rc < 0) {
+			bus_lost(d, rc);
+			return;
+		}
+		struct core_out out = { 0 };
+		double t = now();
+		if (rx.new_drops) {
+			d->rx_drops += rx.new_drops;
+			log_limited(&d->drop_ll, t, 1.0, LOG_L_WARNING,
+				    "CAN %s: kernel dropped %lu received frames so far "
+				    "(receive queue full; raise [can] rcvbuf)",
+				    d->cfg.can.interface, d->rx_drops);
+		}
+		if (rx.is_error)
+			on_error_frame(d, &rx.frame, &out);
+		else
+			core_on_frame(&d->core, &rx.frame, rx.is_fd, t, &out);
+		apply(d, &out);
+	}
+}
+
+/* ---- carrying out the core's decisions ---------------------------------------- */
+
+static void send_frames(struct daemon *d, const struct core_out *out)
+{
+	for (unsigned i = 0; i < out->n_frames && d->sock_open; i++) {
+		int rc = cansock_send(&d->sock, &out->frame[i], out->fd[i]);
+		if (rc == 0)
+			continue;
+		if (rc == -ENETDOWN || rc == -ENODEV || rc == -ENXIO) {
+			bus_lost(d, rc);
+			return;
+		}
+		d->tx_errors++;
+		log_limited(&d->tx_ll, now(), 1.0, LOG_L_WARNING,
+			    "CAN %s: sending frame 0x%03X failed: %s (%lu send errors so far)",
+			    d->cfg.can.interface, out->frame[i].can_id & CAN_SFF_MASK,
+			    strerror(-rc), d->tx_errors);
+	}
+}
+
+static void apply(struct daemon *d, struct core_out *out)
+{
+	send_frames(d, out);
+	for (unsigned i = 0; i < out->n_logs; i++)
+		log_msg((enum log_level)out->log[i].level, "%s", out->log[i].text);
+	if (out->dropped_frames)
+		log_msg(LOG_L_ERR,
+			"internal: %u frames did not fit one core output (please report)",
+			out->dropped_frames);
+	if (out->ready)
+		notify_ready(&d->nt);
+	if (out->status_changed) {
+		char line[256];
+		core_status_line(&d->core, line, sizeof(line));
+		notify_status(&d->nt, line);
+	}
+	if (out->stopped)
+		d->stopping = true;
+}
+
+/* ---- timers and signals ------------------------------------------------------- */
+
+static int make_timer(double period_s)
+{
+	int fd = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
+	if (fd < 0)
+		return -errno;
+	long ns = (long)(period_s * 1e9);
+	struct itimerspec its = { .it_interval = { ns / 1000000000L, ns % 1000000000L },
+				  .it_value = { ns / 1000000000L, ns % 1000000000L } };
+	if (timerfd_settime(fd, 0, &its, NULL) != 0) {
+		int e = -errno;
+		close(fd);
+		return e;
+	}
+	return fd;
+}
+
+static void on_tick(struct daemon *d)
+{
+	uint64_t exp = 0;
+	if (read(d->tick_fd, &exp, sizeof(exp)) != (ssize_t)sizeof(exp))
+		return;
+	double t = now();
+	if (exp > 1) {
+		/* Missed periods are skipped, not replayed in a burst: the core
+		 * works from the time it is given, not from a tick count. */
+		d->overruns += exp - 1;
+		log_limited(&d->overrun_ll, t, 1.0, LOG_L_WARNING,
+			    "control loop overrun: %lu tick periods skipped so far", d->overruns);
+	}
+	struct core_out out = { 0 };
+	core_on_tick(&d->core, t, &out);
+	apply(d, &out);
+	if (core_healthy(&d->core))
+		notify_watchdog(&d->nt, t);
+}
+
+static void reload(struct daemon *d)
+{
+	struct vibro_config fresh;
+	notify_reloading(&d->nt);
+	if (load_config(d->cfg_path, d->iface_override, &fresh) != 0) {
+		log_msg(LOG_L_ERR, "reload: keeping the running configuration");
+	} else if (strcmp(fresh.can.interface, d->cfg.can.interface) != 0 ||
+		   memcmp(&fresh.proto, &d->cfg.proto, sizeof(fresh.proto)) != 0) {
+		log_msg(LOG_L_WARNING, "reload: [can] and [nodes] changes need a restart; "
+				       "keeping the running configuration");
+	} else {
+		d->cfg = fresh;
+		log_msg(LOG_L_INFO, "reload: configuration reloaded");
+	}
+	notify_ready(&d->nt);
+}
+
+static void on_signal(struct daemon *d)
+{
+	struct signalfd_siginfo si;
+	if (read(d->sig_fd, &si, sizeof(si)) != (ssize_t)sizeof(si))
+		return;
+	if (si.ssi_signo == SIGHUP) {
+		reload(d);
+		return;
+	}
+	struct core_out out = { 0 };
+	log_msg(LOG_L_INFO, "signal %s: safe stop", strsignal((int)si.ssi_signo));
+	notify_stopping(&d->nt);
+	core_request_stop(&d->core, now(), &out);
+	apply(d, &out);
+}
+
+static void on_house(struct daemon *d)
+{
+	uint64_t exp;
+	char line[256];
+	if (read(d->house_fd, &exp, sizeof(exp)) != (ssize_t)sizeof(exp))
+		return;
+	try_reopen(d);
+	core_status_line(&d->core, line, sizeof(line));
+	notify_status(&d->nt, line);
+	if (d->sock_open && d->has_ctrl && canif_state(d->cfg.can.interface) == CANIF_BUS_OFF) {
+		struct core_out out = { 0 };
+		core_on_bus(&d->core, CORE_BUS_OFF, now(), &out);
+		apply(d, &out);
+	}
+}
+
+/* ---- start-up ------------------------------------------------------------------- */
+
+static void setup_realtime(const struct vibro_config *c)
+{
+	if (c->realtime.mlock && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+		log_msg(LOG_L_WARNING,
+			"[realtime] mlock: mlockall failed (%s); running without locked memory "
+			"(needs CAP_IPC_LOCK or LimitMEMLOCK=infinity)",
+			strerror(errno));
+	if (c->realtime.priority > 0) {
+		struct sched_param sp = { .sched_priority = c->realtime.priority };
+		if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
+			log_msg(LOG_L_WARNING,
+				"[realtime] priority %d: SCHED_FIFO refused (%s); running with "
+				"normal scheduling (needs CAP_SYS_NICE or LimitRTPRIO)",
+				(int)c->realtime.priority, strerror(errno));
+	}
+}
+
+static void configure_iface(const struct vibro_config *c)
+{
+	if (!c->can.bitrate)
+		return;
+	int rc = canif_configure(c->can.interface, c->can.bitrate, c->can.restart_ms);
+	if (rc != 0)
+		log_msg(LOG_L_WARNING,
+			"[can] bitrate %u on %s not set: %s; using the interface as it is "
+			"(set it with ip link or systemd-networkd, see vibrod.conf(5))",
+			c->can.bitrate, c->can.interface, strerror(-rc));
+}
+
+static int add_fd(int ep, int fd, uint32_t tag)
+{
+	struct epoll_event ev = { .events = EPOLLIN, .data.u32 = tag };
+	return epoll_ctl(ep, EPOLL_CTL_ADD, fd, &ev) == 0 ? 0 : -errno;
+}
+
+static int setup_loop(struct daemon *d)
+{
+	sigset_t set;
+	sigemptyset(&set);
+	sigaddset(&set, SIGTERM);
+	sigaddset(&set, SIGINT);
+	sigaddset(&set, SIGHUP);
+	if (sigprocmask(SIG_BLOCK, &set, NULL) != 0)
+		return -errno;
+	d->ep = epoll_create1(EPOLL_CLOEXEC);
+	d->sig_fd = signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC);
+	d->tick_fd = make_timer(1.0 / d->cfg.control.tick_hz);
+	d->house_fd = make_timer(1.0);
+	if (d->ep < 0 || d->sig_fd < 0)
+		return -errno;
+	if (d->tick_fd < 0 || d->house_fd < 0)
+		return d->tick_fd < 0 ? d->tick_fd : d->house_fd;
+	int rc = add_fd(d->ep, d->sig_fd, EV_SIGNAL);
+	if (rc == 0)
+		rc = add_fd(d->ep, d->tick_fd, EV_TICK);
+	if (rc == 0)
+		rc = add_fd(d->ep, d->house_fd, EV_HOUSE);
+	return rc;
+}
+
+static int run(struct daemon *d)
+{
+	struct epoll_event evs[8];
+	while (!d->stopping) {
+		int n = epoll_wait(d->ep, evs, 8, -1);
+		if (n < 0 && errno != EINTR) {
+			log_msg(LOG_L_ERR, "epoll_wait: %s", strerror(errno));
+			return 1;
+		}
+		for (int i = 0; i < n; i++) {
+			switch (evs[i].data.u32) {
+			case EV_CAN:
+				if (d->sock_open)
+					on_can(d, evs[i].events);
+				break;
+			case EV_TICK:
+				on_tick(d);
+				break;
+			case EV_SIGNAL:
+				on_signal(d);
+				break;
+			case EV_HOUSE:
+				on_house(d);
+				break;
+			}
+		}
+	}
+	log_msg(LOG_L_INFO, "stopped");
+	return 0;
+}
+
+static int start(struct daemon *d)
+{
+	core_cfg_from(&d->cfg, &d->ccfg);
+	if (core_init(&d->core, &d->ccfg, now()) != 0) {
+		log_msg(LOG_L_ERR, "[nodes]: node list cannot be supervised (IDs 1..127, distinct; "
+				   "timeouts > 0)");
+		return EX_CONFIG;
+	}
+	setup_realtime(&d->cfg);
+	configure_iface(&d->cfg);
+	int rc = setup_loop(d);
+	if (rc != 0) {
+		log_msg(LOG_L_ERR, "event loop setup failed: %s", strerror(-rc));
+		return 1;
+	}
+	rc = open_bus(d);
+	if (rc != 0) {
+		char why[256];
+		log_msg(LOG_L_ERR, "%s (set [can] interface or -i)",
+			canbus_strerror(rc, d->cfg.can.interface, why, sizeof(why)));
+		return 1;
+	}
+	d->has_ctrl = canif_has_controller(d->cfg.can.interface);
+	notify_init(&d->nt, now());
+	log_msg(LOG_L_INFO, "vibrod %s on %s: waiting for nodes 0x%02X, 0x%02X, 0x%02X",
+		VIBRO_VERSION, d->cfg.can.interface, d->cfg.proto.node[PROTO_NODE_REG1],
+		d->cfg.proto.node[PROTO_NODE_REG2], d->cfg.proto.node[PROTO_NODE_ADC]);
+	return run(d);
+}
+
+/* ---- command line --------------------------------------------------------------- */
+
+static void usage(FILE *to)
+{
+	fprintf(to,
+		"usage: vibrod [-c FILE] [-i IFACE]\n"
+		"       vibrod --check-config FILE\n"
+		"       vibrod --help | --version\n"
+		"  -c, --config FILE     configuration (default %s if it exists,\n"
+		"                        else built-in defaults; see vibrod.conf(5))\n"
+		"  -i, --interface IFACE CAN interface, overrides [can] interface\n"
+		"  --check-config FILE   validate FILE, exit 0 or 78\n",
+		CONFIG_DEFAULT_PATH);
+}
+
+int main(int argc, char **argv)
+{
+	static struct daemon d; /* static: large, and zero-initialised */
+	static const struct option opts[] = { { "config", required_argument, NULL, 'c' },
+					      { "interface", required_argument, NULL, 'i' },
+					      { "check-config", required_argument, NULL, 'C' },
+					      { "help", no_argument, NULL, 'h' },
+					      { "version", no_argument, NULL, 'V' },
+					      { NULL, 0, NULL, 0 } };
+	const char *check = NULL;
+	int o;
+	d.overrun_ll = d.tx_ll = d.drop_ll = (struct log_limit)LOG_LIMIT_INIT;
+	while ((o = getopt_long(argc, argv, "c:i:hV", opts, NULL)) != -1) {
+		switch (o) {
+		case 'c':
+			d.cfg_path = optarg;
+			break;
+		case 'i':
+			d.iface_override = optarg;
+			break;
+		case 'C':
+			check = optarg;
+			break;
+		case 'h':
+			usage(stdout);
+			return 0;
+		case 'V':
+			printf("vibrod %s\n", VIBRO_VERSION);
+			return 0;
+		default:
+			fprintf(stderr, "vibrod: bad usage; try 'vibrod --help'\n");
+			return 2;
+		}
+	}
+	if (optind < argc) {
+		fprintf(stderr, "vibrod: unexpected argument '%s'; try 'vibrod --help'\n",
+			argv[optind]);
+		return 2;
+	}
+	if (check) {
+		int rc = load_config(check, NULL, &d.cfg);
+		if (rc == 0)
+			printf("%s: ok\n", check);
+		return rc;
+	}
+	int rc = load_config(d.cfg_path, d.iface_override, &d.cfg);
+	return rc ? rc : start(&d);
+}

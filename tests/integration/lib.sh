@@ -1,0 +1,67 @@
+# tests/integration/lib.sh — shared helpers of the vcan integration tests.
+# Sourced by each t_*.sh; run-all gives them B (build dir) and T (scratch
+# dir, removed afterwards, and every process whose command line names it is
+# killed).  Bounds are generous: in the VM code runs ~8x slower and timers
+# are late by milliseconds.
+set -u
+B=${B:-build}
+T=${T:-$(mktemp -d)}
+IF=${VIBRO_TEST_IFACE:-vcan0}
+PIDS=""
+# Whatever a test started dies with it, pass or fail.
+trap 'kill $PIDS 2>/dev/null' EXIT
+
+fail() {
+	echo "FAIL: $*"
+	for f in "$T"/*.log "$T"/*.err; do
+		[ -s "$f" ] || continue
+		echo "--- $f (tail)"
+		tail -n 15 "$f"
+	done
+	exit 1
+}
+
+# wait_for FILE PATTERN SECONDS: until grep -E finds PATTERN in FILE.
+wait_for() {
+	_end=$(($(date +%s) + $3))
+	while [ "$(date +%s)" -le "$_end" ]; do
+		grep -Eq "$2" "$1" 2>/dev/null && return 0
+		sleep 0.2
+	done
+	return 1
+}
+
+# The plant with a control FIFO and a trace; extra arguments go to it.
+start_plant() {
+	"$B/vibro-plant" bus -i "$IF" --control "$T/plant.fifo" --trace "$T/trace.csv" "$@" \
+		>"$T/plant.log" 2>&1 &
+	PLANT=$!
+	PIDS="$PIDS $PLANT"
+	wait_for "$T/plant.log" 'vibro-plant bus: on' 20 || fail "the plant did not start"
+}
+
+start_dump() {
+	candump -L "$IF" >"$T/bus.log" 2>&1 &
+	DUMP=$!
+	PIDS="$PIDS $DUMP"
+}
+
+# The daemon, logging to $T/vibrod.err; extra arguments go to it.
+start_daemon() {
+	"$B/vibrod" -i "$IF" "$@" >"$T/vibrod.out" 2>"$T/vibrod.err" &
+	DAEMON=$!
+	PIDS="$PIDS $DAEMON"
+}
+
+plant_cmd() {
+	echo "$*" >"$T/plant.fifo"
+}
+
+# Frames on the bus since line N of bus.log matching a candump -L pattern.
+frames_after() {
+	tail -n +"$1" "$T/bus.log" | grep -E "$2"
+}
+
+bus_lines() {
+	wc -l <"$T/bus.log"
+}
