@@ -9,6 +9,8 @@ T=${T:-$(mktemp -d)}
 name=t_vibroctl_vcan
 ctl=$B/vibroctl
 fail() { echo "$name: $*"; exit 1; }
+# leave no candump/vibroctl of ours behind when a check fails half-way
+trap 'kill $(jobs -p) 2>/dev/null' EXIT
 [ -x "$ctl" ] || fail "$ctl is not built"
 
 # One status burst of a daemon in AUTOVIBRATION/harmonic, P1 60 kPa, sent in
