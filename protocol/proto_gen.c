@@ -341,6 +341,22 @@ static void md_config(const struct sink *o)
 	emit(o, "vibroctl takes the same settings on its command line, before the command:\n\n"
 		"```\nvibroctl --node reg1=0x12 --node daemon=5 --cob STATUS_MODE=0x190 "
 		"--pressure-scale 50 -i can0 status\n```\n\n");
+	emit(
+	    o,
+	    "## Tools\n\n"
+	    "```\n"
+	    "vibroctl -i can0 monitor [--json]        # decode every frame live (--fd for CAN FD)\n"
+	    "vibroctl decode [--json] FILE.log        # decode a candump -l log (or stdin)\n"
+	    "vibroctl encode REG1_SETPOINT control=1 setpoint=60000   # -> 210#01005802\n"
+	    "vibroctl -i can0 send REG1_EMCY code=0xFF01 detail=1     # inject any frame\n"
+	    "vibroctl -i can0 mode autovibration --law harmonic --p1 1.6\n"
+	    "vibroctl -i can0 status --follow [--json]\n"
+	    "vibroctl samples                          # valid sample frames of every kind\n"
+	    "```\n\n"
+	    "Signal names are those of the tables above (arrays: `sample0`, `ch2`, ...); named "
+	    "values may be given by name. `--p1 1.6` is the paper's P/Pa ratio (absolute); "
+	    "`--p1 60kPa` is gauge. The candump parser (`proto_candump_parse`) accepts "
+	    "candump -l lines, CAN FD `##` lines and cansend's `ID#DATA` syntax.\n\n");
 	emit(o,
 	     "## DBC\n\n`protocol/vibro.dbc` is generated from the same table and committed; "
 	     "regenerate it with\n\n```\nbuild/vibroctl dbc > protocol/vibro.dbc\n```\n\n"
