@@ -10,6 +10,12 @@
  * pressures are GAUGE pressures in Pa (0 = vented to atmosphere; absolute =
  * gauge + 1e5 Pa), physical values in SI units.  No function here does I/O,
  * allocates, or keeps state; all configuration comes in a struct proto_config.
+ *
+ * Adding a frame: append it to enum proto_frame (before PROTO_F_COUNT; callers
+ * rely on REG1_x + 1 == REG2_x), give it a message struct and kind, describe
+ * its signals in proto_table.c, then regenerate protocol/vibro.dbc and
+ * docs/protocol.md (vibroctl dbc / vibroctl doc --markdown); the unit tests
+ * cover every table entry automatically.
  */
 #ifndef VIBRO_PROTO_H
 #define VIBRO_PROTO_H
