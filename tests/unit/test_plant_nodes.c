@@ -4,11 +4,14 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <math.h>
 #include <string.h>
 
 #include <cmocka.h>
 
 #include "tests/plant/nodes.h"
+#include "observer/integrate.h"
+#include "tests/plant/record.h"
 
 /* Everything the plant sent, decoded, counted by frame. */
 struct sink {
@@ -189,6 +192,52 @@ static void test_autovibration_shows_in_accelerometer(void **state)
 	assert_true(amax > 10.0); /* m/s^2: far above the 0.5 m/s^2 noise */
 }
 
+static void const_supply(void *ctx, double t, double *p1, double *p2)
+{
+	(void)ctx;
+	*p1 = 1.6;
+	*p2 = t < 0.25 ? 1.0 : 2.0; /* supply 2 opens at 0.25 s */
+}
+
+static void test_record_run_writes_replayable_log(void **state)
+{
+	struct fixture *fx = *state;
+	struct plant_record r = { .cfg = fx->cfg, .duration = 0.5, .t0_unix = 1735689600.0 };
+	struct plant pl;
+	char line[400];
+	r.candump = tmpfile();
+	r.trace = tmpfile();
+	assert_non_null(r.candump);
+	assert_int_equal(plant_record_run(&r, const_supply, NULL, &pl), 0);
+	rewind(r.candump);
+	unsigned n = 0, rows = 0;
+	double last_t = 0, p2_at_end = -1;
+	while (fgets(line, sizeof(line), r.candump)) {
+		struct proto_candump rec;
+		const char *why;
+		line[strcspn(line, "\n")] = '\0';
+		assert_int_equal(proto_candump_parse(line, &rec, &why), PROTO_OK);
+		collect(&fx->sink, 0, &rec.frame, rec.fd);
+		double t = (double)rec.sec + rec.usec * 1e-6;
+		assert_true(t >= last_t); /* time never runs backwards */
+		last_t = t;
+		if (fx->sink.last[PROTO_F_REG2_ACTUAL].frame == PROTO_F_REG2_ACTUAL)
+			p2_at_end = fx->sink.last[PROTO_F_REG2_ACTUAL].u.actual.actual_pa;
+		n++;
+	}
+	assert_true(n > 600);
+	assert_int_equal(fx->sink.bad, 0);
+	assert_in_range(fx->sink.adc_samples[0], 995, 1001); /* 0.5 s at 2 kHz */
+	assert_true(last_t - 1735689600.0 < 0.51);
+	assert_true(p2_at_end > 99.9e3 && p2_at_end < 100.1e3);
+	rewind(r.trace);
+	while (fgets(line, sizeof(line), r.trace))
+		rows++;
+	assert_int_equal(rows, 1 + (unsigned)lround(0.5 / INTEG_RT_STEP));
+	fclose(r.candump);
+	fclose(r.trace);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -197,6 +246,7 @@ int main(void)
 		cmocka_unit_test_setup(test_vents_when_master_heartbeat_stops, setup),
 		cmocka_unit_test_setup(test_fault_switches, setup),
 		cmocka_unit_test_setup(test_autovibration_shows_in_accelerometer, setup),
+		cmocka_unit_test_setup(test_record_run_writes_replayable_log, setup),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
