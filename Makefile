@@ -60,7 +60,7 @@ PROGS := $(if $(wildcard daemon/vibrod.c),$(B)/vibrod) \
          $(if $(wildcard daemon/vibroctl.c),$(B)/vibroctl) \
          $(if $(PLANT_SRC),$(B)/vibro-plant)
 PROGS += $(if $(wildcard tests/host/config_gen.c),$(B)/config-gen)
-TESTS := $(patsubst tests/unit/%.c,$(B)/tests/%,$(TEST_SRC))
+TESTS := $(patsubst tests/unit/%.c,$(B)/tests/%,$(TEST_SRC)) $(B)/tests/malloc_count.so
 
 .PHONY: all check unit integration demo install clean format format-check deps
 .DEFAULT_GOAL := all
@@ -106,6 +106,11 @@ $(B)/tests/$(1): $(call obj,tests/unit/$(1).c) $$(or $$(TEST_LIBS_$(1)),$(ALL_A)
 	$$(CC) $$(LDFLAGS) -o $$@ $$(filter %.o,$$^) $$(filter %.a,$$^) $$(LDLIBS) $(CMOCKA_LIBS)
 endef
 $(foreach t,$(patsubst tests/unit/%.c,%,$(TEST_SRC)),$(eval $(call test_rule,$(t))))
+
+# The LD_PRELOAD shim of the no-allocation test (tests/integration/).
+$(B)/tests/malloc_count.so: tests/integration/malloc_count.c
+	@mkdir -p $(@D)
+	$(CC) -std=gnu11 -O2 -Wall -Wextra -Werror -fPIC -shared -o $@ $< -ldl
 
 -include $(shell find $(B)/obj -name '*.d' 2>/dev/null)
 

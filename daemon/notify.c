@@ -37,8 +37,11 @@ void notify_status(struct notify *n, const char *line)
 {
 	if (!strcmp(n->last_status, line))
 		return;
+	char msg[sizeof(n->last_status) + 8];
 	snprintf(n->last_status, sizeof(n->last_status), "%s", line);
-	sd_notifyf(0, "STATUS=%s", line);
+	/* Not sd_notifyf(): it allocates, and the loop allocates nothing. */
+	snprintf(msg, sizeof(msg), "STATUS=%s", n->last_status);
+	sd_notify(0, msg);
 }
 
 double notify_watchdog_interval(const struct notify *n)

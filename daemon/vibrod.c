@@ -198,7 +198,10 @@ static void on_error_frame(struct daemon *d, const struct canfd_frame *f, struct
 	double t = now();
 	if (f->can_id & CAN_ERR_BUSOFF) {
 		core_on_bus(&d->core, CORE_BUS_OFF, t, out);
-		if (d->cfg.can.restart_ms == 0) {
+		/* [can] restart_ms > 0: restart (the kernel may already do it with
+		 * its own restart-ms; asking again is harmless).  0: stay off the
+		 * bus, in FAULT, until someone looks at the wiring. */
+		if (d->cfg.can.restart_ms > 0 && d->has_ctrl) {
 			int rc = canif_restart(d->cfg.can.interface);
 			log_msg(rc ? LOG_L_ERR : LOG_L_NOTICE, "CAN %s bus-off: restart %s%s",
 				d->cfg.can.interface, rc ? "failed: " : "requested",
@@ -213,6 +216,18 @@ static void on_error_frame(struct daemon *d, const struct canfd_frame *f, struct
 	if ((f->can_id & CAN_ERR_CRTL) &&
 	    (f->data[1] & (CAN_ERR_CRTL_RX_OVERFLOW | CAN_ERR_CRTL_TX_OVERFLOW)))
 		core_on_bus(&d->core, CORE_BUS_RX_OVERFLOW, t, out);
+}
+
+/* The frame's kernel receive time on the core's monotonic clock: the
+ * kernel stamps CLOCK_REALTIME, so shift by the offset measured at start and
+ * every second (a clock step moves it; never let a stamp lie in the future). */
+static double rx_time(const struct daemon *d, const struct cansock_rx *rx)
+{
+	double t_now = now();
+	if (rx->ts.tv_sec == 0)
+		return t_now;
+	double t = (double)rx->ts.tv_sec + (double)rx->ts.tv_nsec * 1e-9 - d->rt_offset;
+	return t > t_now ? t_now : t;
 }
 
 /* Reads until the socket is empty (bounded, so one busy bus cannot starve
@@ -236,7 +251,7 @@ static void on_can(struct daemon *d, uint32_t events)
 			return;
 		}
 		struct core_out out = { 0 };
-		double t = now();
+		double t = rx_time(d, &rx);
 		if (rx.new_drops) {
 			d->rx_drops += rx.new_drops;
 			log_limited(&d->drop_ll, t, 1.0, LOG_L_WARNING,
@@ -369,6 +384,7 @@ static void on_house(struct daemon *d)
 	char line[256];
 	if (read(d->house_fd, &exp, sizeof(exp)) != (ssize_t)sizeof(exp))
 		return;
+	d->rt_offset = clock_s(CLOCK_REALTIME) - now();
 	try_reopen(d);
 	core_status_line(&d->core, line, sizeof(line));
 	notify_status(&d->nt, line);
@@ -400,14 +416,14 @@ static void setup_realtime(const struct vibro_config *c)
 
 static void configure_iface(const struct vibro_config *c)
 {
-	if (!c->can.bitrate)
+	if (!c->can.bitrate && !c->can.restart_ms)
 		return;
 	int rc = canif_configure(c->can.interface, c->can.bitrate, c->can.restart_ms);
 	if (rc != 0)
 		log_msg(LOG_L_WARNING,
-			"[can] bitrate %u on %s not set: %s; using the interface as it is "
-			"(set it with ip link or systemd-networkd, see vibrod.conf(5))",
-			c->can.bitrate, c->can.interface, strerror(-rc));
+			"[can] bitrate %u / restart_ms %u on %s not set: %s; using the interface "
+			"as it is (set them with ip link or systemd-networkd, see README.md)",
+			c->can.bitrate, c->can.restart_ms, c->can.interface, strerror(-rc));
 }
 
 static int add_fd(int ep, int fd, uint32_t tag)
@@ -495,6 +511,7 @@ static int start(struct daemon *d)
 		return 1;
 	}
 	d->has_ctrl = canif_has_controller(d->cfg.can.interface);
+	d->rt_offset = clock_s(CLOCK_REALTIME) - now();
 	notify_init(&d->nt, now());
 	log_msg(LOG_L_INFO, "vibrod %s on %s: waiting for nodes 0x%02X, 0x%02X, 0x%02X",
 		VIBRO_VERSION, d->cfg.can.interface, d->cfg.proto.node[PROTO_NODE_REG1],
