@@ -697,9 +697,9 @@ static int status_loop(const struct ctl *c, int s, bool follow, bool json)
 	double deadline = now_s() + c->timeout_s;
 	bool printed = false;
 	for (;;) {
-		double until = v.have ? fmin(v.first_t + 0.2, deadline) : deadline;
-		if (follow && !v.have)
-			until = now_s() + 3600;
+		/* a burst that started may complete even past the deadline; with
+		 * --follow there is no deadline at all */
+		double until = v.have ? v.first_t + 0.2 : follow ? now_s() + 3600 : deadline;
 		struct proto_event ev;
 		int rc = next_event(c, s, until, &ev);
 		if (rc < 0) {

@@ -23,27 +23,49 @@ cat >"$T/burst.log" <<'LOG'
 (0.000000) vcan0 481#0000000001070000
 LOG
 burst() { canplayer -t -I "$T/burst.log"; }
+# while_running PID CMD...: repeat CMD every 0.5 s while PID runs (at most
+# 30 times), so the checks do not depend on how fast vibroctl starts
+# listening (the VM, or a sanitizer build, can be slow).
+while_running() {
+	p=$1
+	shift
+	i=0
+	while kill -0 "$p" 2>/dev/null && [ $i -lt 30 ]; do
+		"$@"
+		sleep 0.5
+		i=$((i + 1))
+	done
+}
 
 # 1. one decoded status line, JSON
-"$ctl" -i vcan0 --timeout 8 status --json >"$T/st.json" 2>"$T/st.err" &
+"$ctl" -i vcan0 --timeout 15 status --json >"$T/st.json" 2>"$T/st.err" &
 pid=$!
-sleep 2
-burst
+while_running $pid burst
 wait $pid || fail "status --json failed: $(cat "$T/st.err")"
 grep -q '"mode":"AUTOVIBRATION".*"law":"harmonic".*"state":"CONFIRMED"' "$T/st.json" || fail "status --json: $(cat "$T/st.json")"
 grep -q '"pk1_pa":60000,"pk2_pa":10000' "$T/st.json" || fail "status --json pressures: $(cat "$T/st.json")"
 grep -q '"f1_hz":19.29' "$T/st.json" || fail "status --json frequency: $(cat "$T/st.json")"
 
-# 2. --follow: one line per burst
+# 2. --follow: one line per burst (counting from the first one it saw)
 "$ctl" -i vcan0 status --follow >"$T/follow" 2>&1 &
 pid=$!
-sleep 2
+i=0
+until [ -s "$T/follow" ] || [ $i -ge 30 ]; do
+	burst
+	sleep 0.5
+	i=$((i + 1))
+done
+sleep 0.5
+before=$(grep -c '^mode=AUTOVIBRATION' "$T/follow")
 burst
 sleep 1
 burst
 sleep 1
 kill $pid
-[ "$(grep -c '^mode=AUTOVIBRATION' "$T/follow")" -eq 2 ] || fail "status --follow: expected 2 lines: $(cat "$T/follow")"
+after=$(grep -c '^mode=AUTOVIBRATION' "$T/follow")
+[ $((after - before)) -eq 2 ] || fail "status --follow: expected 2 more lines for 2 bursts: $(cat "$T/follow")"
+grep -v '^mode=AUTOVIBRATION .* pk1=60.0kPa .* f1=19.29Hz .* reply=7:ACCEPTED' "$T/follow" | grep -q . &&
+	fail "status --follow: incomplete line: $(cat "$T/follow")"
 
 # 3. no daemon: clear failure
 "$ctl" -i vcan0 --timeout 0.5 status >/dev/null 2>"$T/err"
@@ -80,14 +102,16 @@ wait $cpid
 grep -q ' 090#01FF000100000000$' "$T/emcy.log" || fail "send REG1_EMCY bytes: $(cat "$T/emcy.log")"
 
 # 5. accepted and rejected replies
-(sleep 2; cansend vcan0 481#0000000000080000) &
-"$ctl" -i vcan0 --timeout 8 mode pulsating --seq 8 >"$T/out" 2>&1 || fail "accepted mode command failed: $(cat "$T/out")"
+"$ctl" -i vcan0 --timeout 15 mode pulsating --seq 8 >"$T/out" 2>&1 &
+pid=$!
+while_running $pid cansend vcan0 481#0000000000080000
+wait $pid || fail "accepted mode command failed: $(cat "$T/out")"
 grep -q 'MODE_CMD seq 8: ACCEPTED' "$T/out" || fail "accepted reply not shown: $(cat "$T/out")"
-wait
-(sleep 2; cansend vcan0 481#0000000000090301) &
-"$ctl" -i vcan0 --timeout 8 mode autovibration --law non_harmonic --seq 9 >"$T/out" 2>&1
+"$ctl" -i vcan0 --timeout 15 mode autovibration --law non_harmonic --seq 9 >"$T/out" 2>&1 &
+pid=$!
+while_running $pid cansend vcan0 481#0000000000090301
+wait $pid
 rc=$?
-wait
 [ $rc -eq 1 ] || fail "rejected mode command exited $rc, expected 1"
 grep -q 'rejected MODE_CMD seq 9: LAW_UNREACHABLE' "$T/out" || fail "reject reason not shown: $(cat "$T/out")"
 
@@ -102,11 +126,11 @@ if [ "$mtu" != 72 ]; then
 	ip link set vcan0 down && ip link set vcan0 mtu 72 && ip link set vcan0 up ||
 		fail "cannot set vcan0 MTU 72 for CAN FD"
 fi
-"$ctl" -i vcan0 --fd --timeout 8 monitor --count 2 --json >"$T/mon" 2>&1 &
+fdframe="2A0##1$(printf '01%0126d' 0)"
+pair() { cansend vcan0 710#05 && cansend vcan0 "$fdframe"; }
+"$ctl" -i vcan0 --fd --timeout 15 monitor --count 2 --json >"$T/mon" 2>&1 &
 pid=$!
-sleep 2
-cansend vcan0 710#05
-cansend vcan0 "2A0##1$(printf '01%0126d' 0)"
+while_running $pid pair
 wait $pid || fail "monitor --count 2 failed: $(cat "$T/mon")"
 if [ "$mtu" != 72 ]; then
 	ip link set vcan0 down && ip link set vcan0 mtu "$mtu" && ip link set vcan0 up
