@@ -62,7 +62,7 @@ PROGS := $(if $(wildcard daemon/vibrod.c),$(B)/vibrod) \
 PROGS += $(if $(wildcard tests/host/config_gen.c),$(B)/config-gen)
 TESTS := $(patsubst tests/unit/%.c,$(B)/tests/%,$(TEST_SRC)) $(B)/tests/malloc_count.so
 
-.PHONY: all check unit integration demo install clean format format-check deps
+.PHONY: all check unit integration demo install clean format format-check deps bench
 .DEFAULT_GOAL := all
 
 all: $(PROGS) $(TESTS)
@@ -139,6 +139,11 @@ format-check:
 
 format:
 	clang-format -i $(FORMAT_FILES)
+
+# Benchmarks (not timed tests): model speed and vibrod's footprint.
+bench: all
+	@B=$(B) sh tests/bench/model.sh
+	@B=$(B) sh tests/bench/footprint.sh
 
 demo: deps
 	@$(MAKE) --no-print-directory all
