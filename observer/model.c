@@ -99,7 +99,7 @@ static int chamber_dp(const struct model_params *p, const struct model_orifice_k
 		      const struct model_chamber *c, double x, double v, double pk, double ps,
 		      double *dp)
 {
-	double vol = M_PI * (c->rk * c->rk * c->lk + c->ra * c->ra * x);
+	double vol = M_PI * (c->rk * c->rk * c->lk + c->ra * c->ra * x) + c->vd;
 	if (!(pk > 0.0) || !(ps > 0.0) || !(vol > 0.0))
 		return -EINVAL;
 	/* Logs once per chamber: the polytropic density and both orifice laws

@@ -36,6 +36,7 @@ struct model_chamber {
 	double k;  /* viscous damping [N s/m] */
 	double rs; /* seat radius: annular exhaust gap area 2 pi rs x [m] */
 	double rx; /* exhaust port radius: the gap area saturates at pi rx^2 [m] */
+	double vd; /* dead volume (supply channel, port) added to the chamber [m^3] */
 };
 
 struct model_params {

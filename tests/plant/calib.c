@@ -19,6 +19,22 @@ struct calib_job {
 	int rc;
 };
 
+/* How the paper's P/Pa is read: 0 = absolute (P/Pa = 1.0 is atmosphere, the
+ * default), 1 = gauge (P/Pa = 1.0 is 2e5 Pa absolute; docs/model.md, Section
+ * 7).  Set once from the command line before any run. */
+static double calib_gauge;
+
+void plant_calib_set_gauge(int on)
+{
+	calib_gauge = on ? 1.0 : 0.0;
+}
+
+static void calib_reading(double u[MODEL_NU])
+{
+	u[0] += calib_gauge * MODEL_PA;
+	u[1] += calib_gauge * MODEL_PA;
+}
+
 static int calib_one(const struct model_params *base, enum integ_method method, double duration,
 		     int run, struct calib_result *res)
 {
@@ -30,9 +46,11 @@ static int calib_one(const struct model_params *base, enum integ_method method, 
 		model_case_apply(&model_cases[0], !high, &p, u);
 		u[0] = (high ? CALIB_P_HIGH : CALIB_P1_LOW) * MODEL_PA;
 		u[1] = (high ? CALIB_P_HIGH : CALIB_P2_LOW) * MODEL_PA;
+		calib_reading(u);
 		return plant_measure(&p, u, duration, method, high ? res->high : res->low);
 	}
 	model_case_apply(&model_cases[ci], link, &p, u);
+	calib_reading(u);
 	return plant_measure(&p, u, duration, method, res->w[ci][link]);
 }
 
@@ -121,6 +139,18 @@ static void law_rig(int which, struct model_params *p, double u[MODEL_NU])
 		p->ch[1].m = 1.57;
 	u[0] = (which ? 1.0 : 1.5) * MODEL_PA;
 	u[1] = (which ? 3.5 : 1.6) * MODEL_PA;
+	calib_reading(u);
+}
+
+int plant_calib_law_run(const struct model_params *base, int which, int link, double duration,
+			struct wave_result w[2])
+{
+	struct model_params p = *base;
+	double u[MODEL_NU];
+	law_rig(which, &p, u);
+	if (!link)
+		p.c3 = p.k3 = 0.0;
+	return plant_measure(&p, u, duration, INTEG_RK4, w);
 }
 
 double plant_calib_law_cost(const struct model_params *base, double duration, int *nok,
@@ -130,11 +160,8 @@ double plant_calib_law_cost(const struct model_params *base, double duration, in
 	double c = 0.0;
 	*nok = 0;
 	for (int which = 0; which < 2; which++) {
-		struct model_params p = *base;
-		double u[MODEL_NU];
 		struct wave_result r[2];
-		law_rig(which, &p, u);
-		if (plant_measure(&p, u, duration, INTEG_RK4, r) < 0)
+		if (plant_calib_law_run(base, which, 1, duration, r) < 0)
 			return 50.0;
 		w[which] = r[1];
 		double m = which ? r[1].am / lim.am_max : r[1].thd / lim.thd_max;
@@ -193,10 +220,13 @@ int plant_calib_main(int argc, char **argv)
 			duration = atof(argv[++i]);
 		} else if (strcmp(argv[i], "--method") == 0 && i + 1 < argc) {
 			method = strcmp(argv[++i], "dp45") == 0 ? INTEG_DP45 : INTEG_RK4;
+		} else if (strcmp(argv[i], "--gauge") == 0) {
+			plant_calib_set_gauge(1);
 		} else {
 			fprintf(stderr,
 				"vibro-plant calib: unknown argument '%s'; usage: vibro-plant "
-				"calib [--set KEY=VALUE]... [--duration S] [--method rk4|dp45]\n",
+				"calib [--set KEY=VALUE]... [--duration S] [--method rk4|dp45] "
+				"[--gauge]\n",
 				argv[i]);
 			return 2;
 		}

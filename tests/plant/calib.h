@@ -26,6 +26,10 @@ struct calib_result {
 	struct wave_result high[2];		  /* row-1 rig, no link, P/Pa = CALIB_P_HIGH */
 };
 
+/* Read the paper's supply ratios as gauge (P - Pa)/Pa instead of absolute
+ * P/Pa (vibro-plant calib/fit --gauge).  Call before any run. */
+void plant_calib_set_gauge(int on);
+
 /* Run all 8 cases (4 rows, link off/on) on two threads. */
 int plant_calib_eval(const struct model_params *base, enum integ_method method, double duration,
 		     struct calib_result *res);
@@ -36,6 +40,11 @@ double plant_calib_cost(const struct calib_result *res, int *nok);
  * laws reproduced (0..2); w gets element 2 of each run. */
 double plant_calib_law_cost(const struct model_params *base, double duration, int *nok,
 			    struct wave_result w[2]);
+
+/* One run of a law rig of Section 4.4 (which: 0 non-harmonic, 1 pulsating),
+ * link on or off, both elements analysed into w. */
+int plant_calib_law_run(const struct model_params *base, int which, int link, double duration,
+			struct wave_result w[2]);
 
 /* Regime checks (4 of them): cost 25 per miss, *nok = checks passed. */
 double plant_calib_regime_cost(const struct calib_result *res, int *nok);

@@ -153,11 +153,64 @@ static void fit_simplex(const struct model_params *base, double *best, double *f
 	}
 }
 
+/* --explore N: N random sets of the fit dimensions plus a shared dead
+ * volume vd (log-uniform 0.1 .. 150 cm^3), each tried on the two law rigs of
+ * Section 4.4.  A set whose 10 mm chamber 1 self-oscillates on its own
+ * (non-harmonic rig, no link) is also scored against Table 1.  Prints one
+ * line per such set and a summary: the evidence of docs/model.md, Section 7,
+ * that these constants alone do not give the laws. */
+static int fit_explore(const struct model_params *base, int n, uint64_t seed)
+{
+	int osc = 0, nh = 0, pu = 0, best_nok = -1, e1pu = 0;
+	double best_ratio = 0.0;
+	for (int s = 0; s < n; s++) {
+		double z[NDIM];
+		struct model_params p = *base;
+		for (int d = 0; d < NDIM; d++)
+			z[d] = fit_uniform(&seed);
+		fit_apply(z, &p);
+		double vd = 1e-7 * pow(1500.0, fit_uniform(&seed));
+		p.ch[0].vd = p.ch[1].vd = vd;
+		struct wave_result a[2], b[2], c[2], d[2];
+		if (plant_calib_law_run(&p, 0, 0, CALIB_DURATION, a) < 0 || !a[0].sustained)
+			continue;
+		struct calib_result res;
+		int nok;
+		if (plant_calib_eval(&p, INTEG_RK4, CALIB_DURATION, &res) < 0 ||
+		    plant_calib_law_run(&p, 0, 1, CALIB_DURATION, b) < 0 ||
+		    plant_calib_law_run(&p, 1, 0, CALIB_DURATION, c) < 0 ||
+		    plant_calib_law_run(&p, 1, 1, CALIB_DURATION, d) < 0)
+			continue;
+		plant_calib_cost(&res, &nok);
+		double ratio = a[1].f_raw > 0.0 ? a[0].f_raw / a[1].f_raw : 0.0;
+		osc++;
+		nh += b[1].law == WAVE_NON_HARMONIC;
+		pu += d[1].law == WAVE_PULSATING;
+		e1pu += c[0].sustained;
+		best_ratio = fmax(best_ratio, ratio);
+		if (nok > best_nok)
+			best_nok = nok;
+		printf("set %d: table1 %d/16, f1/f2 %.2f (no link), non-harmonic rig element 2 %s "
+		       "THD %.2f, pulsating rig element 1 alone %s, element 2 %s AM %.2f, vd %.3g:",
+		       s, nok, ratio, wave_law_name(b[1].law), b[1].thd, wave_law_name(c[0].law),
+		       wave_law_name(d[1].law), d[1].am, vd);
+		for (int k = 0; k < NDIM; k++)
+			printf(" %s=%.4g", fit_dims[k].name,
+			       fit_dims[k].lo + z[k] * (fit_dims[k].hi - fit_dims[k].lo));
+		printf("\n");
+	}
+	printf("explored %d sets: chamber 1 (10 mm) self-oscillates alone in %d; largest f1/f2 "
+	       "%.2f; best Table 1 among them %d/16; element 1 alone oscillates in the "
+	       "pulsating rig in %d; element 2 non-harmonic in %d, pulsating in %d\n",
+	       n, osc, best_ratio, best_nok, e1pu, nh, pu);
+	return 0;
+}
+
 static int fit_usage(void)
 {
 	fprintf(stderr,
 		"usage: vibro-plant fit [--samples N] [--iter N] [--seed S] "
-		"[--laws] [--set KEY=VALUE]...\n"
+		"[--laws] [--gauge] [--explore N] [--set KEY=VALUE]...\n"
 		"  searches the shared constants against Table 1 rows 1-4 (docs/model.md)\n");
 	return 2;
 }
@@ -165,7 +218,7 @@ static int fit_usage(void)
 int plant_fit_main(int argc, char **argv)
 {
 	struct plant_rig rig;
-	int samples = 200, iters = 150;
+	int samples = 200, iters = 150, explore = 0;
 	uint64_t seed = 7;
 	plant_rig_default(&rig);
 	for (int i = 1; i < argc; i++) {
@@ -177,12 +230,18 @@ int plant_fit_main(int argc, char **argv)
 			seed = (uint64_t)strtoull(argv[++i], NULL, 10) | 1u;
 		else if (strcmp(argv[i], "--laws") == 0)
 			fit_laws = 1;
+		else if (strcmp(argv[i], "--gauge") == 0)
+			plant_calib_set_gauge(1);
+		else if (strcmp(argv[i], "--explore") == 0 && i + 1 < argc)
+			explore = atoi(argv[++i]);
 		else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
 			if (plant_rig_set(&rig, argv[++i]) < 0)
 				return 2;
 		} else
 			return fit_usage();
 	}
+	if (explore > 0)
+		return fit_explore(&rig.p, explore, seed);
 	double best[NDIM], z[NDIM], fbest;
 	int nok;
 	/* Start from the current defaults, mapped into the cube. */

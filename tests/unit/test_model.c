@@ -141,6 +141,15 @@ static void test_deriv_signs(void **st)
 	x[MODEL_V1] = 0.0;
 	assert_int_equal(model_deriv(&p, 0.0, x, u, dx), 0);
 	assert_true(dx[MODEL_PK1] < still);
+	/* A dead volume (channel, port) is filled by the same flow: with the
+	 * volume doubled the pressure rises half as fast. */
+	model_rest_state(x);
+	assert_int_equal(model_deriv(&p, 0.0, x, u, dx), 0);
+	double fill = dx[MODEL_PK1];
+	p.ch[0].vd = M_PI * p.ch[0].rk * p.ch[0].rk * p.ch[0].lk;
+	assert_int_equal(model_deriv(&p, 0.0, x, u, dx), 0);
+	assert_near(dx[MODEL_PK1], 0.5 * fill, 1e-9 * fill);
+	p.ch[0].vd = 0.0;
 	x[MODEL_PK1] = -1.0;
 	assert_int_equal(model_deriv(&p, 0.0, x, u, dx), -EINVAL);
 }
