@@ -1,16 +1,20 @@
 # vibrod against the plant: it starts the nodes that boot (NMT start to each),
 # produces its own heartbeat, and tells systemd READY=1 once all required
-# nodes are operational (a notify socket of ours stands in for systemd).
+# nodes are operational (a notify socket of ours stands in for systemd),
+# and pets the watchdog at half its interval.
 . tests/integration/lib.sh
 /usr/bin/python3 tests/integration/notify_listen.py "$T/notify.sock" >"$T/notify.log" 2>&1 &
 wait_for "$T/notify.log" listening 20 || fail "notify listener did not start"
 start_dump
 sleep 1
 start_plant
-NOTIFY_SOCKET=$T/notify.sock start_daemon
+# A 1 s watchdog: vibrod must pet it every 0.5 s from its control loop.
+WATCHDOG_USEC=1000000 NOTIFY_SOCKET=$T/notify.sock start_daemon
 wait_for "$T/notify.log" '^READY=1' 30 || fail "no READY=1 within 30 s"
 wait_for "$T/notify.log" '^STATUS=mode=IDLE' 10 || fail "no STATUS= line"
 sleep 2
+n_wd=$(grep -c '^WATCHDOG=1' "$T/notify.log")
+[ "$n_wd" -ge 3 ] || fail "only $n_wd WATCHDOG=1 in the first seconds (1 s watchdog)"
 kill -TERM $DAEMON
 wait $DAEMON || fail "vibrod exited with $?"
 kill $DUMP $PLANT
