@@ -28,6 +28,20 @@ void core_cfg_default(struct core_cfg *cfg)
 	cfg->safe_stop_timeout_s = 2.0;
 	cfg->vent_tol_pa = 5.0e3;
 	cfg->restart_hold_s = 0.5;
+	mode_cfg_default(&cfg->mode);
+	/* Hold loop: plant gains of the default (calibrated row-1) rig from
+	 * `vibro-plant map --p1 1.5:1.9:5 --p2 1.9:2.1:2` around the harmonic
+	 * supplies: f moves about 0.1 Hz per 40 kPa (2.5e-6 Hz/Pa), A2 about
+	 * 1.6 mm per 20 kPa on P2 and less on P1 (1e-7 m/Pa for both together).
+	 * tau 3 s: many measures per time constant, far below 16 Hz. */
+	cfg->hold.freq_gain_hz_pa = 2.5e-6;
+	cfg->hold.amp_gain_m_pa = 1e-7;
+	cfg->hold.tau_s = 3.0;
+	cfg->hold.kp_frac = 0.3;
+	cfg->hold.rate_pa_s = 20e3;
+	cfg->hold.freq_tol_hz = 0.05;
+	cfg->hold.amp_tol_m = 0.1e-3;
+	cfg->reg_fresh_s = 0.5;
 }
 
 static void logf_(struct core_out *out, enum core_level lv, const char *fmt, ...)
@@ -69,6 +83,16 @@ int core_init(struct core *c, const struct core_cfg *cfg, double t)
 	}
 	if (sup_init(&c->sup, nodes, N_NODES, cfg->restart_hold_s) != 0)
 		return -EINVAL;
+	struct mode_cfg mc = cfg->mode;
+	mc.sp_max_pa[0] = cfg->proto.sp_max[0];
+	mc.sp_max_pa[1] = cfg->proto.sp_max[1];
+	mc.vent_tol_pa = cfg->vent_tol_pa;
+	if (mode_init(&c->mm, &mc, t) != 0 || prog_init(&c->prog, &cfg->prog) != 0)
+		return -EINVAL;
+	struct hold_cfg hc = { .rate_per_s = cfg->hold.rate_pa_s, .tol = 1.0, .dt_max = 2.0 };
+	if (hold_tune(cfg->hold.freq_gain_hz_pa, cfg->hold.tau_s, cfg->hold.kp_frac, &hc) != 0 ||
+	    hold_init(&c->hold, &hc) != 0)
+		return -EINVAL;
 	c->phase = CORE_PH_STARTING;
 	c->mode = PROTO_MODE_IDLE;
 	c->control = PROTO_CW_VENT;
@@ -78,8 +102,19 @@ int core_init(struct core *c, const struct core_cfg *cfg, double t)
 	return 0;
 }
 
+/* The mode machine owns the set points and the mode; the core mirrors them
+ * for the frames and for the shell. */
+static void sync(struct core *c)
+{
+	c->mode = mode_reported(&c->mm);
+	c->sp_pa[0] = c->mm.sp_pa[0];
+	c->sp_pa[1] = c->mm.sp_pa[1];
+	c->control = mode_control_word(&c->mm);
+}
+
 static void send_setpoints(struct core *c, struct core_out *out)
 {
+	sync(c);
 	for (int r = 0; r < 2; r++) {
 		struct proto_reg_setpoint sp = { .control = c->control,
 						 .setpoint_pa = c->sp_pa[r] };
@@ -88,14 +123,20 @@ static void send_setpoints(struct core *c, struct core_out *out)
 	c->next_sp = c->t + c->cfg.setpoint_period_s;
 }
 
+static double clamp0(double x, double hi)
+{
+	return x < 0 ? 0 : x > hi ? hi : x;
+}
+
 static void send_status(struct core *c, struct core_out *out)
 {
+	sync(c);
+	const struct mode_measures *ms = &c->meas;
+	bool mv = c->meas_seen && ms->valid;
 	struct proto_status_mode sm = { .mode = c->mode,
-					.target_mode = c->mode <= PROTO_MODE_LAST_COMMANDABLE
-							   ? c->mode
-							   : PROTO_MODE_IDLE,
-					.law = PROTO_LAW_DEFAULT,
-					.state = PROTO_STATE_STEADY,
+					.target_mode = c->mm.target,
+					.law = c->mm.law,
+					.state = c->mm.pstate,
 					.last_seq = c->last_seq,
 					.faults = c->faults };
 	struct proto_status_pressure sp = { .p1_set_pa = c->sp_pa[0], .p2_set_pa = c->sp_pa[1] };
@@ -103,6 +144,29 @@ static void send_status(struct core *c, struct core_out *out)
 	struct proto_status_track st = { .reply_seq = c->reply_seq,
 					 .reply_result = c->reply_result,
 					 .reject_count = c->reject_count };
+	if (c->meas_seen && ms->pk_valid) {
+		sp.pk1_pa = ms->pk_pa[0];
+		sp.pk2_pa = ms->pk_pa[1];
+	}
+	if (mv) {
+		sm2.f1_hz = clamp0(ms->f_hz[0], 655.0);
+		sm2.f2_hz = clamp0(ms->f_hz[1], 655.0);
+		sm2.a1_m = clamp0(ms->a_m[0], 0.03);
+		sm2.a2_m = clamp0(ms->a_m[1], 0.03);
+	}
+	if (c->tgt_kind != CORE_TGT_NONE) {
+		st.track_flags = c->tgt_kind == CORE_TGT_FREQ ? PROTO_TRACK_FREQ : PROTO_TRACK_AMP;
+		if (c->hold.have_t) {
+			if (c->tgt_kind == CORE_TGT_FREQ)
+				st.freq_err_hz = c->hold.err;
+			else
+				st.amp_err_m = c->hold.err;
+			if (c->hold.saturated)
+				st.track_flags |= PROTO_TRACK_SATURATED;
+			if (c->hold.settled)
+				st.track_flags |= PROTO_TRACK_SETTLED;
+		}
+	}
 	emit(c, out, PROTO_F_STATUS_MODE, &sm);
 	emit(c, out, PROTO_F_STATUS_PRESSURE, &sp);
 	emit(c, out, PROTO_F_STATUS_MOTION, &sm2);
@@ -133,28 +197,66 @@ static void fault_names(uint32_t bits, char *buf, size_t len)
 		snprintf(buf, len, "none");
 }
 
+static void release_target(struct core *c)
+{
+	c->tgt_kind = CORE_TGT_NONE;
+	c->tgt_value = 0.0;
+	hold_reset(&c->hold);
+}
+
+static void prog_log(struct core_out *out, const struct prog_action *a)
+{
+	if (a->ended && a->why[0])
+		logf_(out, CORE_NOTICE, "%s", a->why);
+}
+
 /* Any fault: both supplies to 0 and vent, within this very call, and tell
- * the bus why (status frames and an EMCY with the fault bits). */
+ * the bus why (status frames and an EMCY with the fault bits).  The ONLY way
+ * into FAULT: node, bus, tracking, over-pressure, observer and confirmation
+ * faults all come here and enter it through the mode table's FAULT row. */
 static void enter_fault(struct core *c, uint32_t bits, struct core_out *out, const char *why)
 {
 	uint32_t fresh = bits & ~c->faults;
 	c->faults |= bits;
 	if (c->phase == CORE_PH_STOPPING || c->phase == CORE_PH_STOPPED)
 		return;
-	bool was_fault = c->mode == PROTO_MODE_FAULT;
-	c->mode = PROTO_MODE_FAULT;
-	c->sp_pa[0] = c->sp_pa[1] = 0.0;
-	c->control = PROTO_CW_VENT;
+	bool was_fault = c->mm.st == MODE_S_FAULT;
+	struct mode_result r = { 0 };
+	mode_event(&c->mm, MODE_EV_FAULT, NULL, false, c->t, &r);
+	release_target(c);
+	struct prog_action pa = { 0 };
+	prog_stop(&c->prog, "FAULT", &pa);
+	sync(c);
 	if (fresh == 0 && was_fault)
 		return;
 	char names[160];
 	fault_names(c->faults, names, sizeof(names));
 	logf_(out, CORE_ERR, "FAULT: %s (faults: %s); both regulators commanded to 0", why, names);
+	prog_log(out, &pa);
 	send_setpoints(c, out);
 	send_status(c, out);
 	struct proto_emcy e = { .code = PROTO_EMCY_DAEMON_FAULT, .reg = 0x01, .data = c->faults };
 	emit(c, out, PROTO_F_DAEMON_EMCY, &e);
 	out->status_changed = true;
+}
+
+/* What a mode machine call decided: faults through enter_fault, notices
+ * to the log, state changes to the bus at once. */
+static void take(struct core *c, const struct mode_result *r, struct core_out *out)
+{
+	if (r->fault) {
+		enter_fault(c, r->fault, out, r->why);
+		return;
+	}
+	if (r->changed && r->why[0])
+		logf_(out, CORE_NOTICE, "mode: %s", r->why);
+	if (r->changed || (r->sp_changed && c->mm.st != MODE_S_RAMPING))
+		send_setpoints(c, out);
+	if (r->changed) {
+		send_status(c, out);
+		out->status_changed = true;
+	}
+	sync(c);
 }
 
 static int sup_index(enum proto_node n)
@@ -208,53 +310,201 @@ static void reply(struct core *c, uint8_t seq, enum proto_reply r, struct core_o
 	out->status_changed = true;
 }
 
+/* A repeated or older counter (modulo 256, half the range back) is a
+ * retransmission or a stale sender: ignored, counted, answered.  MODE_CMD
+ * and TARGET_CMD share the counter (vibroctl sends mode seq N, target N+1). */
+static bool stale(struct core *c, uint8_t seq, struct core_out *out)
+{
+	uint8_t d = (uint8_t)(seq - c->rx_seq);
+	if (c->rx_seq_valid && (d == 0 || d >= 128)) {
+		logf_(out, CORE_WARNING,
+		      "command seq %u ignored: repeated or older than the last one (%u); "
+		      "the sender must increment its counter",
+		      seq, c->rx_seq);
+		reply(c, seq, PROTO_REPLY_STALE_SEQ, out);
+		return true;
+	}
+	c->rx_seq = seq;
+	c->rx_seq_valid = true;
+	return false;
+}
+
+static void start_program(struct core *c, uint8_t seq, struct core_out *out)
+{
+	if (c->mm.st == MODE_S_FAULT || c->mm.st == MODE_S_STOPPING) {
+		reply(c, seq, c->mm.st == MODE_S_FAULT ? PROTO_REPLY_IN_FAULT : PROTO_REPLY_BUSY,
+		      out);
+		return;
+	}
+	if (prog_start(&c->prog) != 0) {
+		logf_(out, CORE_WARNING,
+		      "program start (seq %u) refused: [program] has no step; add step = lines "
+		      "to the config",
+		      seq);
+		reply(c, seq, PROTO_REPLY_UNKNOWN_CMD, out);
+		return;
+	}
+	c->last_seq = seq;
+	logf_(out, CORE_NOTICE, "program started by command (seq %u): %u steps%s", seq,
+	      c->prog.cfg.n, c->prog.cfg.loop ? ", looping" : "");
+	reply(c, seq, PROTO_REPLY_ACCEPTED, out);
+}
+
 static void on_mode_cmd(struct core *c, const struct proto_mode_cmd *m, struct core_out *out)
 {
-	uint8_t d = (uint8_t)(m->seq - c->rx_seq);
-	/* A repeated or older counter (modulo 256, half the range back) is a
-	 * retransmission or a stale sender: ignored, counted, answered. */
-	if (c->rx_seq_valid && (d == 0 || d >= 128)) {
-		reply(c, m->seq, PROTO_REPLY_STALE_SEQ, out);
+	if (stale(c, m->seq, out))
+		return;
+	bool in_fault = c->mm.st == MODE_S_FAULT;
+	if (m->cmd == CORE_CMD_PROGRAM ||
+	    (m->cmd == PROTO_CMD_SET_MODE && m->mode == PROTO_MODE_IDLE &&
+	     m->law != PROTO_LAW_DEFAULT)) {
+		start_program(c, m->seq, out);
 		return;
 	}
-	c->rx_seq = m->seq;
-	c->rx_seq_valid = true;
-	if (c->phase == CORE_PH_STOPPING || c->phase == CORE_PH_STOPPED) {
-		reply(c, m->seq, PROTO_REPLY_BUSY, out);
-		return;
-	}
+	struct mode_result r = { 0 };
 	if (m->cmd == PROTO_CMD_RESET) {
-		if (c->mode != PROTO_MODE_FAULT) {
-			reply(c, m->seq, PROTO_REPLY_NOT_IN_FAULT, out);
-			return;
+		/* sup_clear only in FAULT: it clears latched node faults. */
+		bool ok = in_fault && sup_clear(&c->sup) == 0 && c->bus_up;
+		mode_event(&c->mm, MODE_EV_RESET, NULL, ok, c->t, &r);
+		if (r.reply == PROTO_REPLY_ACCEPTED) {
+			c->faults = 0;
+			c->last_seq = m->seq;
+			logf_(out, CORE_NOTICE, "fault reset by command (seq %u): IDLE", m->seq);
+		} else {
+			logf_(out, CORE_WARNING, "reset (seq %u): %s", m->seq, r.why);
 		}
-		if (sup_clear(&c->sup) != 0 || !c->bus_up) {
-			reply(c, m->seq, PROTO_REPLY_IN_FAULT, out);
-			return;
-		}
-		c->faults = 0;
-		c->mode = PROTO_MODE_IDLE;
-		c->last_seq = m->seq;
-		logf_(out, CORE_NOTICE, "fault reset by command (seq %u): IDLE", m->seq);
-		reply(c, m->seq, PROTO_REPLY_ACCEPTED, out);
+		sync(c);
+		reply(c, m->seq, (enum proto_reply)r.reply, out);
 		return;
 	}
-	if (c->mode == PROTO_MODE_FAULT) {
-		reply(c, m->seq, PROTO_REPLY_IN_FAULT, out);
+	struct mode_cmd mc = { .mode = m->mode,
+			       .law = m->law,
+			       .p_valid = { m->p1_valid, m->p2_valid },
+			       .p_pa = { m->p1_pa, m->p2_pa } };
+	mode_event(&c->mm, MODE_EV_SET, &mc, false, c->t, &r);
+	if (r.reply != PROTO_REPLY_ACCEPTED) {
+		logf_(out, CORE_WARNING, "mode command %s (seq %u) refused: %s",
+		      core_mode_name(m->mode), m->seq, r.why);
+		reply(c, m->seq, (enum proto_reply)r.reply, out);
 		return;
 	}
-	if (m->mode == PROTO_MODE_IDLE) {
-		c->last_seq = m->seq;
-		c->sp_pa[0] = c->sp_pa[1] = 0.0;
-		c->control = PROTO_CW_VENT;
-		reply(c, m->seq, PROTO_REPLY_ACCEPTED, out);
-		return;
+	c->last_seq = m->seq;
+	release_target(c);
+	struct prog_action pa = { 0 };
+	prog_stop(&c->prog, "a mode command came from the bus (it wins)", &pa);
+	prog_log(out, &pa);
+	take(c, &r, out);
+	reply(c, m->seq, PROTO_REPLY_ACCEPTED, out);
+}
+
+/* A target for the hold loop: valid while AUTOVIBRATION is the target mode
+ * (being reached or held); it applies once the regime is confirmed. */
+static enum proto_reply set_target(struct core *c, uint8_t kind, uint8_t chamber, double value,
+				   char *why, size_t len)
+{
+	if (c->mm.st == MODE_S_FAULT)
+		return PROTO_REPLY_IN_FAULT;
+	if (c->mm.st == MODE_S_STOPPING)
+		return PROTO_REPLY_BUSY;
+	if (kind == CORE_TGT_NONE) {
+		release_target(c);
+		snprintf(why, len, "target released");
+		return PROTO_REPLY_ACCEPTED;
 	}
-	/* The mode machine that drives the other modes is not part of this
-	 * core yet: refuse rather than pretend. */
-	logf_(out, CORE_WARNING, "mode command %s refused (seq %u): only idle is implemented",
-	      core_mode_name(m->mode), m->seq);
-	reply(c, m->seq, PROTO_REPLY_UNKNOWN_CMD, out);
+	if (c->mm.target != PROTO_MODE_AUTOVIBRATION) {
+		snprintf(why, len,
+			 "a frequency or amplitude target applies to autovibration only (target "
+			 "mode is %s); command autovibration first",
+			 core_mode_name(c->mm.target));
+		return PROTO_REPLY_BAD_TARGET;
+	}
+	if (!(value > 0) || chamber > 2) {
+		snprintf(why, len, "target value must be > 0 and chamber 0, 1 or 2");
+		return PROTO_REPLY_BAD_TARGET;
+	}
+	double gain =
+	    kind == CORE_TGT_FREQ ? c->cfg.hold.freq_gain_hz_pa : c->cfg.hold.amp_gain_m_pa;
+	struct hold_cfg hc = { .rate_per_s = c->cfg.hold.rate_pa_s,
+			       .tol = kind == CORE_TGT_FREQ ? c->cfg.hold.freq_tol_hz
+							    : c->cfg.hold.amp_tol_m,
+			       .dt_max = 2.0 };
+	if (hold_tune(gain, c->cfg.hold.tau_s, c->cfg.hold.kp_frac, &hc) != 0 ||
+	    hold_init(&c->hold, &hc) != 0) {
+		snprintf(why, len,
+			 "hold loop tuning invalid (gain %g, tau %g s); fix core_cfg.hold", gain,
+			 c->cfg.hold.tau_s);
+		return PROTO_REPLY_BAD_TARGET;
+	}
+	double lo = 0, hi = 0;
+	if (mode_offset_band(&c->mm, &lo, &hi) == 0)
+		hold_set_band(&c->hold, lo, hi);
+	/* Keep the offset already applied: a new value moves from there. */
+	c->hold.integ = c->hold.u = c->mm.offset_pa;
+	hold_set_band(&c->hold, c->hold.u_min, c->hold.u_max);
+	c->tgt_kind = kind;
+	c->tgt_chamber = chamber;
+	c->tgt_value = value;
+	snprintf(why, len, "holding %s %.4g %s (chamber %u)",
+		 kind == CORE_TGT_FREQ ? "frequency" : "amplitude", value,
+		 kind == CORE_TGT_FREQ ? "Hz" : "m", chamber);
+	return PROTO_REPLY_ACCEPTED;
+}
+
+static void on_target_cmd(struct core *c, const struct proto_target_cmd *tc, struct core_out *out)
+{
+	if (stale(c, tc->seq, out))
+		return;
+	char why[MODE_WHY_LEN];
+	enum proto_reply r;
+	if (tc->freq_valid && tc->amp_valid) {
+		snprintf(why, sizeof(why),
+			 "frequency and amplitude at once: the hold loop has one input (the "
+			 "common supply offset); send one of them");
+		r = PROTO_REPLY_BAD_TARGET;
+	} else {
+		uint8_t kind = tc->freq_valid  ? CORE_TGT_FREQ
+			       : tc->amp_valid ? CORE_TGT_AMP
+					       : CORE_TGT_NONE;
+		r = set_target(c, kind, tc->chamber,
+			       kind == CORE_TGT_FREQ ? tc->freq_hz : tc->amp_m, why, sizeof(why));
+	}
+	if (r == PROTO_REPLY_ACCEPTED) {
+		c->last_seq = tc->seq;
+		logf_(out, CORE_NOTICE, "target command (seq %u): %s", tc->seq, why);
+	} else {
+		logf_(out, CORE_WARNING, "target command (seq %u) refused: %s", tc->seq,
+		      r == PROTO_REPLY_IN_FAULT ? "in FAULT: reset first"
+		      : r == PROTO_REPLY_BUSY	? "stopping"
+						: why);
+	}
+	reply(c, tc->seq, r, out);
+}
+
+/* A command frame that did not decode: answered with the sender's counter
+ * (byte 0) so vibroctl sees the reply; an override above the regulator's
+ * limit is a PRESSURE_LIMIT, everything else a BAD_FRAME. */
+static void bad_command(struct core *c, const struct canfd_frame *f, const struct proto_event *ev,
+			int rc, struct core_out *out)
+{
+	uint8_t seq = f->len >= 1 ? f->data[0] : 0;
+	enum proto_reply r = PROTO_REPLY_BAD_FRAME;
+	const char *sig = NULL;
+	if (rc == PROTO_E_RANGE && ev->frame == PROTO_F_MODE_CMD && ev->bad_signal >= 0 &&
+	    (unsigned)ev->bad_signal < proto_frames[ev->frame].layout->n_sig)
+		sig = proto_frames[ev->frame].layout->sig[ev->bad_signal].name;
+	if (sig && (strcmp(sig, "p1") == 0 || strcmp(sig, "p2") == 0)) {
+		r = PROTO_REPLY_PRESSURE_LIMIT;
+		int k = sig[1] - '1';
+		logf_(out, CORE_WARNING,
+		      "mode command (seq %u) refused: override %s above %.1f kPa ([limits] "
+		      "reg%d_max_pa); command a lower pressure",
+		      seq, sig, c->cfg.proto.sp_max[k] / 1e3, k + 1);
+	} else {
+		char d[160];
+		proto_describe_error(&c->cfg.proto, ev, rc, d, sizeof(d));
+		logf_(out, CORE_WARNING, "command frame rejected: %s", d);
+	}
+	reply(c, seq, r, out);
 }
 
 void core_on_frame(struct core *c, const struct canfd_frame *f, bool fd, double t,
@@ -267,7 +517,7 @@ void core_on_frame(struct core *c, const struct canfd_frame *f, bool fd, double 
 		unsigned k = (unsigned)-rc;
 		c->rx_bad[k < 10 ? k : 0]++;
 		if (ev.frame == PROTO_F_MODE_CMD || ev.frame == PROTO_F_TARGET_CMD)
-			reply(c, 0, PROTO_REPLY_BAD_FRAME, out);
+			bad_command(c, f, &ev, rc, out);
 		return;
 	}
 	c->rx_frames++;
@@ -291,6 +541,9 @@ void core_on_frame(struct core *c, const struct canfd_frame *f, bool fd, double 
 	}
 	case PROTO_K_MODE_CMD:
 		on_mode_cmd(c, &ev.u.mode_cmd, out);
+		break;
+	case PROTO_K_TARGET_CMD:
+		on_target_cmd(c, &ev.u.target_cmd, out);
 		break;
 	default:
 		c->rx_foreign++;
@@ -345,6 +598,54 @@ static void progress_stop(struct core *c, struct core_out *out)
 		      c->reg[1].actual_pa / 1e3);
 }
 
+static void run_program(struct core *c, struct core_out *out)
+{
+	struct prog_action pa = { 0 };
+	prog_tick(&c->prog, &c->mm, c->t, &pa);
+	prog_log(out, &pa);
+	if (!pa.cmd)
+		return;
+	const struct prog_step *s = &c->prog.cfg.step[c->prog.i];
+	struct mode_result r = { 0 };
+	mode_event(&c->mm, MODE_EV_SET, &pa.mode, false, c->t, &r);
+	if (r.reply != PROTO_REPLY_ACCEPTED) {
+		struct prog_action stop = { 0 };
+		char why[MODE_WHY_LEN];
+		snprintf(why, sizeof(why), "step refused: %.140s", r.why);
+		prog_stop(&c->prog, why, &stop);
+		logf_(out, CORE_WARNING, "%s", stop.why);
+		return;
+	}
+	release_target(c);
+	logf_(out, CORE_INFO, "program step %u of %u (config line %u)", c->prog.i + 1,
+	      c->prog.cfg.n, s->line);
+	take(c, &r, out);
+	if (pa.target) {
+		char why[MODE_WHY_LEN];
+		uint8_t kind = pa.freq_hz > 0 ? CORE_TGT_FREQ : CORE_TGT_AMP;
+		if (set_target(c, kind, 0, kind == CORE_TGT_FREQ ? pa.freq_hz : pa.amp_m, why,
+			       sizeof(why)) != PROTO_REPLY_ACCEPTED)
+			logf_(out, CORE_WARNING, "program step %u: target ignored: %s",
+			      c->prog.i + 1, why);
+	}
+}
+
+static void run_modes(struct core *c, struct core_out *out)
+{
+	struct mode_regs regs = { 0 };
+	for (int k = 0; k < 2; k++) {
+		regs.fresh[k] = c->reg[k].seen && c->t - c->reg[k].t <= c->cfg.reg_fresh_s;
+		regs.actual_pa[k] = c->reg[k].actual_pa;
+	}
+	struct mode_result r = { 0 };
+	/* Tracking is only judged once the regulators run: before READY their
+	 * values say nothing about our set points. */
+	mode_tick(&c->mm, c->phase == CORE_PH_RUNNING ? &regs : NULL, c->t, &r);
+	take(c, &r, out);
+	if (c->phase == CORE_PH_RUNNING)
+		run_program(c, out);
+}
+
 void core_on_tick(struct core *c, double t, struct core_out *out)
 {
 	c->t = t;
@@ -357,11 +658,16 @@ void core_on_tick(struct core *c, double t, struct core_out *out)
 			c->ready_sent = true;
 			out->ready = true;
 			logf_(out, CORE_INFO, "all required nodes operational: ready");
+			if (c->cfg.prog.autostart && prog_start(&c->prog) == 0)
+				logf_(out, CORE_NOTICE, "program autostart: %u steps%s",
+				      c->prog.cfg.n, c->prog.cfg.loop ? ", looping" : "");
 		}
 		out->status_changed = true;
 	}
 	if (c->phase == CORE_PH_STOPPING)
 		progress_stop(c, out);
+	else if (c->phase != CORE_PH_STOPPED)
+		run_modes(c, out);
 	if (!c->bus_up)
 		return;
 	if (t >= c->next_hb)
@@ -370,6 +676,37 @@ void core_on_tick(struct core *c, double t, struct core_out *out)
 		send_setpoints(c, out);
 	if (t >= c->next_status)
 		send_status(c, out);
+}
+
+static double measured(const struct core *c, const struct mode_measures *ms)
+{
+	const double *v = c->tgt_kind == CORE_TGT_FREQ ? ms->f_hz : ms->a_m;
+	return c->tgt_chamber == 1 ? v[0] : c->tgt_chamber == 2 ? v[1] : 0.5 * (v[0] + v[1]);
+}
+
+void core_on_measures(struct core *c, const struct mode_measures *ms, double t,
+		      struct core_out *out)
+{
+	c->t = t;
+	c->meas = *ms;
+	c->meas_seen = true;
+	c->t_meas = t;
+	if (c->phase == CORE_PH_STOPPING || c->phase == CORE_PH_STOPPED)
+		return;
+	struct mode_result r = { 0 };
+	mode_on_measures(&c->mm, ms, t, &r);
+	take(c, &r, out);
+	if (r.fault || c->tgt_kind == CORE_TGT_NONE || !mode_holding(&c->mm) || !ms->valid)
+		return;
+	/* The outer loop runs on measures only: its rate is the observer's
+	 * window rate, far below the vibration. */
+	double lo, hi, u;
+	if (mode_offset_band(&c->mm, &lo, &hi) != 0 || hold_set_band(&c->hold, lo, hi) != 0 ||
+	    hold_update(&c->hold, c->tgt_value, measured(c, ms), t, &u) != 0)
+		return;
+	struct mode_result r2 = { 0 };
+	if (mode_set_offset(&c->mm, u, &r2) == 0 && r2.sp_changed)
+		send_setpoints(c, out);
 }
 
 void core_on_bus(struct core *c, enum core_bus_event ev, double t, struct core_out *out)
@@ -407,10 +744,14 @@ void core_request_stop(struct core *c, double t, struct core_out *out)
 	if (c->phase == CORE_PH_STOPPING || c->phase == CORE_PH_STOPPED)
 		return;
 	c->phase = CORE_PH_STOPPING;
-	c->mode = PROTO_MODE_STOPPING;
 	c->t_stop = t;
-	c->sp_pa[0] = c->sp_pa[1] = 0.0;
-	c->control = PROTO_CW_VENT;
+	struct mode_result r = { 0 };
+	mode_event(&c->mm, MODE_EV_STOP, NULL, false, t, &r);
+	release_target(c);
+	struct prog_action pa = { 0 };
+	prog_stop(&c->prog, "safe stop", &pa);
+	prog_log(out, &pa);
+	sync(c);
 	logf_(out, CORE_INFO, "safe stop: both regulators commanded to 0");
 	send_setpoints(c, out);
 	send_status(c, out);
@@ -427,12 +768,23 @@ const char *core_mode_name(uint8_t mode)
 
 void core_status_line(const struct core *c, char *buf, size_t len)
 {
-	char names[160];
+	char names[160], pk[40] = "pk1=n/a pk2=n/a";
 	fault_names(c->faults, names, sizeof(names));
+	const struct mode_measures *ms = &c->meas;
+	bool mv = c->meas_seen && ms->valid;
+	if (c->meas_seen && ms->pk_valid)
+		snprintf(pk, sizeof(pk), "pk1=%.1fkPa pk2=%.1fkPa", ms->pk_pa[0] / 1e3,
+			 ms->pk_pa[1] / 1e3);
 	snprintf(buf, len,
-		 "mode=%s f1=0.0Hz f2=0.0Hz A1=0.00mm A2=0.00mm pk1=n/a pk2=n/a "
+		 "mode=%s target=%s%s%s f1=%.1fHz f2=%.1fHz A1=%.2fmm A2=%.2fmm %s "
 		 "p1set=%.1fkPa p2set=%.1fkPa fault=%s",
-		 core_mode_name(c->mode), c->sp_pa[0] / 1e3, c->sp_pa[1] / 1e3, names);
+		 core_mode_name(c->mode), core_mode_name(c->mm.target),
+		 c->mm.law == PROTO_LAW_NON_HARMONIC ? ":non_harmonic"
+		 : c->mm.law == PROTO_LAW_HARMONIC   ? ":harmonic"
+						     : "",
+		 prog_running(&c->prog) ? " program" : "", mv ? ms->f_hz[0] : 0.0,
+		 mv ? ms->f_hz[1] : 0.0, mv ? ms->a_m[0] * 1e3 : 0.0, mv ? ms->a_m[1] * 1e3 : 0.0,
+		 pk, c->sp_pa[0] / 1e3, c->sp_pa[1] / 1e3, names);
 }
 
 bool core_healthy(const struct core *c)

@@ -17,11 +17,14 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "daemon/core/hold.h"
+#include "daemon/core/mode.h"
+#include "daemon/core/prog.h"
 #include "daemon/core/supervise.h"
 #include "protocol/proto.h"
 
 #define CORE_MAX_FRAMES 16
-#define CORE_MAX_LOGS	4
+#define CORE_MAX_LOGS	6
 #define CORE_LOG_LEN	200
 
 /* Log levels are syslog's (sd-daemon's <N> prefixes). */
@@ -62,7 +65,31 @@ struct core_cfg {
 	double safe_stop_timeout_s; /* how long to wait for the regulators to vent */
 	double vent_tol_pa;	    /* actual pressure counted as vented */
 	double restart_hold_s;	    /* NMT start at most this often per node */
+	/* The mode machine: supplies, laws, ramp, confirmation, safety limits.
+	 * Its sp_max_pa[] and vent_tol_pa are taken from proto.sp_max[] and
+	 * vent_tol_pa above by core_init (one source each). */
+	struct mode_cfg mode;
+	struct prog_cfg prog; /* [program] */
+	struct {
+		/* Static plant gains the PI is tuned for (hold_tune): dy/dp of
+		 * the common supply offset, from `vibro-plant map` of the rig. */
+		double freq_gain_hz_pa, amp_gain_m_pa;
+		double tau_s;		       /* closed-loop time constant */
+		double kp_frac;		       /* proportional part, fraction of 1/gain */
+		double rate_pa_s;	       /* largest move of the supplies per second */
+		double freq_tol_hz, amp_tol_m; /* |error| below: settled */
+	} hold;
+	double reg_fresh_s; /* a regulator value older than this is not used */
 };
+
+/* The program-start convention: MODE_CMD cmd=SET_MODE mode=IDLE with a law
+ * other than default (idle has no law) runs [program] from its first step;
+ * `vibroctl send MODE_CMD seq=N cmd=SET_MODE mode=IDLE law=harmonic` sends
+ * it.  CORE_CMD_PROGRAM is the dedicated command value planned for
+ * proto.h (enum proto_cmd); the core already accepts it once the codec does. */
+#define CORE_CMD_PROGRAM 3
+
+enum core_target { CORE_TGT_NONE = 0, CORE_TGT_FREQ, CORE_TGT_AMP };
 
 enum core_phase {
 	CORE_PH_STARTING, /* waiting for the required nodes */
@@ -82,7 +109,16 @@ struct core {
 	struct core_cfg cfg;
 	struct sup sup;
 	enum core_phase phase;
-	uint8_t mode;	 /* enum proto_mode */
+	uint8_t mode;	/* enum proto_mode as reported (mirror of the mode machine) */
+	struct mode mm; /* the mode machine (mode.h) */
+	struct prog prog;
+	struct hold hold;
+	uint8_t tgt_kind; /* enum core_target */
+	uint8_t tgt_chamber;
+	double tgt_value; /* Hz or m */
+	struct mode_measures meas;
+	bool meas_seen;
+	double t_meas;
 	uint32_t faults; /* enum proto_fault bits, latched until reset */
 	double sp_pa[2]; /* set points commanded now, gauge */
 	uint16_t control;
@@ -104,6 +140,12 @@ void core_on_frame(struct core *c, const struct canfd_frame *f, bool fd, double 
 		   struct core_out *out);
 void core_on_tick(struct core *c, double t, struct core_out *out);
 void core_on_bus(struct core *c, enum core_bus_event ev, double t, struct core_out *out);
+/* The observer's measures (about every analysis window, a few per second):
+ * confirmation of transitions, over-pressure and observer faults, the hold
+ * loop.  Without them every transition but the one to IDLE ends in FAULT
+ * (CONFIRM_TIMEOUT, "no measures from the observer"): deliberate. */
+void core_on_measures(struct core *c, const struct mode_measures *ms, double t,
+		      struct core_out *out);
 /* SIGTERM: command both regulators to 0 and wait for them to vent. */
 void core_request_stop(struct core *c, double t, struct core_out *out);
 /* One line for systemd's STATUS= (mode, frequency, amplitude, pressures, fault). */
