@@ -155,13 +155,13 @@ static void fit_simplex(const struct model_params *base, double *best, double *f
 
 /* --explore N: N random sets of the fit dimensions plus a shared dead
  * volume vd (log-uniform 0.1 .. 150 cm^3), each tried on the two law rigs of
- * Section 4.4.  A set whose 10 mm chamber 1 self-oscillates on its own
- * (non-harmonic rig, no link) is also scored against Table 1.  Prints one
- * line per such set and a summary: the evidence of docs/model.md, Section 7,
- * that these constants alone do not give the laws. */
+ * Section 4.4 with the link, and the non-harmonic rig without it.  A set that
+ * shows either law on element 2, or whose 10 mm chamber 1 self-oscillates on
+ * its own, is also scored against Table 1 and printed.  The summary line is
+ * the evidence of docs/model.md, Section 7. */
 static int fit_explore(const struct model_params *base, int n, uint64_t seed)
 {
-	int osc = 0, nh = 0, pu = 0, best_nok = -1, e1pu = 0;
+	int osc = 0, nh = 0, pu = 0, best_nok = -1, best_law_nok = -1, scored = 0;
 	double best_ratio = 0.0;
 	for (int s = 0; s < n; s++) {
 		double z[NDIM];
@@ -171,38 +171,48 @@ static int fit_explore(const struct model_params *base, int n, uint64_t seed)
 		fit_apply(z, &p);
 		double vd = 1e-7 * pow(1500.0, fit_uniform(&seed));
 		p.ch[0].vd = p.ch[1].vd = vd;
-		struct wave_result a[2], b[2], c[2], d[2];
-		if (plant_calib_law_run(&p, 0, 0, CALIB_DURATION, a) < 0 || !a[0].sustained)
+		struct wave_result a[2], b[2], d[2];
+		if (plant_calib_law_run(&p, 0, 0, CALIB_DURATION, a) < 0 ||
+		    plant_calib_law_run(&p, 0, 1, CALIB_DURATION, b) < 0 ||
+		    plant_calib_law_run(&p, 1, 1, CALIB_DURATION, d) < 0)
+			continue;
+		int is_nh = b[1].law == WAVE_NON_HARMONIC, is_pu = d[1].law == WAVE_PULSATING;
+		if (!a[0].sustained && !is_nh && !is_pu)
 			continue;
 		struct calib_result res;
 		int nok;
-		if (plant_calib_eval(&p, INTEG_RK4, CALIB_DURATION, &res) < 0 ||
-		    plant_calib_law_run(&p, 0, 1, CALIB_DURATION, b) < 0 ||
-		    plant_calib_law_run(&p, 1, 0, CALIB_DURATION, c) < 0 ||
-		    plant_calib_law_run(&p, 1, 1, CALIB_DURATION, d) < 0)
+		if (plant_calib_eval(&p, INTEG_RK4, CALIB_DURATION, &res) < 0)
 			continue;
 		plant_calib_cost(&res, &nok);
 		double ratio = a[1].f_raw > 0.0 ? a[0].f_raw / a[1].f_raw : 0.0;
-		osc++;
-		nh += b[1].law == WAVE_NON_HARMONIC;
-		pu += d[1].law == WAVE_PULSATING;
-		e1pu += c[0].sustained;
-		best_ratio = fmax(best_ratio, ratio);
+		scored++;
+		osc += a[0].sustained;
+		nh += is_nh;
+		pu += is_pu;
+		if (a[0].sustained)
+			best_ratio = fmax(best_ratio, ratio);
 		if (nok > best_nok)
 			best_nok = nok;
-		printf("set %d: table1 %d/16, f1/f2 %.2f (no link), non-harmonic rig element 2 %s "
-		       "THD %.2f, pulsating rig element 1 alone %s, element 2 %s AM %.2f, vd %.3g:",
-		       s, nok, ratio, wave_law_name(b[1].law), b[1].thd, wave_law_name(c[0].law),
+		if ((is_nh || is_pu) && nok > best_law_nok)
+			best_law_nok = nok;
+		printf("set %d: table1 %d/16; non-harmonic rig: element 1 alone %s, f1/f2 %.2f, "
+		       "element 2 with link %s THD %.2f; pulsating rig: element 2 %s AM %.2f; "
+		       "vd %.6g:",
+		       s, nok, wave_law_name(a[0].law), ratio, wave_law_name(b[1].law), b[1].thd,
 		       wave_law_name(d[1].law), d[1].am, vd);
 		for (int k = 0; k < NDIM; k++)
-			printf(" %s=%.4g", fit_dims[k].name,
+			printf(" %s=%.6g", fit_dims[k].name,
 			       fit_dims[k].lo + z[k] * (fit_dims[k].hi - fit_dims[k].lo));
 		printf("\n");
 	}
-	printf("explored %d sets: chamber 1 (10 mm) self-oscillates alone in %d; largest f1/f2 "
-	       "%.2f; best Table 1 among them %d/16; element 1 alone oscillates in the "
-	       "pulsating rig in %d; element 2 non-harmonic in %d, pulsating in %d\n",
-	       n, osc, best_ratio, best_nok, e1pu, nh, pu);
+	printf("explored %d sets, %d scored: 10 mm chamber 1 self-oscillates alone in %d "
+	       "(largest f1/f2 %.2f); element 2 non-harmonic in %d, pulsating in %d; best "
+	       "Table 1 of the scored sets %d/16",
+	       n, scored, osc, best_ratio, nh, pu, best_nok);
+	if (best_law_nok >= 0)
+		printf(", of those with a law %d/16\n", best_law_nok);
+	else
+		printf("; no set with a law\n");
 	return 0;
 }
 
