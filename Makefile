@@ -60,6 +60,7 @@ PROGS := $(if $(wildcard daemon/vibrod.c),$(B)/vibrod) \
          $(if $(wildcard daemon/vibroctl.c),$(B)/vibroctl) \
          $(if $(PLANT_SRC),$(B)/vibro-plant)
 PROGS += $(if $(wildcard tests/host/config_gen.c),$(B)/config-gen)
+PROGS += $(if $(wildcard tests/bench/obs_score.c),$(B)/obs-score)
 TESTS := $(patsubst tests/unit/%.c,$(B)/tests/%,$(TEST_SRC)) $(B)/tests/malloc_count.so
 
 .PHONY: all check unit integration demo install clean format format-check deps bench
@@ -86,6 +87,7 @@ $(B)/vibrod: $(call obj,daemon/vibrod.c) $(ALL_A)
 $(B)/vibroctl: $(call obj,daemon/vibroctl.c) $(SHELL_A) $(PROTO_A)
 $(B)/vibro-plant: $(call obj,tests/plant/main.c) $(PLANT_A) $(ALL_A)
 $(B)/config-gen: $(call obj,tests/host/config_gen.c) $(CONFIG_A) $(OBS_A) $(PROTO_A)
+$(B)/obs-score: $(call obj,tests/bench/obs_score.c) $(PLANT_A) $(ALL_A)
 $(PROGS):
 	$(CC) $(LDFLAGS) -o $@ $(filter %.o,$^) $(filter %.a,$^) $(LDLIBS)
 
@@ -100,6 +102,8 @@ TEST_LIBS_test_hold := $(CORE_A)
 TEST_LIBS_test_plant_nodes := $(PLANT_A) $(OBS_A) $(PROTO_A)
 TEST_LIBS_test_model := $(OBS_A)
 TEST_LIBS_test_waveform := $(OBS_A)
+TEST_LIBS_test_obs := $(PLANT_A) $(OBS_A) $(PROTO_A)
+TEST_LIBS_test_measure := $(OBS_A)
 TEST_LIBS_test_config := $(CONFIG_A) $(OBS_A) $(PROTO_A)
 $(B)/vibro-plant: LDLIBS += -pthread
 define test_rule
@@ -135,7 +139,7 @@ integration: all
 
 FORMAT_FILES = $(shell git ls-files '*.c' '*.h' 2>/dev/null)
 format-check:
-	@out=$$(for f in $(FORMAT_FILES); do clang-format --dry-run -Werror "$$f" >/dev/null 2>&1 || echo "$$f"; done); \
+	@out=$$(printf '%s\n' $(FORMAT_FILES) | xargs -P 2 -I{} sh -c 'clang-format --dry-run -Werror "{}" >/dev/null 2>&1 || echo "{}"'); \
 	if [ -n "$$out" ]; then echo "format-check: these files differ from .clang-format (run 'make format'):"; echo "$$out"; exit 1; fi; \
 	echo "format-check: ok"
 

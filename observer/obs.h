@@ -1,0 +1,137 @@
+/* obs.h — real-time chamber pressure observer (issue 5, items 1 and 2).
+ *
+ * An extended Kalman filter over the model state of observer/model.h,
+ * augmented with one unmodelled-force state per element:
+ *
+ *   s = (x1, v1, x2, v2, pk1, pk2, d1, d2)
+ *
+ * d_j [m/s^2] is a slowly varying acceleration added to element j's
+ * mechanics (a random walk): it absorbs the constant part of a spring,
+ * preload or seat mismatch, which would otherwise be read as a pressure
+ * error through the acceleration.  Inputs: absolute supply pressures (from
+ * the regulators' actual values).  Measurements: the acceleration of each
+ * element, z_j = dv_j/dt = f_vj(s) + d_j, which depends on pk_j directly.
+ *
+ * Call pattern of a control core (no allocation, fixed-size state, bounded
+ * cost: one RK4 prediction over the sample period, four model evaluations
+ * for the Jacobian, one scalar Joseph update per channel):
+ *
+ *   obs_cfg_default(&cfg, &rig, fs, mask);  obs_init(&o, &cfg);
+ *   on each regulator actual value:          obs_set_supply_gauge(&o, j, pa);
+ *   on each ADC sample (frame order):        obs_push(&o, chan, accel);
+ *     (or once per sample instant:           obs_update(&o, acc, valid_mask))
+ *   on each control tick:                    obs_get(&o, &est);
+ *
+ * Health: non-finite numbers, a covariance diagonal beyond its blow-up
+ * limit, a windowed normalised innovation (chi^2) mean above its limit, or
+ * too many gated samples in a row raise OBS_FAULT_* bits, and the filter
+ * re-initialises itself from the model (rest lift, chamber pressure half-way
+ * to the supply, initial covariance).  obs_get never returns a NaN.
+ * Pure C11: no I/O, no globals except const tables, no allocation.
+ * docs/observer.md explains the design and gives the measured figures.
+ */
+#ifndef VIBRO_OBS_H
+#define VIBRO_OBS_H
+
+#include <stdint.h>
+
+#include "observer/model.h"
+
+#define OBS_NX	 8 /* estimator state dimension */
+#define OBS_NCH	 2 /* accelerometer channels: 0 = element 1, 1 = element 2 */
+#define OBS_TH1	 6 /* index of th1 */
+#define OBS_TH2	 7 /* index of th2 */
+#define OBS_NSUB 8 /* most RK4 sub-steps per sample (fs >= 500 Hz at INTEG_RT_STEP) */
+
+/* Fault bits (obs_estimate.faults: since the last obs_clear_faults). */
+enum obs_fault {
+	OBS_FAULT_NAN = 1u << 0,   /* a non-finite state, covariance or model error */
+	OBS_FAULT_COV = 1u << 1,   /* covariance diagonal beyond its blow-up limit */
+	OBS_FAULT_CHI2 = 1u << 2,  /* windowed innovation chi^2 mean above its limit */
+	OBS_FAULT_GATED = 1u << 3, /* too many consecutive samples gated out */
+	OBS_FAULT_INPUT = 1u << 4, /* a non-finite or out-of-range input was refused */
+};
+
+struct obs_cfg {
+	struct model_params model; /* the observer's rig description */
+	double fs;		   /* ADC sample rate per channel [Hz], 500..20000 */
+	unsigned chan_mask;	   /* bit 0: element 1 accelerometer, bit 1: element 2 */
+	int open_loop;		   /* 1: never correct (the open-loop baseline) */
+	double sigma_acc;	   /* accelerometer noise (plus model error) [m/s^2] */
+	double rel_err;		   /* relative error of the model's mechanical forces [-] */
+	double q_v;		   /* process noise on each acceleration [m/s^2 / sqrt(Hz)] */
+	double q_p;		   /* process noise on each dpk/dt [Pa/s / sqrt(Hz)] */
+	double q_th;		   /* random walk of th_j [1 / sqrt(s)] */
+	double gate;		   /* innovation gate on nu^2/S (1 dof chi^2) */
+	double chi2_max;	   /* fault when the windowed mean of nu^2/S exceeds this */
+	double chi2_tau;	   /* time constant of that window [s] */
+	unsigned gated_max;	   /* fault after this many consecutive gated samples */
+	double p0_sd[OBS_NX];	   /* initial standard deviations */
+	double floor_sd[OBS_NX];   /* covariance floor per state (standard deviation) */
+	double ceil_sd[OBS_NX];	   /* covariance ceiling per state (clamped to it) */
+	double blow_sd[OBS_NX];	   /* beyond this before clamping: fault and re-init */
+};
+
+/* What a control tick reads. */
+struct obs_estimate {
+	double x[MODEL_NX]; /* lifts [m], velocities [m/s], absolute pressures [Pa] */
+	double pk_gauge[2]; /* pk1, pk2 gauge [Pa] (what goes on the bus) */
+	double pk_sd[2];    /* their standard deviations [Pa] */
+	double th[2];	    /* exhaust area scales [-] */
+	double acc[2];	    /* model acceleration of each element at the estimate */
+	double nis;	    /* windowed mean of nu^2/S */
+	double t;	    /* filter time since obs_init [s] */
+	uint32_t faults;    /* OBS_FAULT_* since obs_clear_faults */
+	uint32_t reinits;   /* re-initialisations since obs_init */
+	uint64_t samples;   /* sample instants processed */
+	uint64_t gated;	    /* measurements rejected by the gate */
+};
+
+struct obs {
+	struct obs_cfg cfg;
+	double s[OBS_NX];	  /* state estimate */
+	struct model_params pm;	  /* cfg.model with the exhaust scales applied */
+	double A[OBS_NX][OBS_NX]; /* Jacobian of the last correction */
+	int a_valid;
+	double P[OBS_NX][OBS_NX]; /* its covariance */
+	double u[MODEL_NU];	  /* absolute supply pressures [Pa] */
+	double T, h;		  /* sample period, RK4 sub-step */
+	unsigned nsub;		  /* RK4 sub-steps per sample */
+	double t;
+	double nis;	      /* windowed mean of nu^2/S */
+	double nis_alpha;     /* its smoothing factor per measurement */
+	unsigned gated_run;   /* consecutive gated samples */
+	double pend[OBS_NCH]; /* obs_push: samples of the instant being collected */
+	unsigned pend_mask;
+	uint32_t faults, reinits;
+	uint64_t samples, gated;
+	double good[MODEL_NX]; /* last finite state, what obs_get falls back to */
+};
+
+/* Defaults for a rig: noise and tuning as documented in docs/observer.md. */
+int obs_cfg_default(struct obs_cfg *cfg, const struct model_params *rig, double fs,
+		    unsigned chan_mask);
+/* 0, or -EINVAL on a bad configuration (cfg is copied). */
+int obs_init(struct obs *o, const struct obs_cfg *cfg);
+/* Restart from state x (NULL: the model's re-init state) with the initial
+ * covariance; d = 0.  Counts nothing.  0 or -EINVAL on a non-finite x. */
+int obs_reset(struct obs *o, const double x[MODEL_NX]);
+/* Supply pressure of regulator j (0, 1): absolute or gauge [Pa].  A supply
+ * below atmospheric is read as shut (atmospheric).  0 or -EINVAL. */
+int obs_set_supply(struct obs *o, unsigned j, double p_abs);
+int obs_set_supply_gauge(struct obs *o, unsigned j, double p_gauge);
+/* One sample instant: predict over 1/fs, then correct with the channels in
+ * valid (bits as chan_mask; 0 = predict only, e.g. for a lost frame).
+ * Returns 0, or 1 when the filter faulted and re-initialised. */
+int obs_update(struct obs *o, const double acc[OBS_NCH], unsigned valid);
+/* One ADC sample as it comes out of a frame: collected until every channel
+ * of chan_mask has arrived (or a channel repeats), then obs_update.  Returns
+ * obs_update's result, 0 while collecting, -EINVAL for a bad channel. */
+int obs_push(struct obs *o, unsigned chan, double accel);
+/* The current estimate; never NaN.  0 or -EINVAL. */
+int obs_get(const struct obs *o, struct obs_estimate *e);
+void obs_clear_faults(struct obs *o);
+/* Model re-init state for supply u: seated, still, pk half-way to supply. */
+void obs_reinit_state(const double u[MODEL_NU], double x[MODEL_NX]);
+
+#endif

@@ -1,0 +1,381 @@
+/* obs_run.h — one scoring scenario of the observer against the simulated
+ * plant, shared by tests/bench/obs_score.c (the whole set) and
+ * tests/unit/test_obs.c (a few scenarios with the targets asserted).
+ *
+ * The plant's CAN nodes (tests/plant/nodes.h) run with ideal regulators as
+ * in `vibro-plant run --candump`; every frame they send is decoded with the
+ * project's codec, as the daemon will: regulator actual values (gauge) go to
+ * obs_set_supply_gauge, ADC samples to obs_push in frame order.  The truth is
+ * the plant's state at each sample instant.  Header-only (static functions)
+ * so that both programs link only the archives they already use.
+ */
+#ifndef VIBRO_OBS_RUN_H
+#define VIBRO_OBS_RUN_H
+
+#include <math.h>
+#include <stdio.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "observer/integrate.h"
+#include "observer/measure.h"
+#include "observer/obs.h"
+#include "observer/waveform.h"
+#include "tests/plant/nodes.h"
+
+/* Parameters perturbed in the plant (the observer keeps the defaults).
+ * Class 1: the constants that were calibrated, not measured (docs/model.md
+ * Section 6).  Class 2 adds the masses and the face radii, which a rig's
+ * owner would weigh and measure, but the issue asks for +-15 % on "the
+ * plant's parameters". */
+static const char *const osr_keys1[] = { "mu",	"mue", "beta", "c1",  "c2", "k1", "k2",
+					 "rs1", "rs2", "rx1",  "rx2", "cc", "kc" };
+static const char *const osr_keys2[] = { "m1", "m2", "rk1", "rk2", "ra1", "ra2" };
+
+struct osr_scn {
+	const char *name;
+	double p1, p2;	 /* supply ratios P/Pa (below 1: shut) */
+	double lk1, lk2; /* chamber lengths [m], 0 = default */
+	double lt1, lt2; /* tightening [m], 0 = default */
+	double m1, m2;	 /* masses [kg], 0 = default */
+	int link;	 /* 1 link on (default rig), 0 off */
+	int perturb;	 /* 0: none, 1: calibrated constants, 2: and masses/radii */
+	unsigned mask;	 /* accelerometer channels: 3 both, 2 working body only */
+	double noise;	 /* accelerometer noise [m/s^2] */
+	uint64_t seed;	 /* perturbation signs and noise */
+	double t_start;	 /* observer start [s] (the plant runs from rest at 0) */
+	double duration; /* plant run [s] */
+	double fs;	 /* ADC rate per channel [Hz] */
+};
+
+struct osr_result {
+	double rmse[2], rmse_ol[2]; /* pk error RMS after the settling window [Pa] */
+	double gauge[2];	    /* gauge supply each chamber's error is scaled by [Pa] */
+	double t_conv;		    /* convergence time from the 50 %-wrong start [s] */
+	double sd[2];		    /* mean filter standard deviation of pk [Pa] */
+	unsigned windows, windows_ok;
+	uint32_t faults, reinits;
+	double true_law[5]; /* labelled windows per law (of the truth) */
+	int err;
+};
+
+#define OSR_SETTLE 0.2	/* s after the start excluded from the RMSE */
+#define OSR_BLOCK  0.01 /* s: convergence is judged on blocks this long */
+#define OSR_HOLD   9	/* blocks that must follow within the band */
+#define OSR_WIN	   0.25 /* s between labelled windows */
+#define OSR_MAXFS  5000
+#define OSR_HIST   (2 * OSR_MAXFS) /* truth lift history: 2 s at most */
+
+struct osr_ctx {
+	const struct osr_scn *sc;
+	struct proto_config pc;
+	struct plant *pl;
+	struct obs ob, ol;
+	struct meas ms;
+	unsigned nch;
+	uint64_t nsamp; /* ADC samples seen */
+	int started;
+	double truth[64][MODEL_NX]; /* ring of true states by sample instant */
+	uint64_t instant;	    /* plant sample instants so far */
+	double last_next;	    /* pl->next_sample when the last instant was counted */
+	uint64_t rec_upto;	    /* instants whose truth is recorded */
+	/* scoring */
+	double se[2], se_ol[2], sdsum[2];
+	uint64_t nse;
+	double blk_se, blk_n, blk_t0, t_conv, t_in, band;
+	unsigned run;
+	double xh[2][OSR_HIST]; /* true lifts since the start */
+	uint64_t nh;
+	double next_win;
+	struct osr_result *res;
+};
+
+/* Optional hook to change the observer's tuning (obs-score's --set). */
+static void (*osr_tune)(struct obs_cfg *cfg);
+
+static uint64_t osr_rng(uint64_t *s)
+{
+	*s ^= *s << 13;
+	*s ^= *s >> 7;
+	*s ^= *s << 17;
+	return *s;
+}
+
+/* Rig of the scenario, unperturbed (the observer's) and perturbed (the plant's). */
+static int osr_rigs(const struct osr_scn *sc, struct model_params *obs_p, struct model_params *pl_p)
+{
+	struct model_params p = model_params_default();
+	int rc = 0;
+	if (!sc->link) {
+		p.c3 = 0.0;
+		p.k3 = 0.0;
+	}
+	if (sc->lk1 > 0)
+		rc |= model_param_set(&p, "lk1", sc->lk1);
+	if (sc->lk2 > 0)
+		rc |= model_param_set(&p, "lk2", sc->lk2);
+	if (sc->lt1 > 0)
+		rc |= model_param_set(&p, "lt1", sc->lt1);
+	if (sc->lt2 > 0)
+		rc |= model_param_set(&p, "lt2", sc->lt2);
+	if (sc->m1 > 0)
+		rc |= model_param_set(&p, "m1", sc->m1);
+	if (sc->m2 > 0)
+		rc |= model_param_set(&p, "m2", sc->m2);
+	*obs_p = p;
+	uint64_t s = sc->seed * 0x9E3779B97F4A7C15ull + 1;
+	for (int cls = 1; cls <= sc->perturb && cls <= 2; cls++) {
+		const char *const *keys = cls == 1 ? osr_keys1 : osr_keys2;
+		size_t n = cls == 1 ? sizeof(osr_keys1) / sizeof(*osr_keys1)
+				    : sizeof(osr_keys2) / sizeof(*osr_keys2);
+		for (size_t i = 0; i < n; i++) {
+			double v;
+			/* +15 % or -15 % by a seeded coin: the corners of the box,
+			 * harder than uniform draws inside it. */
+			double f = (osr_rng(&s) >> 40) & 1 ? 1.15 : 0.85;
+			const struct model_param_desc *d = model_param_find(keys[i]);
+			if (d && model_param_get(&p, keys[i], &v) == 0 && v > 0)
+				rc |=
+				    model_param_set(&p, keys[i], fmin(fmax(v * f, d->min), d->max));
+		}
+	}
+	*pl_p = p;
+	return rc ? -1 : 0;
+}
+
+static double osr_gauge(double ratio)
+{
+	return (fmax(ratio, 1.0) - 1.0) * MODEL_PA;
+}
+
+/* A window ends: the offline classifier on the true lift of the last second
+ * (wave_analyse looks at its last half) is the label, the online law of the
+ * estimate is the answer. */
+static void osr_window(struct osr_ctx *c)
+{
+	static double work[OSR_HIST];
+	unsigned fs = (unsigned)c->sc->fs;
+	uint64_t n = fs; /* one second */
+	if (c->nh < n)
+		return;
+	struct wave_limits lim = wave_limits_default();
+	struct meas_result mr;
+	meas_get(&c->ms, &mr);
+	for (int j = 0; j < 2; j++) {
+		double seg[OSR_HIST];
+		for (uint64_t i = 0; i < n; i++)
+			seg[i] = c->xh[j][(c->nh - n + i) % OSR_HIST];
+		struct wave_result wr;
+		if (wave_analyse(seg, (size_t)n, c->sc->fs, &lim, work, &wr) != 0)
+			continue;
+		c->res->windows++;
+		c->res->true_law[wr.law] += 1;
+		if (mr.e[j].law == wr.law)
+			c->res->windows_ok++;
+#ifdef OSR_DEBUG
+		else
+			fprintf(stderr,
+				"%s el%d: true %s (A %.3g mean %.3g thd %.3g am %.3g) est %s (A "
+				"%.3g mean %.3g thd %.3g am %.3g f %.3g s %d)\n",
+				c->sc->name, j + 1, wave_law_name(wr.law), wr.a, wr.mean, wr.thd,
+				wr.am, wave_law_name(mr.e[j].law), mr.e[j].a, mr.e[j].mean,
+				mr.e[j].thd, mr.e[j].am, mr.e[j].f, mr.e[j].sustained);
+#endif
+	}
+}
+
+static void osr_instant(struct osr_ctx *c)
+{
+	/* The filter just processed one sample instant: score it. */
+	const struct osr_scn *sc = c->sc;
+	uint64_t k = (c->nsamp - 1) / c->nch; /* the instant just completed */
+	const double *tx = c->truth[k % 64];
+	struct obs_estimate e, eo;
+	obs_get(&c->ob, &e);
+	obs_get(&c->ol, &eo);
+	double xs[2] = { e.x[MODEL_X1], e.x[MODEL_X2] };
+	meas_update(&c->ms, xs);
+	double t = (double)k / sc->fs - sc->t_start;
+	c->xh[0][c->nh % OSR_HIST] = tx[MODEL_X1];
+	c->xh[1][c->nh % OSR_HIST] = tx[MODEL_X2];
+	c->nh++;
+	double e1 = e.x[MODEL_PK1] - tx[MODEL_PK1], e2 = e.x[MODEL_PK2] - tx[MODEL_PK2];
+	double b = (e1 / c->res->gauge[0]) * (e1 / c->res->gauge[0]) +
+		   (e2 / c->res->gauge[1]) * (e2 / c->res->gauge[1]);
+	c->blk_se += 0.5 * b;
+	c->blk_n += 1;
+	if (t - c->blk_t0 >= OSR_BLOCK) {
+		/* Converged at the end of the first block within the band that
+		 * is followed by OSR_HOLD more blocks within it. */
+		if (sqrt(c->blk_se / c->blk_n) > c->band)
+			c->run = 0;
+		else if (c->run++ == 0)
+			c->t_in = t;
+		if (c->run == OSR_HOLD + 1 && c->t_conv < 0)
+			c->t_conv = c->t_in;
+		c->blk_se = c->blk_n = 0;
+		c->blk_t0 = t;
+	}
+	if (t >= OSR_SETTLE) {
+		for (int j = 0; j < 2; j++) {
+			double ej = e.x[MODEL_PK1 + j] - tx[MODEL_PK1 + j];
+			double oj = eo.x[MODEL_PK1 + j] - tx[MODEL_PK1 + j];
+			c->se[j] += ej * ej;
+			c->se_ol[j] += oj * oj;
+			c->sdsum[j] += e.pk_sd[j];
+		}
+		c->nse++;
+	}
+	if (t >= c->next_win) {
+		osr_window(c);
+		c->next_win += OSR_WIN;
+	}
+}
+
+/* The plant samples at most once per RK4 step (fs <= 4 kHz) and moves its
+ * next_sample on after it has sent the frame the sample completes: a frame
+ * callback therefore records the instant being sampled now, and the check
+ * after every step records the instants that sent no frame. */
+static void osr_record(struct osr_ctx *c, uint64_t inst)
+{
+	if (inst < c->rec_upto)
+		return;
+	memcpy(c->truth[inst % 64], c->pl->x, sizeof(c->truth[0]));
+	c->rec_upto = inst + 1;
+}
+
+static void osr_sync_truth(struct osr_ctx *c)
+{
+	if (c->pl->next_sample == c->last_next)
+		return;
+	c->last_next = c->pl->next_sample;
+	osr_record(c, c->instant++);
+}
+
+static void osr_emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
+{
+	struct osr_ctx *c = ctx;
+	struct proto_event ev;
+	(void)t;
+	if (proto_decode(&c->pc, f, fd, &ev) < 0)
+		return;
+	if (ev.frame == PROTO_F_REG1_ACTUAL || ev.frame == PROTO_F_REG2_ACTUAL) {
+		unsigned j = ev.frame == PROTO_F_REG1_ACTUAL ? 0 : 1;
+		obs_set_supply_gauge(&c->ob, j, ev.u.actual.actual_pa);
+		obs_set_supply_gauge(&c->ol, j, ev.u.actual.actual_pa);
+		return;
+	}
+	if (ev.kind != PROTO_K_ADC)
+		return;
+	osr_record(c, c->instant); /* the instant of the frame's last sample */
+	for (unsigned i = 0; i < ev.u.adc.n; i++) {
+		uint64_t g = c->nsamp++;
+		uint64_t inst = g / c->nch; /* 0-based sample instant of this sample */
+		if (!c->started) {
+			/* Start at the first whole instant after t_start, from a
+			 * state 50 % wrong: lifts, velocities and gauge pressures
+			 * halved.  The open-loop baseline starts from the truth. */
+			if (g % c->nch != 0 || (double)(inst + 1) / c->sc->fs < c->sc->t_start)
+				continue;
+			double x0[MODEL_NX];
+			/* The filter predicts to the instant before correcting, so
+			 * it starts from the previous instant's state. */
+			const double *tp = c->truth[(inst + 63) % 64];
+			double xp[MODEL_NX];
+			memcpy(xp, tp, sizeof(xp));
+			for (int m = 0; m < 4; m++)
+				x0[m] = 0.5 * tp[m];
+			for (int m = 4; m < 6; m++)
+				x0[m] = MODEL_PA + 0.5 * (tp[m] - MODEL_PA);
+			obs_reset(&c->ob, x0);
+			obs_reset(&c->ol, xp);
+			c->started = 1;
+		}
+		int chan = ev.u.adc.chan[i];
+		uint64_t before = c->ob.samples;
+		obs_push(&c->ob, (unsigned)chan, ev.u.adc.accel[i]);
+		if (c->ob.samples != before) {
+			const double none[OBS_NCH] = { 0.0, 0.0 };
+			obs_update(&c->ol, none, 0);
+			osr_instant(c);
+		}
+	}
+}
+
+static int osr_run(const struct osr_scn *sc, struct osr_result *res)
+{
+	static struct osr_ctx c;
+	static struct plant pl;
+	struct plant_cfg cfg;
+	struct model_params op;
+	memset(res, 0, sizeof(*res));
+	memset(&c, 0, sizeof(c));
+	c.sc = sc;
+	c.res = res;
+	c.pl = &pl;
+	c.nch = sc->mask == 3 ? 2 : 1;
+	plant_cfg_default(&cfg);
+	if (osr_rigs(sc, &op, &cfg.model) < 0 || sc->fs > OSR_MAXFS)
+		return res->err = -1;
+	cfg.adc_rate_hz = sc->fs;
+	cfg.adc_chan_mask = sc->mask;
+	cfg.faults.noise = sc->noise;
+	cfg.seed = sc->seed + 1;
+	/* Ideal regulators as plant_record_run. */
+	cfg.autostart = true;
+	cfg.master_timeout_s = 0;
+	cfg.reg_tau_s = INTEG_RT_STEP;
+	cfg.reg_rate_pa_s = 1e12;
+	cfg.reg_max_pa = 1e7;
+	c.pc = cfg.proto;
+	plant_init(&pl, &cfg);
+	struct obs_cfg oc;
+	obs_cfg_default(&oc, &op, sc->fs, sc->mask);
+	if (osr_tune)
+		osr_tune(&oc);
+	if (obs_init(&c.ob, &oc) < 0)
+		return res->err = -2;
+	oc.open_loop = 1;
+	if (obs_init(&c.ol, &oc) < 0)
+		return res->err = -2;
+	struct meas_cfg mc;
+	meas_cfg_default(&mc, sc->fs);
+	meas_init(&c.ms, &mc);
+	res->gauge[0] = osr_gauge(sc->p1);
+	res->gauge[1] = osr_gauge(sc->p2);
+	/* A shut supply has no scale of its own: use the other one's. */
+	for (int j = 0; j < 2; j++)
+		if (res->gauge[j] <= 0.0)
+			res->gauge[j] = fmax(res->gauge[1 - j], 0.1 * MODEL_PA);
+	/* The band is twice the RMSE target: 6 % (12 % with one accelerometer). */
+	c.band = sc->mask == 3 ? 0.06 : 0.12;
+	c.t_conv = -1.0;
+	c.next_win = 1.0;
+	for (int j = 0; j < 2; j++)
+		pl.reg[j].control = PROTO_CW_ENABLE;
+	pl.next_sample = 1.0 / sc->fs; /* what the first plant_advance sets */
+	long steps = lround(sc->duration / INTEG_RT_STEP);
+	c.last_next = pl.next_sample;
+	for (long k = 0; k < steps; k++) {
+		pl.reg[0].sp_pa = osr_gauge(sc->p1);
+		pl.reg[1].sp_pa = osr_gauge(sc->p2);
+		int rc = plant_advance(&pl, (double)(k + 1) * INTEG_RT_STEP, osr_emit, &c);
+		if (rc != 0)
+			return res->err = rc;
+		osr_sync_truth(&c);
+	}
+	for (int j = 0; j < 2; j++) {
+		double n = c.nse ? (double)c.nse : 1.0;
+		res->rmse[j] = sqrt(c.se[j] / n);
+		res->rmse_ol[j] = sqrt(c.se_ol[j] / n);
+		res->sd[j] = c.sdsum[j] / n;
+	}
+	res->t_conv = c.t_conv >= 0.0 ? c.t_conv : INFINITY;
+	struct obs_estimate e;
+	obs_get(&c.ob, &e);
+	res->faults = e.faults;
+	res->reinits = e.reinits;
+	return 0;
+}
+
+#endif

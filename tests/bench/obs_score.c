@@ -1,0 +1,255 @@
+/* obs_score.c — the observer's scenario set and cost benchmark (issue 5,
+ * items 4 and 6, offline).  `obs-score` prints the scenario table of
+ * docs/observer.md; `obs-score --bench N` times obs_update and meas_update
+ * over N sample instants of a recorded run (use it under valgrind
+ * --tool=callgrind for instruction counts).  Deterministic: seeded noise
+ * and perturbations. */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "tests/bench/obs_run.h"
+
+/* A Table 1 row as a scenario: its masses, lengths, tightening, supplies. */
+static struct osr_scn row_scn(int row, const char *name)
+{
+	const struct model_case *mc = &model_cases[row - 1];
+	struct osr_scn s = { .name = name, .link = 1 };
+	s.p1 = mc->ch[0].p;
+	s.p2 = mc->ch[1].p;
+	s.lk1 = mc->ch[0].lk;
+	s.lk2 = mc->ch[1].lk;
+	s.lt1 = mc->ch[0].lt;
+	s.lt2 = mc->ch[1].lt;
+	s.m1 = mc->ch[0].m;
+	s.m2 = mc->ch[1].m;
+	return s;
+}
+
+#define MAXS 64
+
+static size_t scenarios(struct osr_scn *out)
+{
+	struct osr_scn base[] = {
+		{ .name = "harmonic 1.6/2.0", .p1 = 1.6, .p2 = 2.0, .link = 1 },
+		{ .name = "harmonic 1.2/2.0", .p1 = 1.2, .p2 = 2.0, .link = 1 },
+		{ .name = "non-harm. rig lk1=10mm 1.5/1.6",
+		  .p1 = 1.5,
+		  .p2 = 1.6,
+		  .lk1 = 0.010,
+		  .link = 1 },
+		{ .name = "pulsating rig lk=10/30mm 1.0/3.5",
+		  .p1 = 1.0,
+		  .p2 = 3.5,
+		  .lk1 = 0.010,
+		  .lk2 = 0.030,
+		  .m2 = 1.57,
+		  .link = 1 },
+		{ .name = "fig15 rest 1.0/1.0", .p1 = 1.0, .p2 = 1.0, .link = 1 },
+		{ .name = "fig15 cushion 1.3/1.3", .p1 = 1.3, .p2 = 1.3, .link = 1 },
+		{ .name = "fig15 vibration 2.5/2.5", .p1 = 2.5, .p2 = 2.5, .link = 1 },
+		{ .name = "fig15 cushion 6.0/6.0", .p1 = 6.0, .p2 = 6.0, .link = 1 },
+		{ .name = "no link 1.6/2.0", .p1 = 1.6, .p2 = 2.0, .link = 0 },
+	};
+	size_t n = 0;
+	struct osr_scn all[16];
+	size_t nb = sizeof(base) / sizeof(*base);
+	memcpy(all, base, sizeof(base));
+	all[nb++] = row_scn(1, "table1 row1 lk 40/40mm");
+	all[nb++] = row_scn(2, "table1 row2 lk 40/40mm lt2");
+	all[nb++] = row_scn(3, "table1 row3 lt2=1mm");
+	all[nb++] = row_scn(4, "table1 row4 lk 40/60mm");
+	for (unsigned mask = 3; mask >= 2; mask--)
+		for (size_t i = 0; i < nb && n < MAXS; i++) {
+			struct osr_scn s = all[i];
+			s.mask = mask;
+			s.perturb = 1;
+			s.noise = 0.5;
+			s.seed = 1 + i;
+			s.t_start = 1.0;
+			s.duration = 3.5;
+			s.fs = 2000;
+			out[n++] = s;
+		}
+	/* The same rig with masses and radii perturbed too, and unperturbed. */
+	for (unsigned mask = 3; mask >= 2; mask--)
+		for (int pert = 0; pert <= 2; pert += 2) {
+			struct osr_scn s = all[0];
+			s.name = pert ? "harmonic 1.6/2.0 +m,r" : "harmonic 1.6/2.0 exact";
+			s.mask = mask;
+			s.perturb = pert;
+			s.noise = 0.5;
+			s.seed = 1;
+			s.t_start = 1.0;
+			s.duration = 3.5;
+			s.fs = 2000;
+			out[n++] = s;
+		}
+	return n;
+}
+
+static const char *mask_name(unsigned m)
+{
+	return m == 3 ? "2" : "1";
+}
+
+static int score(void)
+{
+	struct osr_scn sc[MAXS];
+	size_t n = scenarios(sc);
+	unsigned pass = 0, total = 0;
+	printf("| scenario | acc | RMSE pk1 kPa (%%) | RMSE pk2 kPa (%%) | open loop pk1/pk2 kPa | "
+	       "gain | conv ms | law windows | faults |\n");
+	printf("|---|---|---|---|---|---|---|---|---|\n");
+	for (size_t i = 0; i < n; i++) {
+		struct osr_result r;
+		int rc = osr_run(&sc[i], &r);
+		if (rc != 0) {
+			printf("| %s | %s | error %d |\n", sc[i].name, mask_name(sc[i].mask), rc);
+			continue;
+		}
+		double pc[2], gain = 1e9;
+		for (int j = 0; j < 2; j++) {
+			pc[j] = 100.0 * r.rmse[j] / r.gauge[j];
+			if (r.rmse[j] > 0)
+				gain = fmin(gain, r.rmse_ol[j] / r.rmse[j]);
+		}
+		double tgt = sc[i].mask == 3 ? 3.0 : 6.0;
+		double acc = r.windows ? 100.0 * r.windows_ok / r.windows : 0.0;
+		int ok =
+		    pc[0] <= tgt && pc[1] <= tgt && gain >= 3.0 && r.t_conv <= 0.1 && acc >= 95.0;
+		pass += ok;
+		total++;
+		printf("| %s%s | %s | %.2f (%.1f) | %.2f (%.1f) | %.2f / %.2f | %.1fx | %.0f | "
+		       "%u/%u (%.0f%%) | %u |\n",
+		       sc[i].name, sc[i].perturb == 1 ? "" : "", mask_name(sc[i].mask),
+		       r.rmse[0] / 1e3, pc[0], r.rmse[1] / 1e3, pc[1], r.rmse_ol[0] / 1e3,
+		       r.rmse_ol[1] / 1e3, gain, 1e3 * r.t_conv, r.windows_ok, r.windows, acc,
+		       r.reinits);
+	}
+	printf("\n%u of %u scenarios meet every target\n", pass, total);
+	return 0;
+}
+
+static double now(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Accelerations of a default run, recorded once, then fed to the filter. */
+#define BN 8000
+static double bacc[BN][2];
+
+static void rec_emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
+{
+	static struct proto_config pc;
+	static int init;
+	size_t *n = ctx;
+	struct proto_event ev;
+	(void)t;
+	if (!init) {
+		struct plant_cfg cfg;
+		plant_cfg_default(&cfg);
+		pc = cfg.proto;
+		init = 1;
+	}
+	if (proto_decode(&pc, f, fd, &ev) < 0 || ev.kind != PROTO_K_ADC)
+		return;
+	for (unsigned i = 0; i < ev.u.adc.n; i++) {
+		size_t k = *n / 2;
+		if (k < BN)
+			bacc[k][ev.u.adc.chan[i] & 1] = ev.u.adc.accel[i];
+		(*n)++;
+	}
+}
+
+static int bench(long n)
+{
+	static struct plant pl;
+	struct plant_cfg cfg;
+	plant_cfg_default(&cfg);
+	cfg.autostart = true;
+	cfg.master_timeout_s = 0;
+	plant_init(&pl, &cfg);
+	pl.reg[0].control = pl.reg[1].control = PROTO_CW_ENABLE;
+	pl.reg[0].sp_pa = 0.6e5;
+	pl.reg[1].sp_pa = 1.0e5;
+	size_t ns = 0;
+	if (plant_advance(&pl, BN / cfg.adc_rate_hz, rec_emit, &ns) != 0)
+		return 1;
+	for (unsigned mask = 3; mask >= 2; mask--) {
+		struct obs o;
+		struct obs_cfg oc;
+		obs_cfg_default(&oc, &cfg.model, cfg.adc_rate_hz, mask);
+		obs_init(&o, &oc);
+		obs_set_supply_gauge(&o, 0, 0.6e5);
+		obs_set_supply_gauge(&o, 1, 1.0e5);
+		double t0 = now();
+		for (long i = 0; i < n; i++)
+			obs_update(&o, bacc[i % BN], mask);
+		double dt = now() - t0;
+		struct obs_estimate e;
+		obs_get(&o, &e);
+		printf("obs_update, %s accelerometer(s): %.0f ns per sample (%ld samples, "
+		       "%u re-inits)\n",
+		       mask_name(mask), 1e9 * dt / (double)n, n, e.reinits);
+	}
+	struct meas m;
+	struct meas_cfg mc;
+	meas_cfg_default(&mc, cfg.adc_rate_hz);
+	meas_init(&m, &mc);
+	double t0 = now(), sink = 0;
+	for (long i = 0; i < n; i++) {
+		double x[2] = { 1e-3 * sin(0.05 * (double)i), 2e-3 * sin(0.05 * (double)i + 1) };
+		meas_update(&m, x);
+	}
+	double dt = now() - t0;
+	struct meas_result r;
+	meas_get(&m, &r);
+	sink += r.e[0].f;
+	printf("meas_update (both elements): %.0f ns per sample (f1 %.2f Hz)\n",
+	       1e9 * dt / (double)n, sink);
+	return 0;
+}
+
+/* OBS_TUNE="sigma_acc=3 q_v=2 q_p=2e4 q_d=30": tuning experiments. */
+static void tune_env(struct obs_cfg *c)
+{
+	const char *e = getenv("OBS_TUNE");
+	char key[32];
+	double v;
+	int n;
+	while (e && sscanf(e, " %31[a-z_0-9]=%lf%n", key, &v, &n) == 2) {
+		if (!strcmp(key, "sigma_acc"))
+			c->sigma_acc = v;
+		else if (!strcmp(key, "q_v"))
+			c->q_v = v;
+		else if (!strcmp(key, "q_p"))
+			c->q_p = v;
+		else if (!strcmp(key, "rel_err"))
+			c->rel_err = v;
+		else if (!strcmp(key, "q_th"))
+			c->q_th = v;
+		else if (!strcmp(key, "p0_th")) {
+			c->p0_sd[OBS_TH1] = c->p0_sd[OBS_TH2] = v;
+			c->floor_sd[OBS_TH1] = c->floor_sd[OBS_TH2] = fmin(v, 1e-4) * 0.5 + 1e-9;
+		}
+		e += n;
+	}
+}
+
+int main(int argc, char **argv)
+{
+	osr_tune = tune_env;
+	if (argc >= 2 && !strcmp(argv[1], "--bench"))
+		return bench(argc >= 3 ? atol(argv[2]) : 200000);
+	if (argc >= 2) {
+		fprintf(stderr, "usage: obs-score [--bench N]\n");
+		return 2;
+	}
+	return score();
+}
