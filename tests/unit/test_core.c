@@ -1,5 +1,6 @@
 /* test_core.c — the control core (daemon/core/core.c) fed frames and ticks,
  * with its output frames decoded again by the protocol codec. */
+#include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -238,6 +239,338 @@ static void test_safe_stop_times_out(void **state)
 	assert_true(r->out.stopped);
 }
 
+/* ---- the mode machine inside the core ---------------------------------------------- */
+
+static int setup_running(void **state)
+{
+	setup(state);
+	struct rig *r = *state;
+	all_operational(r);
+	tick(r, 0.001);
+	assert_int_equal(r->c.phase, CORE_PH_RUNNING);
+	clear_out(r);
+	return 0;
+}
+
+/* dt seconds of 10 ms ticks with heartbeats (and regulator values that
+ * follow the set points when follow is set); the output of the last tick
+ * stays in r->out. */
+static void run_for(struct rig *r, double dt, bool follow)
+{
+	for (double t = 0; t < dt - 1e-9; t += 0.01) {
+		clear_out(r);
+		all_operational(r);
+		if (follow) {
+			actual(r, PROTO_F_REG1_ACTUAL, r->c.sp_pa[0]);
+			actual(r, PROTO_F_REG2_ACTUAL, r->c.sp_pa[1]);
+		}
+		tick(r, 0.01);
+	}
+}
+
+static void mode_cmd(struct rig *r, uint8_t seq, uint8_t mode, uint8_t law)
+{
+	struct proto_mode_cmd m = {
+		.seq = seq, .cmd = PROTO_CMD_SET_MODE, .mode = mode, .law = law
+	};
+	clear_out(r);
+	feed(r, PROTO_F_MODE_CMD, &m);
+}
+
+static uint8_t last_reply(const struct rig *r)
+{
+	struct proto_event ev;
+	if (!find(r, PROTO_F_STATUS_TRACK, 0, &ev))
+		fail_msg("no STATUS_TRACK reply");
+	return ev.u.status_track.reply_result;
+}
+
+static void send_measures(struct rig *r, uint8_t regime, double f, double a)
+{
+	struct mode_measures ms = { .valid = true,
+				    .regime = regime,
+				    .f_hz = { f, f },
+				    .a_m = { a, a },
+				    .pk_valid = true,
+				    .pk_pa = { 50e3, 80e3 } };
+	clear_out(r);
+	core_on_measures(&r->c, &ms, r->t, &r->out);
+}
+
+static bool log_has(const struct rig *r, const char *s)
+{
+	for (unsigned i = 0; i < r->out.n_logs; i++)
+		if (strstr(r->out.log[i].text, s))
+			return true;
+	return false;
+}
+
+static void test_mode_command_ramps_and_reports(void **state)
+{
+	struct rig *r = *state;
+	struct proto_event ev;
+	mode_cmd(r, 1, PROTO_MODE_AIR_CUSHION, 0);
+	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
+	assert_true(find(r, PROTO_F_STATUS_MODE, 0, &ev));
+	assert_int_equal(ev.u.status_mode.mode, PROTO_MODE_RAMPING);
+	assert_int_equal(ev.u.status_mode.target_mode, PROTO_MODE_AIR_CUSHION);
+	assert_int_equal(ev.u.status_mode.state, PROTO_STATE_RAMPING);
+	assert_int_equal(ev.u.status_mode.last_seq, 1);
+	run_for(r, 0.2, true);
+	assert_int_equal(r->c.mode, PROTO_MODE_RAMPING);
+	assert_int_equal(r->c.mm.pstate, PROTO_STATE_CONFIRMING);
+	bool got = false;
+	for (int i = 0; i < 5 && !got; i++) { /* the next 20 ms set point refresh */
+		run_for(r, 0.01, true);
+		got = find(r, PROTO_F_REG1_SETPOINT, 0, &ev);
+	}
+	assert_true(got);
+	assert_true(fabs(ev.u.setpoint.setpoint_pa - 10e3) < 100);
+	assert_true(ev.u.setpoint.control & PROTO_CW_ENABLE);
+	send_measures(r, MODE_RG_AIR_CUSHION, 0, 0);
+	send_measures(r, MODE_RG_AIR_CUSHION, 0, 0);
+	assert_int_equal(r->c.mode, PROTO_MODE_AIR_CUSHION);
+	assert_true(find(r, PROTO_F_STATUS_MODE, 0, &ev));
+	assert_int_equal(ev.u.status_mode.mode, PROTO_MODE_AIR_CUSHION);
+	assert_int_equal(ev.u.status_mode.state, PROTO_STATE_CONFIRMED);
+	assert_true(find(r, PROTO_F_STATUS_PRESSURE, 0, &ev));
+	assert_true(fabs(ev.u.status_pressure.pk2_pa - 80e3) < 200);
+}
+
+/* No observer: the transition ends in FAULT with the reason, both set
+ * points 0 and vented, EMCY, within the tick that saw the second timeout. */
+static void test_no_measures_ends_in_fault_with_reason(void **state)
+{
+	struct rig *r = *state;
+	struct proto_event ev;
+	mode_cmd(r, 1, PROTO_MODE_AIR_CUSHION, 0);
+	run_for(r, 6.0, true);
+	assert_int_not_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(r->c.mm.pstate, PROTO_STATE_RETRYING);
+	bool faulted = false;
+	for (int i = 0; i < 20 && !faulted; i++) {
+		run_for(r, 0.01, true);
+		faulted = r->c.mode == PROTO_MODE_FAULT;
+	}
+	assert_true(faulted);
+	assert_true(r->c.faults & PROTO_FAULT_CONFIRM_TIMEOUT);
+	assert_true(log_has(r, "no measures from the observer"));
+	assert_true(find(r, PROTO_F_REG1_SETPOINT, 0, &ev));
+	assert_true(ev.u.setpoint.setpoint_pa == 0.0 && (ev.u.setpoint.control & PROTO_CW_VENT));
+	assert_true(find(r, PROTO_F_REG2_SETPOINT, 0, &ev));
+	assert_true(ev.u.setpoint.setpoint_pa == 0.0);
+	assert_true(find(r, PROTO_F_DAEMON_EMCY, 0, &ev));
+	assert_true(ev.u.emcy.data & PROTO_FAULT_CONFIRM_TIMEOUT);
+	assert_true(find(r, PROTO_F_STATUS_MODE, 0, &ev));
+	assert_int_equal(ev.u.status_mode.mode, PROTO_MODE_FAULT);
+	/* Reset leads back to IDLE, which the vented regulators confirm. */
+	struct proto_mode_cmd m = { .seq = 2, .cmd = PROTO_CMD_RESET };
+	clear_out(r);
+	feed(r, PROTO_F_MODE_CMD, &m);
+	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
+	assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
+	assert_int_equal(r->c.faults, 0);
+	mode_cmd(r, 3, PROTO_MODE_IDLE, 0);
+	run_for(r, 0.1, true);
+	assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
+	assert_int_equal(r->c.mm.pstate, PROTO_STATE_CONFIRMED);
+}
+
+static void test_refusals_are_answered_and_change_nothing(void **state)
+{
+	struct rig *r = *state;
+	struct proto_event ev;
+	/* Non-harmonic on the default rig (lk1 == lk2). */
+	mode_cmd(r, 1, PROTO_MODE_AUTOVIBRATION, PROTO_LAW_NON_HARMONIC);
+	assert_int_equal(last_reply(r), PROTO_REPLY_LAW_UNREACHABLE);
+	assert_true(log_has(r, "lk1 != lk2"));
+	assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
+	assert_int_equal(r->c.reject_count, 1);
+	/* An override above the regulator's limit (lower than the codec's). */
+	r->c.cfg.proto.sp_max[1] = 300e3;
+	struct proto_mode_cmd m = { .seq = 2,
+				    .cmd = PROTO_CMD_SET_MODE,
+				    .mode = PROTO_MODE_AIR_CUSHION,
+				    .p2_valid = true,
+				    .p2_pa = 400e3 };
+	struct proto_config wide = r->cfg.proto;
+	struct canfd_frame fr;
+	assert_true(proto_encode(&wide, PROTO_F_MODE_CMD, &m, &fr) >= 0);
+	clear_out(r);
+	core_on_frame(&r->c, &fr, false, r->t, &r->out);
+	assert_int_equal(last_reply(r), PROTO_REPLY_PRESSURE_LIMIT);
+	assert_true(find(r, PROTO_F_STATUS_TRACK, 0, &ev));
+	assert_int_equal(ev.u.status_track.reply_seq, 2);
+	assert_true(log_has(r, "reg2_max_pa"));
+	assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
+	/* A target outside autovibration. */
+	struct proto_target_cmd t = { .seq = 3, .freq_valid = true, .freq_hz = 16 };
+	clear_out(r);
+	feed(r, PROTO_F_TARGET_CMD, &t);
+	assert_int_equal(last_reply(r), PROTO_REPLY_BAD_TARGET);
+	assert_int_equal(r->c.tgt_kind, CORE_TGT_NONE);
+	assert_int_equal(r->c.reject_count, 3);
+	/* A repeated target counter is stale, shared with MODE_CMD. */
+	clear_out(r);
+	feed(r, PROTO_F_TARGET_CMD, &t);
+	assert_int_equal(last_reply(r), PROTO_REPLY_STALE_SEQ);
+	/* Stopping: BUSY. */
+	core_request_stop(&r->c, r->t, &r->out);
+	mode_cmd(r, 4, PROTO_MODE_AIR_CUSHION, 0);
+	assert_int_equal(last_reply(r), PROTO_REPLY_BUSY);
+	assert_int_equal(r->c.mode, PROTO_MODE_STOPPING);
+}
+
+static void reach_autovibration(struct rig *r)
+{
+	mode_cmd(r, 1, PROTO_MODE_AUTOVIBRATION, 0);
+	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
+	run_for(r, 0.6, true);
+	send_measures(r, MODE_RG_HARMONIC, 16.3, 7e-3);
+	send_measures(r, MODE_RG_HARMONIC, 16.3, 7e-3);
+	assert_int_equal(r->c.mode, PROTO_MODE_AUTOVIBRATION);
+}
+
+/* The hold loop on a static map A = 7 mm + 1e-7 m/Pa * offset. */
+static void test_amplitude_target_held(void **state)
+{
+	struct rig *r = *state;
+	struct proto_event ev;
+	reach_autovibration(r);
+	struct proto_target_cmd t = { .seq = 2, .amp_valid = true, .amp_m = 8e-3 };
+	clear_out(r);
+	feed(r, PROTO_F_TARGET_CMD, &t);
+	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
+	double a = 7e-3;
+	for (int i = 0; i < 120; i++) { /* 30 s of measures at 4 Hz */
+		run_for(r, 0.25, true);
+		send_measures(r, MODE_RG_HARMONIC, 16.3, a);
+		a = 7e-3 + 1e-7 * r->c.mm.offset_pa;
+	}
+	assert_true(fabs(a - 8e-3) < 0.02 * 8e-3);
+	assert_true(fabs(r->c.sp_pa[0] - (60e3 + r->c.mm.offset_pa)) < 1);
+	bool got = false;
+	for (int i = 0; i < 12 && !got; i++) { /* the next 100 ms status burst */
+		run_for(r, 0.01, true);
+		got = find(r, PROTO_F_STATUS_TRACK, 0, &ev);
+	}
+	assert_true(got);
+	assert_true(ev.u.status_track.track_flags & PROTO_TRACK_AMP);
+	assert_true(ev.u.status_track.track_flags & PROTO_TRACK_SETTLED);
+	assert_true(fabs(ev.u.status_track.amp_err_m) < 0.1e-3);
+	/* Both at once is refused; release is accepted. */
+	struct proto_target_cmd both = { .seq = 3, .amp_valid = true, .freq_valid = true };
+	clear_out(r);
+	feed(r, PROTO_F_TARGET_CMD, &both);
+	assert_int_equal(last_reply(r), PROTO_REPLY_BAD_TARGET);
+	struct proto_target_cmd rel = { .seq = 4 };
+	clear_out(r);
+	feed(r, PROTO_F_TARGET_CMD, &rel);
+	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
+	assert_int_equal(r->c.tgt_kind, CORE_TGT_NONE);
+}
+
+static void test_track_fault_from_regulator_values(void **state)
+{
+	struct rig *r = *state;
+	struct proto_event ev;
+	mode_cmd(r, 1, PROTO_MODE_AIR_CUSHION, 0);
+	run_for(r, 0.5, true);
+	bool faulted = false;
+	for (int i = 0; i < 150 && !faulted; i++) { /* REG1 stuck at 60 kPa */
+		clear_out(r);
+		all_operational(r);
+		actual(r, PROTO_F_REG1_ACTUAL, 60e3);
+		actual(r, PROTO_F_REG2_ACTUAL, r->c.sp_pa[1]);
+		tick(r, 0.01);
+		faulted = r->c.mode == PROTO_MODE_FAULT;
+		if (i < 95)
+			assert_false(faulted);
+	}
+	assert_true(faulted);
+	assert_true(r->c.faults & PROTO_FAULT_TRACK_REG1);
+	assert_false(r->c.faults & PROTO_FAULT_TRACK_REG2);
+	assert_true(find(r, PROTO_F_REG1_SETPOINT, 0, &ev));
+	assert_true(ev.u.setpoint.setpoint_pa == 0.0);
+	assert_true(log_has(r, "regulator 1 does not follow"));
+}
+
+static void test_overpressure_and_observer_fault_in_same_call(void **state)
+{
+	struct rig *r = *state;
+	struct proto_event ev;
+	reach_autovibration(r);
+	struct mode_measures ms = { .valid = true,
+				    .regime = MODE_RG_HARMONIC,
+				    .pk_valid = true,
+				    .pk_pa = { 950e3, 10e3 } };
+	clear_out(r);
+	core_on_measures(&r->c, &ms, r->t, &r->out);
+	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_true(r->c.faults & PROTO_FAULT_OVERPRESSURE1);
+	assert_true(find(r, PROTO_F_REG2_SETPOINT, 0, &ev));
+	assert_true(ev.u.setpoint.setpoint_pa == 0.0);
+	assert_true(find(r, PROTO_F_DAEMON_EMCY, 0, &ev));
+	ms.pk_valid = false;
+	ms.observer_fault = true;
+	clear_out(r);
+	core_on_measures(&r->c, &ms, r->t, &r->out);
+	assert_true(r->c.faults & PROTO_FAULT_OBSERVER);
+	assert_true(find(r, PROTO_F_DAEMON_EMCY, 0, &ev)); /* a new bit: told again */
+}
+
+static int setup_program(void **state)
+{
+	static struct rig r;
+	memset(&r, 0, sizeof(r));
+	core_cfg_default(&r.cfg);
+	r.cfg.prog.n = 2;
+	r.cfg.prog.autostart = true;
+	r.cfg.prog.step[0] = (struct prog_step){ .mode = PROTO_MODE_AIR_CUSHION,
+						 .until_confirmed = true,
+						 .line = 40 };
+	r.cfg.prog.step[1] = (struct prog_step){
+		.mode = PROTO_MODE_AUTOVIBRATION, .duration_s = 1.0, .amp_m = 7.5e-3, .line = 41
+	};
+	assert_int_equal(core_init(&r.c, &r.cfg, 0.0), 0);
+	*state = &r;
+	return 0;
+}
+
+static void test_program_autostart_and_outside_command_stops_it(void **state)
+{
+	struct rig *r = *state;
+	run_for(r, 0.02, true); /* READY, then the first step */
+	assert_true(prog_running(&r->c.prog));
+	assert_int_equal(r->c.mm.target, PROTO_MODE_AIR_CUSHION);
+	run_for(r, 0.2, true);
+	send_measures(r, MODE_RG_AIR_CUSHION, 0, 0);
+	send_measures(r, MODE_RG_AIR_CUSHION, 0, 0);
+	run_for(r, 0.02, true);
+	assert_int_equal(r->c.mm.target, PROTO_MODE_AUTOVIBRATION);
+	assert_int_equal(r->c.tgt_kind, CORE_TGT_AMP); /* the step's target */
+	mode_cmd(r, 1, PROTO_MODE_IDLE, 0);
+	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
+	assert_false(prog_running(&r->c.prog));
+	assert_true(log_has(r, "program stopped at step 2"));
+	assert_int_equal(r->c.tgt_kind, CORE_TGT_NONE);
+	/* The start convention: SET_MODE idle with a law runs it again. */
+	mode_cmd(r, 2, PROTO_MODE_IDLE, PROTO_LAW_HARMONIC);
+	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
+	assert_true(prog_running(&r->c.prog));
+	run_for(r, 0.02, true);
+	assert_int_equal(r->c.mm.target, PROTO_MODE_AIR_CUSHION);
+}
+
+static void test_program_start_refused_without_steps(void **state)
+{
+	struct rig *r = *state;
+	mode_cmd(r, 1, PROTO_MODE_IDLE, PROTO_LAW_HARMONIC);
+	assert_int_equal(last_reply(r), PROTO_REPLY_UNKNOWN_CMD);
+	assert_true(log_has(r, "[program] has no step"));
+	assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -249,6 +582,17 @@ int main(void)
 		cmocka_unit_test_setup(test_bad_command_frame_rejected_state_kept, setup),
 		cmocka_unit_test_setup(test_safe_stop_waits_for_vent, setup),
 		cmocka_unit_test_setup(test_safe_stop_times_out, setup),
+		cmocka_unit_test_setup(test_mode_command_ramps_and_reports, setup_running),
+		cmocka_unit_test_setup(test_no_measures_ends_in_fault_with_reason, setup_running),
+		cmocka_unit_test_setup(test_refusals_are_answered_and_change_nothing,
+				       setup_running),
+		cmocka_unit_test_setup(test_amplitude_target_held, setup_running),
+		cmocka_unit_test_setup(test_track_fault_from_regulator_values, setup_running),
+		cmocka_unit_test_setup(test_overpressure_and_observer_fault_in_same_call,
+				       setup_running),
+		cmocka_unit_test_setup(test_program_autostart_and_outside_command_stops_it,
+				       setup_program),
+		cmocka_unit_test_setup(test_program_start_refused_without_steps, setup_running),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
