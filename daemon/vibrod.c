@@ -519,6 +519,142 @@ static int start(struct daemon *d)
 	return run(d);
 }
 
+/* ---- --replay: the same core fed from a candump log ------------------------------ */
+
+/* What the core put on the bus, kept per status frame for the CSV row. */
+struct replay {
+	FILE *in, *out;
+	const char *path;
+	struct proto_status_mode sm;
+	struct proto_status_pressure sp;
+	struct proto_status_motion mo;
+	double t0;
+	unsigned long lines, frames, bad, rows, sent;
+	struct log_limit bad_ll;
+};
+
+static void replay_row(struct replay *r, double t)
+{
+	if (!r->out)
+		return;
+	/* Absolute pressures, as in vibro-plant's --trace, so the two files
+	 * compare column by column. */
+	fprintf(r->out, "%.6f,%s,%u,%u,0x%08X,%.1f,%.1f,%.1f,%.1f,%.3f,%.3f,%.6g,%.6g\n", t - r->t0,
+		core_mode_name(r->sm.mode), r->sm.law, r->sm.state, r->sm.faults,
+		r->sp.pk1_pa + 1e5, r->sp.pk2_pa + 1e5, r->sp.p1_set_pa, r->sp.p2_set_pa,
+		r->mo.f1_hz, r->mo.f2_hz, r->mo.a1_m, r->mo.a2_m);
+	r->rows++;
+}
+
+static void replay_apply(struct daemon *d, struct replay *r, struct core_out *out, double t)
+{
+	for (unsigned i = 0; i < out->n_frames; i++) {
+		struct proto_event ev;
+		r->sent++;
+		if (proto_decode(&d->cfg.proto, &out->frame[i], out->fd[i], &ev) < 0)
+			continue;
+		if (ev.kind == PROTO_K_STATUS_MODE)
+			r->sm = ev.u.status_mode;
+		else if (ev.kind == PROTO_K_STATUS_PRESSURE)
+			r->sp = ev.u.status_pressure;
+		else if (ev.kind == PROTO_K_STATUS_MOTION)
+			r->mo = ev.u.status_motion;
+		else if (ev.kind == PROTO_K_STATUS_TRACK)
+			replay_row(r, t); /* the last frame of a status burst */
+	}
+	for (unsigned i = 0; i < out->n_logs; i++)
+		log_msg((enum log_level)out->log[i].level, "replay t=%.4f s: %s", t - r->t0,
+			out->log[i].text);
+}
+
+/* Ticks up to time t, exactly as the live loop would have had them. */
+static void replay_ticks(struct daemon *d, struct replay *r, double *next_tick, double t)
+{
+	double period = 1.0 / d->cfg.control.tick_hz;
+	while (*next_tick <= t) {
+		struct core_out out = { 0 };
+		core_on_tick(&d->core, *next_tick, &out);
+		replay_apply(d, r, &out, *next_tick);
+		*next_tick += period;
+	}
+}
+
+static int replay_line(struct daemon *d, struct replay *r, const char *line, double *next_tick)
+{
+	struct proto_candump rec;
+	const char *why = NULL;
+	int rc = proto_candump_parse(line, &rec, &why);
+	if (rc == PROTO_SKIP)
+		return 0;
+	if (rc < 0 || !rec.has_time) {
+		r->bad++;
+		log_limited(&r->bad_ll, (double)r->lines, 1e9, LOG_L_WARNING,
+			    "%s:%lu: not a timestamped candump line (%s); skipped", r->path,
+			    r->lines, why ? why : "no timestamp");
+		return 0;
+	}
+	double t = (double)rec.sec + (double)rec.usec * 1e-6;
+	if (r->frames++ == 0) {
+		r->t0 = t;
+		*next_tick = t;
+		if (core_init(&d->core, &d->ccfg, t) != 0)
+			return -EINVAL;
+	}
+	replay_ticks(d, r, next_tick, t);
+	struct core_out out = { 0 };
+	if (rec.frame.can_id & CAN_ERR_FLAG)
+		on_error_frame(d, &rec.frame, &out);
+	else
+		core_on_frame(&d->core, &rec.frame, rec.fd, t, &out);
+	replay_apply(d, r, &out, t);
+	return 0;
+}
+
+static int replay(struct daemon *d, const char *in_path, const char *out_path)
+{
+	static struct replay r;
+	char line[512];
+	double next_tick = 0, w0 = now();
+	r.path = in_path;
+	r.bad_ll = (struct log_limit)LOG_LIMIT_INIT;
+	core_cfg_from(&d->cfg, &d->ccfg);
+	/* One status row per tick: the estimates at full rate for scoring. */
+	d->ccfg.status_period_s = 1.0 / d->cfg.control.tick_hz;
+	r.in = strcmp(in_path, "-") ? fopen(in_path, "re") : stdin;
+	if (!r.in) {
+		log_msg(LOG_L_ERR, "--replay %s: %s", in_path, strerror(errno));
+		return 1;
+	}
+	if (out_path && !(r.out = fopen(out_path, "we"))) {
+		log_msg(LOG_L_ERR, "--out %s: %s", out_path, strerror(errno));
+		return 1;
+	}
+	if (r.out)
+		fprintf(r.out, "t_s,mode,law,state,faults,pk1_pa,pk2_pa,p1_set_pa,p2_set_pa,"
+			       "f1_hz,f2_hz,a1_m,a2_m\n");
+	while (fgets(line, sizeof(line), r.in)) {
+		r.lines++;
+		line[strcspn(line, "\r\n")] = '\0';
+		if (replay_line(d, &r, line, &next_tick) != 0) {
+			log_msg(LOG_L_ERR,
+				"--replay: the [nodes] configuration cannot be supervised");
+			return EX_CONFIG;
+		}
+	}
+	if (r.in != stdin)
+		fclose(r.in);
+	if (r.out && fclose(r.out) != 0) {
+		log_msg(LOG_L_ERR, "--out %s: %s", out_path, strerror(errno));
+		return 1;
+	}
+	double span = r.frames ? next_tick - r.t0 : 0;
+	log_msg(LOG_L_INFO,
+		"replay: %lu frames over %.3f s in %.3f s wall, %lu bad lines, %lu rows%s%s",
+		r.frames, span, now() - w0, r.bad, r.rows, out_path ? " to " : "",
+		out_path ? out_path : "");
+	return r.frames ? 0 : 1;
+}
+
 /* ---- command line --------------------------------------------------------------- */
 
 static void usage(FILE *to)
@@ -540,10 +676,12 @@ int main(int argc, char **argv)
 	static const struct option opts[] = { { "config", required_argument, NULL, 'c' },
 					      { "interface", required_argument, NULL, 'i' },
 					      { "check-config", required_argument, NULL, 'C' },
+					      { "replay", required_argument, NULL, 'R' },
+					      { "out", required_argument, NULL, 'O' },
 					      { "help", no_argument, NULL, 'h' },
 					      { "version", no_argument, NULL, 'V' },
 					      { NULL, 0, NULL, 0 } };
-	const char *check = NULL;
+	const char *check = NULL, *replay_in = NULL, *replay_out = NULL;
 	int o;
 	d.overrun_ll = d.tx_ll = d.drop_ll = (struct log_limit)LOG_LIMIT_INIT;
 	while ((o = getopt_long(argc, argv, "c:i:hV", opts, NULL)) != -1) {
@@ -556,6 +694,12 @@ int main(int argc, char **argv)
 			break;
 		case 'C':
 			check = optarg;
+			break;
+		case 'R':
+			replay_in = optarg;
+			break;
+		case 'O':
+			replay_out = optarg;
 			break;
 		case 'h':
 			usage(stdout);
@@ -579,6 +723,12 @@ int main(int argc, char **argv)
 			printf("%s: ok\n", check);
 		return rc;
 	}
+	if (replay_out && !replay_in) {
+		fprintf(stderr, "vibrod: --out goes with --replay; try 'vibrod --help'\n");
+		return 2;
+	}
 	int rc = load_config(d.cfg_path, d.iface_override, &d.cfg);
+	if (rc == 0 && replay_in)
+		return replay(&d, replay_in, replay_out);
 	return rc ? rc : start(&d);
 }

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "tests/plant/plant.h"
+#include "tests/plant/record.h"
 #include "tests/plant/sched.h"
 
 struct run_opts {
@@ -14,6 +15,8 @@ struct run_opts {
 	int json;
 	enum integ_method method;
 	const char *trace, *candump, *schedule;
+	double noise; /* --candump: accelerometer noise [m/s^2] */
+	double seed;  /* --candump: noise generator seed */
 };
 
 static int run_usage(FILE *out, int rc)
@@ -22,10 +25,13 @@ static int run_usage(FILE *out, int rc)
 	    out,
 	    "usage: vibro-plant run [--set KEY=VALUE]... [--no-link] [--duration S] [--json]\n"
 	    "                       [--trace FILE.csv] [--candump FILE.log] [--schedule FILE.csv]\n"
-	    "                       [--method rk4|dp45]\n"
+	    "                       [--method rk4|dp45] [--noise SIGMA] [--seed N]\n"
 	    "  Simulates the rig from rest (default: Table 1 row 1 with the link) and prints\n"
 	    "  amplitude, frequency, character and law of each element.  Keys: vibro-plant "
-	    "params\n");
+	    "params\n"
+	    "  --candump writes the frames the rig's CAN nodes send (regulator actual values,\n"
+	    "  ADC samples with --noise m/s^2 (0.5) from --seed (1), heartbeats); --trace is\n"
+	    "  then the true state of that same run, with the accelerations.\n");
 	return rc;
 }
 
@@ -71,6 +77,16 @@ static int run_parse(int argc, char **argv, struct run_opts *o)
 			o->candump = v;
 		} else if (strcmp(a, "--schedule") == 0) {
 			o->schedule = v;
+		} else if (strcmp(a, "--noise") == 0 || strcmp(a, "--seed") == 0) {
+			char *end;
+			double x = strtod(v, &end);
+			int seed = a[2] == 's';
+			if (*end || !(x >= (seed ? 1 : 0) && x <= (seed ? 1e15 : 1000))) {
+				fprintf(stderr, "vibro-plant run: %s %s: allowed %s\n", a, v,
+					seed ? "1 .. 1e15" : "0 .. 1000 m/s^2");
+				return -EINVAL;
+			}
+			*(seed ? &o->seed : &o->noise) = x;
 		} else if (strcmp(a, "--method") == 0 && strcmp(v, "rk4") == 0) {
 			o->method = INTEG_RK4;
 		} else if (strcmp(a, "--method") == 0 && strcmp(v, "dp45") == 0) {
@@ -87,7 +103,7 @@ static int run_parse(int argc, char **argv, struct run_opts *o)
 }
 
 struct run_io {
-	FILE *trace;
+	FILE *trace, *candump;
 	struct plant_sched sched;
 	double *rec[2];
 	size_t nrec, cap;
@@ -165,6 +181,50 @@ static int run_simulate(const struct run_opts *o, struct run_io *io)
 	return 0;
 }
 
+struct run_rec_ctx {
+	const struct run_opts *o;
+	const struct run_io *io;
+};
+
+static void run_rec_supply(void *ctx, double t, double *p1, double *p2)
+{
+	const struct run_rec_ctx *c = ctx;
+	*p1 = c->o->rig.p1;
+	*p2 = c->o->rig.p2;
+	if (c->io->sched.n > 0)
+		plant_sched_at(&c->io->sched, t, p1, p2);
+}
+
+/* --candump: the same rig as the rig's CAN nodes would report it, and the
+ * truth of that very run in --trace. */
+static int run_record(const struct run_opts *o, struct run_io *io)
+{
+	static struct plant pl; /* large: not on the stack */
+	struct run_rec_ctx c = { .o = o, .io = io };
+	struct plant_record r = { .duration = o->duration,
+				  .t0_unix = 1735689600.0,
+				  .iface = "vcan0",
+				  .candump = io->candump };
+	FILE *trace = o->trace ? fopen(o->trace, "w") : NULL;
+	if (o->trace && !trace) {
+		fprintf(stderr, "vibro-plant run: --trace %s: cannot create: %s\n", o->trace,
+			strerror(errno));
+		return -errno;
+	}
+	plant_cfg_default(&r.cfg);
+	r.cfg.model = o->rig.p;
+	r.cfg.faults.noise = o->noise;
+	r.cfg.seed = (uint64_t)o->seed;
+	r.trace = trace;
+	int rc = plant_record_run(&r, run_rec_supply, &c, &pl);
+	if (trace)
+		fclose(trace);
+	if (rc != 0)
+		fprintf(stderr, "vibro-plant run: --candump: the recorded run failed (%s)\n",
+			strerror(rc < 0 ? -rc : EIO));
+	return rc;
+}
+
 static void run_report(const struct run_opts *o, const struct wave_result w[2])
 {
 	if (o->json) {
@@ -187,23 +247,15 @@ static void run_report(const struct run_opts *o, const struct wave_result w[2])
 
 static int run_open(const struct run_opts *o, struct run_io *io)
 {
-	if (o->candump && access("protocol/proto.h", F_OK) != 0) {
-		fprintf(stderr,
-			"vibro-plant run: --candump %s: not available yet (the CAN "
-			"protocol codec is not built); run without --candump\n",
-			o->candump);
-		return -ENOSYS;
-	}
-	if (o->candump) {
-		fprintf(stderr,
-			"vibro-plant run: --candump %s: not available yet (the frame "
-			"encoder is not wired into the batch run); run without --candump\n",
-			o->candump);
-		return -ENOSYS;
-	}
 	if (o->schedule && plant_sched_load(&io->sched, o->schedule) < 0)
 		return -EINVAL;
-	if (o->trace && !(io->trace = fopen(o->trace, "w"))) {
+	if (o->candump && !(io->candump = fopen(o->candump, "w"))) {
+		fprintf(stderr, "vibro-plant run: --candump %s: cannot create: %s\n", o->candump,
+			strerror(errno));
+		return -errno;
+	}
+	/* With --candump the trace comes from the recorded run (run_record). */
+	if (o->trace && !o->candump && !(io->trace = fopen(o->trace, "w"))) {
 		fprintf(stderr, "vibro-plant run: --trace %s: cannot create: %s\n", o->trace,
 			strerror(errno));
 		return -errno;
@@ -218,13 +270,15 @@ static void run_close(struct run_io *io)
 {
 	if (io->trace)
 		fclose(io->trace);
+	if (io->candump)
+		fclose(io->candump);
 	free(io->rec[0]);
 	plant_sched_free(&io->sched);
 }
 
 int plant_run_main(int argc, char **argv)
 {
-	struct run_opts o = { .duration = 2.0, .method = INTEG_RK4 };
+	struct run_opts o = { .duration = 2.0, .method = INTEG_RK4, .noise = 0.5, .seed = 1 };
 	struct run_io io = { 0 };
 	struct wave_result w[2];
 	plant_rig_default(&o.rig);
@@ -234,6 +288,8 @@ int plant_run_main(int argc, char **argv)
 	rc = run_open(&o, &io);
 	if (rc == 0)
 		rc = run_simulate(&o, &io);
+	if (rc == 0 && o.candump)
+		rc = run_record(&o, &io);
 	if (rc == 0) {
 		struct wave_limits lim = wave_limits_default();
 		for (int j = 0; j < 2 && rc == 0; j++)
