@@ -29,7 +29,8 @@ grep -q "nosuch" "$T/err" && [ "$(wc -l <"$T/err")" -eq 1 ] && ok "unknown key: 
 expect_rc 2 "value out of range" "$P" run --set m1=-1
 grep -q "m1.*0.01 .. 100" "$T/err" && ok "out of range names the range" || bad "range message: $(cat "$T/err")"
 expect_rc 2 "not a number" "$P" run --set c1=abc
-expect_rc 2 "--candump not available yet" "$P" run --candump "$T/c.log"
+expect_rc 0 "--candump records the nodes' frames" "$P" run --duration 0.5 --candump "$T/c.log"
+if grep -q '^(1735689600.000000) vcan0 710#00$' "$T/c.log"; then ok "--candump log starts with REG1's boot-up"; else bad "--candump log: $(head -n 1 "$T/c.log")"; fi
 printf 't_s,p1,p2\n0,1.0,1.0\n0.2,1.6,2.0\n' >"$T/s.csv"
 expect_rc 0 "run --schedule --trace" "$P" run --schedule "$T/s.csv" --duration 0.5 --trace "$T/t.csv"
 head -1 "$T/t.csv" | grep -q '^t_s,x1_m,v1_mps,x2_m,v2_mps,pk1_pa,pk2_pa,p1_pa,p2_pa' && ok "trace header" || bad "trace header: $(head -1 "$T/t.csv")"
