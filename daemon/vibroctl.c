@@ -948,33 +948,6 @@ static const struct proto_signal *signal_by_key(enum proto_frame f, const char *
 	return NULL;
 }
 
-static void store_field(const struct proto_signal *s, void *msg, unsigned idx, double v)
-{
-	static const size_t esz[] = { [PROTO_FT_U8] = 1,
-				      [PROTO_FT_U16] = 2,
-				      [PROTO_FT_U32] = 4,
-				      [PROTO_FT_BOOL] = sizeof(bool),
-				      [PROTO_FT_F64] = sizeof(double) };
-	char *p = (char *)msg + s->foff + idx * esz[s->ftype];
-	switch (s->ftype) {
-	case PROTO_FT_U8:
-		*(uint8_t *)p = (uint8_t)v;
-		break;
-	case PROTO_FT_U16:
-		*(uint16_t *)p = (uint16_t)v;
-		break;
-	case PROTO_FT_U32:
-		*(uint32_t *)p = (uint32_t)v;
-		break;
-	case PROTO_FT_BOOL:
-		*(bool *)p = v != 0;
-		break;
-	default:
-		*(double *)p = v;
-		break;
-	}
-}
-
 /* One "signal=value" argument; integers accept 0x..., named values their name. */
 static int set_signal(enum proto_frame f, void *msg, const char *arg)
 {
@@ -998,7 +971,7 @@ static int set_signal(enum proto_frame f, void *msg, const char *arg)
 	if (s->ftype != PROTO_FT_F64 && (v < (double)s->raw_min || v > (double)s->raw_max))
 		return ctl_usage("%s: %s=%s is outside %lld..%lld", proto_frames[f].name, s->name,
 				 val, (long long)s->raw_min, (long long)s->raw_max);
-	store_field(s, msg, idx, v);
+	proto_field_store(s, msg, idx, v);
 	return 0;
 }
 

@@ -360,27 +360,36 @@ static int field_to_raw(const struct proto_config *cfg, const struct proto_frame
 	return PROTO_OK;
 }
 
-static void raw_to_field(const struct proto_config *cfg, const struct proto_signal *s, void *msg,
-			 unsigned idx, int64_t r)
+void proto_field_store(const struct proto_signal *s, void *msg, unsigned idx, double v)
 {
 	void *p = field_ptr(s, msg, idx);
 	switch (s->ftype) {
 	case PROTO_FT_U8:
-		*(uint8_t *)p = (uint8_t)r;
+		*(uint8_t *)p = (uint8_t)v;
 		break;
 	case PROTO_FT_U16:
-		*(uint16_t *)p = (uint16_t)r;
+		*(uint16_t *)p = (uint16_t)v;
 		break;
 	case PROTO_FT_U32:
-		*(uint32_t *)p = (uint32_t)r;
+		*(uint32_t *)p = (uint32_t)v;
 		break;
 	case PROTO_FT_BOOL:
-		*(bool *)p = r != 0;
+		*(bool *)p = v != 0;
 		break;
 	default:
-		*(double *)p = (double)r * proto_signal_scale(cfg, s) + s->offset;
+		*(double *)p = v;
 		break;
 	}
+}
+
+static void raw_to_field(const struct proto_config *cfg, const struct proto_signal *s, void *msg,
+			 unsigned idx, int64_t r)
+{
+	/* Integer fields hold the raw value (exact in a double up to 2^53);
+	 * physical fields the scaled one. */
+	double v = s->ftype == PROTO_FT_F64 ? (double)r * proto_signal_scale(cfg, s) + s->offset
+					    : (double)r;
+	proto_field_store(s, msg, idx, v);
 }
 
 static int64_t read_raw(const struct proto_signal *s, const uint8_t *data, unsigned idx)

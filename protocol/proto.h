@@ -404,6 +404,9 @@ struct proto_frame_def {
 extern const struct proto_frame_def proto_frames[PROTO_F_COUNT];
 const char *proto_node_name(enum proto_node n); /* "VIBROD", "REG1", ... */
 const char *proto_value_name(const struct proto_signal *s, int64_t v);
+/* Store v into the field of signal s (array element idx) of a message
+ * struct: integer fields take v as an integer, F64 fields as it is. */
+void proto_field_store(const struct proto_signal *s, void *msg, unsigned idx, double v);
 /* Physical scale of a signal under cfg. */
 double proto_signal_scale(const struct proto_config *cfg, const struct proto_signal *s);
 
