@@ -25,7 +25,7 @@
 
 #define CORE_MAX_FRAMES 16
 #define CORE_MAX_LOGS	6
-#define CORE_LOG_LEN	200
+#define CORE_LOG_LEN	320
 
 /* Log levels are syslog's (sd-daemon's <N> prefixes). */
 enum core_level { CORE_ERR = 3, CORE_WARNING = 4, CORE_NOTICE = 5, CORE_INFO = 6 };

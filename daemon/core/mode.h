@@ -34,7 +34,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#define MODE_WHY_LEN 160
+#define MODE_WHY_LEN 256
 
 /* Internal states.  The first eight have the values of enum proto_mode;
  * CONFIRMING is reported as PROTO_MODE_RAMPING with state CONFIRMING or
