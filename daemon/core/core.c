@@ -29,13 +29,15 @@ void core_cfg_default(struct core_cfg *cfg)
 	cfg->vent_tol_pa = 5.0e3;
 	cfg->restart_hold_s = 0.5;
 	mode_cfg_default(&cfg->mode);
-	/* Hold loop: plant gains of the default (calibrated row-1) rig from
-	 * `vibro-plant map --p1 1.5:1.9:5 --p2 1.9:2.1:2` around the harmonic
-	 * supplies: f moves about 0.1 Hz per 40 kPa (2.5e-6 Hz/Pa), A2 about
-	 * 1.6 mm per 20 kPa on P2 and less on P1 (1e-7 m/Pa for both together).
-	 * tau 3 s: many measures per time constant, far below 16 Hz. */
+	/* Hold loop: plant gains of the default (calibrated row-1) rig around
+	 * the harmonic supplies 60/100 kPa.  Frequency from `vibro-plant map
+	 * --p1 1.5:1.9:5 --p2 1.9:2.1:2`: about 0.1 Hz per 40 kPa (2.5e-6
+	 * Hz/Pa).  Amplitude of the working body measured on the model by
+	 * tests/unit/test_hold_model.c with both supplies moved together:
+	 * 6e-8 m/Pa.  tau 3 s: a dozen measures per time constant, far below
+	 * the 16 Hz of the vibration. */
 	cfg->hold.freq_gain_hz_pa = 2.5e-6;
-	cfg->hold.amp_gain_m_pa = 1e-7;
+	cfg->hold.amp_gain_m_pa = 6e-8;
 	cfg->hold.tau_s = 3.0;
 	cfg->hold.kp_frac = 0.3;
 	cfg->hold.rate_pa_s = 20e3;

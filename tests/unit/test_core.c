@@ -431,7 +431,8 @@ static void reach_autovibration(struct rig *r)
 	assert_int_equal(r->c.mode, PROTO_MODE_AUTOVIBRATION);
 }
 
-/* The hold loop on a static map A = 7 mm + 1e-7 m/Pa * offset. */
+/* The hold loop on a static map A = 7 mm + 1e-7 m/Pa * offset (the loop is
+ * tuned for 6e-8: a plant 1.7 times stronger than assumed must still settle). */
 static void test_amplitude_target_held(void **state)
 {
 	struct rig *r = *state;
