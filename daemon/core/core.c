@@ -44,6 +44,7 @@ void core_cfg_default(struct core_cfg *cfg)
 	cfg->hold.freq_tol_hz = 0.05;
 	cfg->hold.amp_tol_m = 0.1e-3;
 	cfg->reg_fresh_s = 0.5;
+	cfg->meas_timeout_s = 2.0;
 }
 
 static void logf_(struct core_out *out, enum core_level lv, const char *fmt, ...)
@@ -638,6 +639,16 @@ static void run_modes(struct core *c, struct core_out *out)
 	for (int k = 0; k < 2; k++) {
 		regs.fresh[k] = c->reg[k].seen && c->t - c->reg[k].t <= c->cfg.reg_fresh_s;
 		regs.actual_pa[k] = c->reg[k].actual_pa;
+	}
+	uint8_t st = c->mm.st;
+	if (c->meas_seen && c->t - c->t_meas > c->cfg.meas_timeout_s && st != MODE_S_IDLE &&
+	    st != MODE_S_FAULT && st != MODE_S_STOPPING) {
+		char why[120];
+		snprintf(why, sizeof(why),
+			 "no measures from the observer for %.1f s (they stopped); check the ADC "
+			 "node and the observer",
+			 c->t - c->t_meas);
+		enter_fault(c, PROTO_FAULT_OBSERVER, out, why);
 	}
 	struct mode_result r = { 0 };
 	/* Tracking is only judged once the regulators run: before READY their

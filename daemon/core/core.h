@@ -80,6 +80,10 @@ struct core_cfg {
 		double freq_tol_hz, amp_tol_m; /* |error| below: settled */
 	} hold;
 	double reg_fresh_s; /* a regulator value older than this is not used */
+	/* Measures that stop for this long (once they came) outside IDLE:
+	 * PROTO_FAULT_OBSERVER.  Before the first measure nothing is judged:
+	 * the confirmation timeout covers a missing observer. */
+	double meas_timeout_s;
 };
 
 /* The program-start convention: MODE_CMD cmd=SET_MODE mode=IDLE with a law

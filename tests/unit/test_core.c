@@ -520,6 +520,31 @@ static void test_overpressure_and_observer_fault_in_same_call(void **state)
 	assert_true(find(r, PROTO_F_DAEMON_EMCY, 0, &ev)); /* a new bit: told again */
 }
 
+static void test_measures_that_stop_are_an_observer_fault(void **state)
+{
+	struct rig *r = *state;
+	reach_autovibration(r);
+	run_for(r, 1.9, true);
+	send_measures(r, MODE_RG_HARMONIC, 16.3, 7e-3);
+	run_for(r, 1.9, true);
+	assert_int_equal(r->c.mode, PROTO_MODE_AUTOVIBRATION);
+	bool faulted = false;
+	for (int i = 0; i < 20 && !faulted; i++) {
+		run_for(r, 0.01, true);
+		faulted = r->c.mode == PROTO_MODE_FAULT;
+	}
+	assert_true(faulted);
+	assert_true(r->c.faults & PROTO_FAULT_OBSERVER);
+	assert_true(log_has(r, "they stopped"));
+	/* In IDLE a silent observer is no fault. */
+	struct proto_mode_cmd m = { .seq = 9, .cmd = PROTO_CMD_RESET };
+	clear_out(r);
+	feed(r, PROTO_F_MODE_CMD, &m);
+	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
+	run_for(r, 3.0, true);
+	assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
+}
+
 static int setup_program(void **state)
 {
 	static struct rig r;
@@ -590,6 +615,8 @@ int main(void)
 		cmocka_unit_test_setup(test_amplitude_target_held, setup_running),
 		cmocka_unit_test_setup(test_track_fault_from_regulator_values, setup_running),
 		cmocka_unit_test_setup(test_overpressure_and_observer_fault_in_same_call,
+				       setup_running),
+		cmocka_unit_test_setup(test_measures_that_stop_are_an_observer_fault,
 				       setup_running),
 		cmocka_unit_test_setup(test_program_autostart_and_outside_command_stops_it,
 				       setup_program),
