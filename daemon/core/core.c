@@ -2,6 +2,7 @@
 #include "daemon/core/core.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
@@ -702,6 +703,15 @@ void core_on_measures(struct core *c, const struct mode_measures *ms, double t,
 {
 	c->t = t;
 	c->meas = *ms;
+	/* A non-finite number from the observer is no measure: it must not
+	 * confirm a regime, steer the hold loop, or reach a status frame. */
+	for (int k = 0; k < 2; k++) {
+		if (!isfinite(ms->f_hz[k]) || !isfinite(ms->a_m[k]))
+			c->meas.valid = false;
+		if (!isfinite(ms->pk_pa[k]))
+			c->meas.pk_valid = false;
+	}
+	ms = &c->meas;
 	c->meas_seen = true;
 	c->t_meas = t;
 	if (c->phase == CORE_PH_STOPPING || c->phase == CORE_PH_STOPPED)

@@ -501,10 +501,15 @@ static void test_overpressure_and_observer_fault_in_same_call(void **state)
 	struct rig *r = *state;
 	struct proto_event ev;
 	reach_autovibration(r);
-	struct mode_measures ms = { .valid = true,
-				    .regime = MODE_RG_HARMONIC,
-				    .pk_valid = true,
-				    .pk_pa = { 950e3, 10e3 } };
+	struct mode_measures ms = {
+		.valid = true, .regime = MODE_RG_HARMONIC, .pk_valid = true, .pk_pa = { NAN, 10e3 }
+	};
+	/* NaN estimates are no estimates: neither a fault nor a status value. */
+	clear_out(r);
+	core_on_measures(&r->c, &ms, r->t, &r->out);
+	assert_int_equal(r->c.mode, PROTO_MODE_AUTOVIBRATION);
+	assert_false(r->c.meas.pk_valid);
+	ms.pk_pa[0] = 950e3;
 	clear_out(r);
 	core_on_measures(&r->c, &ms, r->t, &r->out);
 	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
