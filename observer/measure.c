@@ -27,6 +27,7 @@ int meas_cfg_default(struct meas_cfg *c, double fs)
 static void restart(struct meas_elem *e, double x)
 {
 	e->t_up = -1.0;
+	e->t_span = e->t;
 	e->period = 0.0;
 	e->cmax = e->cmin = x;
 	e->nring = e->head = 0;
@@ -50,7 +51,7 @@ int meas_elem_init(struct meas_elem *e, const struct meas_cfg *c)
 /* Time of the start of the span being watched: last crossing or restart. */
 static double span_start(const struct meas_elem *e)
 {
-	return e->t_up >= 0.0 ? e->t_up : e->t_cross;
+	return e->t_up >= 0.0 ? e->t_up : e->t_span;
 }
 
 static void classify(struct meas_elem *e)
@@ -73,7 +74,7 @@ static void classify(struct meas_elem *e)
  * early quarters). */
 static void envelope(struct meas_elem *e)
 {
-	unsigned nq = (unsigned)lround(0.25 * MEAS_SPAN * e->f);
+	unsigned nq = (unsigned)lround(0.5 * MEAS_SPAN * e->f);
 	if (nq < 2)
 		nq = 2;
 	if (nq > MEAS_NCYC / 2)
@@ -115,12 +116,16 @@ static int cycle_end(struct meas_elem *e, double tc, double x)
 				hs += e->re[k] * e->re[k] + e->im[k] * e->im[k];
 			e->thd = h1 > 0.0 ? sqrt(hs) / h1 : 0.0;
 		}
-		e->ring[e->head] = (struct meas_cycle){ e->cmax, e->cmin };
+		e->ring[e->head] = (struct meas_cycle){ e->cmax, e->cmin, tc };
 		e->head = (e->head + 1) % MEAS_NCYC;
 		if (e->nring < MEAS_NCYC)
 			e->nring++;
 		e->period = P;
-		e->f = 1.0 / P;
+		/* Frequency over the last MEAS_NF cycles: the crossing time of
+		 * a noisy signal jitters, the average of a few periods much less. */
+		unsigned k = e->nring - 1 < MEAS_NF ? e->nring - 1 : MEAS_NF;
+		double t0 = e->ring[(e->head + MEAS_NCYC - 1 - k) % MEAS_NCYC].t;
+		e->f = k > 0 && tc > t0 ? (double)k / (tc - t0) : 1.0 / P;
 		e->a = 0.5 * (e->cmax - e->cmin);
 		e->cycles++;
 		envelope(e);
@@ -186,11 +191,19 @@ int meas_elem_update(struct meas_elem *e, double x)
 		e->nsum++;
 	}
 	int rc = 0;
-	if (x < e->level - e->band)
+	/* Before the first cycle the level is the middle of what was seen. */
+	if (e->t_up < 0.0)
+		e->level = 0.5 * (e->cmax + e->cmin);
+	/* Hysteresis from the extremes of the cycle in progress (its peak
+	 * arms, its trough triggers), so that it follows a fast-changing
+	 * envelope (pulsating law) within one cycle. */
+	double lo = e->level - fmax(e->cfg.hyst * (e->cmax - e->level), e->cfg.hyst_min);
+	double hi = e->level + fmax(e->cfg.hyst * (e->level - e->cmin), e->cfg.hyst_min);
+	if (x < lo)
 		e->armed = 1;
 	if (e->armed && e->x_prev < e->level && x >= e->level)
 		e->t_cross = e->t - dt * (x - e->level) / (x - e->x_prev);
-	if (e->armed && x > e->level + e->band) {
+	if (e->armed && x > hi) {
 		e->armed = 0;
 		rc = cycle_end(e, e->t_cross, x);
 	}
@@ -255,7 +268,8 @@ int meas_update(struct meas *m, const double x[2])
 		m->ratio = a->f / b->f;
 		m->locked = fabs(m->ratio - 1.0) < 0.02;
 		if (r2 == 1 || rc == 1) {
-			double ph = 2.0 * M_PI * (a->t_up - b->t_up) / b->period;
+			/* Element 1 crossing earlier = leading = positive. */
+			double ph = 2.0 * M_PI * (b->t_up - a->t_up) / b->period;
 			m->phase = remainder(ph, 2.0 * M_PI);
 		}
 	} else {

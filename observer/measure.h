@@ -28,7 +28,8 @@
 
 #define MEAS_NH	  10  /* harmonics summed (THD over 2..MEAS_NH, as wave_thd) */
 #define MEAS_NCYC 32  /* cycles remembered for the envelope */
-#define MEAS_SPAN 0.5 /* s of cycles the envelope measures look at */
+#define MEAS_NF	  4   /* periods the frequency is averaged over */
+#define MEAS_SPAN 1.0 /* s of cycles the envelope measures look at */
 
 struct meas_cfg {
 	double fs;		/* sample rate [Hz] */
@@ -39,7 +40,8 @@ struct meas_cfg {
 };
 
 struct meas_cycle {
-	double max, min;
+	double max, min; /* extremes of the cycle */
+	double t;	 /* its end: the interpolated upward crossing [s] */
 };
 
 struct meas_elem {
@@ -51,6 +53,7 @@ struct meas_elem {
 	int armed;	    /* went below level - band since the last crossing */
 	double t_cross;	    /* interpolated time the level was last crossed upwards */
 	double t_up;	    /* time of the last accepted upward crossing (<0: none) */
+	double t_span;	    /* time of the last restart (no motion before it) */
 	double period;	    /* last period [s] (0: none) */
 	double cmax, cmin;  /* extremes of the cycle in progress */
 	double f, a;	    /* frequency [Hz] (0: no motion), amplitude [m] */
@@ -69,7 +72,7 @@ struct meas_elem {
 struct meas {
 	struct meas_elem e[2];
 	double ratio; /* f1 / f2 (0 when either is at rest) */
-	double phase; /* phase of element 1 relative to element 2 [rad], (-pi, pi] */
+	double phase; /* phase lead of element 1 over element 2 [rad], [-pi, pi] */
 	int locked;   /* 1 when |ratio - 1| < 2 % (synchronised, one frequency) */
 };
 

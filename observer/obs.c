@@ -406,6 +406,15 @@ int obs_update(struct obs *o, const double acc[OBS_NCH], unsigned valid)
 		fault(o, OBS_FAULT_NAN);
 		return 1;
 	}
+	/* Blow-up is judged on the predicted covariance: a correction would
+	 * hide it by pulling the variance down to the measurement's. */
+	for (int i = 0; i < N; i++) {
+		double d = o->P[i][i], b = o->cfg.blow_sd[i];
+		if (!isfinite(d) || d > b * b) {
+			fault(o, isfinite(d) ? OBS_FAULT_COV : OBS_FAULT_NAN);
+			return 1;
+		}
+	}
 	valid &= o->cfg.chan_mask;
 	if (o->cfg.open_loop)
 		valid = 0;

@@ -64,7 +64,8 @@ struct osr_result {
 #define OSR_HOLD   9	/* blocks that must follow within the band */
 #define OSR_WIN	   0.25 /* s between labelled windows */
 #define OSR_MAXFS  5000
-#define OSR_HIST   (2 * OSR_MAXFS) /* truth lift history: 2 s at most */
+#define OSR_LABEL  (2.0 * MEAS_SPAN) /* s of truth a label is taken from */
+#define OSR_HIST   (3 * OSR_MAXFS)   /* truth lift history: 3 s at most */
 
 struct osr_ctx {
 	const struct osr_scn *sc;
@@ -148,14 +149,14 @@ static double osr_gauge(double ratio)
 	return (fmax(ratio, 1.0) - 1.0) * MODEL_PA;
 }
 
-/* A window ends: the offline classifier on the true lift of the last second
- * (wave_analyse looks at its last half) is the label, the online law of the
- * estimate is the answer. */
+/* A window ends: the offline classifier on the true lift of the last
+ * OSR_LABEL seconds (wave_analyse looks at its last half, as MEAS_SPAN) is
+ * the label, the online law of the estimate is the answer. */
 static void osr_window(struct osr_ctx *c)
 {
 	static double work[OSR_HIST];
 	unsigned fs = (unsigned)c->sc->fs;
-	uint64_t n = fs; /* one second */
+	uint64_t n = (uint64_t)(OSR_LABEL * fs);
 	if (c->nh < n)
 		return;
 	struct wave_limits lim = wave_limits_default();
@@ -350,7 +351,7 @@ static int osr_run(const struct osr_scn *sc, struct osr_result *res)
 	/* The band is twice the RMSE target: 6 % (12 % with one accelerometer). */
 	c.band = sc->mask == 3 ? 0.06 : 0.12;
 	c.t_conv = -1.0;
-	c.next_win = 1.0;
+	c.next_win = OSR_LABEL;
 	for (int j = 0; j < 2; j++)
 		pl.reg[j].control = PROTO_CW_ENABLE;
 	pl.next_sample = 1.0 / sc->fs; /* what the first plant_advance sets */

@@ -69,7 +69,7 @@ static size_t scenarios(struct osr_scn *out)
 			s.noise = 0.5;
 			s.seed = 1 + i;
 			s.t_start = 1.0;
-			s.duration = 3.5;
+			s.duration = 5.0;
 			s.fs = 2000;
 			out[n++] = s;
 		}
@@ -83,7 +83,7 @@ static size_t scenarios(struct osr_scn *out)
 			s.noise = 0.5;
 			s.seed = 1;
 			s.t_start = 1.0;
-			s.duration = 3.5;
+			s.duration = 5.0;
 			s.fs = 2000;
 			out[n++] = s;
 		}

@@ -1,0 +1,192 @@
+/* test_measure.c — the online measures (observer/measure.h) against the
+ * offline ones of observer/waveform.h on the same synthetic signals. */
+#include <errno.h>
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include "observer/measure.h"
+#include "observer/waveform.h"
+
+#define FS 2000.0
+#define N  4000 /* 2 s */
+static double sig[N], work[N];
+
+#define assert_near(a, b, tol)                                                                     \
+	do {                                                                                       \
+		double a_ = (a), b_ = (b);                                                         \
+		if (!(fabs(a_ - b_) <= (tol)))                                                     \
+			fail_msg("%s = %.6g, expected %.6g +- %.3g", #a, a_, b_, (double)(tol));   \
+	} while (0)
+
+/* x = off + a (1 + m sin(2 pi fm t)) e^(-decay t) (sin(2 pi f t + ph) + h2 sin(4 pi f t + 0.3))
+ * plus a deterministic pseudo-noise of amplitude nz. */
+static void synth(double off, double a, double f, double ph, double h2, double m, double fm,
+		  double decay, double nz)
+{
+	uint32_t r = 12345;
+	for (int i = 0; i < N; i++) {
+		double t = i / FS;
+		double env = a * (1.0 + m * sin(2 * M_PI * fm * t)) * exp(-decay * t);
+		r = r * 1664525u + 1013904223u;
+		double u = (double)(r >> 8) / 16777216.0 - 0.5;
+		sig[i] = off + env * sin(2 * M_PI * f * t + ph) +
+			 env * h2 * sin(4 * M_PI * f * t + 0.3) + nz * u;
+	}
+}
+
+/* Run the online measures over sig and the offline analysis beside them. */
+static void both(struct meas_elem_result *on, struct wave_result *off)
+{
+	struct meas_cfg c;
+	struct meas_elem e;
+	assert_int_equal(meas_cfg_default(&c, FS), 0);
+	assert_int_equal(meas_elem_init(&e, &c), 0);
+	for (int i = 0; i < N; i++)
+		assert_true(meas_elem_update(&e, sig[i]) >= 0);
+	assert_int_equal(meas_elem_get(&e, on), 0);
+	struct wave_limits lim = wave_limits_default();
+	assert_int_equal(wave_analyse(sig, N, FS, &lim, work, off), 0);
+}
+
+static void test_sine_agrees_with_offline(void **st)
+{
+	(void)st;
+	struct meas_elem_result on;
+	struct wave_result off;
+	synth(2e-3, 4e-3, 19.29, 0.0, 0.0, 0.0, 0.0, 0.0, 2e-5);
+	both(&on, &off);
+	assert_near(on.f, off.f, 0.005 * off.f);
+	assert_near(on.a, off.a, 0.02 * off.a);
+	assert_near(on.mean, off.mean, 1e-4);
+	assert_true(on.thd < 0.05);
+	assert_true(on.am < 0.05);
+	assert_true(on.sustained);
+	assert_int_equal(on.law, WAVE_HARMONIC);
+	assert_int_equal(on.law, off.law);
+	/* Noise of a sixth of the peak-to-peak swing adds no crossings:
+	 * the hysteresis is a fraction of the cycle's own swing. */
+	synth(2e-3, 3e-3, 19.29, 0.0, 0.0, 0.0, 0.0, 0.0, 1e-3);
+	both(&on, &off);
+	assert_near(on.f, 19.29, 0.01 * 19.29);
+}
+
+static void test_strong_second_harmonic_is_non_harmonic(void **st)
+{
+	(void)st;
+	struct meas_elem_result on;
+	struct wave_result off;
+	/* f2/f1 = 2 at 0.8 of the fundamental: the tracker must not count the
+	 * second hump as a cycle. */
+	synth(0.0, 3e-3, 11.0, 0.0, 0.8, 0.0, 0.0, 0.0, 0.0);
+	both(&on, &off);
+	assert_near(on.f, 11.0, 0.05);
+	assert_near(on.thd, off.thd, 0.1 * off.thd);
+	assert_int_equal(off.law, WAVE_NON_HARMONIC);
+	assert_int_equal(on.law, WAVE_NON_HARMONIC);
+}
+
+static void test_modulated_envelope_is_pulsating(void **st)
+{
+	(void)st;
+	struct meas_elem_result on;
+	struct wave_result off;
+	synth(1e-3, 3e-3, 15.0, 0.0, 0.0, 0.5, 2.0, 0.0, 0.0);
+	both(&on, &off);
+	assert_near(on.f, 15.0, 0.3);
+	assert_near(on.am, off.am, 0.25 * off.am);
+	assert_int_equal(off.law, WAVE_PULSATING);
+	assert_int_equal(on.law, WAVE_PULSATING);
+}
+
+static void test_fading_rest_and_cushion(void **st)
+{
+	(void)st;
+	struct meas_elem_result on;
+	struct wave_result off;
+	/* Fading on the seat: idle; fading lifted: air cushion. */
+	synth(0.0, 3e-3, 18.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0);
+	both(&on, &off);
+	assert_int_equal(off.law, WAVE_IDLE);
+	assert_int_equal(on.law, WAVE_IDLE);
+	assert_false(on.sustained);
+	synth(2e-3, 3e-3, 18.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0);
+	both(&on, &off);
+	assert_int_equal(off.law, WAVE_AIR_CUSHION);
+	assert_int_equal(on.law, WAVE_AIR_CUSHION);
+	/* Floating still with estimate-like noise (100 um peak-to-peak): no
+	 * cycles, no frequency. */
+	synth(3e-3, 0.0, 18.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1e-4);
+	both(&on, &off);
+	assert_near(on.f, 0.0, 0.0);
+	assert_int_equal(on.law, WAVE_AIR_CUSHION);
+	synth(0.0, 0.0, 18.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1e-4);
+	both(&on, &off);
+	assert_int_equal(on.law, WAVE_IDLE);
+}
+
+static void test_sync_ratio_and_phase(void **st)
+{
+	(void)st;
+	struct meas_cfg c;
+	struct meas m;
+	struct meas_result r;
+	assert_int_equal(meas_cfg_default(&c, FS), 0);
+	assert_int_equal(meas_init(&m, &c), 0);
+	/* Element 1 leads element 2 by 0.6 rad at one frequency. */
+	for (int i = 0; i < N; i++) {
+		double t = i / FS;
+		double x[2] = { 4e-3 * sin(2 * M_PI * 16.26 * t + 0.6),
+				3e-3 * sin(2 * M_PI * 16.26 * t) };
+		assert_int_equal(meas_update(&m, x), 0);
+	}
+	assert_int_equal(meas_get(&m, &r), 0);
+	assert_near(r.ratio, 1.0, 0.005);
+	assert_true(r.locked);
+	assert_near(r.phase, 0.6, 0.03);
+	/* Two frequencies: not locked, ratio f1/f2. */
+	assert_int_equal(meas_init(&m, &c), 0);
+	for (int i = 0; i < N; i++) {
+		double t = i / FS;
+		double x[2] = { 4e-3 * sin(2 * M_PI * 18.45 * t),
+				8e-3 * sin(2 * M_PI * 15.13 * t) };
+		meas_update(&m, x);
+	}
+	meas_get(&m, &r);
+	assert_near(r.ratio, 18.45 / 15.13, 0.01);
+	assert_false(r.locked);
+}
+
+static void test_bad_input(void **st)
+{
+	(void)st;
+	struct meas_cfg c;
+	struct meas_elem e;
+	assert_int_equal(meas_cfg_default(&c, 0.0), -EINVAL);
+	assert_int_equal(meas_cfg_default(&c, FS), 0);
+	c.hyst = 1.5;
+	assert_int_equal(meas_elem_init(&e, &c), -EINVAL);
+	assert_int_equal(meas_cfg_default(&c, FS), 0);
+	assert_int_equal(meas_elem_init(&e, &c), 0);
+	assert_int_equal(meas_elem_update(&e, NAN), -EINVAL);
+	assert_int_equal(meas_elem_update(&e, 1e-3), 0);
+	struct meas_elem_result r;
+	assert_int_equal(meas_elem_get(&e, &r), 0);
+	assert_true(isfinite(r.mean));
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_sine_agrees_with_offline),
+		cmocka_unit_test(test_strong_second_harmonic_is_non_harmonic),
+		cmocka_unit_test(test_modulated_envelope_is_pulsating),
+		cmocka_unit_test(test_fading_rest_and_cushion),
+		cmocka_unit_test(test_sync_ratio_and_phase),
+		cmocka_unit_test(test_bad_input),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
