@@ -46,6 +46,8 @@ int obs_cfg_default(struct obs_cfg *cfg, const struct model_params *rig, double 
 	const double ce[N] = { 2e-2, 3.0, 2e-2, 3.0, 3.0e5, 3.0e5, 0.5, 0.5 };
 	for (int i = 0; i < N; i++) {
 		cfg->p0_sd[i] = p0[i];
+		if (i >= OBS_TH1 && !(chan_mask & (1u << (i - OBS_TH1))))
+			cfg->p0_sd[i] = fl[i];
 		cfg->floor_sd[i] = fl[i];
 		cfg->ceil_sd[i] = ce[i];
 		cfg->blow_sd[i] = 100.0 * ce[i];
@@ -313,7 +315,11 @@ static int predict(struct obs *o, double A[N][N], double f[MODEL_NX])
 	for (int j = 0; j < 2; j++) {
 		o->P[2 * j + 1][2 * j + 1] += g->q_v * g->q_v * o->T;
 		o->P[MODEL_PK1 + j][MODEL_PK1 + j] += g->q_p * g->q_p * o->T;
-		o->P[OBS_TH1 + j][OBS_TH1 + j] += g->q_th * g->q_th * o->T;
+		/* An exhaust scale wanders only where its element is measured:
+		 * unmeasured, it would soak up the link's error (one
+		 * accelerometer, obs-score). */
+		if (g->chan_mask & (1u << j))
+			o->P[OBS_TH1 + j][OBS_TH1 + j] += g->q_th * g->q_th * o->T;
 	}
 	return 0;
 }

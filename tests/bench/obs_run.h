@@ -376,6 +376,10 @@ static int osr_run(const struct osr_scn *sc, struct osr_result *res)
 	obs_get(&c.ob, &e);
 	res->faults = e.faults;
 	res->reinits = e.reinits;
+#ifdef OSR_DEBUG
+	obs_get(&c.ol, &e);
+	fprintf(stderr, "open loop: reinits %u faults %x\n", e.reinits, e.faults);
+#endif
 	return 0;
 }
 

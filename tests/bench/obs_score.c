@@ -1,9 +1,11 @@
 /* obs_score.c — the observer's scenario set and cost benchmark (issue 5,
  * items 4 and 6, offline).  `obs-score` prints the scenario table of
- * docs/observer.md; `obs-score --bench N` times obs_update and meas_update
- * over N sample instants of a recorded run (use it under valgrind
- * --tool=callgrind for instruction counts).  Deterministic: seeded noise
- * and perturbations. */
+ * docs/observer.md; `obs-score --bench N [MASK]` times obs_update (both
+ * channel sets, or only MASK: 3 = two accelerometers, 2 = the working
+ * body's) and meas_update over N sample instants of a recorded run (run it
+ * under valgrind --tool=callgrind for instruction counts).  Deterministic:
+ * seeded noise and perturbations.  OBS_TUNE="key=value ..." overrides the
+ * observer's tuning for experiments (sigma_acc, q_v, q_p, q_th, rel_err). */
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -101,8 +103,8 @@ static int score(void)
 	size_t n = scenarios(sc);
 	unsigned pass = 0, total = 0;
 	printf("| scenario | acc | RMSE pk1 kPa (%%) | RMSE pk2 kPa (%%) | open loop pk1/pk2 kPa | "
-	       "gain | conv ms | law windows | faults |\n");
-	printf("|---|---|---|---|---|---|---|---|---|\n");
+	       "gain | conv ms | law windows | filter sd pk1/pk2 kPa | re-inits |\n");
+	printf("|---|---|---|---|---|---|---|---|---|---|\n");
 	for (size_t i = 0; i < n; i++) {
 		struct osr_result r;
 		int rc = osr_run(&sc[i], &r);
@@ -123,11 +125,11 @@ static int score(void)
 		pass += ok;
 		total++;
 		printf("| %s%s | %s | %.2f (%.1f) | %.2f (%.1f) | %.2f / %.2f | %.1fx | %.0f | "
-		       "%u/%u (%.0f%%) | %u |\n",
+		       "%u/%u (%.0f%%) | %.2f / %.2f | %u |\n",
 		       sc[i].name, sc[i].perturb == 1 ? "" : "", mask_name(sc[i].mask),
 		       r.rmse[0] / 1e3, pc[0], r.rmse[1] / 1e3, pc[1], r.rmse_ol[0] / 1e3,
 		       r.rmse_ol[1] / 1e3, gain, 1e3 * r.t_conv, r.windows_ok, r.windows, acc,
-		       r.reinits);
+		       r.sd[0] / 1e3, r.sd[1] / 1e3, r.reinits);
 	}
 	printf("\n%u of %u scenarios meet every target\n", pass, total);
 	return 0;
@@ -167,7 +169,7 @@ static void rec_emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
 	}
 }
 
-static int bench(long n)
+static int bench(long n, unsigned only)
 {
 	static struct plant pl;
 	struct plant_cfg cfg;
@@ -182,6 +184,8 @@ static int bench(long n)
 	if (plant_advance(&pl, BN / cfg.adc_rate_hz, rec_emit, &ns) != 0)
 		return 1;
 	for (unsigned mask = 3; mask >= 2; mask--) {
+		if (only && mask != only)
+			continue;
 		struct obs o;
 		struct obs_cfg oc;
 		obs_cfg_default(&oc, &cfg.model, cfg.adc_rate_hz, mask);
@@ -216,7 +220,7 @@ static int bench(long n)
 	return 0;
 }
 
-/* OBS_TUNE="sigma_acc=3 q_v=2 q_p=2e4 q_d=30": tuning experiments. */
+/* OBS_TUNE="sigma_acc=3 q_p=1e5": tuning experiments. */
 static void tune_env(struct obs_cfg *c)
 {
 	const char *e = getenv("OBS_TUNE");
@@ -246,9 +250,10 @@ int main(int argc, char **argv)
 {
 	osr_tune = tune_env;
 	if (argc >= 2 && !strcmp(argv[1], "--bench"))
-		return bench(argc >= 3 ? atol(argv[2]) : 200000);
+		return bench(argc >= 3 ? atol(argv[2]) : 200000,
+			     argc >= 4 ? (unsigned)atoi(argv[3]) : 0);
 	if (argc >= 2) {
-		fprintf(stderr, "usage: obs-score [--bench N]\n");
+		fprintf(stderr, "usage: obs-score [--bench N [MASK]]\n");
 		return 2;
 	}
 	return score();
