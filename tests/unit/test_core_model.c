@@ -224,11 +224,43 @@ static void test_heartbeat_lost_mid_program_vents_both(void **state)
 	assert_true(w->pout[0] < 1e3 && w->pout[1] < 1e3);
 }
 
+/* A step of the amplitude target in held AUTOVIBRATION: the hold loop moves
+ * both supplies and the working body's true amplitude follows within 2 %. */
+static void test_amplitude_target_step_held_on_the_model(void **state)
+{
+	(void)state;
+	struct world *w = world_new();
+	w->cfg.prog.step[1].duration_s = 1e3; /* stay in autovibration */
+	w->c.prog.cfg.step[1].duration_s = 1e3;
+	for (int i = 0; i < 60000 && w->c.mode != PROTO_MODE_AUTOVIBRATION; i++)
+		step(w);
+	assert_int_equal(w->c.mode, PROTO_MODE_AUTOVIBRATION);
+	for (int i = 0; i < 2000; i++)
+		step(w);
+	double a0 = w->c.meas.a_m[1];
+	double target = a0 + 0.3e-3;
+	struct proto_target_cmd tc = { .seq = 1, .amp_valid = true, .chamber = 2, .amp_m = target };
+	feed(w, PROTO_F_TARGET_CMD, &tc);
+	collect(w);
+	assert_int_equal(w->c.reply_result, PROTO_REPLY_ACCEPTED);
+	for (int i = 0; i < 25000; i++) /* 25 s */
+		step(w);
+	double a = w->c.meas.a_m[1];
+	print_message("amplitude %.3f -> %.3f mm (target %.3f), offset %.1f kPa, P %.1f/%.1f kPa\n",
+		      a0 * 1e3, a * 1e3, target * 1e3, w->c.mm.offset_pa / 1e3, w->sp[0] / 1e3,
+		      w->sp[1] / 1e3);
+	assert_int_equal(w->c.mode, PROTO_MODE_AUTOVIBRATION);
+	assert_true(fabs(a - target) < 0.02 * target);
+	assert_true(fabs(w->c.hold.err) < 0.02 * target);
+	assert_true(w->c.mm.offset_pa > 1e3);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_program_confirmed_by_the_plants_true_motion),
 		cmocka_unit_test(test_heartbeat_lost_mid_program_vents_both),
+		cmocka_unit_test(test_amplitude_target_step_held_on_the_model),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
