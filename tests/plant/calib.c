@@ -142,12 +142,16 @@ static void law_rig(int which, struct model_params *p, double u[MODEL_NU])
 	calib_reading(u);
 }
 
-int plant_calib_law_run(const struct model_params *base, int which, int link, double duration,
-			struct wave_result w[2])
+int plant_calib_law_run(const struct model_params *base, int which, int link, double lt1,
+			double lt2, double duration, struct wave_result w[2])
 {
 	struct model_params p = *base;
 	double u[MODEL_NU];
 	law_rig(which, &p, u);
+	if (lt1 >= 0.0)
+		p.ch[0].lt = lt1;
+	if (lt2 >= 0.0)
+		p.ch[1].lt = lt2;
 	if (!link)
 		p.c3 = p.k3 = 0.0;
 	return plant_measure(&p, u, duration, INTEG_RK4, w);
@@ -161,7 +165,7 @@ double plant_calib_law_cost(const struct model_params *base, double duration, in
 	*nok = 0;
 	for (int which = 0; which < 2; which++) {
 		struct wave_result r[2];
-		if (plant_calib_law_run(base, which, 1, duration, r) < 0)
+		if (plant_calib_law_run(base, which, 1, -1.0, -1.0, duration, r) < 0)
 			return 50.0;
 		w[which] = r[1];
 		double m = which ? r[1].am / lim.am_max : r[1].thd / lim.thd_max;

@@ -42,9 +42,10 @@ double plant_calib_law_cost(const struct model_params *base, double duration, in
 			    struct wave_result w[2]);
 
 /* One run of a law rig of Section 4.4 (which: 0 non-harmonic, 1 pulsating),
- * link on or off, both elements analysed into w. */
-int plant_calib_law_run(const struct model_params *base, int which, int link, double duration,
-			struct wave_result w[2]);
+ * link on or off, preloads lt1, lt2 [m] (negative: the row-1 rig's 2 mm;
+ * Section 4.4 does not give them), both elements analysed into w. */
+int plant_calib_law_run(const struct model_params *base, int which, int link, double lt1,
+			double lt2, double duration, struct wave_result w[2]);
 
 /* Regime checks (4 of them): cost 25 per miss, *nok = checks passed. */
 double plant_calib_regime_cost(const struct calib_result *res, int *nok);

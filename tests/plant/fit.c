@@ -172,9 +172,9 @@ static int fit_explore(const struct model_params *base, int n, uint64_t seed)
 		double vd = 1e-7 * pow(1500.0, fit_uniform(&seed));
 		p.ch[0].vd = p.ch[1].vd = vd;
 		struct wave_result a[2], b[2], d[2];
-		if (plant_calib_law_run(&p, 0, 0, CALIB_DURATION, a) < 0 ||
-		    plant_calib_law_run(&p, 0, 1, CALIB_DURATION, b) < 0 ||
-		    plant_calib_law_run(&p, 1, 1, CALIB_DURATION, d) < 0)
+		if (plant_calib_law_run(&p, 0, 0, -1.0, -1.0, CALIB_DURATION, a) < 0 ||
+		    plant_calib_law_run(&p, 0, 1, -1.0, -1.0, CALIB_DURATION, b) < 0 ||
+		    plant_calib_law_run(&p, 1, 1, -1.0, -1.0, CALIB_DURATION, d) < 0)
 			continue;
 		int is_nh = b[1].law == WAVE_NON_HARMONIC, is_pu = d[1].law == WAVE_PULSATING;
 		if (!a[0].sustained && !is_nh && !is_pu)
@@ -216,11 +216,89 @@ static int fit_explore(const struct model_params *base, int n, uint64_t seed)
 	return 0;
 }
 
+/* --preload-grid N: N sets drawn around the rig given by --set (each of the
+ * eight fit constants times exp(sigma * normal); the first set is the rig
+ * itself); every set that keeps at least min_ok Table 1 entries is tried on
+ * both law rigs over a grid of the preloads lt1 x lt2, which Section 4.4
+ * does not give.  Prints the preload pairs where element 2 (the working
+ * body) follows the law (docs/model.md, Section 7.2). */
+static const double grid_lt1[] = { 0.002, 0.006, 0.010, 0.014, 0.018, 0.022, 0.028 };
+static const double grid_lt2[] = { 0.0015, 0.002, 0.003, 0.005, 0.008, 0.012, 0.018 };
+#define NLT1 (int)(sizeof(grid_lt1) / sizeof(grid_lt1[0]))
+#define NLT2 (int)(sizeof(grid_lt2) / sizeof(grid_lt2[0]))
+
+static double fit_gauss(uint64_t *s)
+{
+	double u = fit_uniform(s) + 1e-12, v = fit_uniform(s);
+	return sqrt(-2.0 * log(u)) * cos(2.0 * M_PI * v);
+}
+
+static int fit_preload_grid(const struct model_params *base, int n, uint64_t seed, double sigma,
+			    int min_ok)
+{
+	int kept = 0, with_nh = 0, with_pu = 0;
+	for (int s = 0; s < n; s++) {
+		struct model_params p = *base;
+		double v[NDIM];
+		for (int d = 0; d < NDIM; d++) {
+			model_param_get(base, fit_dims[d].key[0], &v[d]);
+			double g = fit_gauss(&seed);
+			if (s > 0)
+				v[d] *= exp(sigma * g);
+			v[d] = fmin(fmax(v[d], fit_dims[d].lo), fit_dims[d].hi);
+			for (int k = 0; k < 2 && fit_dims[d].key[k]; k++)
+				model_param_set(&p, fit_dims[d].key[k], v[d]);
+		}
+		struct calib_result res;
+		int nok;
+		if (plant_calib_eval(&p, INTEG_RK4, CALIB_DURATION, &res) < 0)
+			continue;
+		plant_calib_cost(&res, &nok);
+		if (nok < min_ok)
+			continue;
+		kept++;
+		int nh = 0, pu = 0;
+		printf("set %d: table1 %d/16:", s, nok);
+		for (int d = 0; d < NDIM; d++)
+			printf(" %s=%.6g", fit_dims[d].name, v[d]);
+		printf("\n");
+		for (int which = 0; which < 2; which++)
+			for (int a = 0; a < NLT1; a++)
+				for (int b = 0; b < NLT2; b++) {
+					struct wave_result w[2];
+					if (plant_calib_law_run(&p, which, 1, grid_lt1[a],
+								grid_lt2[b], CALIB_DURATION, w) < 0)
+						continue;
+					enum wave_law want =
+					    which ? WAVE_PULSATING : WAVE_NON_HARMONIC;
+					if (w[1].law != want)
+						continue;
+					nh += !which;
+					pu += which;
+					printf(
+					    "  %s rig, lt1 %.4f lt2 %.4f: element 2 %s, f %.1f Hz, "
+					    "A %.2f mm, THD %.2f, AM %.2f; element 1 %s\n",
+					    which ? "pulsating" : "non-harmonic", grid_lt1[a],
+					    grid_lt2[b], wave_law_name(w[1].law), w[1].f,
+					    w[1].a * 1e3, w[1].thd, w[1].am,
+					    wave_law_name(w[0].law));
+				}
+		with_nh += nh > 0;
+		with_pu += pu > 0;
+	}
+	printf("preload grid: %d sets drawn, %d keep >= %d/16; element 2 non-harmonic for some "
+	       "preload pair in %d of them, pulsating in %d\n",
+	       n, kept, min_ok, with_nh, with_pu);
+	return 0;
+}
+
 static int fit_usage(void)
 {
 	fprintf(stderr,
 		"usage: vibro-plant fit [--samples N] [--iter N] [--seed S] "
-		"[--laws] [--gauge] [--explore N] [--set KEY=VALUE]...\n"
+		"[--laws] [--gauge] [--explore N]\n"
+		"                       [--preload-grid N [--sigma S] [--min-ok K]] [--set "
+		"KEY=VALUE]...\n"
 		"  searches the shared constants against Table 1 rows 1-4 (docs/model.md)\n");
 	return 2;
 }
@@ -228,7 +306,8 @@ static int fit_usage(void)
 int plant_fit_main(int argc, char **argv)
 {
 	struct plant_rig rig;
-	int samples = 200, iters = 150, explore = 0;
+	int samples = 200, iters = 150, explore = 0, pgrid = 0, min_ok = 14;
+	double sigma = 0.25;
 	uint64_t seed = 7;
 	plant_rig_default(&rig);
 	for (int i = 1; i < argc; i++) {
@@ -244,6 +323,12 @@ int plant_fit_main(int argc, char **argv)
 			plant_calib_set_gauge(1);
 		else if (strcmp(argv[i], "--explore") == 0 && i + 1 < argc)
 			explore = atoi(argv[++i]);
+		else if (strcmp(argv[i], "--preload-grid") == 0 && i + 1 < argc)
+			pgrid = atoi(argv[++i]);
+		else if (strcmp(argv[i], "--sigma") == 0 && i + 1 < argc)
+			sigma = atof(argv[++i]);
+		else if (strcmp(argv[i], "--min-ok") == 0 && i + 1 < argc)
+			min_ok = atoi(argv[++i]);
 		else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
 			if (plant_rig_set(&rig, argv[++i]) < 0)
 				return 2;
@@ -252,6 +337,8 @@ int plant_fit_main(int argc, char **argv)
 	}
 	if (explore > 0)
 		return fit_explore(&rig.p, explore, seed);
+	if (pgrid > 0)
+		return fit_preload_grid(&rig.p, pgrid, seed, sigma, min_ok);
 	double best[NDIM], z[NDIM], fbest;
 	int nok;
 	/* Start from the current defaults, mapped into the cube. */
