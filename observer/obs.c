@@ -280,7 +280,7 @@ static int predict(struct obs *o, double A[N][N], double f[MODEL_NX])
 	int rc = 0;
 	/* The pressure rows of the last correction's Jacobian were taken at
 	 * the predicted state of the previous instant, a correction away from
-	 * where this period starts: reused for F, they save four model
+	 * where this period starts: reused for F, they save five model
 	 * evaluations.  The mechanical rows are redone here, at no cost,
 	 * because the seat contact switches within a sample. */
 	if (o->a_valid) {

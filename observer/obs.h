@@ -1,19 +1,19 @@
 /* obs.h — real-time chamber pressure observer (issue 5, items 1 and 2).
  *
  * An extended Kalman filter over the model state of observer/model.h,
- * augmented with one unmodelled-force state per element:
+ * augmented with one exhaust-area scale per chamber:
  *
- *   s = (x1, v1, x2, v2, pk1, pk2, d1, d2)
+ *   s = (x1, v1, x2, v2, pk1, pk2, th1, th2)
  *
- * d_j [m/s^2] is a slowly varying acceleration added to element j's
- * mechanics (a random walk): it absorbs the constant part of a spring,
- * preload or seat mismatch, which would otherwise be read as a pressure
- * error through the acceleration.  Inputs: absolute supply pressures (from
- * the regulators' actual values).  Measurements: the acceleration of each
- * element, z_j = dv_j/dt = f_vj(s) + d_j, which depends on pk_j directly.
+ * th_j [-] multiplies chamber j's exhaust gap area (a random walk): it
+ * absorbs most of a wrong discharge coefficient or seat radius, the
+ * mismatch that hurt the pressures most (docs/observer.md).  It is frozen
+ * for an element without accelerometer.  Inputs: absolute supply pressures
+ * (from the regulators' actual values).  Measurements: the acceleration of
+ * each element, z_j = dv_j/dt = f_vj(s), which depends on pk_j directly.
  *
  * Call pattern of a control core (no allocation, fixed-size state, bounded
- * cost: one RK4 prediction over the sample period, four model evaluations
+ * cost: one RK4 prediction over the sample period, five model evaluations
  * for the Jacobian, one scalar Joseph update per channel):
  *
  *   obs_cfg_default(&cfg, &rig, fs, mask);  obs_init(&o, &cfg);

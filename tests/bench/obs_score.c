@@ -36,7 +36,7 @@ static size_t scenarios(struct osr_scn *out)
 {
 	struct osr_scn base[] = {
 		{ .name = "harmonic 1.6/2.0", .p1 = 1.6, .p2 = 2.0, .link = 1 },
-		{ .name = "harmonic 1.2/2.0", .p1 = 1.2, .p2 = 2.0, .link = 1 },
+		{ .name = "low end 1.2/2.0", .p1 = 1.2, .p2 = 2.0, .link = 1 },
 		{ .name = "non-harm. rig lk1=10mm 1.5/1.6",
 		  .p1 = 1.5,
 		  .p2 = 1.6,
