@@ -478,13 +478,17 @@ int obs_push(struct obs *o, unsigned chan, double accel)
 	int rc = 0;
 	if (!o || chan >= OBS_NCH)
 		return -EINVAL;
+	/* A channel the filter does not use must not count as an instant:
+	 * it would add a prediction step and shift the time base. */
+	if (!(o->cfg.chan_mask & (1u << chan)))
+		return 0;
 	if (o->pend_mask & (1u << chan)) {
 		rc = obs_update(o, o->pend, o->pend_mask);
 		o->pend_mask = 0;
 	}
 	o->pend[chan] = accel;
 	o->pend_mask |= 1u << chan;
-	if ((o->pend_mask & o->cfg.chan_mask) == o->cfg.chan_mask || !o->cfg.chan_mask) {
+	if (o->pend_mask == o->cfg.chan_mask) {
 		int r2 = obs_update(o, o->pend, o->pend_mask);
 		o->pend_mask = 0;
 		rc = rc ? rc : r2;

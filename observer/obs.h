@@ -125,8 +125,9 @@ int obs_set_supply_gauge(struct obs *o, unsigned j, double p_gauge);
  * Returns 0, or 1 when the filter faulted and re-initialised. */
 int obs_update(struct obs *o, const double acc[OBS_NCH], unsigned valid);
 /* One ADC sample as it comes out of a frame: collected until every channel
- * of chan_mask has arrived (or a channel repeats), then obs_update.  Returns
- * obs_update's result, 0 while collecting, -EINVAL for a bad channel. */
+ * of chan_mask has arrived (or a channel repeats), then obs_update.  A
+ * channel outside chan_mask is ignored.  Returns obs_update's result, 0
+ * while collecting, -EINVAL for a bad channel. */
 int obs_push(struct obs *o, unsigned chan, double accel);
 /* The current estimate; never NaN.  0 or -EINVAL. */
 int obs_get(const struct obs *o, struct obs_estimate *e);

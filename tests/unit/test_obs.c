@@ -203,9 +203,18 @@ static void test_push_equals_update(void **st)
 	}
 	assert_memory_equal(a.s, b.s, sizeof(a.s));
 	assert_int_equal(obs_push(&b, 2, 0.0), -EINVAL);
-	/* One channel configured: every sample of it is an instant. */
+	/* One channel configured: every sample of it is an instant, samples
+	 * of the other channel (still on the bus) are no instants. */
 	start(&b, 2);
 	assert_int_equal(obs_push(&b, 1, acc_rec[0][1]), 0);
+	assert_int_equal(b.samples, 1);
+	assert_int_equal(obs_push(&b, 0, acc_rec[1][0]), 0);
+	assert_int_equal(obs_push(&b, 0, acc_rec[2][0]), 0);
+	assert_int_equal(b.samples, 1);
+	/* A missing channel: the repeat of the other one closes the instant. */
+	start(&b, 3);
+	assert_int_equal(obs_push(&b, 1, acc_rec[0][1]), 0);
+	assert_int_equal(obs_push(&b, 1, acc_rec[1][1]), 0);
 	assert_int_equal(b.samples, 1);
 }
 
