@@ -89,6 +89,32 @@ static void core_cfg_from(const struct vibro_config *vc, struct core_cfg *cc)
 	cc->hb_period_s = vc->nodes.heartbeat_ms / 1e3;
 	cc->status_period_s = vc->control.status_period_ms / 1e3;
 	cc->safe_stop_timeout_s = vc->control.safe_stop_timeout_s;
+	for (int r = 0; r < MODE_SUP_COUNT; r++) {
+		cc->mode.supply_pa[r][0] = vc->modes.supply[r].p1_pa;
+		cc->mode.supply_pa[r][1] = vc->modes.supply[r].p2_pa;
+	}
+	cc->mode.default_law = vc->modes.default_law;
+	for (uint8_t l = 0; l < 3; l++)
+		cc->mode.law_ok[l] = config_law_reachable(vc, l, cc->mode.law_why[l], MODE_WHY_LEN);
+	cc->mode.ramp_pa_s = vc->modes.ramp_pa_s;
+	cc->mode.confirm_timeout_s = vc->modes.confirm_timeout_s;
+	for (int k = 0; k < 2; k++)
+		cc->mode.overpressure_pa[k] = vc->limits.overpressure_pa[k];
+	cc->mode.track_tol_pa = vc->limits.track_tol_pa;
+	cc->mode.track_time_s = vc->limits.track_time_s;
+	cc->prog.n = vc->program.n_steps;
+	cc->prog.loop = vc->program.loop;
+	cc->prog.autostart = vc->program.autostart;
+	for (unsigned i = 0; i < vc->program.n_steps && i < PROG_MAX_STEPS; i++) {
+		const struct config_step *s = &vc->program.step[i];
+		cc->prog.step[i] = (struct prog_step){ .mode = s->mode,
+						       .law = s->law,
+						       .until_confirmed = s->until_confirmed,
+						       .duration_s = s->duration_s,
+						       .freq_hz = s->target_freq_hz,
+						       .amp_m = s->target_amp_m,
+						       .line = s->line };
+	}
 }
 
 /* Loads path (or the defaults when path is NULL and the default file does
@@ -356,8 +382,22 @@ static void reload(struct daemon *d)
 		log_msg(LOG_L_WARNING, "reload: [can] and [nodes] changes need a restart; "
 				       "keeping the running configuration");
 	} else {
-		d->cfg = fresh;
-		log_msg(LOG_L_INFO, "reload: configuration reloaded");
+		struct core_cfg cc;
+		core_cfg_from(&fresh, &cc);
+		int rc = core_reconfigure(&d->core, &cc);
+		if (rc == -EBUSY) {
+			log_msg(LOG_L_WARNING,
+				"reload: the rig is in mode %s or running its program; keeping "
+				"the running configuration (reload again in IDLE)",
+				core_mode_name(d->core.mode));
+		} else if (rc != 0) {
+			log_msg(LOG_L_ERR, "reload: [modes]/[program] refused by the mode machine; "
+					   "keeping the running configuration");
+		} else {
+			d->cfg = fresh;
+			d->ccfg = cc;
+			log_msg(LOG_L_INFO, "reload: configuration reloaded");
+		}
 	}
 	notify_ready(&d->nt);
 }
@@ -492,8 +532,10 @@ static int start(struct daemon *d)
 {
 	core_cfg_from(&d->cfg, &d->ccfg);
 	if (core_init(&d->core, &d->ccfg, now()) != 0) {
-		log_msg(LOG_L_ERR, "[nodes]: node list cannot be supervised (IDs 1..127, distinct; "
-				   "timeouts > 0)");
+		log_msg(LOG_L_ERR,
+			"configuration refused by the control core: [nodes] IDs 1..127 and "
+			"distinct with timeouts > 0, and [modes]/[program] consistent "
+			"(vibrod --check-config names the key)");
 		return EX_CONFIG;
 	}
 	setup_realtime(&d->cfg);

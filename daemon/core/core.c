@@ -106,6 +106,35 @@ int core_init(struct core *c, const struct core_cfg *cfg, double t)
 	return 0;
 }
 
+int core_reconfigure(struct core *c, const struct core_cfg *cfg)
+{
+	static struct mode probe; /* only its cfg is kept: validated by mode_init */
+	struct prog prog;
+	struct hold hold;
+	if ((c->mode != PROTO_MODE_IDLE && c->mode != PROTO_MODE_FAULT) || prog_running(&c->prog))
+		return -EBUSY;
+	struct mode_cfg mc = cfg->mode;
+	mc.sp_max_pa[0] = c->cfg.proto.sp_max[0];
+	mc.sp_max_pa[1] = c->cfg.proto.sp_max[1];
+	mc.vent_tol_pa = c->cfg.vent_tol_pa;
+	struct hold_cfg hc = { .rate_per_s = cfg->hold.rate_pa_s, .tol = 1.0, .dt_max = 2.0 };
+	if (mode_init(&probe, &mc, c->t) != 0 || prog_init(&prog, &cfg->prog) != 0 ||
+	    hold_tune(cfg->hold.freq_gain_hz_pa, cfg->hold.tau_s, cfg->hold.kp_frac, &hc) != 0 ||
+	    hold_init(&hold, &hc) != 0)
+		return -EINVAL;
+	/* What supervision and the codec were built from stays. */
+	struct core_cfg keep = c->cfg;
+	c->cfg = *cfg;
+	c->cfg.proto = keep.proto;
+	memcpy(c->cfg.consumer_timeout_s, keep.consumer_timeout_s, sizeof(keep.consumer_timeout_s));
+	memcpy(c->cfg.required, keep.required, sizeof(keep.required));
+	c->cfg.restart_hold_s = keep.restart_hold_s;
+	c->mm.cfg = probe.cfg;
+	c->prog = prog;
+	c->hold = hold;
+	return 0;
+}
+
 /* The mode machine owns the set points and the mode; the core mirrors them
  * for the frames and for the shell. */
 static void sync(struct core *c)

@@ -140,6 +140,12 @@ struct core {
 void core_cfg_default(struct core_cfg *cfg);
 /* 0, or -EINVAL when the configuration cannot be supervised. */
 int core_init(struct core *c, const struct core_cfg *cfg, double t);
+/* SIGHUP: a new [modes], [limits], [program] and hold configuration takes
+ * effect while the rig rests (IDLE with no program running, or FAULT);
+ * node IDs, heartbeat timeouts and scalings stay as they started.  0,
+ * -EBUSY while a mode or the program runs (nothing changed), -EINVAL for a
+ * configuration the mode machine refuses. */
+int core_reconfigure(struct core *c, const struct core_cfg *cfg);
 void core_on_frame(struct core *c, const struct canfd_frame *f, bool fd, double t,
 		   struct core_out *out);
 void core_on_tick(struct core *c, double t, struct core_out *out);

@@ -1,6 +1,7 @@
 /* test_core.c — the control core (daemon/core/core.c) fed frames and ticks,
  * with its output frames decoded again by the protocol codec. */
 #include <math.h>
+#include <errno.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -602,6 +603,23 @@ static void test_program_start_refused_without_steps(void **state)
 	assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
 }
 
+static void test_reconfigure_only_at_rest(void **state)
+{
+	struct rig *r = *state;
+	struct core_cfg cc = r->cfg;
+	cc.mode.ramp_pa_s = 12345.0;
+	cc.consumer_timeout_s[0] = 9.0; /* supervision stays as it started */
+	assert_int_equal(core_reconfigure(&r->c, &cc), 0);
+	assert_true(r->c.mm.cfg.ramp_pa_s == 12345.0);
+	assert_true(r->c.cfg.consumer_timeout_s[0] == r->cfg.consumer_timeout_s[0]);
+	mode_cmd(r, 1, PROTO_MODE_AIR_CUSHION, PROTO_LAW_DEFAULT);
+	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
+	run_for(r, 0.05, true);
+	cc.mode.ramp_pa_s = 777.0;
+	assert_int_equal(core_reconfigure(&r->c, &cc), -EBUSY); /* a transition runs */
+	assert_true(r->c.mm.cfg.ramp_pa_s == 12345.0);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -626,6 +644,7 @@ int main(void)
 		cmocka_unit_test_setup(test_program_autostart_and_outside_command_stops_it,
 				       setup_program),
 		cmocka_unit_test_setup(test_program_start_refused_without_steps, setup_running),
+		cmocka_unit_test_setup(test_reconfigure_only_at_rest, setup_running),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
