@@ -19,6 +19,7 @@
 #define OBS_P_SPAN (3.0 * MODEL_PA) /* above the larger supply */
 #define OBS_TH_MIN (0.3)
 #define OBS_TH_MAX (3.0)
+#define OBS_SHUT   (1.02) /* supply ratio below which no air flows to measure */
 
 int obs_cfg_default(struct obs_cfg *cfg, const struct model_params *rig, double fs,
 		    unsigned chan_mask)
@@ -315,10 +316,11 @@ static int predict(struct obs *o, double A[N][N], double f[MODEL_NX])
 	for (int j = 0; j < 2; j++) {
 		o->P[2 * j + 1][2 * j + 1] += g->q_v * g->q_v * o->T;
 		o->P[MODEL_PK1 + j][MODEL_PK1 + j] += g->q_p * g->q_p * o->T;
-		/* An exhaust scale wanders only where its element is measured:
-		 * unmeasured, it would soak up the link's error (one
-		 * accelerometer, obs-score). */
-		if (g->chan_mask & (1u << j))
+		/* An exhaust scale wanders only where its element is measured
+		 * (unmeasured, it would soak up the link's error) and air flows
+		 * (a shut chamber says nothing about its exhaust; the scale ran
+		 * to its bound there, obs-score's pulsating rig). */
+		if ((g->chan_mask & (1u << j)) && o->u[j] > OBS_SHUT * MODEL_PA)
 			o->P[OBS_TH1 + j][OBS_TH1 + j] += g->q_th * g->q_th * o->T;
 	}
 	return 0;
