@@ -66,6 +66,7 @@ static void ctl_help(void)
 	    "          (60kPa, 0.6bar, 60000Pa); 0 = vented\n"
 	    "  target [--freq HZ] [--amp M] [--chamber 0|1|2] [--release]\n"
 	    "  reset                      leave FAULT\n"
+	    "  program                    run the [program] of vibrod's config from its start\n"
 	    "       (mode/target/reset wait for vibrod's reply; --no-wait only sends;\n"
 	    "        --seq N forces the sequence counter)\n"
 	    "  status [--follow] [--json] decoded status, one line per update\n"
@@ -413,8 +414,9 @@ static int run_commands(const struct ctl *c, const struct cmd_opts *o, bool send
 	uint8_t seq = o->seq_set ? (uint8_t)o->seq : learn_seq(c, s);
 	if (send_mode) {
 		struct proto_mode_cmd m = { .seq = seq,
-					    .cmd =
-						o->mode < 0 ? PROTO_CMD_RESET : PROTO_CMD_SET_MODE,
+					    .cmd = o->mode == -2 ? PROTO_CMD_PROGRAM
+						   : o->mode < 0 ? PROTO_CMD_RESET
+								 : PROTO_CMD_SET_MODE,
 					    .mode = (uint8_t)(o->mode < 0 ? 0 : o->mode),
 					    .law = (uint8_t)o->law,
 					    .p1_valid = o->p1_set,
@@ -568,6 +570,17 @@ static int cmd_target(const struct ctl *c, int argc, char **argv)
 	if (!o.freq_set && !o.amp_set && !o.release)
 		return ctl_usage("target: give --freq HZ, --amp M, or --release");
 	return run_commands(c, &o, false, true);
+}
+
+static int cmd_program(const struct ctl *c, int argc, char **argv)
+{
+	struct cmd_opts o = { .mode = -2 };
+	int rc = parse_cmd_opts(argc, argv, "program", &o, "no-wait seq");
+	if (rc)
+		return rc;
+	if (optind < argc)
+		return ctl_usage("program: unexpected argument '%s'", argv[optind]);
+	return run_commands(c, &o, true, false);
 }
 
 static int cmd_reset(const struct ctl *c, int argc, char **argv)
@@ -1047,10 +1060,10 @@ struct ctl_command {
 };
 
 static const struct ctl_command commands[] = {
-	{ "mode", cmd_mode },	  { "target", cmd_target },   { "reset", cmd_reset },
-	{ "status", cmd_status }, { "decode", cmd_decode },   { "dbc", cmd_dbc },
-	{ "doc", cmd_doc },	  { "samples", cmd_samples }, { "monitor", cmd_monitor },
-	{ "encode", cmd_encode }, { "send", cmd_send },
+	{ "mode", cmd_mode },	    { "target", cmd_target }, { "reset", cmd_reset },
+	{ "program", cmd_program }, { "status", cmd_status }, { "decode", cmd_decode },
+	{ "dbc", cmd_dbc },	    { "doc", cmd_doc },	      { "samples", cmd_samples },
+	{ "monitor", cmd_monitor }, { "encode", cmd_encode }, { "send", cmd_send },
 };
 
 int main(int argc, char **argv)

@@ -138,7 +138,8 @@ enum proto_law {
 
 enum proto_cmd {
 	PROTO_CMD_SET_MODE = 1,
-	PROTO_CMD_RESET = 2, /* leave FAULT; the mode field must be IDLE */
+	PROTO_CMD_RESET = 2,   /* leave FAULT; the mode field must be IDLE */
+	PROTO_CMD_PROGRAM = 3, /* run the configured [program] from its first step */
 };
 
 enum proto_state { /* progress of the mode machine, in STATUS_MODE */

@@ -63,6 +63,7 @@ static const struct proto_value_name law_vals[] = {
 static const struct proto_value_name cmd_vals[] = {
 	{ PROTO_CMD_SET_MODE, "SET_MODE" },
 	{ PROTO_CMD_RESET, "RESET" },
+	{ PROTO_CMD_PROGRAM, "PROGRAM" },
 	{ 0, NULL },
 };
 static const struct proto_value_name state_vals[] = {

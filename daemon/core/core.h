@@ -86,12 +86,10 @@ struct core_cfg {
 	double meas_timeout_s;
 };
 
-/* The program-start convention: MODE_CMD cmd=SET_MODE mode=IDLE with a law
- * other than default (idle has no law) runs [program] from its first step;
- * `vibroctl send MODE_CMD seq=N cmd=SET_MODE mode=IDLE law=harmonic` sends
- * it.  CORE_CMD_PROGRAM is the dedicated command value planned for
- * proto.h (enum proto_cmd); the core already accepts it once the codec does. */
-#define CORE_CMD_PROGRAM 3
+/* Starting the [program]: MODE_CMD cmd=PROGRAM (`vibroctl program`).  The
+ * older convention, cmd=SET_MODE mode=IDLE with a law other than default
+ * (idle has no law), does the same. */
+#define CORE_CMD_PROGRAM PROTO_CMD_PROGRAM
 
 enum core_target { CORE_TGT_NONE = 0, CORE_TGT_FREQ, CORE_TGT_AMP };
 

@@ -211,7 +211,7 @@ static void test_clamp(void **state)
 	struct proto_mode_cmd mc = { .seq = 1, .cmd = PROTO_CMD_SET_MODE, .mode = 5 };
 	assert_int_equal(proto_encode(&cfg, PROTO_F_MODE_CMD, &mc, &f), PROTO_E_RANGE);
 	mc.mode = 0;
-	mc.cmd = 3;
+	mc.cmd = 4; /* not SET_MODE, RESET or PROGRAM */
 	assert_int_equal(proto_encode(&cfg, PROTO_F_MODE_CMD, &mc, &f), PROTO_E_RANGE);
 	struct proto_reg_setpoint bad_cw = { 0x0004, 0 };
 	assert_int_equal(proto_encode(&cfg, PROTO_F_REG1_SETPOINT, &bad_cw, &f), PROTO_E_RANGE);
