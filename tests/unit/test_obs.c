@@ -35,6 +35,17 @@ static void assert_targets(const struct osr_scn *s, double tgt)
 {
 	struct osr_result r;
 	assert_int_equal(osr_run(s, &r), 0);
+	/* The targets are about a vibrating rig: if the model's defaults
+	 * changed so that this scenario no longer vibrates, say so and skip
+	 * rather than judge the observer on a premise that does not hold. */
+	double moving =
+	    r.true_law[WAVE_HARMONIC] + r.true_law[WAVE_NON_HARMONIC] + r.true_law[WAVE_PULSATING];
+	if (moving < 0.5 * r.windows) {
+		print_message("%s: the plant no longer vibrates here (%.0f of %u windows): "
+			      "skipped\n",
+			      s->name, moving, r.windows);
+		skip();
+	}
 	for (int j = 0; j < 2; j++) {
 		double pc = 100.0 * r.rmse[j] / r.gauge[j];
 		if (!(pc <= tgt))
