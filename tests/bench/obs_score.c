@@ -1,9 +1,10 @@
 /* obs_score.c — the observer's scenario set and cost benchmark (issue 5,
  * items 4 and 6, offline).  `obs-score` prints the scenario table of
- * docs/observer.md; `obs-score --bench N [MASK]` times obs_update (both
- * channel sets, or only MASK: 3 = two accelerometers, 2 = the working
- * body's) and meas_update over N sample instants of a recorded run (run it
- * under valgrind --tool=callgrind for instruction counts).  Deterministic:
+ * docs/observer.md; `obs-score --bench N [MASK [FS]]` times obs_update
+ * (both channel sets, or only MASK: 3 = two accelerometers, 2 = the working
+ * body's) and meas_update over N sample instants of a run recorded at FS Hz
+ * (default 2000; at most 4000, the plant samples once per RK4 step); run it
+ * under valgrind --tool=callgrind for instruction counts.  Deterministic:
  * seeded noise and perturbations.  OBS_TUNE="key=value ..." overrides the
  * observer's tuning for experiments (sigma_acc, q_v, q_p, q_th, rel_err). */
 #include <errno.h>
@@ -169,11 +170,12 @@ static void rec_emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
 	}
 }
 
-static int bench(long n, unsigned only)
+static int bench(long n, unsigned only, double fs)
 {
 	static struct plant pl;
 	struct plant_cfg cfg;
 	plant_cfg_default(&cfg);
+	cfg.adc_rate_hz = fs;
 	cfg.autostart = true;
 	cfg.master_timeout_s = 0;
 	plant_init(&pl, &cfg);
@@ -198,9 +200,9 @@ static int bench(long n, unsigned only)
 		double dt = now() - t0;
 		struct obs_estimate e;
 		obs_get(&o, &e);
-		printf("obs_update, %s accelerometer(s): %.0f ns per sample (%ld samples, "
-		       "%u re-inits)\n",
-		       mask_name(mask), 1e9 * dt / (double)n, n, e.reinits);
+		printf("obs_update at %.0f Hz, %s accelerometer(s): %.0f ns per sample (%ld "
+		       "samples, %u re-inits)\n",
+		       fs, mask_name(mask), 1e9 * dt / (double)n, n, e.reinits);
 	}
 	struct meas m;
 	struct meas_cfg mc;
@@ -251,9 +253,10 @@ int main(int argc, char **argv)
 	osr_tune = tune_env;
 	if (argc >= 2 && !strcmp(argv[1], "--bench"))
 		return bench(argc >= 3 ? atol(argv[2]) : 200000,
-			     argc >= 4 ? (unsigned)atoi(argv[3]) : 0);
+			     argc >= 4 ? (unsigned)atoi(argv[3]) : 0,
+			     argc >= 5 ? atof(argv[4]) : 2000);
 	if (argc >= 2) {
-		fprintf(stderr, "usage: obs-score [--bench N [MASK]]\n");
+		fprintf(stderr, "usage: obs-score [--bench N [MASK [FS]]]\n");
 		return 2;
 	}
 	return score();
