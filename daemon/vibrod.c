@@ -102,6 +102,10 @@ static void core_cfg_from(const struct vibro_config *vc, struct core_cfg *cc)
 		cc->mode.overpressure_pa[k] = vc->limits.overpressure_pa[k];
 	cc->mode.track_tol_pa = vc->limits.track_tol_pa;
 	cc->mode.track_time_s = vc->limits.track_time_s;
+	cc->est.rig = vc->rig;
+	cc->est.fs = vc->control.adc_rate_hz;
+	cc->est.chan_elem[0] = vc->control.accel_channel[0];
+	cc->est.chan_elem[1] = vc->control.accel_channel[1];
 	cc->prog.n = vc->program.n_steps;
 	cc->prog.loop = vc->program.loop;
 	cc->prog.autostart = vc->program.autostart;

@@ -30,6 +30,7 @@ void core_cfg_default(struct core_cfg *cfg)
 	cfg->vent_tol_pa = 5.0e3;
 	cfg->restart_hold_s = 0.5;
 	mode_cfg_default(&cfg->mode);
+	est_cfg_default(&cfg->est);
 	/* Hold loop: plant gains of the default (calibrated row-1) rig around
 	 * the harmonic supplies 60/100 kPa.  Frequency from `vibro-plant map
 	 * --p1 1.5:1.9:5 --p2 1.9:2.1:2`: about 0.1 Hz per 40 kPa (2.5e-6
@@ -96,6 +97,8 @@ int core_init(struct core *c, const struct core_cfg *cfg, double t)
 	struct hold_cfg hc = { .rate_per_s = cfg->hold.rate_pa_s, .tol = 1.0, .dt_max = 2.0 };
 	if (hold_tune(cfg->hold.freq_gain_hz_pa, cfg->hold.tau_s, cfg->hold.kp_frac, &hc) != 0 ||
 	    hold_init(&c->hold, &hc) != 0)
+		return -EINVAL;
+	if (est_init(&c->est, &cfg->est) != 0)
 		return -EINVAL;
 	c->phase = CORE_PH_STARTING;
 	c->mode = PROTO_MODE_IDLE;
@@ -177,7 +180,12 @@ static void send_status(struct core *c, struct core_out *out)
 	struct proto_status_track st = { .reply_seq = c->reply_seq,
 					 .reply_result = c->reply_result,
 					 .reject_count = c->reject_count };
-	if (c->meas_seen && ms->pk_valid) {
+	double pk[2];
+	if (est_pk(&c->est, pk)) {
+		/* The estimate of this very moment, not of the last measures. */
+		sp.pk1_pa = pk[0];
+		sp.pk2_pa = pk[1];
+	} else if (c->meas_seen && ms->pk_valid) {
 		sp.pk1_pa = ms->pk_pa[0];
 		sp.pk2_pa = ms->pk_pa[1];
 	}
@@ -569,9 +577,13 @@ void core_on_frame(struct core *c, const struct canfd_frame *f, bool fd, double 
 			c->reg[i].setpoint_echo_pa = ev.u.actual.setpoint_pa;
 			c->reg[i].status = ev.u.actual.status;
 			c->reg[i].t = t;
+			est_supply(&c->est, (unsigned)i, ev.u.actual.actual_pa);
 		}
 		break;
 	}
+	case PROTO_K_ADC:
+		est_adc(&c->est, &ev.u.adc, t);
+		break;
 	case PROTO_K_MODE_CMD:
 		on_mode_cmd(c, &ev.u.mode_cmd, out);
 		break;
@@ -707,6 +719,9 @@ void core_on_tick(struct core *c, double t, struct core_out *out)
 		}
 		out->status_changed = true;
 	}
+	struct mode_measures ms;
+	if (est_due(&c->est, t, &ms))
+		core_on_measures(c, &ms, t, out);
 	if (c->phase == CORE_PH_STOPPING)
 		progress_stop(c, out);
 	else if (c->phase != CORE_PH_STOPPED)

@@ -20,6 +20,7 @@
 #include "daemon/core/hold.h"
 #include "daemon/core/mode.h"
 #include "daemon/core/prog.h"
+#include "daemon/core/estimate.h"
 #include "daemon/core/supervise.h"
 #include "protocol/proto.h"
 
@@ -84,6 +85,8 @@ struct core_cfg {
 	 * PROTO_FAULT_OBSERVER.  Before the first measure nothing is judged:
 	 * the confirmation timeout covers a missing observer. */
 	double meas_timeout_s;
+	/* The observer (estimate.h): rig, ADC rate and channels. */
+	struct est_cfg est;
 };
 
 /* Starting the [program]: MODE_CMD cmd=PROGRAM (`vibroctl program`).  The
@@ -118,6 +121,7 @@ struct core {
 	uint8_t tgt_kind; /* enum core_target */
 	uint8_t tgt_chamber;
 	double tgt_value; /* Hz or m */
+	struct est est;	  /* the observer and its measures */
 	struct mode_measures meas;
 	bool meas_seen;
 	double t_meas;

@@ -1,0 +1,140 @@
+/* estimate.c — the observer inside the control core (see estimate.h). */
+#include "daemon/core/estimate.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <string.h>
+
+void est_cfg_default(struct est_cfg *cfg)
+{
+	memset(cfg, 0, sizeof(*cfg));
+	cfg->enabled = true;
+	cfg->rig = model_params_default();
+	cfg->fs = 2000.0;
+	cfg->chan_elem[0] = 0;
+	cfg->chan_elem[1] = 1;
+	cfg->meas_period_s = 0.1;
+	cfg->warmup_s = 1.0;
+}
+
+int est_init(struct est *e, const struct est_cfg *cfg)
+{
+	struct obs_cfg oc;
+	struct meas_cfg mc;
+	memset(e, 0, sizeof(*e));
+	e->cfg = *cfg;
+	e->t_first = -1.0;
+	if (!cfg->enabled)
+		return 0;
+	unsigned mask = (cfg->chan_elem[0] >= 0 ? 1u : 0u) | (cfg->chan_elem[1] >= 0 ? 2u : 0u);
+	if (mask == 0 || obs_cfg_default(&oc, &cfg->rig, cfg->fs, mask) != 0 ||
+	    obs_init(&e->obs, &oc) != 0 || meas_cfg_default(&mc, cfg->fs) != 0 ||
+	    meas_init(&e->meas, &mc) != 0)
+		return -EINVAL;
+	e->on = true;
+	return 0;
+}
+
+void est_supply(struct est *e, unsigned r, double gauge_pa)
+{
+	if (e->on && r < 2)
+		obs_set_supply_gauge(&e->obs, r, gauge_pa);
+}
+
+static int elem_of(const struct est *e, unsigned chan)
+{
+	for (int k = 0; k < 2; k++)
+		if (e->cfg.chan_elem[k] == (int)chan)
+			return k;
+	return -1;
+}
+
+void est_adc(struct est *e, const struct proto_adc *a, double t)
+{
+	if (!e->on)
+		return;
+	if (e->t_first < 0) {
+		e->t_first = t;
+		e->t_next = t + e->cfg.warmup_s;
+	}
+	/* A gap in the frame counter: the lost frames' sample instants are
+	 * predicted without correction, so the filter's clock stays the
+	 * ADC's (each obs_update covers exactly one sample period). */
+	if (e->seq_valid && (uint8_t)(a->seq - e->seq) != 1) {
+		unsigned lost = (uint8_t)(a->seq - e->seq - 1);
+		unsigned nch = (e->cfg.chan_elem[0] >= 0) + (e->cfg.chan_elem[1] >= 0);
+		double none[OBS_NCH] = { 0, 0 };
+		e->seq_gaps++;
+		e->lost_samples += lost * a->n;
+		for (; e->lost_samples >= nch; e->lost_samples -= nch)
+			obs_update(&e->obs, none, 0);
+		e->seen = e->obs.samples;
+	}
+	e->seq = a->seq;
+	e->seq_valid = true;
+	for (unsigned i = 0; i < a->n; i++) {
+		int k = elem_of(e, a->chan[i]);
+		if (k < 0) {
+			e->samples_ignored++;
+			continue;
+		}
+		obs_push(&e->obs, (unsigned)k, a->accel[i]);
+		if (e->obs.samples == e->seen)
+			continue;
+		/* A new sample instant: its estimated lifts feed the measures. */
+		struct obs_estimate est;
+		e->seen = e->obs.samples;
+		if (obs_get(&e->obs, &est) == 0) {
+			double x[2] = { est.x[MODEL_X1], est.x[MODEL_X2] };
+			meas_update(&e->meas, x);
+		}
+	}
+}
+
+bool est_pk(const struct est *e, double pk[2])
+{
+	struct obs_estimate est;
+	if (!e->on || e->t_first < 0 || obs_get(&e->obs, &est) != 0)
+		return false;
+	pk[0] = est.pk_gauge[0];
+	pk[1] = est.pk_gauge[1];
+	return true;
+}
+
+static void fill(struct est *e, struct mode_measures *ms)
+{
+	struct obs_estimate est;
+	struct meas_result mr;
+	memset(ms, 0, sizeof(*ms));
+	obs_get(&e->obs, &est);
+	meas_get(&e->meas, &mr);
+	/* Divergence is the observer's fault; a gated stretch or a refused
+	 * input alone is not (the filter re-initialises and goes on). */
+	uint32_t bad = est.faults & (OBS_FAULT_NAN | OBS_FAULT_COV | OBS_FAULT_CHI2);
+	ms->valid = true;
+	ms->observer_fault = bad != 0;
+	if (bad)
+		snprintf(ms->why, sizeof(ms->why), "observer diverged (faults 0x%02X, %u re-inits)",
+			 (unsigned)bad, (unsigned)est.reinits);
+	obs_clear_faults(&e->obs);
+	for (int k = 0; k < 2; k++) {
+		ms->regime_el[k] = e->cfg.chan_elem[k] >= 0 || k == 0
+				       ? (uint8_t)(mr.e[k].law + 1) /* enum wave_law + 1 */
+				       : MODE_RG_UNKNOWN;
+		ms->f_hz[k] = mr.e[k].f;
+		ms->a_m[k] = mr.e[k].a;
+		ms->pk_pa[k] = est.pk_gauge[k];
+	}
+	/* The working body's regime: the livelier of the two elements. */
+	ms->regime = ms->regime_el[0] > ms->regime_el[1] ? ms->regime_el[0] : ms->regime_el[1];
+	ms->pk_valid = true;
+}
+
+bool est_due(struct est *e, double t, struct mode_measures *ms)
+{
+	if (!e->on || e->t_first < 0 || t < e->t_next)
+		return false;
+	e->t_next = t + e->cfg.meas_period_s;
+	fill(e, ms);
+	return true;
+}

@@ -1,0 +1,57 @@
+/* estimate.h — the observer as the control core uses it: the EKF of
+ * observer/obs.h fed with the regulators' actual values and the ADC
+ * samples, the online measures of observer/measure.h run on its estimated
+ * lifts, and a struct mode_measures for the mode machine every
+ * meas_period_s.  Pure, fixed-size, no allocation.
+ *
+ * The estimated chamber pressures are read every status frame (est_pk), so
+ * the bus carries them at the status rate; the regime and its measures go
+ * to the mode machine at the slower meas_period_s, after warmup_s (the
+ * measures need about a second of cycles before they mean anything). */
+#ifndef VIBRO_ESTIMATE_H
+#define VIBRO_ESTIMATE_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "daemon/core/mode.h"
+#include "observer/measure.h"
+#include "observer/obs.h"
+#include "protocol/proto.h"
+
+struct est_cfg {
+	bool enabled;
+	struct model_params rig; /* the observer's rig description ([rig]) */
+	double fs;		 /* ADC samples per second and channel */
+	int chan_elem[2];	 /* ADC channel of element 1 / element 2, -1: none */
+	double meas_period_s;	 /* measures to the mode machine this often */
+	double warmup_s;	 /* ... from this long after the first sample */
+};
+
+struct est {
+	struct est_cfg cfg;
+	bool on;
+	struct obs obs;
+	struct meas meas;
+	uint64_t seen;	/* obs sample instants already given to meas */
+	double t_first; /* time of the first ADC sample, <0: none yet */
+	double t_next;	/* next measures for the mode machine */
+	bool seq_valid;
+	uint8_t seq; /* last ADC frame counter */
+	unsigned long seq_gaps, samples_ignored;
+	unsigned lost_samples; /* of lost frames, not yet a whole instant */
+};
+
+void est_cfg_default(struct est_cfg *cfg);
+/* 0, or -EINVAL for a configuration the observer refuses. */
+int est_init(struct est *e, const struct est_cfg *cfg);
+/* Regulator r (0, 1) reports its outlet pressure, gauge Pa. */
+void est_supply(struct est *e, unsigned r, double gauge_pa);
+/* One ADC frame, received at time t. */
+void est_adc(struct est *e, const struct proto_adc *a, double t);
+/* Estimated chamber pressures now, gauge Pa; false before the first sample. */
+bool est_pk(const struct est *e, double pk[2]);
+/* When measures are due at time t, fill ms and return true. */
+bool est_due(struct est *e, double t, struct mode_measures *ms);
+
+#endif

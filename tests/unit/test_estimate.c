@@ -1,0 +1,167 @@
+/* test_estimate.c — the observer inside the core (daemon/core/estimate.c)
+ * against the plant's own CAN nodes: supplies from the regulators' actual
+ * values, accelerations from the ADC frames, decoded by the codec. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "daemon/core/estimate.h"
+#include "tests/plant/nodes.h"
+
+struct bench {
+	struct plant pl;
+	struct est est;
+	struct proto_config pc;
+	double se[2];
+	unsigned n;
+};
+
+static void to_est(void *ctx, double t, const struct canfd_frame *f, bool fd)
+{
+	struct bench *b = ctx;
+	struct proto_event ev;
+	if (proto_decode(&b->pc, f, fd, &ev) < 0)
+		return;
+	if (ev.kind == PROTO_K_ADC)
+		est_adc(&b->est, &ev.u.adc, t);
+	else if (ev.kind == PROTO_K_REG_ACTUAL)
+		est_supply(&b->est, (unsigned)(ev.node - PROTO_NODE_REG1), ev.u.actual.actual_pa);
+}
+
+static void setup_bench(struct bench *b, double p1, double p2, unsigned chan_mask)
+{
+	struct plant_cfg pc;
+	struct est_cfg ec;
+	memset(b, 0, sizeof(*b));
+	plant_cfg_default(&pc);
+	pc.autostart = true;
+	pc.master_timeout_s = 0;
+	pc.adc_chan_mask = chan_mask;
+	plant_init(&b->pl, &pc);
+	for (int r = 0; r < 2; r++)
+		b->pl.reg[r].control = PROTO_CW_ENABLE;
+	b->pl.reg[0].sp_pa = p1;
+	b->pl.reg[1].sp_pa = p2;
+	b->pc = pc.proto;
+	est_cfg_default(&ec);
+	if (!(chan_mask & 1u))
+		ec.chan_elem[0] = -1;
+	assert_int_equal(est_init(&b->est, &ec), 0);
+}
+
+/* Runs to time t_end in 1 ms steps, accumulating the pressure error after
+ * t_score. */
+static void run(struct bench *b, double t_end, double t_score)
+{
+	while (b->pl.t < t_end - 1e-9) {
+		assert_int_equal(plant_advance(&b->pl, b->pl.t + 0.001, to_est, b), 0);
+		double pk[2];
+		if (b->pl.t < t_score || !est_pk(&b->est, pk))
+			continue;
+		for (int k = 0; k < 2; k++) {
+			double e = pk[k] - (b->pl.x[MODEL_PK1 + k] - MODEL_PA);
+			b->se[k] += e * e;
+		}
+		b->n++;
+	}
+}
+
+static void test_pressures_tracked_in_autovibration(void **state)
+{
+	(void)state;
+	static struct bench b;
+	setup_bench(&b, 60e3, 100e3, 3u);
+	run(&b, 4.0, 2.0);
+	double rms1 = sqrt(b.se[0] / b.n), rms2 = sqrt(b.se[1] / b.n);
+	/* Same model in plant and observer here: well inside the issue's 3 %
+	 * of the gauge supply (1.8 / 3.0 kPa); mismatch is obs-score's job. */
+	assert_true(rms1 < 0.03 * 60e3);
+	assert_true(rms2 < 0.03 * 100e3);
+	struct mode_measures ms;
+	assert_true(est_due(&b.est, b.pl.t, &ms));
+	assert_true(ms.valid);
+	assert_false(ms.observer_fault);
+	assert_int_equal(ms.regime, MODE_RG_HARMONIC);
+	assert_true(ms.f_hz[1] > 12.0 && ms.f_hz[1] < 22.0);
+	assert_true(ms.a_m[1] > 3e-3);
+}
+
+static void test_rest_gives_rest_and_no_pressure(void **state)
+{
+	(void)state;
+	static struct bench b;
+	setup_bench(&b, 0, 0, 3u);
+	run(&b, 2.0, 1.0);
+	double pk[2];
+	assert_true(est_pk(&b.est, pk));
+	assert_true(fabs(pk[0]) < 2e3 && fabs(pk[1]) < 2e3);
+	struct mode_measures ms;
+	assert_true(est_due(&b.est, b.pl.t, &ms));
+	assert_false(ms.observer_fault);
+	assert_int_equal(ms.regime, MODE_RG_REST);
+}
+
+static void test_measures_wait_for_warmup_and_period(void **state)
+{
+	(void)state;
+	static struct bench b;
+	struct mode_measures ms;
+	setup_bench(&b, 60e3, 100e3, 2u);	 /* working body only */
+	assert_false(est_due(&b.est, 0.0, &ms)); /* nothing received yet */
+	run(&b, 0.5, 10.0);
+	assert_false(est_due(&b.est, b.pl.t, &ms)); /* inside the 1 s warm-up */
+	run(&b, 1.2, 10.0);
+	assert_true(est_due(&b.est, b.pl.t, &ms));
+	assert_false(est_due(&b.est, b.pl.t + 0.05, &ms)); /* 0.1 s period */
+	assert_true(est_due(&b.est, b.pl.t + 0.1, &ms));
+	assert_int_equal(b.est.samples_ignored, 0);
+}
+
+/* Every fifth ADC frame lost: the estimate survives with the gaps predicted
+ * through, and the gaps are counted. */
+static void drop_some(void *ctx, double t, const struct canfd_frame *f, bool fd)
+{
+	static unsigned k;
+	struct bench *b = ctx;
+	if ((f->can_id & CAN_SFF_MASK) == proto_cob_id(&b->pc, PROTO_F_ADC_SAMPLES) && ++k % 5 == 0)
+		return;
+	to_est(ctx, t, f, fd);
+}
+
+static void test_lost_frames_predicted_through(void **state)
+{
+	(void)state;
+	static struct bench b;
+	setup_bench(&b, 60e3, 100e3, 3u);
+	while (b.pl.t < 4.0 - 1e-9) {
+		assert_int_equal(plant_advance(&b.pl, b.pl.t + 0.001, drop_some, &b), 0);
+		double pk[2];
+		if (b.pl.t < 2.0 || !est_pk(&b.est, pk))
+			continue;
+		for (int k = 0; k < 2; k++) {
+			double e = pk[k] - (b.pl.x[MODEL_PK1 + k] - MODEL_PA);
+			b.se[k] += e * e;
+		}
+		b.n++;
+	}
+	assert_true(b.est.seq_gaps > 1000);
+	/* The observer's clock stayed the ADC's: 4 s at 2 kHz, less rounding. */
+	assert_true(b.est.obs.samples > 7990 && b.est.obs.samples <= 8000);
+	assert_true(sqrt(b.se[1] / b.n) < 0.03 * 100e3);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_pressures_tracked_in_autovibration),
+		cmocka_unit_test(test_rest_gives_rest_and_no_pressure),
+		cmocka_unit_test(test_measures_wait_for_warmup_and_period),
+		cmocka_unit_test(test_lost_frames_predicted_through),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
