@@ -166,7 +166,7 @@ static const struct config_key config_key_table[] = {
 	  OFF(modes.default_law), 0 },
 	{ "modes", "ramp_pa_s", CONFIG_T_F64, "Pa/s", 200 * KPA, NULL, 1 * KPA, 10 * P_MAX,
 	  "rate at which set points move between modes", OFF(modes.ramp_pa_s), 0 },
-	{ "modes", "confirm_timeout_s", CONFIG_T_F64, "s", 5, NULL, 0.1, 600,
+	{ "modes", "confirm_timeout_s", CONFIG_T_F64, "s", 8, NULL, 0.1, 600,
 	  "time after a ramp for the observer to confirm the regime (then retry once, then FAULT)",
 	  OFF(modes.confirm_timeout_s), 0 },
 
