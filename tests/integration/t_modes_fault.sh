@@ -1,0 +1,29 @@
+# A fault injected mid-program: regulator 1 falls silent while the rig
+# vibrates.  vibrod goes to FAULT, both regulators are commanded to 0 with
+# the vent bit, the reason is on the bus, the plant's supplies really vent,
+# and only a reset (with the node back) leaves FAULT.
+. tests/integration/lib.sh
+printf '[program]\nautostart = true\nstep = autovibration:harmonic 60\n' >"$T/vibrod.conf"
+start_dump
+start_plant
+start_daemon -c "$T/vibrod.conf"
+wait_for "$T/vibrod.err" 'mode: AUTOVIBRATION confirmed' 60 || fail "autovibration not confirmed"
+n0=$(bus_lines)
+plant_cmd "silent reg1"
+wait_for "$T/vibrod.err" 'FAULT: heartbeat of node 0x10' 20 || fail "no fault for the silent regulator"
+sleep 1.5
+"$B/vibroctl" -i "$IF" --timeout 10 status --json >"$T/status.log" 2>&1 || fail "no status"
+grep -q '"mode":"FAULT"' "$T/status.log" || fail "not FAULT: $(cat "$T/status.log")"
+grep -q '"faults":\["hb_reg1"\]' "$T/status.log" || fail "reason: $(cat "$T/status.log")"
+for id in 210 211; do
+	frames_after "$n0" " $id#" | tail -n 3 >"$T/sp.txt"
+	grep -vq " $id#02000000\$" "$T/sp.txt" && fail "set point $id not 0/vent: $(cat "$T/sp.txt")"
+done
+tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 < 101000 && $10 < 101000) }' ||
+	fail "plant supplies did not vent: $(tail -n 1 "$T/trace.csv")"
+"$B/vibroctl" -i "$IF" --timeout 5 reset >"$T/reset1.log" 2>&1 && fail "reset accepted with the node still silent"
+grep -q 'IN_FAULT' "$T/reset1.log" || fail "reset refusal: $(cat "$T/reset1.log")"
+plant_cmd "talk reg1"
+sleep 1.5
+"$B/vibroctl" -i "$IF" --timeout 5 reset >"$T/reset2.log" 2>&1 || fail "reset refused with the node back: $(cat "$T/reset2.log")"
+wait_for "$T/vibrod.err" 'IDLE' 10 || fail "not back in IDLE"
