@@ -15,7 +15,7 @@ pkg-config make gcc
 libsocketcan-dev libsystemd-dev libinih-dev libcmocka-dev
 can-utils iproute2 cpio kmod
 qemu-system-x86 linux-image-amd64 busybox-static
-gnuplot-nox
+gnuplot-nox python3
 python3-canmatrix
 "
 
