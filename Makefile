@@ -140,7 +140,8 @@ integration: all
 
 FORMAT_FILES = $(shell git ls-files '*.c' '*.h' 2>/dev/null)
 format-check:
-	@out=$$(printf '%s\n' $(FORMAT_FILES) | xargs -P 2 -I{} sh -c 'clang-format --dry-run -Werror "{}" >/dev/null 2>&1 || echo "{}"'); \
+	@command -v clang-format >/dev/null || { echo "format-check: clang-format is missing (apt-get install clang-format)"; exit 1; }
+	@out=$$(clang-format --dry-run -Werror $(FORMAT_FILES) 2>&1 | sed -n 's/^\([^:]*\):[0-9]*:[0-9]*: error: code should be clang-formatted.*/\1/p' | sort -u); \
 	if [ -n "$$out" ]; then echo "format-check: these files differ from .clang-format (run 'make format'):"; echo "$$out"; exit 1; fi; \
 	echo "format-check: ok"
 

@@ -11,7 +11,7 @@
 set -eu
 
 PKGS="
-pkg-config make gcc
+pkg-config make gcc clang-format
 libsocketcan-dev libsystemd-dev libinih-dev libcmocka-dev
 can-utils iproute2 cpio kmod
 qemu-system-x86 linux-image-amd64 busybox-static

@@ -10,8 +10,8 @@ sleep 1
 ip link set "$IF" up
 wait_for "$T/vibrod.err" "CAN interface $IF is up again: reopened" 20 || fail "no reopen"
 start_dump
-sleep 3
+sleep 2
 kill -0 $DAEMON || fail "vibrod exited instead of recovering"
 hb=$(grep -c ' 701#05$' "$T/bus.log")
-[ "$hb" -ge 3 ] || fail "vibrod heartbeat did not resume ($hb in 3 s)"
+[ "$hb" -ge 3 ] || fail "vibrod heartbeat did not resume ($hb in 2 s)"
 [ "$(grep -c 'reopening' "$T/vibrod.err")" -eq 1 ] || fail "loss logged more than once"

@@ -9,10 +9,10 @@ start_plant
 LD_PRELOAD=$B/tests/malloc_count.so VIBRO_MALLOC_REPORT=$T/malloc.txt \
 	NOTIFY_SOCKET=$T/notify.sock start_daemon
 wait_for "$T/notify.log" '^READY=1' 30 || fail "no READY=1"
-sleep 3
+sleep 1.5
 plant_cmd "silent adc"
 wait_for "$T/vibrod.err" 'FAULT: heartbeat of node 0x20' 20 || fail "no fault"
-sleep 2
+sleep 1
 kill -TERM $DAEMON
 wait $DAEMON || fail "vibrod exited with $?"
 [ -s "$T/malloc.txt" ] || fail "the shim wrote no report (not preloaded?)"

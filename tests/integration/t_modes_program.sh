@@ -9,7 +9,7 @@ cat >"$T/vibrod.conf" <<'CONF'
 [program]
 autostart = true
 step = air_cushion 2
-step = autovibration:harmonic 3
+step = autovibration:harmonic 2
 step = air_cushion_high 2
 step = idle until_confirmed
 CONF
