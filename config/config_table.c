@@ -52,6 +52,14 @@
 		    "supply 2 (gauge) in " what, OFF(modes.supply[r].p2_pa), 0                     \
 	}
 
+#define COB(name, frame)                                                                           \
+	{                                                                                          \
+		"nodes", "cob_" name, CONFIG_T_U32, "", 0, NULL, 0, 0x7FF,                         \
+		    "COB-ID of frame " #frame                                                      \
+		    " (0: the CANopen default, function base + node ID)",                          \
+		    OFF(proto.cob_id[PROTO_F_##frame]), CONFIG_F_HEX | CONFIG_F_PROTO              \
+	}
+
 static const struct config_key config_key_table[] = {
 	/* [can] */
 	{ "can", "interface", CONFIG_T_IFNAME, "", 0, "vcan0", 0, 0,
@@ -92,6 +100,28 @@ static const struct config_key config_key_table[] = {
 	{ "nodes", "accel_scale", CONFIG_T_F64, "(m/s^2)/LSB", 0, NULL, 1e-6, 100,
 	  "scale of the ADC samples (must match the ADC node)", OFF(proto.accel_scale),
 	  CONFIG_F_PROTO },
+	COB("nmt", NMT),
+	COB("sync", SYNC),
+	COB("daemon_hb", DAEMON_HB),
+	COB("reg1_hb", REG1_HB),
+	COB("reg2_hb", REG2_HB),
+	COB("adc_hb", ADC_HB),
+	COB("daemon_emcy", DAEMON_EMCY),
+	COB("reg1_emcy", REG1_EMCY),
+	COB("reg2_emcy", REG2_EMCY),
+	COB("adc_emcy", ADC_EMCY),
+	COB("reg1_setpoint", REG1_SETPOINT),
+	COB("reg2_setpoint", REG2_SETPOINT),
+	COB("reg1_actual", REG1_ACTUAL),
+	COB("reg2_actual", REG2_ACTUAL),
+	COB("adc_samples", ADC_SAMPLES),
+	COB("adc_samples_fd", ADC_SAMPLES_FD),
+	COB("mode_cmd", MODE_CMD),
+	COB("target_cmd", TARGET_CMD),
+	COB("status_mode", STATUS_MODE),
+	COB("status_pressure", STATUS_PRESSURE),
+	COB("status_motion", STATUS_MOTION),
+	COB("status_track", STATUS_TRACK),
 
 	/* [control] */
 	{ "control", "tick_hz", CONFIG_T_U32, "Hz", 1000, NULL, 100, 10000,
