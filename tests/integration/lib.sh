@@ -65,3 +65,21 @@ frames_after() {
 bus_lines() {
 	wc -l <"$T/bus.log"
 }
+
+# expect_safe_fault N0 NAMES: vibrod reports FAULT with exactly the fault
+# names NAMES (as in its JSON status, e.g. '"hb_reg2"'), and the last set
+# points to both regulators since line N0 of bus.log are 0 Pa with the vent
+# bit (0x0002).
+expect_safe_fault() {
+	"$B/vibroctl" -i "$IF" --timeout 10 status --json >"$T/status.log" 2>&1 ||
+		fail "vibroctl status failed"
+	grep -q '"mode":"FAULT"' "$T/status.log" || fail "status is not FAULT: $(cat "$T/status.log")"
+	grep -q "\"faults\":\[$2\]" "$T/status.log" ||
+		fail "fault reason is not [$2]: $(cat "$T/status.log")"
+	for _id in 210 211; do
+		frames_after "$1" " $_id#" | tail -n 3 >"$T/sp.txt"
+		[ -s "$T/sp.txt" ] || fail "no set point frames to $_id after the fault"
+		grep -vq " $_id#02000000\$" "$T/sp.txt" && fail "set point $_id not 0/vent: $(cat "$T/sp.txt")"
+	done
+	return 0
+}

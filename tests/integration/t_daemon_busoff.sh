@@ -16,11 +16,5 @@ s.send(struct.pack("=IB3x8s", CAN_ERR_FLAG | CAN_ERR_BUSOFF, 8, bytes(8)))
 PY
 wait_for "$T/vibrod.err" 'FAULT: CAN controller bus-off' 20 || fail "bus-off not turned into a fault"
 sleep 1
-"$B/vibroctl" -i "$IF" --timeout 10 status --json >"$T/status.log" 2>&1 || fail "no status"
-grep -q '"mode":"FAULT"' "$T/status.log" || fail "not FAULT: $(cat "$T/status.log")"
-grep -q '"bus_off"' "$T/status.log" || fail "reason missing: $(cat "$T/status.log")"
-for id in 210 211; do
-	frames_after "$n0" " $id#" | tail -n 3 >"$T/sp.txt"
-	grep -vq " $id#02000000\$" "$T/sp.txt" && fail "set point $id not 0/vent: $(cat "$T/sp.txt")"
-done
+expect_safe_fault "$n0" '"bus_off"'
 kill -0 $DAEMON || fail "vibrod died"

@@ -12,13 +12,7 @@ n0=$(bus_lines)
 plant_cmd "silent reg1"
 wait_for "$T/vibrod.err" 'FAULT: heartbeat of node 0x10' 20 || fail "no fault for the silent regulator"
 sleep 1.5
-"$B/vibroctl" -i "$IF" --timeout 10 status --json >"$T/status.log" 2>&1 || fail "no status"
-grep -q '"mode":"FAULT"' "$T/status.log" || fail "not FAULT: $(cat "$T/status.log")"
-grep -q '"faults":\["hb_reg1"\]' "$T/status.log" || fail "reason: $(cat "$T/status.log")"
-for id in 210 211; do
-	frames_after "$n0" " $id#" | tail -n 3 >"$T/sp.txt"
-	grep -vq " $id#02000000\$" "$T/sp.txt" && fail "set point $id not 0/vent: $(cat "$T/sp.txt")"
-done
+expect_safe_fault "$n0" '"hb_reg1"'
 tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 < 101000 && $10 < 101000) }' ||
 	fail "plant supplies did not vent: $(tail -n 1 "$T/trace.csv")"
 "$B/vibroctl" -i "$IF" --timeout 5 reset >"$T/reset1.log" 2>&1 && fail "reset accepted with the node still silent"
