@@ -92,6 +92,21 @@ struct osr_ctx {
 };
 
 /* Optional hook to change the observer's tuning (obs-score's --set). */
+/* The rig of Table 1 row `row` (1..4): supplies, lengths, tightening and
+ * masses of both chambers, from observer/model_cases.c. */
+static inline void osr_apply_row(struct osr_scn *s, int row)
+{
+	const struct model_case *mc = &model_cases[row - 1];
+	s->p1 = mc->ch[0].p;
+	s->p2 = mc->ch[1].p;
+	s->lk1 = mc->ch[0].lk;
+	s->lk2 = mc->ch[1].lk;
+	s->lt1 = mc->ch[0].lt;
+	s->lt2 = mc->ch[1].lt;
+	s->m1 = mc->ch[0].m;
+	s->m2 = mc->ch[1].m;
+}
+
 static void (*osr_tune)(struct obs_cfg *cfg);
 
 static uint64_t osr_rng(uint64_t *s)

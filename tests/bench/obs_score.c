@@ -18,16 +18,8 @@
 /* A Table 1 row as a scenario: its masses, lengths, tightening, supplies. */
 static struct osr_scn row_scn(int row, const char *name)
 {
-	const struct model_case *mc = &model_cases[row - 1];
 	struct osr_scn s = { .name = name, .link = 1 };
-	s.p1 = mc->ch[0].p;
-	s.p2 = mc->ch[1].p;
-	s.lk1 = mc->ch[0].lk;
-	s.lk2 = mc->ch[1].lk;
-	s.lt1 = mc->ch[0].lt;
-	s.lt2 = mc->ch[1].lt;
-	s.m1 = mc->ch[0].m;
-	s.m2 = mc->ch[1].m;
+	osr_apply_row(&s, row);
 	return s;
 }
 

@@ -69,16 +69,8 @@ static void test_targets_two_accelerometers(void **st)
 	struct osr_scn s = scn("fig15 vibration 2.5/2.5, 2 acc", 2.5, 3, 1);
 	assert_targets(&s, 3.0);
 	/* Table 1 row 2 (lt2 = 2 mm, P/Pa 2.0/1.8) */
-	const struct model_case *mc = &model_cases[1];
 	s.name = "table1 row2, 2 acc";
-	s.p1 = mc->ch[0].p;
-	s.p2 = mc->ch[1].p;
-	s.lk1 = mc->ch[0].lk;
-	s.lk2 = mc->ch[1].lk;
-	s.lt1 = mc->ch[0].lt;
-	s.lt2 = mc->ch[1].lt;
-	s.m1 = mc->ch[0].m;
-	s.m2 = mc->ch[1].m;
+	osr_apply_row(&s, 2);
 	s.seed = 11; /* the perturbation of that row in obs-score */
 	assert_targets(&s, 3.0);
 }
