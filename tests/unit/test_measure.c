@@ -10,32 +10,17 @@
 
 #include "observer/measure.h"
 #include "observer/waveform.h"
+#include "tests/unit/signal_util.h"
 
 #define FS 2000.0
 #define N  4000 /* 2 s */
 static double sig[N], work[N];
 
-#define assert_near(a, b, tol)                                                                     \
-	do {                                                                                       \
-		double a_ = (a), b_ = (b);                                                         \
-		if (!(fabs(a_ - b_) <= (tol)))                                                     \
-			fail_msg("%s = %.6g, expected %.6g +- %.3g", #a, a_, b_, (double)(tol));   \
-	} while (0)
-
-/* x = off + a (1 + m sin(2 pi fm t)) e^(-decay t) (sin(2 pi f t + ph) + h2 sin(4 pi f t + 0.3))
- * plus a deterministic pseudo-noise of amplitude nz. */
+/* sig = the signal of signal_util.h's sig_synth over N samples at FS. */
 static void synth(double off, double a, double f, double ph, double h2, double m, double fm,
 		  double decay, double nz)
 {
-	uint32_t r = 12345;
-	for (int i = 0; i < N; i++) {
-		double t = i / FS;
-		double env = a * (1.0 + m * sin(2 * M_PI * fm * t)) * exp(-decay * t);
-		r = r * 1664525u + 1013904223u;
-		double u = (double)(r >> 8) / 16777216.0 - 0.5;
-		sig[i] = off + env * sin(2 * M_PI * f * t + ph) +
-			 env * h2 * sin(4 * M_PI * f * t + 0.3) + nz * u;
-	}
+	sig_synth(sig, N, FS, off, a, f, ph, h2, m, fm, decay, nz);
 }
 
 /* Run the online measures over sig and the offline analysis beside them. */

@@ -7,26 +7,16 @@
 #include <cmocka.h>
 
 #include "observer/waveform.h"
+#include "tests/unit/signal_util.h"
 
 #define FS 2000.0
 #define N  4000 /* 2 s */
 static double sig[N], work[N];
 
-#define assert_near(a, b, tol)                                                                     \
-	do {                                                                                       \
-		double a_ = (a), b_ = (b);                                                         \
-		if (!(fabs(a_ - b_) <= (tol)))                                                     \
-			fail_msg("%s = %.6g, expected %.6g +- %.3g", #a, a_, b_, (double)(tol));   \
-	} while (0)
-
-/* x = off + a (1 + m sin(2 pi fm t)) sin(2 pi f t) + a h2 sin(4 pi f t + 0.3) */
+/* sig = off + a (1 + m sin(2 pi fm t)) e^(-decay t) (sin(2 pi f t) + h2 sin(4 pi f t + 0.3)) */
 static void synth(double off, double a, double f, double h2, double m, double fm, double decay)
 {
-	for (int i = 0; i < N; i++) {
-		double t = i / FS;
-		double env = a * (1.0 + m * sin(2 * M_PI * fm * t)) * exp(-decay * t);
-		sig[i] = off + env * sin(2 * M_PI * f * t) + env * h2 * sin(4 * M_PI * f * t + 0.3);
-	}
+	sig_synth(sig, N, FS, off, a, f, 0.0, h2, m, fm, decay, 0.0);
 }
 
 static void analyse(struct wave_result *r)
