@@ -897,6 +897,20 @@ static int check_control(const struct vibro_config *c, const struct blame *b)
 	return CONFIG_OK;
 }
 
+static int check_hold(const struct vibro_config *c, const struct blame *b)
+{
+	/* A zero gain would make the PI's integral gain infinite (hold_tune). */
+	if (c->hold.freq_gain_hz_pa == 0)
+		return conflict(b, c, "hold", "freq_gain_hz_pa", NULL, NULL,
+				"freq_gain_hz_pa = 0: the hold loop is tuned as 1/gain; give "
+				"df/dp measured on your rig (negative if the frequency falls)");
+	if (c->hold.amp_gain_m_pa == 0)
+		return conflict(b, c, "hold", "amp_gain_m_pa", NULL, NULL,
+				"amp_gain_m_pa = 0: the hold loop is tuned as 1/gain; give dA/dp "
+				"measured on your rig");
+	return CONFIG_OK;
+}
+
 static int check_program(const struct vibro_config *c, const struct blame *b)
 {
 	char why[240];
@@ -932,6 +946,8 @@ static int validate(const struct vibro_config *c, const struct blame *b)
 		rc = check_supplies(c, b);
 	if (!rc)
 		rc = check_control(c, b);
+	if (!rc)
+		rc = check_hold(c, b);
 	if (!rc)
 		rc = check_program(c, b);
 	return rc;

@@ -107,7 +107,19 @@ struct vibro_config {
 		uint8_t default_law;	  /* enum proto_law used when a command says DEFAULT */
 		double ramp_pa_s;	  /* set point ramp rate between modes */
 		double confirm_timeout_s; /* time to confirm the target regime */
+		double regime_lost_s;	  /* a confirmed regime contradicted this long */
 	} modes;
+	/* [hold]: the outer loop that holds a frequency or amplitude target in
+	 * autovibration (daemon/core/hold.h) by one offset on both supplies. */
+	struct {
+		double band_frac;	       /* supplies within goal * (1 +- band_frac) */
+		double freq_gain_hz_pa;	       /* df/dp of the rig at the regime (either sign) */
+		double amp_gain_m_pa;	       /* dA/dp of the rig at the regime (either sign) */
+		double tau_s;		       /* closed-loop time constant */
+		double kp_frac;		       /* proportional part, fraction of 1/gain */
+		double rate_pa_s;	       /* largest move of the offset per second */
+		double freq_tol_hz, amp_tol_m; /* |error| below: settled */
+	} hold;
 	struct {
 		struct config_step step[CONFIG_MAX_STEPS];
 		unsigned n_steps;

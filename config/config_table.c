@@ -199,6 +199,38 @@ static const struct config_key config_key_table[] = {
 	{ "modes", "confirm_timeout_s", CONFIG_T_F64, "s", 8, NULL, 0.1, 600,
 	  "time after a ramp for the observer to confirm the regime (then retry once, then FAULT)",
 	  OFF(modes.confirm_timeout_s), 0 },
+	{ "modes", "regime_lost_s", CONFIG_T_F64, "s", 3, NULL, 0.2, 600,
+	  "a confirmed regime that the observer contradicts this long is confirmed once more, "
+	  "then FAULT",
+	  OFF(modes.regime_lost_s), 0 },
+
+	/* [hold]: gains of the default (calibrated row-1) rig, measured on the
+	 * model by tests/unit/test_hold_model.c (it prints them): dA/dp = 6e-8
+	 * m/Pa at the harmonic 60/100 kPa; df/dp = -7e-6 Hz/Pa around 120/160
+	 * kPa.  At the paper's 60/100 kPa the frequency sits on a flat top (0.1
+	 * Hz over the +-25 % band): a frequency target needs the harmonic
+	 * supplies on the slope and a wider band (docs/modes.md). */
+	{ "hold", "band_frac", CONFIG_T_F64, "", 0.25, NULL, 0, 0.95,
+	  "the hold keeps each supply within its regime value * (1 +- band_frac)",
+	  OFF(hold.band_frac), 0 },
+	{ "hold", "freq_gain_hz_pa", CONFIG_T_F64, "Hz/Pa", -7e-6, NULL, -1e-3, 1e-3,
+	  "df/dp of the rig at the autovibration supplies (either sign, not 0; vibro-plant run)",
+	  OFF(hold.freq_gain_hz_pa), 0 },
+	{ "hold", "amp_gain_m_pa", CONFIG_T_F64, "m/Pa", 6e-8, NULL, -1e-3, 1e-3,
+	  "dA/dp of the working body at the autovibration supplies (either sign, not 0)",
+	  OFF(hold.amp_gain_m_pa), 0 },
+	{ "hold", "tau_s", CONFIG_T_F64, "s", 3, NULL, 0.5, 600,
+	  "closed-loop time constant; keep it many vibration periods and measures long",
+	  OFF(hold.tau_s), 0 },
+	{ "hold", "kp_frac", CONFIG_T_F64, "", 0.3, NULL, 0, 1,
+	  "proportional gain as a fraction of 1/gain (below 1: a measure's delay cannot ring)",
+	  OFF(hold.kp_frac), 0 },
+	{ "hold", "rate_pa_s", CONFIG_T_F64, "Pa/s", 20 * KPA, NULL, 100, P_MAX,
+	  "largest move of the supplies per second while holding", OFF(hold.rate_pa_s), 0 },
+	{ "hold", "freq_tol_hz", CONFIG_T_F64, "Hz", 0.05, NULL, 0, 100,
+	  "a frequency error below this counts as settled", OFF(hold.freq_tol_hz), 0 },
+	{ "hold", "amp_tol_m", CONFIG_T_F64, "m", 1e-4, NULL, 0, 0.05,
+	  "an amplitude error below this counts as settled", OFF(hold.amp_tol_m), 0 },
 
 	/* [program] */
 	{ "program", "step", CONFIG_T_STEP, "", 0, NULL, 0, 0,
@@ -214,7 +246,7 @@ static const struct config_key config_key_table[] = {
 #define NKEYS (sizeof(config_key_table) / sizeof(config_key_table[0]))
 
 const char *const config_sections[] = { "can", "nodes", "control", "realtime", "limits",
-					"rig", "modes", "program", NULL };
+					"rig", "modes", "hold",	   "program",  NULL };
 
 size_t config_key_count(void)
 {

@@ -46,6 +46,7 @@ static const char *const section_doc[] = {
 	"the rig: model parameters (paper Eq. 1-9), SI units, the keys of vibro-plant --set",
 	"supply pressures of each mode (gauge Pa; idle is always 0) and transitions; "
 	"defaults from the paper: check them with vibro-plant map for your rig",
+	"holding a frequency or amplitude target in autovibration (one offset on both supplies)",
 	"a program of mode steps, run at start (autostart) or on command",
 };
 

@@ -102,6 +102,15 @@ static void core_cfg_from(const struct vibro_config *vc, struct core_cfg *cc)
 		cc->mode.overpressure_pa[k] = vc->limits.overpressure_pa[k];
 	cc->mode.track_tol_pa = vc->limits.track_tol_pa;
 	cc->mode.track_time_s = vc->limits.track_time_s;
+	cc->mode.band_frac = vc->hold.band_frac;
+	cc->mode.lost_s = vc->modes.regime_lost_s;
+	cc->hold.freq_gain_hz_pa = vc->hold.freq_gain_hz_pa;
+	cc->hold.amp_gain_m_pa = vc->hold.amp_gain_m_pa;
+	cc->hold.tau_s = vc->hold.tau_s;
+	cc->hold.kp_frac = vc->hold.kp_frac;
+	cc->hold.rate_pa_s = vc->hold.rate_pa_s;
+	cc->hold.freq_tol_hz = vc->hold.freq_tol_hz;
+	cc->hold.amp_tol_m = vc->hold.amp_tol_m;
 	cc->est.rig = vc->rig;
 	cc->est.fs = vc->control.adc_rate_hz;
 	cc->est.chan_elem[0] = vc->control.accel_channel[0];

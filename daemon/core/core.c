@@ -31,14 +31,10 @@ void core_cfg_default(struct core_cfg *cfg)
 	cfg->restart_hold_s = 0.5;
 	mode_cfg_default(&cfg->mode);
 	est_cfg_default(&cfg->est);
-	/* Hold loop: plant gains of the default (calibrated row-1) rig around
-	 * the harmonic supplies 60/100 kPa.  Frequency from `vibro-plant map
-	 * --p1 1.5:1.9:5 --p2 1.9:2.1:2`: about 0.1 Hz per 40 kPa (2.5e-6
-	 * Hz/Pa).  Amplitude of the working body measured on the model by
-	 * tests/unit/test_hold_model.c with both supplies moved together:
-	 * 6e-8 m/Pa.  tau 3 s: a dozen measures per time constant, far below
-	 * the 16 Hz of the vibration. */
-	cfg->hold.freq_gain_hz_pa = 2.5e-6;
+	/* Hold loop: the [hold] defaults of config/config_table.c, where they
+	 * are explained (the daemon takes them from there; these serve the
+	 * core's unit tests and must agree, test_config checks it). */
+	cfg->hold.freq_gain_hz_pa = -7e-6;
 	cfg->hold.amp_gain_m_pa = 6e-8;
 	cfg->hold.tau_s = 3.0;
 	cfg->hold.kp_frac = 0.3;
@@ -761,8 +757,16 @@ void core_on_measures(struct core *c, const struct mode_measures *ms, double t,
 	if (c->phase == CORE_PH_STOPPING || c->phase == CORE_PH_STOPPED)
 		return;
 	struct mode_result r = { 0 };
+	bool was_holding = mode_holding(&c->mm);
 	mode_on_measures(&c->mm, ms, t, &r);
 	take(c, &r, out);
+	/* The regime was lost (mode.h): the machine dropped the offset, so the
+	 * loop restarts from it when the regime is confirmed again, instead of
+	 * jumping back to the offset that was in place when it went. */
+	if (was_holding && !mode_holding(&c->mm)) {
+		c->hold.integ = c->hold.u = c->mm.offset_pa;
+		c->hold.have_t = false;
+	}
 	if (r.fault || c->tgt_kind == CORE_TGT_NONE || !mode_holding(&c->mm) || !ms->valid)
 		return;
 	/* The outer loop runs on measures only: its rate is the observer's

@@ -196,6 +196,7 @@ static void a_confirm_start(struct mode *m, struct mode_result *r)
 static void a_settle(struct mode *m, struct mode_result *r)
 {
 	m->pstate = PROTO_STATE_CONFIRMED;
+	m->lost = false;
 	why(r, "%s confirmed %.2f s after the ramp (attempt %u)", mode_state_name(m->target),
 	    m->t - m->t_confirm + (m->attempt - 1) * m->cfg.confirm_timeout_s, m->attempt);
 }
@@ -211,6 +212,29 @@ static void a_retry(struct mode *m, struct mode_result *r)
 	r->sp_changed = true;
 	why(r, "%s not confirmed within %.1f s: set points re-applied, retrying once",
 	    mode_state_name(m->target), m->cfg.confirm_timeout_s);
+}
+
+/* The regime of a held mode is gone: treat it as a failed first attempt.
+ * The configured supplies are the ones known to give the regime, so they
+ * are re-applied (a hold offset is dropped) and the measures get one more
+ * confirm_timeout_s before CONFIRM_TIMEOUT. */
+static void a_lost(struct mode *m, struct mode_result *r)
+{
+	uint8_t want = mode_regime_of(m->target, m->law);
+	why(r,
+	    "%s lost: the measures show %s instead of %s for %.1f s; supplies re-applied, "
+	    "waiting %.1f s for it to come back (RETRYING)",
+	    mode_state_name(m->target), mode_regime_name(m->seen_rg), mode_regime_name(want),
+	    m->t - m->lost_t0, m->cfg.confirm_timeout_s);
+	m->attempt = 2;
+	m->t_confirm = m->t;
+	m->pstate = PROTO_STATE_RETRYING;
+	m->match_n = 0;
+	m->lost = false;
+	m->offset_pa = 0.0;
+	for (int k = 0; k < 2; k++)
+		m->sp_pa[k] = m->goal_pa[k];
+	r->sp_changed = true;
 }
 
 static void a_raise_confirm(struct mode *m, struct mode_result *r)
@@ -285,6 +309,9 @@ const struct mode_row mode_table[] = {
 	  A(a_retry), "first timeout: re-apply the set points, wait once more (RETRYING)" },
 	{ BIT(MODE_S_CONFIRMING), MODE_EV_TIMEOUT, ALWAYS, MODE_TO_SAME, A(a_raise_confirm),
 	  "second timeout: report CONFIRM_TIMEOUT with the regime seen (the caller faults)" },
+	{ HELD & ~BIT(MODE_S_IDLE), MODE_EV_LOST, ALWAYS, MODE_S_CONFIRMING, A(a_lost),
+	  "a confirmed regime contradicted by the measures for lost_s: supplies re-applied, "
+	  "confirm once more (RETRYING), else CONFIRM_TIMEOUT" },
 	{ LIVE | BIT(MODE_S_FAULT), MODE_EV_FAULT, ALWAYS, MODE_S_FAULT, A(a_safe),
 	  "any fault: both set points 0 and vent, in the same call" },
 	{ BIT(MODE_S_FAULT), MODE_EV_RESET, G(g_reset_ok), MODE_S_IDLE, A(a_reset),
@@ -330,13 +357,14 @@ void mode_cfg_default(struct mode_cfg *cfg)
 	cfg->track_tol_pa = 20e3;
 	cfg->track_time_s = 1.0;
 	cfg->band_frac = 0.25;
+	cfg->lost_s = 3.0;
 }
 
 int mode_init(struct mode *m, const struct mode_cfg *cfg, double t)
 {
 	if (!m || !cfg || !(cfg->ramp_pa_s > 0) || !(cfg->confirm_timeout_s > 0) ||
 	    cfg->confirm_n == 0 || !(cfg->track_time_s > 0) || !(cfg->track_tol_pa > 0) ||
-	    !(cfg->band_frac >= 0 && cfg->band_frac < 1) ||
+	    !(cfg->band_frac >= 0 && cfg->band_frac < 1) || !(cfg->lost_s > 0) ||
 	    (cfg->default_law != PROTO_LAW_HARMONIC && cfg->default_law != PROTO_LAW_NON_HARMONIC))
 		return -EINVAL;
 	memset(m, 0, sizeof(*m));
@@ -462,6 +490,28 @@ void mode_tick(struct mode *m, const struct mode_regs *regs, double t, struct mo
 	track_monitor(m, regs, r);
 }
 
+/* A confirmed mode (IDLE has its own check, the regulators' vent) is
+ * watched by every valid measure: one that shows the target's regime clears
+ * the watch, one that does not starts or continues it.  Invalid measures
+ * neither clear nor extend it: the observer re-converging is not a loss. */
+static void watch_held(struct mode *m, const struct mode_measures *ms, struct mode_result *r)
+{
+	uint8_t want = mode_regime_of(m->target, m->law);
+	if (m->st > MODE_S_AIR_CUSHION_HIGH || m->st == MODE_S_IDLE || want == MODE_RG_UNKNOWN ||
+	    !ms->valid || ms->observer_fault)
+		return;
+	if (ms->regime == want) {
+		m->lost = false;
+		return;
+	}
+	if (!m->lost) {
+		m->lost = true;
+		m->lost_t0 = m->t;
+	}
+	if (m->t - m->lost_t0 >= m->cfg.lost_s)
+		dispatch(m, MODE_EV_LOST, r);
+}
+
 void mode_on_measures(struct mode *m, const struct mode_measures *ms, double t,
 		      struct mode_result *r)
 {
@@ -484,8 +534,10 @@ void mode_on_measures(struct mode *m, const struct mode_measures *ms, double t,
 			    "= %.1f kPa",
 			    k + 1, ms->pk_pa[k] / 1e3, k + 1, m->cfg.overpressure_pa[k] / 1e3);
 		}
-	if (m->st != MODE_S_CONFIRMING)
+	if (m->st != MODE_S_CONFIRMING) {
+		watch_held(m, ms, r);
 		return;
+	}
 	if (ms->valid && !ms->observer_fault && ms->regime == mode_regime_of(m->target, m->law)) {
 		if (++m->match_n >= m->cfg.confirm_n)
 			dispatch(m, MODE_EV_CONFIRMED, r);
@@ -581,7 +633,7 @@ const char *mode_state_name(uint8_t st)
 const char *mode_event_name(uint8_t ev)
 {
 	static const char *const n[MODE_EV_COUNT] = { "SET",	 "RESET", "RAMP_DONE", "CONFIRMED",
-						      "TIMEOUT", "FAULT", "STOP" };
+						      "TIMEOUT", "FAULT", "STOP",      "LOST" };
 	return ev < MODE_EV_COUNT ? n[ev] : "?";
 }
 

@@ -20,7 +20,11 @@
  * the command's overrides), then waits for the observer's measures to show
  * the target regime (confirm_n consecutive matching measures) within
  * confirm_timeout_s; if not, it retries once (re-applies the set points and
- * waits again), then reports PROTO_FAULT_CONFIRM_TIMEOUT.  Without measures
+ * waits again), then reports PROTO_FAULT_CONFIRM_TIMEOUT.  A confirmed mode
+ * stays watched: valid measures that show another regime for lost_s (LOST)
+ * put it back into confirmation as a retry (configured supplies re-applied,
+ * hold offset dropped), so a regime that does not come back within
+ * confirm_timeout_s ends in CONFIRM_TIMEOUT as well.  Without measures
  * (observer not running) every transition except to IDLE therefore ends in
  * FAULT after 2 x confirm_timeout_s: that is deliberate, the daemon never
  * claims a regime it has not seen.  IDLE is also confirmed by both
@@ -60,6 +64,7 @@ enum mode_event {
 	MODE_EV_TIMEOUT,   /* confirm_timeout_s passed without confirmation (mode_tick) */
 	MODE_EV_FAULT,	   /* any fault: the caller raised it */
 	MODE_EV_STOP,	   /* safe stop (SIGTERM) */
+	MODE_EV_LOST,	   /* a held mode's regime gone for lost_s (mode_on_measures) */
 	MODE_EV_COUNT,
 };
 
@@ -110,6 +115,7 @@ struct mode_cfg {
 	double overpressure_pa[2];	     /* estimated P_k above: OVERPRESSURE */
 	double track_tol_pa, track_time_s;   /* regulator not following: TRACK_REG */
 	double band_frac;		     /* hold band: supply * (1 +- band_frac) */
+	double lost_s; /* a held regime the measures contradict this long: LOST */
 };
 
 /* A command as the table sees it. */
@@ -155,6 +161,8 @@ struct mode {
 	unsigned seen_n;	    /* measures received so far */
 	bool seen_valid;	    /* ... the last one was valid */
 	uint8_t seen_rg;	    /* ... and showed this regime */
+	bool lost;		    /* a held mode's regime is contradicted ... */
+	double lost_t0;		    /* ... since */
 	const struct mode_cmd *cmd; /* the command during mode_event(SET) only */
 	bool reset_ok;		    /* for RESET: the caller says the nodes are back */
 };

@@ -15,6 +15,7 @@
 
 #include "config/config.h"
 #include "config/config_impl.h"
+#include "daemon/core/core.h"
 
 #define NAME "t.conf"
 
@@ -142,6 +143,29 @@ static void test_table_defaults_match_struct(void **state)
 	}
 }
 
+/* The core's own defaults (core_cfg_default, used by its unit tests) agree
+ * with the [hold] defaults the daemon takes from this table: one value per
+ * fact, even where two structs carry it. */
+static void test_hold_defaults_agree_with_the_core(void **state)
+{
+	(void)state;
+	struct vibro_config c;
+	config_defaults(&c);
+	struct core_cfg cc;
+	core_cfg_default(&cc);
+	assert_true(c.hold.band_frac == cc.mode.band_frac);
+	assert_true(c.modes.regime_lost_s == cc.mode.lost_s);
+	assert_true(c.hold.freq_gain_hz_pa == cc.hold.freq_gain_hz_pa);
+	assert_true(c.hold.amp_gain_m_pa == cc.hold.amp_gain_m_pa);
+	assert_true(c.hold.tau_s == cc.hold.tau_s);
+	assert_true(c.hold.kp_frac == cc.hold.kp_frac);
+	assert_true(c.hold.rate_pa_s == cc.hold.rate_pa_s);
+	assert_true(c.hold.freq_tol_hz == cc.hold.freq_tol_hz);
+	assert_true(c.hold.amp_tol_m == cc.hold.amp_tol_m);
+	expect_error("[hold]\nfreq_gain_hz_pa = 0\n", CONFIG_E_CONFLICT, NAME ":2",
+		     "freq_gain_hz_pa");
+}
+
 static void test_empty_file_gives_defaults(void **state)
 {
 	(void)state;
@@ -182,6 +206,9 @@ static const char *special_value(const struct config_key *k, const char **extra)
 	}
 	if (k->type == CONFIG_T_IFNAME)
 		return "can1";
+	/* Gains may have either sign but not be 0, the middle of their range. */
+	if (strcmp(k->key, "freq_gain_hz_pa") == 0 || strcmp(k->key, "amp_gain_m_pa") == 0)
+		return "-2.5e-06";
 	return NULL;
 }
 
@@ -703,6 +730,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_defaults_valid_and_as_documented),
 		cmocka_unit_test(test_table_defaults_match_struct),
+		cmocka_unit_test(test_hold_defaults_agree_with_the_core),
 		cmocka_unit_test(test_empty_file_gives_defaults),
 		cmocka_unit_test(test_every_key_parses),
 		cmocka_unit_test(test_keys_land_in_their_fields),

@@ -138,6 +138,9 @@ static struct expect expected(uint8_t st, enum mode_event e)
 		return (struct expect){ st == MODE_S_STOPPING ? SAME : MODE_S_FAULT, NOREP };
 	case MODE_EV_STOP:
 		return (struct expect){ st == MODE_S_STOPPING ? IGN : MODE_S_STOPPING, NOREP };
+	case MODE_EV_LOST: /* IDLE has no regime to lose: its vent check covers it */
+		return (struct expect){ held && st != MODE_S_IDLE ? MODE_S_CONFIRMING : IGN,
+					NOREP };
 	default:
 		return (struct expect){ IGN, NOREP };
 	}
@@ -343,6 +346,69 @@ static void test_no_measures_retry_then_confirm_timeout(void **state)
 	assert_non_null(strstr(r.why, "rest"));
 }
 
+/* Advances time by dt and hands in one valid measure showing regime. */
+static void measure_at(struct mode *m, double dt, uint8_t regime, bool valid, struct mode_result *r)
+{
+	struct mode_measures ms = { .valid = valid, .regime = regime };
+	memset(r, 0, sizeof(*r));
+	r->row = -1;
+	mode_on_measures(m, &ms, m->t + dt, r);
+	if (r->row >= 0 && r->row < 64)
+		row_hits[r->row]++;
+}
+
+/* A confirmed regime that the measures contradict for lost_s goes back to
+ * confirmation as a retry; shorter dips, invalid measures and IDLE do not. */
+static void test_lost_regime_retried_then_confirm_timeout(void **state)
+{
+	(void)state;
+	struct mode m;
+	struct mode_result r;
+	reach(&m, MODE_S_AUTOVIBRATION);
+	assert_int_equal(m.pstate, PROTO_STATE_CONFIRMED);
+	assert_int_equal(mode_set_offset(&m, 10e3, &r), 0);
+	/* 2.9 s of air cushion, then harmonic again: no loss (lost_s 3 s) */
+	for (int i = 0; i < 29; i++)
+		measure_at(&m, 0.1, MODE_RG_AIR_CUSHION, true, &r);
+	measure_at(&m, 0.1, MODE_RG_HARMONIC, true, &r);
+	assert_int_equal(m.st, MODE_S_AUTOVIBRATION);
+	/* invalid measures showing rest for 5 s: not judged */
+	for (int i = 0; i < 50; i++)
+		measure_at(&m, 0.1, MODE_RG_REST, false, &r);
+	assert_int_equal(m.st, MODE_S_AUTOVIBRATION);
+	/* 3 s of valid air cushion: lost (the 31st or 32nd measure, 0.1 s apart) */
+	int n = 0;
+	while (n < 40 && m.st == MODE_S_AUTOVIBRATION) {
+		measure_at(&m, 0.1, MODE_RG_AIR_CUSHION, true, &r);
+		n++;
+	}
+	assert_in_range(n, 31, 32);
+	assert_int_equal(m.st, MODE_S_CONFIRMING);
+	assert_int_equal(m.pstate, PROTO_STATE_RETRYING);
+	assert_int_equal(m.attempt, 2u);
+	assert_true(m.offset_pa == 0 && m.sp_pa[0] == m.goal_pa[0] && m.sp_pa[1] == m.goal_pa[1]);
+	assert_int_equal(r.fault, 0);
+	/* it does not come back: CONFIRM_TIMEOUT names what was seen */
+	tick(&m, 3.1, NULL, &r);
+	assert_int_equal(r.fault, PROTO_FAULT_CONFIRM_TIMEOUT);
+	assert_non_null(strstr(r.why, "air_cushion"));
+	/* ... or it does: confirmed again, watched again */
+	reach(&m, MODE_S_AIR_CUSHION_HIGH);
+	for (int i = 0; i < 32 && m.st == MODE_S_AIR_CUSHION_HIGH; i++)
+		measure_at(&m, 0.1, MODE_RG_HARMONIC, true, &r);
+	assert_int_equal(m.st, MODE_S_CONFIRMING);
+	assert_non_null(strstr(r.why, "lost"));
+	measure_at(&m, 0.1, MODE_RG_AIR_CUSHION, true, &r);
+	measure_at(&m, 0.1, MODE_RG_AIR_CUSHION, true, &r);
+	assert_int_equal(m.st, MODE_S_AIR_CUSHION_HIGH);
+	assert_int_equal(m.pstate, PROTO_STATE_CONFIRMED);
+	/* IDLE: motion measures never make it "lost" */
+	reach(&m, MODE_S_IDLE);
+	for (int i = 0; i < 60; i++)
+		measure_at(&m, 0.1, MODE_RG_HARMONIC, true, &r);
+	assert_int_equal(m.st, MODE_S_IDLE);
+}
+
 static void test_idle_confirmed_by_vented_regulators(void **state)
 {
 	(void)state;
@@ -457,6 +523,9 @@ static void test_init_rejects_bad_config(void **state)
 	assert_int_equal(mode_init(&m, &c, 0), -EINVAL);
 	c = cfg_default();
 	c.band_frac = 1.0;
+	assert_int_equal(mode_init(&m, &c, 0), -EINVAL);
+	c = cfg_default();
+	c.lost_s = 0;
 	assert_int_equal(mode_init(&m, &c, 0), -EINVAL);
 }
 
@@ -624,6 +693,7 @@ int main(int argc, char **argv)
 		cmocka_unit_test(test_ramp_moves_at_configured_rate),
 		cmocka_unit_test(test_confirmation_needs_consecutive_matching_measures),
 		cmocka_unit_test(test_no_measures_retry_then_confirm_timeout),
+		cmocka_unit_test(test_lost_regime_retried_then_confirm_timeout),
 		cmocka_unit_test(test_idle_confirmed_by_vented_regulators),
 		cmocka_unit_test(test_tracking_monitor),
 		cmocka_unit_test(test_overpressure_and_observer_faults),
