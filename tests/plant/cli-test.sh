@@ -1,5 +1,5 @@
 #!/bin/sh
-# cli-test.sh — black-box checks of vibro-plant run/map/params (issue 7 item 5).
+# cli-test.sh — black-box checks of vibro-plant run/map/params/analyse (issue 7 item 5).
 # Usage: B=build-model sh tests/plant/cli-test.sh    (exit 0 = all passed)
 set -u
 B=${B:-build}
@@ -44,5 +44,23 @@ expect_rc 0 "map 3x3" "$P" map --p1 1:2:3 --p2 1:2:3 --duration 0.3 --out "$T/ma
 expect_rc 2 "map bad grid" "$P" map --p1 1:2 --p2 1:2:3
 expect_rc 0 "params --markdown" "$P" params --markdown
 grep -q '^| c3 | N/m |' "$T/out" && ok "params table has c3" || bad "params table"
+# analyse judges a trace window with the classifier run uses: on the last
+# 2 s of a 4 s run it must give run's own verdict (law and frequency); without
+# the link the two elements differ (18.5 and 15.1 Hz), so a mixed-up column shows.
+expect_rc 0 "run --trace 4 s" "$P" run --duration 4 --no-link --json --trace "$T/a.csv"
+cp "$T/out" "$T/run.json"
+expect_rc 0 "analyse --json" "$P" analyse "$T/a.csv" --from 2 --to 4 --json
+if python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); a=json.load(open(sys.argv[2]))
+for c in ("chamber1","chamber2"):
+    assert a[c]["law"]==r[c]["law"], (c, a[c]["law"], r[c]["law"])
+    assert abs(a[c]["f_hz"]-r[c]["f_hz"]) < 0.01*r[c]["f_hz"], (c, a[c]["f_hz"], r[c]["f_hz"])
+    assert "thd" in a[c] and "am" in a[c]' "$T/run.json" "$T/out"; then
+	ok "analyse agrees with run on the same motion"
+else
+	bad "analyse vs run: $(cat "$T/out") / $(cat "$T/run.json")"
+fi
+expect_rc 2 "analyse a window the trace does not cover" "$P" analyse "$T/a.csv" --from 3 --to 8
+grep -q "must cover" "$T/err" && ok "uncovered window explained" || bad "window message: $(cat "$T/err")"
+expect_rc 2 "analyse without a window" "$P" analyse "$T/a.csv"
 echo "cli-test: $fails failed"
 [ "$fails" -eq 0 ]

@@ -18,6 +18,7 @@ static void plant_usage(FILE *out)
 		     "  calib   the model against Table 1 rows 1-4 of the paper\n"
 		     "  fit     reproducible calibration search\n"
 		     "  bench   speed of the real-time integrator\n"
+		     "  analyse law of each element over a window of a --trace file\n"
 		     "  --help, --version\n");
 }
 
@@ -48,6 +49,8 @@ int main(int argc, char **argv)
 		return plant_calib_main(argc - 1, argv + 1);
 	if (strcmp(cmd, "fit") == 0)
 		return plant_fit_main(argc - 1, argv + 1);
+	if (strcmp(cmd, "analyse") == 0)
+		return plant_analyse_main(argc - 1, argv + 1);
 	if (strcmp(cmd, "bench") == 0)
 		return plant_bench_main(argc - 1, argv + 1);
 	fprintf(stderr, "vibro-plant: unknown command '%s'; try vibro-plant --help\n", cmd);
