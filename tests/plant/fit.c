@@ -292,12 +292,103 @@ static int fit_preload_grid(const struct model_params *base, int n, uint64_t see
 	return 0;
 }
 
+/* --build-scan N: the rig given by --set (geometry, masses, supplies of a
+ * Section 4.4 law), with N chamber-1 builds drawn at random: face radius
+ * rk1, displacing radius ra1, throttle radius r1 and preload lt1 of element
+ * 1, preload lt2 of element 2 (Section 4.4 gives none of them), and with
+ * --mtot M the split m1 + m2 = M.  The shared constants stay those of the
+ * rig, so Table 1 is unaffected (printed once).  Each set runs 4 s with the
+ * link; a set whose element 2 (the working body) is non-harmonic or
+ * pulsating is run again over 8 s and without the link (independent
+ * frequencies) and printed.  With --spread S the builds (and m1) are drawn
+ * within a factor 1 +- S of the values given by --set instead: how robust a
+ * law is to the build.  docs/model.md, Section 7.2. */
+struct build_dim {
+	const char *key;
+	double lo, hi;
+};
+static const struct build_dim build_dims[] = {
+	{ "rk1", 0.020, 0.040 }, { "ra1", 0.010, 0.030 }, { "r1", 0.0008, 0.003 },
+	{ "lt1", 0.0, 0.040 },	 { "lt2", 0.0, 0.025 },
+};
+#define NBUILD (int)(sizeof(build_dims) / sizeof(build_dims[0]))
+
+static int fit_build_scan(const struct plant_rig *rig, int n, uint64_t seed, double mtot,
+			  double spread)
+{
+	struct calib_result res;
+	int nok = 0, count[WAVE_PULSATING + 1] = { 0 }, kept_nh = 0, kept_pu = 0;
+	double u[MODEL_NU];
+	if (plant_calib_eval(&rig->p, INTEG_RK4, CALIB_DURATION, &res) == 0)
+		plant_calib_cost(&res, &nok);
+	printf("shared constants of the rig: Table 1 %d/16\n", nok);
+	plant_rig_supply(rig, u);
+	for (int s = 0; s < n; s++) {
+		struct model_params p = rig->p;
+		double v[NBUILD + 1];
+		for (int d = 0; d < NBUILD; d++) {
+			double u01 = fit_uniform(&seed);
+			if (spread > 0.0) {
+				model_param_get(&rig->p, build_dims[d].key, &v[d]);
+				v[d] *= 1.0 + spread * (2.0 * u01 - 1.0);
+			} else
+				v[d] =
+				    build_dims[d].lo + u01 * (build_dims[d].hi - build_dims[d].lo);
+			model_param_set(&p, build_dims[d].key, v[d]);
+		}
+		v[NBUILD] = p.ch[0].m;
+		if (mtot > 0.0 && spread > 0.0) {
+			v[NBUILD] *= 1.0 + spread * (2.0 * fit_uniform(&seed) - 1.0);
+			p.ch[0].m = v[NBUILD];
+			p.ch[1].m = mtot - v[NBUILD];
+		} else if (mtot > 0.0) {
+			/* The stand's element 1 weighs 83 g (Section 3); at most half
+			 * the total. */
+			v[NBUILD] = 0.083 + fit_uniform(&seed) * (0.5 * mtot - 0.083);
+			p.ch[0].m = v[NBUILD];
+			p.ch[1].m = mtot - v[NBUILD];
+		}
+		struct wave_result w[2], l[2], f[2];
+		if (plant_measure(&p, u, 4.0, INTEG_RK4, w) < 0)
+			continue;
+		count[w[1].law]++;
+		if (w[1].law != WAVE_NON_HARMONIC && w[1].law != WAVE_PULSATING)
+			continue;
+		struct model_params q = p;
+		q.c3 = q.k3 = 0.0;
+		if (plant_measure(&p, u, 8.0, INTEG_RK4, l) < 0 ||
+		    plant_measure(&q, u, 4.0, INTEG_RK4, f) < 0)
+			continue;
+		int kept = l[1].law == w[1].law;
+		kept_nh += kept && w[1].law == WAVE_NON_HARMONIC;
+		kept_pu += kept && w[1].law == WAVE_PULSATING;
+		printf("set %d:", s);
+		for (int d = 0; d < NBUILD; d++)
+			printf(" --set %s=%.5g", build_dims[d].key, v[d]);
+		if (mtot > 0.0)
+			printf(" --set m1=%.5g --set m2=%.5g", v[NBUILD], mtot - v[NBUILD]);
+		printf("\n  4 s: element 2 %s f %.2f Hz A %.2f mm THD %.2f AM %.2f, element 1 %s; "
+		       "8 s: element 2 %s THD %.2f AM %.2f%s; alone f1 %.1f (%s) f2 %.1f Hz (%s)\n",
+		       wave_law_name(w[1].law), w[1].f, w[1].a * 1e3, w[1].thd, w[1].am,
+		       wave_law_name(w[0].law), wave_law_name(l[1].law), l[1].thd, l[1].am,
+		       kept ? "" : " (not kept)", f[0].f_raw, wave_law_name(f[0].law), f[1].f_raw,
+		       wave_law_name(f[1].law));
+	}
+	printf("build scan: %d sets; element 2 after 4 s: idle %d, air cushion %d, harmonic %d, "
+	       "non-harmonic %d, pulsating %d; the same law after 8 s: non-harmonic %d, "
+	       "pulsating %d\n",
+	       n, count[WAVE_IDLE], count[WAVE_AIR_CUSHION], count[WAVE_HARMONIC],
+	       count[WAVE_NON_HARMONIC], count[WAVE_PULSATING], kept_nh, kept_pu);
+	return 0;
+}
+
 static int fit_usage(void)
 {
 	fprintf(stderr,
 		"usage: vibro-plant fit [--samples N] [--iter N] [--seed S] "
 		"[--laws] [--gauge] [--explore N]\n"
-		"                       [--preload-grid N [--sigma S] [--min-ok K]] [--set "
+		"                       [--preload-grid N [--sigma S] [--min-ok K]]\n"
+		"                       [--build-scan N [--mtot KG] [--spread S]] [--set "
 		"KEY=VALUE]...\n"
 		"  searches the shared constants against Table 1 rows 1-4 (docs/model.md)\n");
 	return 2;
@@ -306,8 +397,8 @@ static int fit_usage(void)
 int plant_fit_main(int argc, char **argv)
 {
 	struct plant_rig rig;
-	int samples = 200, iters = 150, explore = 0, pgrid = 0, min_ok = 14;
-	double sigma = 0.25;
+	int samples = 200, iters = 150, explore = 0, pgrid = 0, min_ok = 14, bscan = 0;
+	double sigma = 0.25, mtot = 0.0, spread = 0.0;
 	uint64_t seed = 7;
 	plant_rig_default(&rig);
 	for (int i = 1; i < argc; i++) {
@@ -329,6 +420,12 @@ int plant_fit_main(int argc, char **argv)
 			sigma = atof(argv[++i]);
 		else if (strcmp(argv[i], "--min-ok") == 0 && i + 1 < argc)
 			min_ok = atoi(argv[++i]);
+		else if (strcmp(argv[i], "--build-scan") == 0 && i + 1 < argc)
+			bscan = atoi(argv[++i]);
+		else if (strcmp(argv[i], "--mtot") == 0 && i + 1 < argc)
+			mtot = atof(argv[++i]);
+		else if (strcmp(argv[i], "--spread") == 0 && i + 1 < argc)
+			spread = atof(argv[++i]);
 		else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
 			if (plant_rig_set(&rig, argv[++i]) < 0)
 				return 2;
@@ -339,6 +436,8 @@ int plant_fit_main(int argc, char **argv)
 		return fit_explore(&rig.p, explore, seed);
 	if (pgrid > 0)
 		return fit_preload_grid(&rig.p, pgrid, seed, sigma, min_ok);
+	if (bscan > 0)
+		return fit_build_scan(&rig, bscan, seed, mtot, spread);
 	double best[NDIM], z[NDIM], fbest;
 	int nok;
 	/* Start from the current defaults, mapped into the cube. */
