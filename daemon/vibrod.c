@@ -588,16 +588,27 @@ struct replay {
 	struct log_limit bad_ll;
 };
 
-static void replay_row(struct replay *r, double t)
+/* The regime the observer classified (not on the bus: the status frames
+ * carry the mode, not the measured law), "unknown" while its measures are
+ * not valid. */
+static const char *replay_regime(const struct mode_measures *ms, int el)
+{
+	if (!ms->valid)
+		return mode_regime_name(MODE_RG_UNKNOWN);
+	return mode_regime_name(el < 0 ? ms->regime : ms->regime_el[el]);
+}
+
+static void replay_row(const struct core *c, struct replay *r, double t)
 {
 	if (!r->out)
 		return;
 	/* Absolute pressures, as in vibro-plant's --trace, so the two files
 	 * compare column by column. */
-	fprintf(r->out, "%.6f,%s,%u,%u,0x%08X,%.1f,%.1f,%.1f,%.1f,%.3f,%.3f,%.6g,%.6g\n", t - r->t0,
-		core_mode_name(r->sm.mode), r->sm.law, r->sm.state, r->sm.faults,
+	fprintf(r->out, "%.6f,%s,%u,%u,0x%08X,%.1f,%.1f,%.1f,%.1f,%.3f,%.3f,%.6g,%.6g,%s,%s,%s\n",
+		t - r->t0, core_mode_name(r->sm.mode), r->sm.law, r->sm.state, r->sm.faults,
 		r->sp.pk1_pa + 1e5, r->sp.pk2_pa + 1e5, r->sp.p1_set_pa, r->sp.p2_set_pa,
-		r->mo.f1_hz, r->mo.f2_hz, r->mo.a1_m, r->mo.a2_m);
+		r->mo.f1_hz, r->mo.f2_hz, r->mo.a1_m, r->mo.a2_m, replay_regime(&c->meas, -1),
+		replay_regime(&c->meas, 0), replay_regime(&c->meas, 1));
 	r->rows++;
 }
 
@@ -615,7 +626,7 @@ static void replay_apply(struct daemon *d, struct replay *r, struct core_out *ou
 		else if (ev.kind == PROTO_K_STATUS_MOTION)
 			r->mo = ev.u.status_motion;
 		else if (ev.kind == PROTO_K_STATUS_TRACK)
-			replay_row(r, t); /* the last frame of a status burst */
+			replay_row(&d->core, r, t); /* the last frame of a status burst */
 	}
 	for (unsigned i = 0; i < out->n_logs; i++)
 		log_msg((enum log_level)out->log[i].level, "replay t=%.4f s: %s", t - r->t0,
@@ -686,7 +697,7 @@ static int replay(struct daemon *d, const char *in_path, const char *out_path)
 	}
 	if (r.out)
 		fprintf(r.out, "t_s,mode,law,state,faults,pk1_pa,pk2_pa,p1_set_pa,p2_set_pa,"
-			       "f1_hz,f2_hz,a1_m,a2_m\n");
+			       "f1_hz,f2_hz,a1_m,a2_m,regime,regime1,regime2\n");
 	while (fgets(line, sizeof(line), r.in)) {
 		r.lines++;
 		line[strcspn(line, "\r\n")] = '\0';

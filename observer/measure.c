@@ -61,7 +61,7 @@ static void classify(struct meas_elem *e)
 		e->law = e->mean > l->lift_min ? WAVE_AIR_CUSHION : WAVE_IDLE;
 	else if (e->am > l->am_max)
 		e->law = WAVE_PULSATING;
-	else if (e->thd > l->thd_max)
+	else if (e->thd > l->thd_max || e->irr > MEAS_IRR_MAX)
 		e->law = WAVE_NON_HARMONIC;
 	else
 		e->law = WAVE_HARMONIC;
@@ -69,7 +69,8 @@ static void classify(struct meas_elem *e)
 
 /* Envelope over the cycles of the last MEAS_SPAN seconds, as wave_analyse
  * looks at the last half of its input: AM depth of two-cycle peak-to-peak
- * windows (as wave_am_depth), and sustained = the newest quarter-span's
+ * windows that rise and fall, not just trend (wave_envelope_depth, as wave_am_depth),
+ * and sustained = the newest quarter-span's
  * peak-to-peak against the quarter-span before it (wave_analyse's late and
  * early quarters). */
 static void envelope(struct meas_elem *e)
@@ -80,23 +81,32 @@ static void envelope(struct meas_elem *e)
 	if (nq > MEAS_NCYC / 2)
 		nq = MEAS_NCYC / 2;
 	unsigned n = e->nring < 2 * nq ? e->nring : 2 * nq;
-	double wmax = 0.0, wmin = INFINITY, older = 0.0, newer = 0.0;
+	double w[MEAS_NCYC], older = 0.0, newer = 0.0, pmin = INFINITY, pmax = 0.0;
+	unsigned nw = 0;
 	for (unsigned i = 0; i < n; i++) {
 		/* i = 0 is the oldest cycle of the span */
 		const struct meas_cycle *c = &e->ring[(e->head + MEAS_NCYC - n + i) % MEAS_NCYC];
 		if (i + 1 < n) {
 			const struct meas_cycle *d =
 			    &e->ring[(e->head + MEAS_NCYC - n + i + 1) % MEAS_NCYC];
-			double w = fmax(c->max, d->max) - fmin(c->min, d->min);
-			wmax = fmax(wmax, w);
-			wmin = fmin(wmin, w);
+			w[nw++] = fmax(c->max, d->max) - fmin(c->min, d->min);
+			pmin = fmin(pmin, d->t - c->t);
+			pmax = fmax(pmax, d->t - c->t);
 		}
 		if (i < n - nq)
 			older = fmax(older, c->max - c->min);
 		else
 			newer = fmax(newer, c->max - c->min);
 	}
-	e->am = (n >= 3 && wmax + wmin > 0.0) ? (wmax - wmin) / (wmax + wmin) : 0.0;
+	e->am = wave_envelope_depth(w, nw);
+	/* Cycles of one period are a periodic motion; cycles whose periods
+	 * differ widely are two frequencies that do not lock (the non-harmonic
+	 * law of Section 4.4).  The per-cycle THD misses them: it is only taken
+	 * when a cycle is as long as the one before. */
+	double tspan = n >= 2 ? e->ring[(e->head + MEAS_NCYC - 1) % MEAS_NCYC].t -
+				    e->ring[(e->head + MEAS_NCYC - n) % MEAS_NCYC].t
+			      : 0.0;
+	e->irr = nw >= 3 && tspan > 0.0 ? (pmax - pmin) * (double)(n - 1) / tspan : 0.0;
 	e->sustained = n == 2 * nq && older > 0.0 && newer / older >= e->cfg.lim.sustain;
 }
 
@@ -215,7 +225,7 @@ int meas_elem_update(struct meas_elem *e, double x)
 		e->a = 0.5 * (e->cmax - e->cmin);
 		e->f = 0.0;
 		e->sustained = 0;
-		e->thd = e->am = 0.0;
+		e->thd = e->am = e->irr = 0.0;
 		e->level = 0.5 * (e->cmax + e->cmin);
 		e->band = fmax(e->cfg.hyst * e->a, e->cfg.hyst_min);
 		e->t_cross = e->t;
@@ -237,6 +247,7 @@ int meas_elem_get(const struct meas_elem *e, struct meas_elem_result *r)
 	r->mean = e->mean;
 	r->thd = e->thd;
 	r->am = e->am;
+	r->irr = e->irr;
 	r->sustained = e->sustained;
 	r->law = e->law;
 	return 0;

@@ -30,6 +30,10 @@
 #define MEAS_NCYC 32  /* cycles remembered for the envelope */
 #define MEAS_NF	  4   /* periods the frequency is averaged over */
 #define MEAS_SPAN 1.0 /* s of cycles the envelope measures look at */
+/* Period irregularity above which a sustained motion is non-harmonic (two
+ * frequencies that do not lock); see tests/unit/test_measure.c for where a
+ * periodic motion with noise and a quasi-periodic one fall. */
+#define MEAS_IRR_MAX 0.15
 
 struct meas_cfg {
 	double fs;		/* sample rate [Hz] */
@@ -58,6 +62,7 @@ struct meas_elem {
 	double cmax, cmin;  /* extremes of the cycle in progress */
 	double f, a;	    /* frequency [Hz] (0: no motion), amplitude [m] */
 	double thd, am;
+	double irr; /* period irregularity over the span: (max - min) / mean */
 	int sustained;
 	enum wave_law law;
 	double re[MEAS_NH], im[MEAS_NH]; /* harmonic sums of the cycle in progress */
@@ -77,7 +82,7 @@ struct meas {
 };
 
 struct meas_elem_result {
-	double f, a, mean, thd, am;
+	double f, a, mean, thd, am, irr;
 	int sustained;
 	enum wave_law law;
 };

@@ -152,9 +152,27 @@ double wave_thd(const double *x, size_t n, double fs, double f0)
 	return h1 > 0.0 ? sqrt(hs) / h1 : 0.0;
 }
 
-double wave_am_depth(const double *x, size_t n, double fs, double f0)
+double wave_envelope_depth(const double *w, size_t n)
 {
-	if (f0 <= 0.0)
+	if (!w || n < 3)
+		return 0.0;
+	/* The largest rise (a later value above an earlier one) and the largest
+	 * fall: a modulated envelope has both, a steady growth or decay only
+	 * one.  The depth is the smaller, so a full beat gives the classical
+	 * (hi - lo) / (hi + lo) and a trend gives about 0. */
+	double lo = w[0], hi = w[0], rise = 0.0, fall = 0.0;
+	for (size_t k = 1; k < n; k++) {
+		rise = fmax(rise, w[k] - lo);
+		fall = fmax(fall, hi - w[k]);
+		lo = fmin(lo, w[k]);
+		hi = fmax(hi, w[k]);
+	}
+	return hi + lo > 0.0 ? fmin(rise, fall) / (hi + lo) : 0.0;
+}
+
+double wave_am_depth(const double *x, size_t n, double fs, double f0, double *work)
+{
+	if (f0 <= 0.0 || !work)
 		return 0.0;
 	/* Two-period windows hopped by one period: a periodic but non-harmonic
 	 * wave whose fundamental was taken at twice its true value still gives
@@ -163,13 +181,10 @@ double wave_am_depth(const double *x, size_t n, double fs, double f0)
 	size_t win = 2 * per;
 	if (per == 0 || win > n)
 		return 0.0;
-	double lo = INFINITY, hi = 0.0;
-	for (size_t s = 0; s + win <= n; s += per) {
-		double a = wave_amplitude(x + s, win);
-		lo = fmin(lo, a);
-		hi = fmax(hi, a);
-	}
-	return hi + lo > 0.0 ? (hi - lo) / (hi + lo) : 0.0;
+	size_t nw = 0;
+	for (size_t s = 0; s + win <= n; s += per)
+		work[nw++] = wave_amplitude(x + s, win);
+	return wave_envelope_depth(work, nw);
 }
 
 static enum wave_law classify(const struct wave_result *r, const struct wave_limits *lim,
@@ -204,7 +219,7 @@ int wave_analyse(const double *x, size_t n, double fs, const struct wave_limits 
 		r->f_raw = wave_fundamental(x, n / 2, fs, lim->fmin, lim->fmax, work);
 	r->f = r->sustained ? r->f_raw : 0.0;
 	r->thd = r->sustained ? wave_thd(seg, ns, fs, r->f) : 0.0;
-	r->am = r->sustained ? wave_am_depth(seg, ns, fs, r->f) : 0.0;
+	r->am = r->sustained ? wave_am_depth(seg, ns, fs, r->f, work) : 0.0;
 	r->law = classify(r, lim, wave_mean(seg + nq, ns - nq));
 	return 0;
 }

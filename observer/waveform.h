@@ -54,8 +54,17 @@ double wave_goertzel(const double *x, size_t n, double fs, double f);
 /* THD over a whole number of periods of f0. */
 double wave_thd(const double *x, size_t n, double fs, double f0);
 
-/* Envelope modulation depth: peak-to-peak per period of f0. */
-double wave_am_depth(const double *x, size_t n, double fs, double f0);
+/* Envelope modulation depth: peak-to-peak per two periods of f0, hopped by
+ * one period, as wave_envelope_depth() of that sequence.  work must hold
+ * n * f0 / fs + 1 doubles (n is always enough). */
+double wave_am_depth(const double *x, size_t n, double fs, double f0, double *work);
+
+/* Modulation depth of an envelope sequence w[0..n): min(largest rise,
+ * largest fall) / (hi + lo).  An envelope that goes up AND down by the same
+ * amount gives the classical (hi - lo) / (hi + lo); one that only grows or
+ * decays (a start-up, a supply ramp, a fading motion) gives about 0: it is
+ * a trend, not a modulation.  0 for n < 3 or a zero envelope. */
+double wave_envelope_depth(const double *w, size_t n);
 
 /* Analyse the last half of x[0..n) (the whole run given by the caller).
  * work must hold n doubles.  Returns 0 or -EINVAL on bad arguments. */

@@ -17,6 +17,12 @@ n=$(wc -l <"$T/r.log")
 grep -q "replay: $n frames over 2.0" "$T/err" || fail "not every frame replayed: $(tail -n 1 "$T/err")"
 grep -q 'all required nodes operational: ready' "$T/err" || fail "core never ready in replay"
 head -n 1 "$T/e1.csv" | grep -q '^t_s,mode,law,state,faults,pk1_pa,pk2_pa' || fail "csv header"
+head -n 1 "$T/e1.csv" | grep -q ',regime,regime1,regime2$' || fail "no observer regime columns"
+# The default rig at its default supplies self-excites (harmonic): once the
+# observer's measures are valid (after its warm-up) it must say so.
+tail -n 500 "$T/e1.csv" | cut -d, -f14 | sort | uniq -c >"$T/rg"
+grep -q ' harmonic$' "$T/rg" && ! grep -Evq ' (harmonic|unknown)$' "$T/rg" ||
+	fail "observer regime over the last 0.5 s: $(tr '\n' ' ' <"$T/rg")"
 rows=$(($(wc -l <"$T/e1.csv") - 1))
 [ "$rows" -ge 1995 ] && [ "$rows" -le 2005 ] || fail "$rows rows for 2 s at 1 kHz"
 "$B/vibrod" --replay - --out "$T/e2.csv" <"$T/r.log" 2>/dev/null || fail "replay from stdin"

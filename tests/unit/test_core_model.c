@@ -235,7 +235,10 @@ static void test_amplitude_target_step_held_on_the_model(void **state)
 	for (int i = 0; i < 60000 && w->c.mode != PROTO_MODE_AUTOVIBRATION; i++)
 		step(w);
 	assert_int_equal(w->c.mode, PROTO_MODE_AUTOVIBRATION);
-	for (int i = 0; i < 2000; i++)
+	/* The regime is confirmed while the self-excitation still builds up
+	 * (a growing sine is harmonic, not pulsating: wave_envelope_depth);
+	 * the amplitude settles about 6 s after the ramp. */
+	for (int i = 0; i < 8000; i++)
 		step(w);
 	double a0 = w->c.meas.a_m[1];
 	double target = a0 + 0.3e-3;

@@ -87,6 +87,47 @@ static void test_modulated_envelope_is_pulsating(void **st)
 	assert_int_equal(on.law, WAVE_PULSATING);
 }
 
+/* Two frequencies that do not lock (23.7 and 16.1 Hz, the non-harmonic law
+ * of a rig whose exciters differ): the cycles have no single period, so the
+ * per-cycle THD is rarely taken; the period irregularity flags them, as the
+ * offline THD does.  A periodic motion with noise stays far below it. */
+static void test_two_unlocked_frequencies_are_non_harmonic(void **st)
+{
+	(void)st;
+	struct meas_elem_result on;
+	struct wave_result off;
+	for (int i = 0; i < N; i++) {
+		double t = i / FS;
+		sig[i] = 5e-3 + 3e-3 * sin(2 * M_PI * 16.1 * t) + 2e-3 * sin(2 * M_PI * 23.7 * t);
+	}
+	both(&on, &off);
+	assert_int_equal(off.law, WAVE_NON_HARMONIC);
+	assert_true(on.irr > 2 * MEAS_IRR_MAX);
+	assert_int_equal(on.law, WAVE_NON_HARMONIC);
+	double unlocked = on.irr;
+	/* noise of a sixth of the swing (as test_sine_agrees_with_offline) */
+	synth(2e-3, 3e-3, 19.29, 0.0, 0.0, 0.0, 0.0, 0.0, 1e-3);
+	both(&on, &off);
+	print_message("irregularity: unlocked %.3f, noisy sine %.3f (limit %.2f)\n", unlocked,
+		      on.irr, MEAS_IRR_MAX);
+	assert_true(on.irr < 0.5 * MEAS_IRR_MAX);
+	assert_int_equal(on.law, WAVE_HARMONIC);
+}
+
+/* Online as offline: a building-up motion is not pulsating. */
+static void test_growing_sine_is_not_pulsating_online(void **st)
+{
+	(void)st;
+	struct meas_elem_result on;
+	struct wave_result off;
+	synth(1e-3, 1e-3, 15.0, 0.0, 0.0, 0.0, 0.0, -0.8, 0.0);
+	both(&on, &off);
+	assert_true(on.sustained);
+	assert_true(on.am < 0.05);
+	assert_int_equal(off.law, WAVE_HARMONIC);
+	assert_int_equal(on.law, WAVE_HARMONIC);
+}
+
 static void test_fading_rest_and_cushion(void **st)
 {
 	(void)st;
@@ -169,6 +210,8 @@ int main(void)
 		cmocka_unit_test(test_sine_agrees_with_offline),
 		cmocka_unit_test(test_strong_second_harmonic_is_non_harmonic),
 		cmocka_unit_test(test_modulated_envelope_is_pulsating),
+		cmocka_unit_test(test_growing_sine_is_not_pulsating_online),
+		cmocka_unit_test(test_two_unlocked_frequencies_are_non_harmonic),
 		cmocka_unit_test(test_fading_rest_and_cushion),
 		cmocka_unit_test(test_sync_ratio_and_phase),
 		cmocka_unit_test(test_bad_input),

@@ -71,6 +71,28 @@ static void test_am_depth_pulsating(void **st)
 	assert_int_equal(r.law, WAVE_PULSATING);
 }
 
+/* A motion that builds up (a self-excitation starting, a supply ramp) has a
+ * rising envelope but no modulation: harmonic, not pulsating.  Its envelope
+ * grows by e^0.8 = 2.2 over the analysed second, which the raw
+ * (hi - lo) / (hi + lo) would call a depth of 0.38. */
+static void test_growing_sine_is_not_pulsating(void **st)
+{
+	(void)st;
+	struct wave_result r;
+	synth(0.0, 1e-3, 20.0, 0.0, 0.0, 0.0, -0.8);
+	analyse(&r);
+	assert_true(r.sustained);
+	assert_true(r.am < 0.05);
+	assert_int_equal(r.law, WAVE_HARMONIC);
+	/* the same growth with a 4 Hz beat on top still is */
+	synth(0.0, 1e-3, 20.0, 0.0, 0.5, 4.0, -0.8);
+	analyse(&r);
+	assert_int_equal(r.law, WAVE_PULSATING);
+	const double w[5] = { 1, 2, 3, 4, 5 }, v[5] = { 1, 3, 1, 3, 1 };
+	assert_near(wave_envelope_depth(w, 5), 0.0, 1e-12);
+	assert_near(wave_envelope_depth(v, 5), 0.5, 1e-12);
+}
+
 static void test_fading_and_rest(void **st)
 {
 	(void)st;
@@ -107,6 +129,7 @@ int main(void)
 		cmocka_unit_test(test_fundamental_with_strong_second_harmonic),
 		cmocka_unit_test(test_thd_value),
 		cmocka_unit_test(test_am_depth_pulsating),
+		cmocka_unit_test(test_growing_sine_is_not_pulsating),
 		cmocka_unit_test(test_fading_and_rest),
 		cmocka_unit_test(test_bad_arguments),
 	};
