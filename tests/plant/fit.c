@@ -302,7 +302,8 @@ static int fit_preload_grid(const struct model_params *base, int n, uint64_t see
  * pulsating is run again over 8 s and without the link (independent
  * frequencies) and printed.  With --spread S the builds (and m1) are drawn
  * within a factor 1 +- S of the values given by --set instead: how robust a
- * law is to the build.  docs/model.md, Section 7.2. */
+ * law is to the build.  --piston ties ra1 to rk1 (a plain piston, whose
+ * displacing face is its pressure face).  docs/model.md, Section 7.2. */
 struct build_dim {
 	const char *key;
 	double lo, hi;
@@ -314,7 +315,7 @@ static const struct build_dim build_dims[] = {
 #define NBUILD (int)(sizeof(build_dims) / sizeof(build_dims[0]))
 
 static int fit_build_scan(const struct plant_rig *rig, int n, uint64_t seed, double mtot,
-			  double spread)
+			  double spread, int piston)
 {
 	struct calib_result res;
 	int nok = 0, count[WAVE_PULSATING + 1] = { 0 }, kept_nh = 0, kept_pu = 0;
@@ -335,6 +336,10 @@ static int fit_build_scan(const struct plant_rig *rig, int n, uint64_t seed, dou
 				v[d] =
 				    build_dims[d].lo + u01 * (build_dims[d].hi - build_dims[d].lo);
 			model_param_set(&p, build_dims[d].key, v[d]);
+		}
+		if (piston) {
+			v[1] = v[0];
+			p.ch[0].ra = v[0];
 		}
 		v[NBUILD] = p.ch[0].m;
 		if (mtot > 0.0 && spread > 0.0) {
@@ -384,20 +389,21 @@ static int fit_build_scan(const struct plant_rig *rig, int n, uint64_t seed, dou
 
 static int fit_usage(void)
 {
-	fprintf(stderr,
-		"usage: vibro-plant fit [--samples N] [--iter N] [--seed S] "
-		"[--laws] [--gauge] [--explore N]\n"
-		"                       [--preload-grid N [--sigma S] [--min-ok K]]\n"
-		"                       [--build-scan N [--mtot KG] [--spread S]] [--set "
-		"KEY=VALUE]...\n"
-		"  searches the shared constants against Table 1 rows 1-4 (docs/model.md)\n");
+	fprintf(
+	    stderr,
+	    "usage: vibro-plant fit [--samples N] [--iter N] [--seed S] "
+	    "[--laws] [--gauge] [--explore N]\n"
+	    "                       [--preload-grid N [--sigma S] [--min-ok K]]\n"
+	    "                       [--build-scan N [--mtot KG] [--spread S] [--piston]] [--set "
+	    "KEY=VALUE]...\n"
+	    "  searches the shared constants against Table 1 rows 1-4 (docs/model.md)\n");
 	return 2;
 }
 
 int plant_fit_main(int argc, char **argv)
 {
 	struct plant_rig rig;
-	int samples = 200, iters = 150, explore = 0, pgrid = 0, min_ok = 14, bscan = 0;
+	int samples = 200, iters = 150, explore = 0, pgrid = 0, min_ok = 14, bscan = 0, piston = 0;
 	double sigma = 0.25, mtot = 0.0, spread = 0.0;
 	uint64_t seed = 7;
 	plant_rig_default(&rig);
@@ -426,6 +432,8 @@ int plant_fit_main(int argc, char **argv)
 			mtot = atof(argv[++i]);
 		else if (strcmp(argv[i], "--spread") == 0 && i + 1 < argc)
 			spread = atof(argv[++i]);
+		else if (strcmp(argv[i], "--piston") == 0)
+			piston = 1;
 		else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
 			if (plant_rig_set(&rig, argv[++i]) < 0)
 				return 2;
@@ -437,7 +445,7 @@ int plant_fit_main(int argc, char **argv)
 	if (pgrid > 0)
 		return fit_preload_grid(&rig.p, pgrid, seed, sigma, min_ok);
 	if (bscan > 0)
-		return fit_build_scan(&rig, bscan, seed, mtot, spread);
+		return fit_build_scan(&rig, bscan, seed, mtot, spread, piston);
 	double best[NDIM], z[NDIM], fbest;
 	int nok;
 	/* Start from the current defaults, mapped into the cube. */
