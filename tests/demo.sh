@@ -2,14 +2,15 @@
 # make demo — the simulated rig end to end.  On vcan0 (natively, or in the
 # test VM when this kernel has no CAN), `vibro-plant bus` plays the rig and
 # vibrod runs the P0 -> P3 program of tests/demo.conf: rest, air cushion,
-# autovibration (harmonic), air cushion at high pressure, rest.  While it
+# autovibration (harmonic, then non-harmonic), air cushion at high
+# pressure, rest, on the law rig of that file.  While it
 # runs, one status line a second: mode, law, frequencies, amplitudes, and the
 # estimated against the true chamber pressures.  Afterwards, in one folder
 # (VIBRO_DEMO_OUT, default demo-out/): the recorded frames (candump format),
 # the plant's true state, vibrod's log, and PNG plots made with gnuplot.
 #
-# The non-harmonic and pulsating laws are not in the program: the calibrated
-# model does not reach them yet (docs/model.md, section 7).
+# The pulsating law is not in the program: no rig of the calibrated model
+# shows it as a lasting regime (docs/modes.md, "Rigs for the laws").
 set -eu
 OUT=${VIBRO_DEMO_OUT:-demo-out}
 B=${B:-build}
@@ -19,7 +20,11 @@ if [ "${1:-}" = --inner ]; then
 	T=$(mktemp -d)
 	candump -L -r 8388608 vcan0 >"$T/frames.log" 2>/dev/null &
 	dump=$!
-	"$B/vibro-plant" bus -i vcan0 --trace "$OUT/trace.csv" --trace-rate 1000 \
+	# The plant plays the rig the daemon is configured for: [rig] as --set.
+	rig=$(awk '/^\[/ { s = $0 } s == "[rig]" && /=/ { gsub(/ /, ""); printf " --set %s", $0 }' \
+		tests/demo.conf)
+	# shellcheck disable=SC2086
+	"$B/vibro-plant" bus -i vcan0 --trace "$OUT/trace.csv" --trace-rate 1000 $rig \
 		>"$OUT/plant.log" 2>&1 &
 	plant=$!
 	sleep 1
@@ -28,7 +33,7 @@ if [ "${1:-}" = --inner ]; then
 	"$B/vibroctl" -i vcan0 --timeout 60 status --follow >"$T/status.log" 2>&1 &
 	st=$!
 	start=$(date +%s)
-	echo "demo: the program runs (about 40 s); one line a second:"
+	echo "demo: the program runs (about 50 s); one line a second:"
 	while :; do
 		sleep 1
 		now=$(($(date +%s) - start))

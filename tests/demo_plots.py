@@ -37,7 +37,7 @@ for line in dec:
     if j.get("frame") == "STATUS_PRESSURE":
         est.append((ts, j["signals"]["pk1"] / 1e3, j["signals"]["pk2"] / 1e3))
     elif j.get("frame") == "STATUS_MODE":
-        modes.append((ts, j["signals"]["mode"]))
+        modes.append((ts, j["signals"]["mode"], j["signals"]["law"]))
 
 def write(name, rows):
     with open(out + "/" + name, "w") as f:
@@ -48,7 +48,8 @@ def write(name, rows):
 # same control core again (vibrod --replay), which is what vibrod computed
 # live; its status frames above carry them only at 10 Hz.
 subprocess.run([build + "/vibrod", "--replay", out + "/frames.log", "--out",
-                out + "/estimates.csv"], check=True, stderr=subprocess.DEVNULL)
+                out + "/estimates.csv", "-c", "tests/demo.conf"], check=True,
+               stderr=subprocess.DEVNULL)
 first = open(out + "/frames.log").readline()
 t_first = float(first[1:first.index(")")]) - t_unix0
 rep = []
@@ -58,26 +59,36 @@ for r in csv.DictReader(open(out + "/estimates.csv")):
 
 write("plot-truth.dat", zip(t, x1, x2, pk1, pk2))
 write("plot-est.dat", rep)
-write("plot-modes.dat", modes)
+write("plot-modes.dat", [(a, b) for (a, b, _) in modes])
 
-# Amplitude spectrum of x2 over the longest stretch of autovibration
-# (a plain DFT: a few thousand points, no numpy needed).
-av = [(a, b) for (a, b) in modes if b == 2]
-spec = []
-if av:
-    t0, t1 = av[0][0] + 1.0, av[-1][0]
+
+def spectrum(law):
+    """Amplitude spectrum of x2 while vibrod reported AUTOVIBRATION with this
+    law (1 = harmonic, 2 = non-harmonic), from 1 s after it was reached (a
+    plain DFT: a few thousand points, no numpy needed)."""
+    av = [a for (a, b, l) in modes if b == 2 and l == law]
+    if not av:
+        return [], None
+    t0, t1 = av[0] + 1.0, av[-1]
     seg = [v for (ti, v) in zip(t, x2) if t0 <= ti <= t1]
-    if len(seg) > 64:
-        mean = sum(seg) / len(seg)
-        seg = [v - mean for v in seg]
-        n, fs = len(seg), 500.0
-        for k in range(1, int(120 * n / fs)):
-            re = sum(v * math.cos(2 * math.pi * k * i / n) for i, v in enumerate(seg))
-            im = sum(v * math.sin(2 * math.pi * k * i / n) for i, v in enumerate(seg))
-            spec.append((k * fs / n, 2 * math.hypot(re, im) / n))
-write("plot-spectrum.dat", spec)
+    if len(seg) < 64:
+        return [], None
+    mean = sum(seg) / len(seg)
+    seg = [v - mean for v in seg]
+    n, fs, spec = len(seg), 500.0, []
+    for k in range(1, int(120 * n / fs)):
+        re = sum(v * math.cos(2 * math.pi * k * i / n) for i, v in enumerate(seg))
+        im = sum(v * math.sin(2 * math.pi * k * i / n) for i, v in enumerate(seg))
+        spec.append((k * fs / n, 2 * math.hypot(re, im) / n))
+    return spec, t1
 
-zoom = (av[-1][0] - 2.0) if av else 0.0
+
+spec_h, end_h = spectrum(1)
+spec_n, end_n = spectrum(2)
+write("plot-spectrum-h.dat", spec_h or [(1, 0)])
+write("plot-spectrum-n.dat", spec_n or [(1, 0)])
+
+zoom = (end_n or end_h or 2.0) - 2.0
 ytics = ", ".join('"%s" %d' % (n, i) for i, n in enumerate(names))
 gp = """
 set terminal pngcairo size 1100,550 font ",10" noenhanced
@@ -103,11 +114,12 @@ unset multiplot
 set xrange [*:*]
 set terminal pngcairo size 1100,550 font ",10" noenhanced
 set output "{o}/spectrum.png"
-set title "Spectrum of x2 during autovibration"
+set title "Spectrum of x2 (working body) in each autovibration law"
 set xlabel "f [Hz]"
 set ylabel "amplitude [mm]"
 set logscale y
-plot "{o}/plot-spectrum.dat" u 1:($2>1e-6?$2:1e-6) w l t "x2"
+plot "{o}/plot-spectrum-h.dat" u 1:($2>1e-6?$2:1e-6) w l lw 1.5 t "harmonic", \
+     "{o}/plot-spectrum-n.dat" u 1:($2>1e-6?$2:1e-6) w l lw 1.5 t "non-harmonic"
 unset logscale y
 set output "{o}/modes.png"
 set title "Mode reported by vibrod (STATUS_MODE)"
