@@ -627,11 +627,12 @@ static void print_faults(uint32_t bits, bool json)
 static void print_status_text(const struct status_view *v)
 {
 	if (v->have & 1) {
-		printf("mode=%s target=%s law=%s state=%s faults=",
+		printf("mode=%s target=%s law=%s state=%s regime=%s faults=",
 		       vname(PROTO_F_STATUS_MODE, "mode", v->m.mode),
 		       vname(PROTO_F_STATUS_MODE, "target_mode", v->m.target_mode),
 		       vname(PROTO_F_STATUS_MODE, "law", v->m.law),
-		       vname(PROTO_F_STATUS_MODE, "state", v->m.state));
+		       vname(PROTO_F_STATUS_MODE, "state", v->m.state),
+		       vname(PROTO_F_STATUS_MODE, "regime", v->m.regime));
 		print_faults(v->m.faults, false);
 	} else {
 		printf("mode=?");
@@ -655,11 +656,13 @@ static void print_status_json(const struct status_view *v)
 	printf("{");
 	if (v->have & 1) {
 		printf("\"mode\":\"%s\",\"target_mode\":\"%s\",\"law\":\"%s\",\"state\":\"%s\","
-		       "\"last_seq\":%u,\"fault_bits\":%u,\"faults\":[",
+		       "\"regime\":\"%s\",\"last_seq\":%u,\"fault_bits\":%u,\"faults\":[",
 		       vname(PROTO_F_STATUS_MODE, "mode", v->m.mode),
 		       vname(PROTO_F_STATUS_MODE, "target_mode", v->m.target_mode),
 		       vname(PROTO_F_STATUS_MODE, "law", v->m.law),
-		       vname(PROTO_F_STATUS_MODE, "state", v->m.state), v->m.last_seq, v->m.faults);
+		       vname(PROTO_F_STATUS_MODE, "state", v->m.state),
+		       vname(PROTO_F_STATUS_MODE, "regime", v->m.regime), v->m.last_seq,
+		       v->m.faults);
 		print_faults(v->m.faults, true);
 		printf("]");
 	}

@@ -142,6 +142,18 @@ enum proto_cmd {
 	PROTO_CMD_PROGRAM = 3, /* run the configured [program] from its first step */
 };
 
+/* The regime the observer sees on the working body, in STATUS_MODE: what
+ * the plant does, beside the mode the daemon holds (observer/waveform.h's
+ * law + 1; 0 while its measures are not valid). */
+enum proto_regime {
+	PROTO_RG_UNKNOWN = 0,
+	PROTO_RG_REST = 1,
+	PROTO_RG_AIR_CUSHION = 2,
+	PROTO_RG_HARMONIC = 3,
+	PROTO_RG_NON_HARMONIC = 4,
+	PROTO_RG_PULSATING = 5,
+};
+
 enum proto_state { /* progress of the mode machine, in STATUS_MODE */
 		   PROTO_STATE_STEADY = 0,
 		   PROTO_STATE_RAMPING = 1,
@@ -282,6 +294,7 @@ struct proto_status_mode {
 	uint8_t state;	     /* enum proto_state */
 	uint8_t last_seq;    /* seq of the last accepted command */
 	uint32_t faults;     /* enum proto_fault bits */
+	uint8_t regime;	     /* enum proto_regime the observer sees */
 };
 struct proto_status_pressure {
 	double pk1_pa, pk2_pa;	     /* estimated chamber pressures, gauge */

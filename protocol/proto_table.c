@@ -60,6 +60,15 @@ static const struct proto_value_name law_vals[] = {
 	{ PROTO_LAW_NON_HARMONIC, "non_harmonic" },
 	{ 0, NULL },
 };
+static const struct proto_value_name regime_vals[] = {
+	{ PROTO_RG_UNKNOWN, "unknown" },
+	{ PROTO_RG_REST, "rest" },
+	{ PROTO_RG_AIR_CUSHION, "air_cushion" },
+	{ PROTO_RG_HARMONIC, "harmonic" },
+	{ PROTO_RG_NON_HARMONIC, "non_harmonic" },
+	{ PROTO_RG_PULSATING, "pulsating" },
+	{ 0, NULL },
+};
 static const struct proto_value_name cmd_vals[] = {
 	{ PROTO_CMD_SET_MODE, "SET_MODE" },
 	{ PROTO_CMD_RESET, "RESET" },
@@ -168,9 +177,11 @@ static const struct proto_signal status_mode_sig[] = {
 	ENUM("state", 20, 4, PROTO_STATE_RETRYING, FLD(proto_status_mode, state), state_vals,
 	     "transition progress"),
 	U8("last_seq", 24, FLD(proto_status_mode, last_seq), NULL, "seq of last accepted command"),
-	SIG("faults", 32, 32, false, 1, 0, PROTO_SC_FIXED, "", 0, 4294967295LL, 0, PROTO_LIM_NONE,
+	SIG("faults", 32, 24, false, 1, 0, PROTO_SC_FIXED, "", 0, 16777215, 0, PROTO_LIM_NONE,
 	    PROTO_FT_U32, FLD(proto_status_mode, faults), 1, 0, NULL,
 	    "fault bits (see the fault table)"),
+	ENUM("regime", 56, 4, PROTO_RG_PULSATING, FLD(proto_status_mode, regime), regime_vals,
+	     "regime the observer sees on the working body (unknown while not valid)"),
 };
 static const struct proto_signal status_pressure_sig[] = {
 	PRESS("pk1", 0, PROTO_LIM_SATURATE, FLD(proto_status_pressure, pk1_pa),

@@ -2,15 +2,13 @@
 # make demo — the simulated rig end to end.  On vcan0 (natively, or in the
 # test VM when this kernel has no CAN), `vibro-plant bus` plays the rig and
 # vibrod runs the P0 -> P3 program of tests/demo.conf: rest, air cushion,
-# autovibration (harmonic, then non-harmonic), air cushion at high
-# pressure, rest, on the law rig of that file.  While it
-# runs, one status line a second: mode, law, frequencies, amplitudes, and the
-# estimated against the true chamber pressures.  Afterwards, in one folder
+# autovibration (harmonic, then non-harmonic), pulsating, air cushion at
+# high pressure, rest, on the law rig of that file.  While it
+# runs, one status line a second: mode, law (of the mode), the regime the
+# observer sees, frequencies, amplitudes, and the estimated against the true
+# chamber pressures.  Afterwards, in one folder
 # (VIBRO_DEMO_OUT, default demo-out/): the recorded frames (candump format),
 # the plant's true state, vibrod's log, and PNG plots made with gnuplot.
-#
-# The pulsating law is not in the program: no rig of the calibrated model
-# shows it as a lasting regime (docs/modes.md, "Rigs for the laws").
 set -eu
 OUT=${VIBRO_DEMO_OUT:-demo-out}
 B=${B:-build}
@@ -33,7 +31,7 @@ if [ "${1:-}" = --inner ]; then
 	"$B/vibroctl" -i vcan0 --timeout 60 status --follow >"$T/status.log" 2>&1 &
 	st=$!
 	start=$(date +%s)
-	echo "demo: the program runs (about 50 s); one line a second:"
+	echo "demo: the program runs (about a minute); one line a second:"
 	while :; do
 		sleep 1
 		now=$(($(date +%s) - start))
@@ -52,8 +50,8 @@ if [ "${1:-}" = --inner ]; then
 			NF < 5 { printf "  t=%3ds  waiting for vibrod ...\n", t; next }
 			{
 				for (i = 5; i <= NF; i++) { split($i, p, "="); v[p[1]] = p[2] }
-				printf "  t=%3ds  %-16s law=%-12s f1=%-8s f2=%-8s A1=%-8s A2=%-8s mean P_k1 est %5.1f / true %5.1f kPa, P_k2 est %5.1f / true %5.1f kPa\n",
-					t, v["mode"], v["law"], v["f1"], v["f2"], v["a1"], v["a2"], $3, $1, $4, $2
+				printf "  t=%3ds  %-16s law=%-12s seen=%-12s f1=%-8s f2=%-8s A1=%-8s A2=%-8s mean P_k1 est %5.1f / true %5.1f kPa, P_k2 est %5.1f / true %5.1f kPa\n",
+					t, v["mode"], v["law"], v["regime"], v["f1"], v["f2"], v["a1"], v["a2"], $3, $1, $4, $2
 			}'
 		if grep -q 'mode: IDLE confirmed' "$OUT/vibrod.log" && grep -q 'program done' "$OUT/vibrod.log"; then
 			break

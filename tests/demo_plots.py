@@ -62,11 +62,12 @@ write("plot-est.dat", rep)
 write("plot-modes.dat", [(a, b) for (a, b, _) in modes])
 
 
-def spectrum(law):
-    """Amplitude spectrum of x2 while vibrod reported AUTOVIBRATION with this
-    law (1 = harmonic, 2 = non-harmonic), from 1 s after it was reached (a
-    plain DFT: a few thousand points, no numpy needed)."""
-    av = [a for (a, b, l) in modes if b == 2 and l == law]
+def spectrum(mode, law):
+    """Amplitude spectrum of x2 while vibrod reported this mode (2 =
+    AUTOVIBRATION, 3 = PULSATING) and law (1 = harmonic, 2 = non-harmonic,
+    0 = none), from 1 s after it was reached (a plain DFT: a few thousand
+    points, no numpy needed)."""
+    av = [a for (a, b, l) in modes if b == mode and l == law]
     if not av:
         return [], None
     t0, t1 = av[0] + 1.0, av[-1]
@@ -83,12 +84,14 @@ def spectrum(law):
     return spec, t1
 
 
-spec_h, end_h = spectrum(1)
-spec_n, end_n = spectrum(2)
+spec_h, end_h = spectrum(2, 1)
+spec_n, end_n = spectrum(2, 2)
+spec_p, end_p = spectrum(3, 0)
 write("plot-spectrum-h.dat", spec_h or [(1, 0)])
 write("plot-spectrum-n.dat", spec_n or [(1, 0)])
+write("plot-spectrum-p.dat", spec_p or [(1, 0)])
 
-zoom = (end_n or end_h or 2.0) - 2.0
+zoom = (end_h or 2.0) - 2.0
 ytics = ", ".join('"%s" %d' % (n, i) for i, n in enumerate(names))
 gp = """
 set terminal pngcairo size 1100,550 font ",10" noenhanced
@@ -114,12 +117,13 @@ unset multiplot
 set xrange [*:*]
 set terminal pngcairo size 1100,550 font ",10" noenhanced
 set output "{o}/spectrum.png"
-set title "Spectrum of x2 (working body) in each autovibration law"
+set title "Spectrum of x2 (working body) in each law of motion"
 set xlabel "f [Hz]"
 set ylabel "amplitude [mm]"
 set logscale y
 plot "{o}/plot-spectrum-h.dat" u 1:($2>1e-6?$2:1e-6) w l lw 1.5 t "harmonic", \
-     "{o}/plot-spectrum-n.dat" u 1:($2>1e-6?$2:1e-6) w l lw 1.5 t "non-harmonic"
+     "{o}/plot-spectrum-n.dat" u 1:($2>1e-6?$2:1e-6) w l lw 1.5 t "non-harmonic", \\
+     "{o}/plot-spectrum-p.dat" u 1:($2>1e-6?$2:1e-6) w l lw 1.5 t "pulsating"
 unset logscale y
 set output "{o}/modes.png"
 set title "Mode reported by vibrod (STATUS_MODE)"

@@ -170,7 +170,8 @@ static void send_status(struct core *c, struct core_out *out)
 					.law = c->mm.law,
 					.state = c->mm.pstate,
 					.last_seq = c->last_seq,
-					.faults = c->faults };
+					.faults = c->faults,
+					.regime = mv ? c->meas.regime : PROTO_RG_UNKNOWN };
 	struct proto_status_pressure sp = { .p1_set_pa = c->sp_pa[0], .p2_set_pa = c->sp_pa[1] };
 	struct proto_status_motion sm2 = { 0 };
 	struct proto_status_track st = { .reply_seq = c->reply_seq,

@@ -38,6 +38,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "protocol/proto.h"
+
 #define MODE_WHY_LEN 256
 
 /* Internal states.  The first eight have the values of enum proto_mode;
@@ -70,14 +72,14 @@ enum mode_event {
 
 /* Regime the observer sees (the order of observer/waveform.h's enum
  * wave_law, plus one: MODE_RG_x = WAVE_x + 1, 0 = not classified). */
-enum mode_regime {
-	MODE_RG_UNKNOWN = 0,
-	MODE_RG_REST,	     /* resting on the seat */
-	MODE_RG_AIR_CUSHION, /* lifted, steady */
-	MODE_RG_HARMONIC,
-	MODE_RG_NON_HARMONIC,
-	MODE_RG_PULSATING,
-	MODE_RG_COUNT,
+enum mode_regime { /* the values of the bus's enum proto_regime (STATUS_MODE) */
+		   MODE_RG_UNKNOWN = PROTO_RG_UNKNOWN,
+		   MODE_RG_REST = PROTO_RG_REST,	       /* resting on the seat */
+		   MODE_RG_AIR_CUSHION = PROTO_RG_AIR_CUSHION, /* lifted, steady */
+		   MODE_RG_HARMONIC = PROTO_RG_HARMONIC,
+		   MODE_RG_NON_HARMONIC = PROTO_RG_NON_HARMONIC,
+		   MODE_RG_PULSATING = PROTO_RG_PULSATING,
+		   MODE_RG_COUNT,
 };
 
 /* Supplies per regime, in the order of config.h's enum config_regime. */

@@ -83,3 +83,43 @@ expect_safe_fault() {
 	done
 	return 0
 }
+
+# rig_conf "KEY=VALUE ...": prints the [rig] section of those model keys and
+# sets RIG_SETS to the same as vibro-plant --set options, so the plant plays
+# the rig the daemon is configured for.
+rig_conf() {
+	RIG_SETS=""
+	echo "[rig]"
+	for _kv in $1; do
+		echo "${_kv%%=*} = ${_kv#*=}"
+		RIG_SETS="$RIG_SETS --set $_kv"
+	done
+}
+
+# judge_plateaus "P1/P2:LAW:L ...": the plant's TRUE regime on every supply
+# plateau of at least 3 s of $T/trace.csv (vibro-plant analyse over 2 s that
+# end 0.2 s before the plateau does: the plateau is found to 5 kPa, so its
+# last samples already belong to the next ramp; working body); prints one
+# line per plateau and sets SEQ to the
+# letters L of the plateaus matching a P1/P2:LAW entry in time order ('?'
+# for a plateau with a law that is not the one listed for its supplies; the
+# rest at 0/0 is skipped).
+judge_plateaus() {
+	/usr/bin/python3 tests/integration/plateaus.py "$T/trace.csv" 3 >"$T/plateaus" ||
+		fail "trace analysis failed"
+	SEQ=""
+	while read -r _p1 _p2 _t0 _t1; do
+		_a=$(echo "$_t1" | awk '{ printf "%.3f", $1 - 2.2 }')
+		_b=$(echo "$_t1" | awk '{ printf "%.3f", $1 - 0.2 }')
+		"$B/vibro-plant" analyse "$T/trace.csv" --from "$_a" --to "$_b" >"$T/an" ||
+			fail "vibro-plant analyse failed: $(cat "$T/an")"
+		_law=$(sed -n 's/^chamber2: law \([a-z_]*\),.*/\1/p' "$T/an")
+		echo "supplies $_p1/$_p2 kPa, $_t0..$_t1 s: working body $(sed -n 's/^chamber2: law //p' "$T/an")"
+		[ "$_p1/$_p2" = 0/0 ] && continue
+		_l="?"
+		for _e in $1; do
+			[ "${_e%:*}" = "$_p1/$_p2:$_law" ] && _l=${_e##*:}
+		done
+		SEQ="$SEQ$_l"
+	done <"$T/plateaus"
+}

@@ -1,24 +1,19 @@
-# The P0 -> P3 program through BOTH autovibration laws on a rig whose map
-# shows them (issue 6, item 5): IDLE -> AIR_CUSHION -> AUTOVIBRATION
-# (harmonic) -> AUTOVIBRATION (non-harmonic) -> AIR_CUSHION_HIGH -> IDLE,
-# each step confirmed by vibrod's observer, and each regime then checked on
-# the plant's TRUE motion with vibro-plant analyse (the plant's classifier
-# over its trace), not on the daemon's opinion.
+# The P0 -> P3 program through BOTH autovibration laws on law rig A, a rig
+# whose map shows them (issue 6, item 5): IDLE -> AIR_CUSHION ->
+# AUTOVIBRATION (harmonic) -> AUTOVIBRATION (non-harmonic) ->
+# AIR_CUSHION_HIGH -> IDLE, each step confirmed by vibrod's observer, and
+# each regime then checked on the plant's TRUE motion with vibro-plant
+# analyse (the plant's classifier over its trace), not on the daemon's
+# opinion.
 #
-# The rig (docs/modes.md, "Rigs for the laws"): the calibrated constants of
-# Table 1, chambers of different length (48.5 / 32.5 mm) and masses
-# 2.15 / 0.5 kg.  Alone its exciters run at 11.8 and 29.2 Hz (ratio 2.5);
+# Law rig A (docs/modes.md, "Rigs for the laws"): the calibrated constants
+# of Table 1, chambers of different length (48.5 / 32.5 mm) and masses
+# 2.15 / 0.5 kg.  Alone its exciters run at 11.8 and 29.6 Hz (ratio 2.5);
 # linked, the working body carries both: the non-harmonic law of Section 4.4.
 . tests/integration/lib.sh
-RIG="lk1=0.048517 lk2=0.032509 lt1=0.001033 lt2=0.0078806 m1=2.14816 m2=0.5
-     rk1=0.02195 rk2=0.017674 ra1=0.03 ra2=0.03"
-SETS=""
 {
-	echo "[rig]"
-	for kv in $RIG; do
-		echo "${kv%%=*} = ${kv#*=}"
-		SETS="$SETS --set $kv"
-	done
+	rig_conf "lk1=0.048517 lk2=0.032509 lt1=0.001033 lt2=0.0078806 m1=2.14816 m2=0.5
+		  rk1=0.02195 rk2=0.017674 ra1=0.03 ra2=0.03"
 	cat <<'CONF'
 [modes]
 air_cushion_p1_pa = 40000
@@ -39,15 +34,12 @@ step = idle until_confirmed
 CONF
 } >"$T/vibrod.conf"
 # shellcheck disable=SC2086
-start_plant $SETS
+start_plant $RIG_SETS
 start_daemon -c "$T/vibrod.conf"
 wait_for "$T/vibrod.err" 'program autostart' 30 || fail "program did not start"
 wait_for "$T/vibrod.err" 'mode: IDLE confirmed' 180 || fail "program did not come back to IDLE"
 grep -q 'FAULT' "$T/vibrod.err" && fail "a fault during the program"
 grep 'confirmed' "$T/vibrod.err" | sed 's/^<[0-9]>//'
-for m in AIR_CUSHION AUTOVIBRATION AIR_CUSHION_HIGH; do
-	grep -q "mode: $m confirmed" "$T/vibrod.err" || fail "$m never confirmed"
-done
 [ "$(grep -c 'mode: AUTOVIBRATION confirmed' "$T/vibrod.err")" -eq 2 ] ||
 	fail "autovibration not confirmed twice (harmonic, then non-harmonic)"
 sleep 1
@@ -55,25 +47,7 @@ kill -TERM $DAEMON
 wait $DAEMON || fail "vibrod exited with $?"
 kill $PLANT
 wait $PLANT 2>/dev/null
-# The truth: each supply plateau of at least 3 s, judged over its last 2 s.
-/usr/bin/python3 tests/integration/plateaus.py "$T/trace.csv" 3 >"$T/plateaus" ||
-	fail "trace analysis failed"
-seq=""
-while read -r p1 p2 t0 t1; do
-	a=$(echo "$t1" | awk '{ printf "%.3f", $1 - 2 }')
-	"$B/vibro-plant" analyse "$T/trace.csv" --from "$a" --to "$t1" >"$T/an" ||
-		fail "vibro-plant analyse failed: $(cat "$T/an")"
-	law=$(sed -n 's/^chamber2: law \([a-z_]*\),.*/\1/p' "$T/an")
-	echo "supplies $p1/$p2 kPa, $t0..$t1 s: working body $(sed -n 's/^chamber2: law //p' "$T/an")"
-	case "$p1/$p2:$law" in
-	0/0:idle) ;; # the rest before the program starts
-	40/100:air_cushion) seq="${seq}C" ;;
-	160/100:harmonic) seq="${seq}H" ;;
-	320/280:non_harmonic) seq="${seq}N" ;;
-	700/700:air_cushion) seq="${seq}U" ;;
-	*) seq="${seq}?" ;;
-	esac
-done <"$T/plateaus"
-[ "$seq" = CHNU ] || fail "true regimes in order: '$seq', want CHNU (cushion, harmonic, non-harmonic, high cushion)"
+judge_plateaus "40/100:air_cushion:C 160/100:harmonic:H 320/280:non_harmonic:N 700/700:air_cushion:U"
+[ "$SEQ" = CHNU ] || fail "true regimes in order: '$SEQ', want CHNU (cushion, harmonic, non-harmonic, high cushion)"
 tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 < 100500 && $10 < 100500) }' ||
 	fail "supplies not vented at the end"

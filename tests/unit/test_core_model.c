@@ -47,6 +47,8 @@ struct world {
 	bool reg2_silent;
 	uint8_t seen_modes[32];
 	unsigned n_seen;
+	/* STATUS_MODE on the bus: how often it said (mode, observed regime) */
+	unsigned regime_seen[8][8];
 	unsigned logs_err;
 };
 
@@ -69,6 +71,9 @@ static void collect(struct world *w)
 			w->sp[k] = ev.u.setpoint.setpoint_pa;
 			w->vent[k] = ev.u.setpoint.control & PROTO_CW_VENT;
 		}
+		if (ev.frame == PROTO_F_STATUS_MODE && ev.u.status_mode.mode < 8 &&
+		    ev.u.status_mode.regime < 8)
+			w->regime_seen[ev.u.status_mode.mode][ev.u.status_mode.regime]++;
 	}
 	for (unsigned i = 0; i < w->out.n_logs; i++)
 		if (w->out.log[i].level == CORE_ERR) {
@@ -199,6 +204,24 @@ static void test_program_confirmed_by_the_plants_true_motion(void **state)
 				 PROTO_MODE_AIR_CUSHION_HIGH, PROTO_MODE_IDLE };
 	assert_int_equal(w->n_seen, sizeof(want));
 	assert_memory_equal(w->seen_modes, want, sizeof(want));
+	/* STATUS_MODE carries the regime the observer saw: in each held mode
+	 * of the program, only that mode's regime (or unknown). */
+	static const uint8_t rg_of[] = { [PROTO_MODE_AIR_CUSHION] = PROTO_RG_AIR_CUSHION,
+					 [PROTO_MODE_AUTOVIBRATION] = PROTO_RG_HARMONIC,
+					 [PROTO_MODE_AIR_CUSHION_HIGH] = PROTO_RG_AIR_CUSHION };
+	for (int m = PROTO_MODE_AIR_CUSHION; m <= PROTO_MODE_AIR_CUSHION_HIGH; m++) {
+		if (m == PROTO_MODE_PULSATING)
+			continue;
+		print_message("STATUS_MODE %s: frames per regime", core_mode_name((uint8_t)m));
+		for (int r = 0; r <= PROTO_RG_PULSATING; r++) {
+			print_message(" %u", w->regime_seen[m][r]);
+			if (r != PROTO_RG_UNKNOWN && r != rg_of[m])
+				assert_int_equal(w->regime_seen[m][r], 0);
+		}
+		print_message("\n");
+		assert_true(w->regime_seen[m][rg_of[m]] >= 1);
+	}
+	assert_true(w->regime_seen[PROTO_MODE_AUTOVIBRATION][PROTO_RG_HARMONIC] > 10);
 	assert_true(w->pout[0] < 5e3 && w->pout[1] < 5e3);
 }
 

@@ -15,7 +15,7 @@
 
 #define FS  2000.0
 #define DUR 2.0
-#define CAP 4100
+#define CAP 8100 /* up to 4 s at FS */
 static double rec1[CAP], rec2[CAP], work[CAP];
 
 #define assert_near(a, b, tol)                                                                     \
@@ -25,15 +25,16 @@ static double rec1[CAP], rec2[CAP], work[CAP];
 			fail_msg("%s = %.6g, expected %.6g +- %.3g", #a, a_, b_, (double)(tol));   \
 	} while (0)
 
-/* Run from rest at supply ratios (q1, q2) and analyse both elements. */
-static void measure(const struct model_params *p, double q1, double q2, enum integ_method m,
-		    struct wave_result w[2])
+/* Run from rest at supply ratios (q1, q2) for dur seconds and analyse both
+ * elements (over the last half, as vibro-plant run does). */
+static void measure_for(const struct model_params *p, double q1, double q2, enum integ_method m,
+			double dur, struct wave_result w[2])
 {
 	double u[MODEL_NU] = { q1 * MODEL_PA, q2 * MODEL_PA };
 	struct integ_run r = { .method = m,
 			       .h = INTEG_RT_STEP,
 			       .dt = 1.0 / FS,
-			       .duration = DUR,
+			       .duration = dur,
 			       .rtol = 1e-8,
 			       .x1 = rec1,
 			       .x2 = rec2,
@@ -43,6 +44,12 @@ static void measure(const struct model_params *p, double q1, double q2, enum int
 	assert_int_equal(integ_model_run(p, u, &r), 0);
 	assert_int_equal(wave_analyse(rec1, r.n, FS, &lim, work, &w[0]), 0);
 	assert_int_equal(wave_analyse(rec2, r.n, FS, &lim, work, &w[1]), 0);
+}
+
+static void measure(const struct model_params *p, double q1, double q2, enum integ_method m,
+		    struct wave_result w[2])
+{
+	measure_for(p, q1, q2, m, DUR, w);
 }
 
 /* ---- parameter table ----------------------------------------------------- */
@@ -311,6 +318,76 @@ static void test_harmonic_law(void **st)
 	}
 }
 
+/* The non-harmonic and pulsating laws of Section 4.4 on the working body,
+ * with the calibrated shared constants: they need rig builds that Section
+ * 4.4 does not give (docs/model.md 7.2 (f), docs/modes.md "Rigs for the
+ * laws").  Each law comes from the link: without it both exciters are
+ * harmonic, each at its own frequency (the paper: "the character of the
+ * resulting vibration ... may replicate the vibrations of another
+ * separately operating vibrator"). */
+struct law_rig {
+	const char *name;
+	const char *keys[10];
+	double vals[10];
+	double q1, q2;
+	enum wave_law law;
+};
+
+static const struct law_rig law_rigs[] = {
+	{ "B1, Section 4.4 non-harmonic point",
+	  { "lk1", "rk1", "ra1", "r1", "lt1", "lt2" },
+	  { 0.010, 0.038975, 0.013157, 0.0021354, 0.020076, 0.013297 },
+	  1.5,
+	  1.6,
+	  WAVE_NON_HARMONIC },
+	{ "law rig A, the vcan non-harmonic rig",
+	  { "lk1", "lk2", "lt1", "lt2", "m1", "m2", "rk1", "rk2", "ra1", "ra2" },
+	  { 0.048517, 0.032509, 0.001033, 0.0078806, 2.14816, 0.5, 0.02195, 0.017674, 0.03, 0.03 },
+	  4.2,
+	  3.8,
+	  WAVE_NON_HARMONIC },
+	{ "stand build ST (law rig B), Table 2 Test 14",
+	  { "lk1", "lk2", "m1", "m2", "rk1", "ra1", "r1", "lt1", "lt2" },
+	  { 0.010, 0.030, 0.4489, 1.1211, 0.038241, 0.014733, 0.0027052, 0.036553, 0.0093571 },
+	  2.0,
+	  3.5,
+	  WAVE_PULSATING },
+	{ "B2, Section 4.4 non-harmonic geometry",
+	  { "lk1", "rk1", "ra1", "r1", "lt1", "lt2" },
+	  { 0.010, 0.037374, 0.020603, 0.0010997, 0.029299, 0.0045965 },
+	  1.5,
+	  1.6,
+	  WAVE_PULSATING },
+};
+
+static void test_non_harmonic_and_pulsating_laws(void **st)
+{
+	(void)st;
+	for (size_t i = 0; i < sizeof(law_rigs) / sizeof(law_rigs[0]); i++) {
+		const struct law_rig *lr = &law_rigs[i];
+		struct model_params p = model_params_default();
+		for (int k = 0; k < 10 && lr->keys[k]; k++)
+			assert_int_equal(model_param_set(&p, lr->keys[k], lr->vals[k]), 0);
+		struct wave_result w[2];
+		measure_for(&p, lr->q1, lr->q2, INTEG_RK4, 4.0, w);
+		if (w[1].law != lr->law)
+			fail_msg("%s at P/Pa %.1f/%.1f: element 2 %s (THD %.3f, AM %.3f), want %s",
+				 lr->name, lr->q1, lr->q2, wave_law_name(w[1].law), w[1].thd,
+				 w[1].am, wave_law_name(lr->law));
+		p.c3 = p.k3 = 0.0;
+		measure_for(&p, lr->q1, lr->q2, INTEG_RK4, 4.0, w);
+		for (int j = 0; j < 2; j++)
+			if (w[j].law != WAVE_HARMONIC)
+				fail_msg("%s without the link: element %d %s, want harmonic",
+					 lr->name, j + 1, wave_law_name(w[j].law));
+		/* two exciters well apart: the paper's condition for the laws */
+		double ratio = w[0].f > w[1].f ? w[0].f / w[1].f : w[1].f / w[0].f;
+		if (!(ratio > 1.25))
+			fail_msg("%s: independent frequencies %.2f and %.2f Hz, ratio %.2f",
+				 lr->name, w[0].f, w[1].f, ratio);
+	}
+}
+
 enum { SEQ_REST, SEQ_CUSHION, SEQ_VIBRATION };
 
 static void test_regime_sequence_figure15(void **st)
@@ -350,6 +427,7 @@ int main(void)
 		cmocka_unit_test(test_rk4_agrees_with_reference),
 		cmocka_unit_test(test_calibration_table1_rows_1_to_4),
 		cmocka_unit_test(test_harmonic_law),
+		cmocka_unit_test(test_non_harmonic_and_pulsating_laws),
 		cmocka_unit_test(test_regime_sequence_figure15),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1,0 +1,60 @@
+# The full program of issue 6, item 5, on ONE rig: IDLE -> AIR_CUSHION ->
+# AUTOVIBRATION (harmonic) -> AUTOVIBRATION (non-harmonic) -> PULSATING ->
+# AIR_CUSHION_HIGH -> IDLE, each step confirmed by vibrod's observer, and
+# each regime then checked on the plant's TRUE motion with vibro-plant
+# analyse over its trace, not on the daemon's opinion.
+#
+# Law rig B (docs/modes.md, "Rigs for the laws"; docs/model.md 7.2 (f)):
+# the experimental stand's geometry of Section 3 and Table 2 (lk 10 / 30 mm,
+# total vibrating mass 1.57 kg) with the calibrated shared constants and a
+# chamber-1 build of its own (face 38 mm, displacing face 15 mm, throttle
+# 2.7 mm, preloads 37 / 9 mm).  Its pulsating supplies are Table 2's
+# Test 14, P1/Pa 2.0 and P2/Pa 3.5, where the stand pulsated.
+. tests/integration/lib.sh
+{
+	rig_conf "lk1=0.010 lk2=0.030 m1=0.4489 m2=1.1211 rk1=0.038241 ra1=0.014733
+		  r1=0.0027052 lt1=0.036553 lt2=0.0093571"
+	cat <<'CONF'
+[modes]
+air_cushion_p1_pa = 10000
+air_cushion_p2_pa = 40000
+autovibration_harmonic_p1_pa = 40000
+autovibration_harmonic_p2_pa = 200000
+autovibration_non_harmonic_p1_pa = 170000
+autovibration_non_harmonic_p2_pa = 480000
+pulsating_p1_pa = 100000
+pulsating_p2_pa = 250000
+air_cushion_high_p1_pa = 400000
+air_cushion_high_p2_pa = 400000
+[program]
+autostart = true
+step = air_cushion 3
+step = autovibration:harmonic 3
+step = autovibration:non_harmonic 3
+step = pulsating 3
+step = air_cushion_high 3
+step = idle until_confirmed
+CONF
+} >"$T/vibrod.conf"
+# shellcheck disable=SC2086
+start_plant $RIG_SETS
+start_daemon -c "$T/vibrod.conf"
+wait_for "$T/vibrod.err" 'program autostart' 30 || fail "program did not start"
+wait_for "$T/vibrod.err" 'mode: IDLE confirmed' 200 || fail "program did not come back to IDLE"
+grep -q 'FAULT' "$T/vibrod.err" && fail "a fault during the program"
+grep 'confirmed' "$T/vibrod.err" | sed 's/^<[0-9]>//'
+for m in AIR_CUSHION PULSATING AIR_CUSHION_HIGH; do
+	grep -q "mode: $m confirmed" "$T/vibrod.err" || fail "$m never confirmed"
+done
+[ "$(grep -c 'mode: AUTOVIBRATION confirmed' "$T/vibrod.err")" -eq 2 ] ||
+	fail "autovibration not confirmed twice (harmonic, then non-harmonic)"
+sleep 1
+kill -TERM $DAEMON
+wait $DAEMON || fail "vibrod exited with $?"
+kill $PLANT
+wait $PLANT 2>/dev/null
+judge_plateaus "10/40:air_cushion:C 40/200:harmonic:H 170/480:non_harmonic:N 100/250:pulsating:P 400/400:air_cushion:U"
+[ "$SEQ" = CHNPU ] ||
+	fail "true regimes in order: '$SEQ', want CHNPU (cushion, harmonic, non-harmonic, pulsating, high cushion)"
+tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 < 100500 && $10 < 100500) }' ||
+	fail "supplies not vented at the end"
