@@ -1,16 +1,17 @@
 # The [program] of the config, run at start: IDLE -> AIR_CUSHION ->
-# AUTOVIBRATION(harmonic) -> AIR_CUSHION_HIGH -> IDLE on the default rig,
-# each step confirmed by vibrod's observer, and each regime checked against
-# the plant's TRUE motion (its trace), not the daemon's opinion.  (The
-# non-harmonic and pulsating laws are not reachable with the calibrated
-# model yet: docs/model.md.)
+# AUTOVIBRATION(harmonic) -> AIR_CUSHION_HIGH -> IDLE on the default rig
+# (Table 1 row 1: both chambers 40 mm, so only the harmonic law), each step
+# confirmed by vibrod's observer, and each regime checked against the
+# plant's TRUE motion (vibro-plant analyse over its trace), not the daemon's
+# opinion.  The other laws run on their own rigs: t_modes_laws,
+# t_modes_full_program.
 . tests/integration/lib.sh
 cat >"$T/vibrod.conf" <<'CONF'
 [program]
 autostart = true
-step = air_cushion 2
-step = autovibration:harmonic 2
-step = air_cushion_high 2
+step = air_cushion 3
+step = autovibration:harmonic 5
+step = air_cushion_high 3
 step = idle until_confirmed
 CONF
 start_plant
@@ -26,15 +27,10 @@ kill -TERM $DAEMON
 wait $DAEMON || fail "vibrod exited with $?"
 kill $PLANT
 wait $PLANT 2>/dev/null
-/usr/bin/python3 tests/integration/regimes.py "$T/trace.csv" 1.5 >"$T/regimes.log" ||
-	fail "trace analysis failed"
-cat "$T/regimes.log"
-# p1 p2 (kPa gauge) seconds mean_mm amp_mm f_hz, in program order:
-awk '
-	$1 == 10 && $2 == 10 && $5 < 0.5 && $4 > 0.05 { s = s "C" }
-	$1 == 60 && $2 == 100 && $5 > 3 && $6 > 12 && $6 < 22 { s = s "H" }
-	$1 == 400 && $2 == 400 && $5 < 0.5 && $4 > 0.5 { s = s "U" }
-	END { print s }' "$T/regimes.log" >"$T/seq"
-grep -q '^CHU$' "$T/seq" || fail "true regimes in order: '$(cat "$T/seq")', want CHU (cushion, harmonic, high cushion)"
+# The harmonic step is 5 s: the regime is confirmed while the
+# self-excitation still builds up, and the judged window should see it
+# settled.
+judge_plateaus "10/10:air_cushion:C 60/100:harmonic:H 400/400:air_cushion:U"
+[ "$SEQ" = CHU ] || fail "true regimes in order: '$SEQ', want CHU (cushion, harmonic, high cushion)"
 tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 < 100500 && $10 < 100500) }' ||
 	fail "supplies not vented at the end"
