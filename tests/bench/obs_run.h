@@ -38,6 +38,10 @@ struct osr_scn {
 	double lk1, lk2; /* chamber lengths [m], 0 = default */
 	double lt1, lt2; /* tightening [m], 0 = default */
 	double m1, m2;	 /* masses [kg], 0 = default */
+	/* further rig keys (model_param_set names), NULL-terminated: the law
+	 * rigs of docs/modes.md ("Rigs for the laws") */
+	const char *rig_keys[12];
+	double rig_vals[12];
 	int link;	 /* 1 link on (default rig), 0 off */
 	int perturb;	 /* 0: none, 1: calibrated constants, 2: and masses/radii */
 	unsigned mask;	 /* accelerometer channels: 3 both, 2 working body only */
@@ -126,6 +130,8 @@ static int osr_rigs(const struct osr_scn *sc, struct model_params *obs_p, struct
 		p.c3 = 0.0;
 		p.k3 = 0.0;
 	}
+	for (int i = 0; i < 12 && sc->rig_keys[i]; i++)
+		rc |= model_param_set(&p, sc->rig_keys[i], sc->rig_vals[i]);
 	if (sc->lk1 > 0)
 		rc |= model_param_set(&p, "lk1", sc->lk1);
 	if (sc->lk2 > 0)

@@ -25,6 +25,17 @@ static struct osr_scn row_scn(int row, const char *name)
 
 #define MAXS 64
 
+/* The law rigs of docs/modes.md: rig A (non-harmonic by two exciters 2.5x
+ * apart) and rig B (the stand build: non-harmonic and pulsating). */
+#define RIG_A                                                                                      \
+	.rig_keys = { "lk1", "lk2", "lt1", "lt2", "m1", "m2", "rk1", "rk2", "ra1", "ra2" },        \
+	.rig_vals = { 0.048517, 0.032509, 0.001033, 0.0078806, 2.14816,                            \
+		      0.5,	0.02195,  0.017674, 0.03,      0.03 }
+#define RIG_B                                                                                      \
+	.rig_keys = { "lk1", "lk2", "m1", "m2", "rk1", "ra1", "r1", "lt1", "lt2" },                \
+	.rig_vals = { 0.010,	0.030,	   0.4489,   1.1211,   0.038241,                           \
+		      0.014733, 0.0027052, 0.036553, 0.0093571 }
+
 static size_t scenarios(struct osr_scn *out)
 {
 	struct osr_scn base[] = {
@@ -48,14 +59,22 @@ static size_t scenarios(struct osr_scn *out)
 		{ .name = "fig15 cushion 6.0/6.0", .p1 = 6.0, .p2 = 6.0, .link = 1 },
 		{ .name = "no link 1.6/2.0", .p1 = 1.6, .p2 = 2.0, .link = 0 },
 	};
+	/* After the Table 1 rows, so that the rows above keep their seeds. */
+	const struct osr_scn laws[] = {
+		{ .name = "law rig A non-harm. 4.2/3.8", .p1 = 4.2, .p2 = 3.8, .link = 1, RIG_A },
+		{ .name = "law rig B non-harm. 2.7/5.8", .p1 = 2.7, .p2 = 5.8, .link = 1, RIG_B },
+		{ .name = "law rig B pulsating 2.0/3.5", .p1 = 2.0, .p2 = 3.5, .link = 1, RIG_B },
+	};
 	size_t n = 0;
-	struct osr_scn all[16];
+	struct osr_scn all[24];
 	size_t nb = sizeof(base) / sizeof(*base);
 	memcpy(all, base, sizeof(base));
 	all[nb++] = row_scn(1, "table1 row1 lk 40/40mm");
 	all[nb++] = row_scn(2, "table1 row2 lk 40/40mm lt2");
 	all[nb++] = row_scn(3, "table1 row3 lt2=1mm");
 	all[nb++] = row_scn(4, "table1 row4 lk 40/60mm");
+	for (size_t i = 0; i < sizeof(laws) / sizeof(*laws); i++)
+		all[nb++] = laws[i];
 	for (unsigned mask = 3; mask >= 2; mask--)
 		for (size_t i = 0; i < nb && n < MAXS; i++) {
 			struct osr_scn s = all[i];
@@ -77,6 +96,25 @@ static size_t scenarios(struct osr_scn *out)
 			s.perturb = pert;
 			s.noise = 0.5;
 			s.seed = 1;
+			s.t_start = 1.0;
+			s.duration = 5.0;
+			s.fs = 2000;
+			out[n++] = s;
+		}
+	/* The law rigs without mismatch: they sit in narrow regions of their
+	 * maps, and +-15 % moves the plant out of them (the truth labels
+	 * say so); here the plant shows the law the rig was chosen for. */
+	static const char *const exact_names[] = { "law rig A non-harm. exact",
+						   "law rig B non-harm. exact",
+						   "law rig B pulsating exact" };
+	for (unsigned mask = 3; mask >= 2; mask--)
+		for (size_t i = 0; i < sizeof(laws) / sizeof(*laws) && n < MAXS; i++) {
+			struct osr_scn s = laws[i];
+			s.name = exact_names[i];
+			s.mask = mask;
+			s.perturb = 0;
+			s.noise = 0.5;
+			s.seed = 20 + i;
 			s.t_start = 1.0;
 			s.duration = 5.0;
 			s.fs = 2000;
