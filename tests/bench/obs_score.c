@@ -36,6 +36,22 @@ static struct osr_scn row_scn(int row, const char *name)
 	.rig_vals = { 0.010,	0.030,	   0.4489,   1.1211,   0.038241,                           \
 		      0.014733, 0.0027052, 0.036553, 0.0093571 }
 
+/* Rig s as one scored run: channels, mismatch class, seed (name NULL: keep). */
+static struct osr_scn run_of(struct osr_scn s, const char *name, unsigned mask, int perturb,
+			     uint64_t seed)
+{
+	if (name)
+		s.name = name;
+	s.mask = mask;
+	s.perturb = perturb;
+	s.noise = 0.5;
+	s.seed = seed;
+	s.t_start = 1.0;
+	s.duration = 5.0;
+	s.fs = 2000;
+	return s;
+}
+
 static size_t scenarios(struct osr_scn *out)
 {
 	struct osr_scn base[] = {
@@ -76,31 +92,14 @@ static size_t scenarios(struct osr_scn *out)
 	for (size_t i = 0; i < sizeof(laws) / sizeof(*laws); i++)
 		all[nb++] = laws[i];
 	for (unsigned mask = 3; mask >= 2; mask--)
-		for (size_t i = 0; i < nb && n < MAXS; i++) {
-			struct osr_scn s = all[i];
-			s.mask = mask;
-			s.perturb = 1;
-			s.noise = 0.5;
-			s.seed = 1 + i;
-			s.t_start = 1.0;
-			s.duration = 5.0;
-			s.fs = 2000;
-			out[n++] = s;
-		}
+		for (size_t i = 0; i < nb && n < MAXS; i++)
+			out[n++] = run_of(all[i], NULL, mask, 1, 1 + i);
 	/* The same rig with masses and radii perturbed too, and unperturbed. */
 	for (unsigned mask = 3; mask >= 2; mask--)
-		for (int pert = 0; pert <= 2; pert += 2) {
-			struct osr_scn s = all[0];
-			s.name = pert ? "harmonic 1.6/2.0 +m,r" : "harmonic 1.6/2.0 exact";
-			s.mask = mask;
-			s.perturb = pert;
-			s.noise = 0.5;
-			s.seed = 1;
-			s.t_start = 1.0;
-			s.duration = 5.0;
-			s.fs = 2000;
-			out[n++] = s;
-		}
+		for (int pert = 0; pert <= 2; pert += 2)
+			out[n++] = run_of(all[0],
+					  pert ? "harmonic 1.6/2.0 +m,r" : "harmonic 1.6/2.0 exact",
+					  mask, pert, 1);
 	/* The law rigs without mismatch: they sit in narrow regions of their
 	 * maps, and +-15 % moves the plant out of them (the truth labels
 	 * say so); here the plant shows the law the rig was chosen for. */
@@ -108,18 +107,8 @@ static size_t scenarios(struct osr_scn *out)
 						   "law rig B non-harm. exact",
 						   "law rig B pulsating exact" };
 	for (unsigned mask = 3; mask >= 2; mask--)
-		for (size_t i = 0; i < sizeof(laws) / sizeof(*laws) && n < MAXS; i++) {
-			struct osr_scn s = laws[i];
-			s.name = exact_names[i];
-			s.mask = mask;
-			s.perturb = 0;
-			s.noise = 0.5;
-			s.seed = 20 + i;
-			s.t_start = 1.0;
-			s.duration = 5.0;
-			s.fs = 2000;
-			out[n++] = s;
-		}
+		for (size_t i = 0; i < sizeof(laws) / sizeof(*laws) && n < MAXS; i++)
+			out[n++] = run_of(laws[i], exact_names[i], mask, 0, 20 + i);
 	return n;
 }
 

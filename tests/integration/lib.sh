@@ -123,3 +123,29 @@ judge_plateaus() {
 		SEQ="$SEQ$_l"
 	done <"$T/plateaus"
 }
+
+# run_program SECONDS "MODE:N ...": the plant (with $RIG_SETS) and vibrod
+# with $T/vibrod.conf, whose [program] autostarts and ends in idle; waits
+# up to SECONDS for IDLE to be confirmed, fails on any FAULT or when MODE
+# was not confirmed exactly N times, prints the confirmations, and stops
+# both (vibrod must exit 0 on SIGTERM).
+run_program() {
+	# shellcheck disable=SC2086
+	start_plant $RIG_SETS
+	start_daemon -c "$T/vibrod.conf"
+	wait_for "$T/vibrod.err" 'program autostart' 30 || fail "program did not start"
+	wait_for "$T/vibrod.err" 'mode: IDLE confirmed' "$1" || fail "program did not come back to IDLE"
+	grep -q 'FAULT' "$T/vibrod.err" && fail "a fault during the program"
+	grep 'confirmed' "$T/vibrod.err" | sed 's/^<[0-9]>//'
+	for _mn in $2; do
+		_n=$(grep -c "mode: ${_mn%:*} confirmed" "$T/vibrod.err")
+		[ "$_n" -eq "${_mn#*:}" ] || fail "${_mn%:*} confirmed $_n times, want ${_mn#*:}"
+	done
+	sleep 1
+	kill -TERM $DAEMON
+	wait $DAEMON || fail "vibrod exited with $?"
+	kill $PLANT
+	wait $PLANT 2>/dev/null
+	tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 < 100500 && $10 < 100500) }' ||
+		fail "supplies not vented at the end"
+}

@@ -36,25 +36,7 @@ step = air_cushion_high 3
 step = idle until_confirmed
 CONF
 } >"$T/vibrod.conf"
-# shellcheck disable=SC2086
-start_plant $RIG_SETS
-start_daemon -c "$T/vibrod.conf"
-wait_for "$T/vibrod.err" 'program autostart' 30 || fail "program did not start"
-wait_for "$T/vibrod.err" 'mode: IDLE confirmed' 200 || fail "program did not come back to IDLE"
-grep -q 'FAULT' "$T/vibrod.err" && fail "a fault during the program"
-grep 'confirmed' "$T/vibrod.err" | sed 's/^<[0-9]>//'
-for m in AIR_CUSHION PULSATING AIR_CUSHION_HIGH; do
-	grep -q "mode: $m confirmed" "$T/vibrod.err" || fail "$m never confirmed"
-done
-[ "$(grep -c 'mode: AUTOVIBRATION confirmed' "$T/vibrod.err")" -eq 2 ] ||
-	fail "autovibration not confirmed twice (harmonic, then non-harmonic)"
-sleep 1
-kill -TERM $DAEMON
-wait $DAEMON || fail "vibrod exited with $?"
-kill $PLANT
-wait $PLANT 2>/dev/null
+run_program 200 "AIR_CUSHION:1 AUTOVIBRATION:2 PULSATING:1 AIR_CUSHION_HIGH:1"
 judge_plateaus "10/40:air_cushion:C 40/200:harmonic:H 170/480:non_harmonic:N 100/250:pulsating:P 400/400:air_cushion:U"
 [ "$SEQ" = CHNPU ] ||
 	fail "true regimes in order: '$SEQ', want CHNPU (cushion, harmonic, non-harmonic, pulsating, high cushion)"
-tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 < 100500 && $10 < 100500) }' ||
-	fail "supplies not vented at the end"
