@@ -3,6 +3,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdbool.h>
 #include <string.h>
 
 int meas_cfg_default(struct meas_cfg *c, double fs)
@@ -201,8 +202,14 @@ int meas_elem_update(struct meas_elem *e, double x)
 		e->nsum++;
 	}
 	int rc = 0;
-	/* Before the first cycle the level is the middle of what was seen. */
-	if (e->t_up < 0.0)
+	/* Before the first whole cycle, and whenever the cycle in progress has
+	 * run past two periods, the level is the middle of what the cycle has
+	 * seen.  A level left over from a start-up transient (2 mm under a
+	 * 1..15 mm swing) would otherwise put the arming threshold below the
+	 * whole swing, and no crossing would ever come to correct it. */
+	bool stale = (e->period <= 0.0 || e->t - e->t_up > 2.0 * e->period) &&
+		     e->cmax - e->cmin > 4.0 * e->cfg.hyst_min; /* motion, not noise */
+	if (e->t_up < 0.0 || stale)
 		e->level = 0.5 * (e->cmax + e->cmin);
 	/* Hysteresis from the extremes of the cycle in progress (its peak
 	 * arms, its trough triggers), so that it follows a fast-changing

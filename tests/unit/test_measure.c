@@ -114,6 +114,35 @@ static void test_two_unlocked_frequencies_are_non_harmonic(void **st)
 	assert_int_equal(on.law, WAVE_HARMONIC);
 }
 
+/* A start-up transient must not leave the crossing level behind: the
+ * observer, restarted from a wrong state, gave a lift that first sank from
+ * 3.5 to 1.6 mm and then swung 1.6..13.6 mm at 42 Hz; the level taken from
+ * those first samples sat under the whole swing, no crossing ever came to
+ * correct it, and the element read as air cushion for seconds. */
+static void test_level_follows_a_swing_after_a_transient(void **st)
+{
+	(void)st;
+	struct meas_cfg c;
+	struct meas_elem e;
+	struct meas_elem_result r;
+	assert_int_equal(meas_cfg_default(&c, FS), 0);
+	assert_int_equal(meas_elem_init(&e, &c), 0);
+	int n0 = 15;
+	for (int i = 0; i < N; i++) {
+		double t = (double)(i - n0) / FS;
+		double x =
+		    i < n0 ? 3.5e-3 - 1.9e-3 * i / n0 : 7.6e-3 - 6.0e-3 * cos(2 * M_PI * 42.0 * t);
+		assert_true(meas_elem_update(&e, x) >= 0);
+		if (i == (int)(0.5 * FS)) {
+			assert_int_equal(meas_elem_get(&e, &r), 0);
+			assert_near(r.f, 42.0, 0.5);
+		}
+	}
+	assert_int_equal(meas_elem_get(&e, &r), 0);
+	assert_near(r.f, 42.0, 0.2);
+	assert_int_equal(r.law, WAVE_HARMONIC);
+}
+
 /* Online as offline: a building-up motion is not pulsating. */
 static void test_growing_sine_is_not_pulsating_online(void **st)
 {
@@ -212,6 +241,7 @@ int main(void)
 		cmocka_unit_test(test_modulated_envelope_is_pulsating),
 		cmocka_unit_test(test_growing_sine_is_not_pulsating_online),
 		cmocka_unit_test(test_two_unlocked_frequencies_are_non_harmonic),
+		cmocka_unit_test(test_level_follows_a_swing_after_a_transient),
 		cmocka_unit_test(test_fading_rest_and_cushion),
 		cmocka_unit_test(test_sync_ratio_and_phase),
 		cmocka_unit_test(test_bad_input),
