@@ -388,6 +388,28 @@ static void test_non_harmonic_and_pulsating_laws(void **st)
 	}
 }
 
+/* Section 4.4's pulsating condition is the stand's (lk 10/30 mm, 1.57 kg):
+ * "P1/Pa = 1.0, P2/Pa > 3.0".  Table 2, the stand's own table, writes a
+ * shut supply as 0.0, i.e. its ratios are gauge; read so, P1 is 2.0 and P2
+ * above 4.0 absolute.  The stand build pulsates over that whole range (and
+ * at Test 14, 2.0/3.5 absolute, above); docs/model.md 7.2 (f). */
+static void test_pulsating_over_section_4_4_range(void **st)
+{
+	(void)st;
+	const struct law_rig *lr = &law_rigs[2];
+	struct model_params p = model_params_default();
+	for (int k = 0; k < 10 && lr->keys[k]; k++)
+		assert_int_equal(model_param_set(&p, lr->keys[k], lr->vals[k]), 0);
+	static const double p2s[] = { 4.0, 4.5, 5.0, 6.0 };
+	for (size_t i = 0; i < sizeof(p2s) / sizeof(p2s[0]); i++) {
+		struct wave_result w[2];
+		measure_for(&p, 2.0, p2s[i], INTEG_RK4, 4.0, w);
+		if (w[1].law != WAVE_PULSATING)
+			fail_msg("stand build at P/Pa 2.0/%.1f absolute: element 2 %s (AM %.3f)",
+				 p2s[i], wave_law_name(w[1].law), w[1].am);
+	}
+}
+
 enum { SEQ_REST, SEQ_CUSHION, SEQ_VIBRATION };
 
 static void test_regime_sequence_figure15(void **st)
@@ -428,6 +450,7 @@ int main(void)
 		cmocka_unit_test(test_calibration_table1_rows_1_to_4),
 		cmocka_unit_test(test_harmonic_law),
 		cmocka_unit_test(test_non_harmonic_and_pulsating_laws),
+		cmocka_unit_test(test_pulsating_over_section_4_4_range),
 		cmocka_unit_test(test_regime_sequence_figure15),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
