@@ -170,6 +170,7 @@ static void a_reject_busy(struct mode *m, struct mode_result *r)
 static void a_start_ramp(struct mode *m, struct mode_result *r)
 {
 	const struct mode_cmd *c = m->cmd;
+	m->relost = false;
 	m->from = mode_reported(m);
 	m->target = c->mode;
 	m->law = resolve_law(m, c);
@@ -197,6 +198,7 @@ static void a_settle(struct mode *m, struct mode_result *r)
 {
 	m->pstate = PROTO_STATE_CONFIRMED;
 	m->lost = false;
+	m->relost = false;
 	why(r, "%s confirmed %.2f s after the ramp (attempt %u)", mode_state_name(m->target),
 	    m->t - m->t_confirm + (m->attempt - 1) * m->cfg.confirm_timeout_s, m->attempt);
 }
@@ -231,6 +233,7 @@ static void a_lost(struct mode *m, struct mode_result *r)
 	m->pstate = PROTO_STATE_RETRYING;
 	m->match_n = 0;
 	m->lost = false;
+	m->relost = true;
 	m->offset_pa = 0.0;
 	for (int k = 0; k < 2; k++)
 		m->sp_pa[k] = m->goal_pa[k];
@@ -241,10 +244,12 @@ static void a_raise_confirm(struct mode *m, struct mode_result *r)
 {
 	r->fault |= PROTO_FAULT_CONFIRM_TIMEOUT;
 	why(r,
-	    "%s%s%s not confirmed after a retry (2 x %.1f s): %s; check the supplies in [modes] "
-	    "against `vibro-plant map` for this rig",
+	    "%s%s%s %s %.1f s): %s; check the supplies in [modes] against `vibro-plant map` for "
+	    "this rig",
 	    mode_state_name(m->target), m->target == PROTO_MODE_AUTOVIBRATION ? ":" : "",
-	    m->target == PROTO_MODE_AUTOVIBRATION ? law_str(m->law) : "", m->cfg.confirm_timeout_s,
+	    m->target == PROTO_MODE_AUTOVIBRATION ? law_str(m->law) : "",
+	    m->relost ? "lost and not back (waited" : "not confirmed after a retry (2 x",
+	    m->cfg.confirm_timeout_s,
 	    m->seen_n == 0   ? "no measures from the observer"
 	    : !m->seen_valid ? "the observer's measures were not valid"
 			     : mode_regime_name(m->seen_rg));

@@ -165,6 +165,7 @@ struct mode {
 	uint8_t seen_rg;	    /* ... and showed this regime */
 	bool lost;		    /* a held mode's regime is contradicted ... */
 	double lost_t0;		    /* ... since */
+	bool relost;		    /* confirming again after a loss (row LOST) */
 	const struct mode_cmd *cmd; /* the command during mode_event(SET) only */
 	bool reset_ok;		    /* for RESET: the caller says the nodes are back */
 };

@@ -392,6 +392,7 @@ static void test_lost_regime_retried_then_confirm_timeout(void **state)
 	tick(&m, 3.1, NULL, &r);
 	assert_int_equal(r.fault, PROTO_FAULT_CONFIRM_TIMEOUT);
 	assert_non_null(strstr(r.why, "air_cushion"));
+	assert_non_null(strstr(r.why, "lost and not back"));
 	/* ... or it does: confirmed again, watched again */
 	reach(&m, MODE_S_AIR_CUSHION_HIGH);
 	for (int i = 0; i < 32 && m.st == MODE_S_AIR_CUSHION_HIGH; i++)
