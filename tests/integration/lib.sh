@@ -149,3 +149,15 @@ run_program() {
 	tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 < 100500 && $10 < 100500) }' ||
 		fail "supplies not vented at the end"
 }
+
+# start_autovibration: the plant (default rig) and vibrod with
+# $T/vibrod.conf; once vibrod is ready, `vibroctl mode autovibration
+# --law harmonic` and wait until the observer confirmed it.
+start_autovibration() {
+	start_plant
+	start_daemon -c "$T/vibrod.conf"
+	wait_for "$T/vibrod.err" 'ready' 30 || fail "vibrod not ready"
+	"$B/vibroctl" -i "$IF" --timeout 10 mode autovibration --law harmonic >"$T/ctl.log" 2>&1 ||
+		fail "mode autovibration refused: $(cat "$T/ctl.log")"
+	wait_for "$T/vibrod.err" 'mode: AUTOVIBRATION confirmed' 60 || fail "autovibration never confirmed"
+}

@@ -17,12 +17,7 @@ autovibration_harmonic_p2_pa = 160000
 [hold]
 band_frac = 0.8
 CONF
-start_plant
-start_daemon -c "$T/vibrod.conf"
-wait_for "$T/vibrod.err" 'ready' 30 || fail "vibrod not ready"
-"$B/vibroctl" -i "$IF" --timeout 10 mode autovibration --law harmonic >"$T/ctl.log" 2>&1 ||
-	fail "mode autovibration refused: $(cat "$T/ctl.log")"
-wait_for "$T/vibrod.err" 'mode: AUTOVIBRATION confirmed' 60 || fail "autovibration never confirmed"
+start_autovibration
 sleep 3
 n0=$(date +%s.%N)
 sleep 3

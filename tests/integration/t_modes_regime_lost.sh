@@ -9,12 +9,7 @@
 . tests/integration/lib.sh
 printf '[modes]\nconfirm_timeout_s = 4\n' >"$T/vibrod.conf"
 start_dump
-start_plant
-start_daemon -c "$T/vibrod.conf"
-wait_for "$T/vibrod.err" 'ready' 30 || fail "vibrod not ready"
-"$B/vibroctl" -i "$IF" --timeout 10 mode autovibration --law harmonic >"$T/ctl.log" 2>&1 ||
-	fail "mode autovibration refused: $(cat "$T/ctl.log")"
-wait_for "$T/vibrod.err" 'mode: AUTOVIBRATION confirmed' 60 || fail "autovibration never confirmed"
+start_autovibration
 sleep 2
 grep -q 'lost' "$T/vibrod.err" && fail "regime lost before anything changed"
 n0=$(bus_lines)
