@@ -203,7 +203,9 @@ static void a_settle(struct mode *m, struct mode_result *r)
 	    m->t - m->t_confirm + (m->attempt - 1) * m->cfg.confirm_timeout_s, m->attempt);
 }
 
-static void a_retry(struct mode *m, struct mode_result *r)
+/* The last attempt: the target's supplies sent again and the confirmation
+ * timer restarted (a timeout after this one is CONFIRM_TIMEOUT). */
+static void second_attempt(struct mode *m, struct mode_result *r)
 {
 	m->attempt = 2;
 	m->t_confirm = m->t;
@@ -212,6 +214,11 @@ static void a_retry(struct mode *m, struct mode_result *r)
 	for (int k = 0; k < 2; k++)
 		m->sp_pa[k] = m->goal_pa[k];
 	r->sp_changed = true;
+}
+
+static void a_retry(struct mode *m, struct mode_result *r)
+{
+	second_attempt(m, r);
 	why(r, "%s not confirmed within %.1f s: set points re-applied, retrying once",
 	    mode_state_name(m->target), m->cfg.confirm_timeout_s);
 }
@@ -228,16 +235,10 @@ static void a_lost(struct mode *m, struct mode_result *r)
 	    "waiting %.1f s for it to come back (RETRYING)",
 	    mode_state_name(m->target), mode_regime_name(m->seen_rg), mode_regime_name(want),
 	    m->t - m->lost_t0, m->cfg.confirm_timeout_s);
-	m->attempt = 2;
-	m->t_confirm = m->t;
-	m->pstate = PROTO_STATE_RETRYING;
-	m->match_n = 0;
+	second_attempt(m, r);
 	m->lost = false;
 	m->relost = true;
 	m->offset_pa = 0.0;
-	for (int k = 0; k < 2; k++)
-		m->sp_pa[k] = m->goal_pa[k];
-	r->sp_changed = true;
 }
 
 static void a_raise_confirm(struct mode *m, struct mode_result *r)

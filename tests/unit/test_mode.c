@@ -51,14 +51,20 @@ static void tick(struct mode *m, double dt, const struct mode_regs *regs, struct
 		row_hits[r->row]++;
 }
 
-static void measures(struct mode *m, uint8_t regime, struct mode_result *r)
+/* Advances time by dt and hands in one measure showing regime. */
+static void measure_at(struct mode *m, double dt, uint8_t regime, bool valid, struct mode_result *r)
 {
-	struct mode_measures ms = { .valid = true, .regime = regime };
+	struct mode_measures ms = { .valid = valid, .regime = regime };
 	memset(r, 0, sizeof(*r));
 	r->row = -1;
-	mode_on_measures(m, &ms, m->t, r);
+	mode_on_measures(m, &ms, m->t + dt, r);
 	if (r->row >= 0 && r->row < 64)
 		row_hits[r->row]++;
+}
+
+static void measures(struct mode *m, uint8_t regime, struct mode_result *r)
+{
+	measure_at(m, 0.0, regime, true, r);
 }
 
 /* Brings a fresh machine into state st (held states via a full transition). */
@@ -344,17 +350,6 @@ static void test_no_measures_retry_then_confirm_timeout(void **state)
 	tick(&m, 3.1, NULL, &r);
 	assert_int_equal(r.fault, PROTO_FAULT_CONFIRM_TIMEOUT);
 	assert_non_null(strstr(r.why, "rest"));
-}
-
-/* Advances time by dt and hands in one valid measure showing regime. */
-static void measure_at(struct mode *m, double dt, uint8_t regime, bool valid, struct mode_result *r)
-{
-	struct mode_measures ms = { .valid = valid, .regime = regime };
-	memset(r, 0, sizeof(*r));
-	r->row = -1;
-	mode_on_measures(m, &ms, m->t + dt, r);
-	if (r->row >= 0 && r->row < 64)
-		row_hits[r->row]++;
 }
 
 /* A confirmed regime that the measures contradict for lost_s goes back to
