@@ -21,6 +21,7 @@
 #include "observer/measure.h"
 #include "observer/obs.h"
 #include "observer/waveform.h"
+#include "tests/plant/law_rigs.h"
 #include "tests/plant/nodes.h"
 
 /* Parameters perturbed in the plant (the observer keeps the defaults).
@@ -34,22 +35,19 @@ static const char *const osr_keys2[] = { "m1", "m2", "rk1", "rk2", "ra1", "ra2" 
 
 struct osr_scn {
 	const char *name;
-	double p1, p2;	 /* supply ratios P/Pa (below 1: shut) */
-	double lk1, lk2; /* chamber lengths [m], 0 = default */
-	double lt1, lt2; /* tightening [m], 0 = default */
-	double m1, m2;	 /* masses [kg], 0 = default */
-	/* further rig keys (model_param_set names), NULL-terminated: the law
-	 * rigs of docs/modes.md ("Rigs for the laws") */
-	const char *rig_keys[12];
-	double rig_vals[12];
-	int link;	 /* 1 link on (default rig), 0 off */
-	int perturb;	 /* 0: none, 1: calibrated constants, 2: and masses/radii */
-	unsigned mask;	 /* accelerometer channels: 3 both, 2 working body only */
-	double noise;	 /* accelerometer noise [m/s^2] */
-	uint64_t seed;	 /* perturbation signs and noise */
-	double t_start;	 /* observer start [s] (the plant runs from rest at 0) */
-	double duration; /* plant run [s] */
-	double fs;	 /* ADC rate per channel [Hz] */
+	double p1, p2;		   /* supply ratios P/Pa (below 1: shut) */
+	double lk1, lk2;	   /* chamber lengths [m], 0 = default */
+	double lt1, lt2;	   /* tightening [m], 0 = default */
+	double m1, m2;		   /* masses [kg], 0 = default */
+	const struct law_rig *rig; /* a law rig (tests/plant/law_rigs.h), or NULL */
+	int link;		   /* 1 link on (default rig), 0 off */
+	int perturb;		   /* 0: none, 1: calibrated constants, 2: and masses/radii */
+	unsigned mask;		   /* accelerometer channels: 3 both, 2 working body only */
+	double noise;		   /* accelerometer noise [m/s^2] */
+	uint64_t seed;		   /* perturbation signs and noise */
+	double t_start;		   /* observer start [s] (the plant runs from rest at 0) */
+	double duration;	   /* plant run [s] */
+	double fs;		   /* ADC rate per channel [Hz] */
 };
 
 struct osr_result {
@@ -130,8 +128,8 @@ static int osr_rigs(const struct osr_scn *sc, struct model_params *obs_p, struct
 		p.c3 = 0.0;
 		p.k3 = 0.0;
 	}
-	for (int i = 0; i < 12 && sc->rig_keys[i]; i++)
-		rc |= model_param_set(&p, sc->rig_keys[i], sc->rig_vals[i]);
+	if (sc->rig)
+		rc |= law_rig_apply(sc->rig, &p);
 	if (sc->lk1 > 0)
 		rc |= model_param_set(&p, "lk1", sc->lk1);
 	if (sc->lk2 > 0)

@@ -25,17 +25,6 @@ static struct osr_scn row_scn(int row, const char *name)
 
 #define MAXS 64
 
-/* The law rigs of docs/modes.md: rig A (non-harmonic by two exciters 2.5x
- * apart) and rig B (the stand build: non-harmonic and pulsating). */
-#define RIG_A                                                                                      \
-	.rig_keys = { "lk1", "lk2", "lt1", "lt2", "m1", "m2", "rk1", "rk2", "ra1", "ra2" },        \
-	.rig_vals = { 0.048517, 0.032509, 0.001033, 0.0078806, 2.14816,                            \
-		      0.5,	0.02195,  0.017674, 0.03,      0.03 }
-#define RIG_B                                                                                      \
-	.rig_keys = { "lk1", "lk2", "m1", "m2", "rk1", "ra1", "r1", "lt1", "lt2" },                \
-	.rig_vals = { 0.010,	0.030,	   0.4489,   1.1211,   0.038241,                           \
-		      0.014733, 0.0027052, 0.036553, 0.0093571 }
-
 /* Rig s as one scored run: channels, mismatch class, seed (name NULL: keep). */
 static struct osr_scn run_of(struct osr_scn s, const char *name, unsigned mask, int perturb,
 			     uint64_t seed)
@@ -77,9 +66,21 @@ static size_t scenarios(struct osr_scn *out)
 	};
 	/* After the Table 1 rows, so that the rows above keep their seeds. */
 	const struct osr_scn laws[] = {
-		{ .name = "law rig A non-harm. 4.2/3.8", .p1 = 4.2, .p2 = 3.8, .link = 1, RIG_A },
-		{ .name = "law rig B non-harm. 2.7/5.8", .p1 = 2.7, .p2 = 5.8, .link = 1, RIG_B },
-		{ .name = "law rig B pulsating 2.0/3.5", .p1 = 2.0, .p2 = 3.5, .link = 1, RIG_B },
+		{ .name = "law rig A non-harm. 4.2/3.8",
+		  .p1 = 4.2,
+		  .p2 = 3.8,
+		  .link = 1,
+		  .rig = &law_rig_a },
+		{ .name = "law rig B non-harm. 2.7/5.8",
+		  .p1 = 2.7,
+		  .p2 = 5.8,
+		  .link = 1,
+		  .rig = &law_rig_b },
+		{ .name = "law rig B pulsating 2.0/3.5",
+		  .p1 = 2.0,
+		  .p2 = 3.5,
+		  .link = 1,
+		  .rig = &law_rig_b },
 	};
 	size_t n = 0;
 	struct osr_scn all[24];

@@ -12,6 +12,7 @@
 #include "observer/integrate.h"
 #include "observer/model.h"
 #include "observer/waveform.h"
+#include "tests/plant/law_rigs.h"
 
 #define FS  2000.0
 #define DUR 2.0
@@ -325,49 +326,38 @@ static void test_harmonic_law(void **st)
  * harmonic, each at its own frequency (the paper: "the character of the
  * resulting vibration ... may replicate the vibrations of another
  * separately operating vibrator"). */
-struct law_rig {
+/* B1 and B2: chamber-1 builds on the Section 4.4 non-harmonic geometry
+ * (docs/model.md 7.2 (f)); rig A and rig B: tests/plant/law_rigs.h. */
+static const struct law_rig build_b1 = {
+	{ "lk1", "rk1", "ra1", "r1", "lt1", "lt2" },
+	{ 0.010, 0.038975, 0.013157, 0.0021354, 0.020076, 0.013297 },
+};
+static const struct law_rig build_b2 = {
+	{ "lk1", "rk1", "ra1", "r1", "lt1", "lt2" },
+	{ 0.010, 0.037374, 0.020603, 0.0010997, 0.029299, 0.0045965 },
+};
+
+struct law_case {
 	const char *name;
-	const char *keys[10];
-	double vals[10];
+	const struct law_rig *rig;
 	double q1, q2;
 	enum wave_law law;
 };
 
-static const struct law_rig law_rigs[] = {
-	{ "B1, Section 4.4 non-harmonic point",
-	  { "lk1", "rk1", "ra1", "r1", "lt1", "lt2" },
-	  { 0.010, 0.038975, 0.013157, 0.0021354, 0.020076, 0.013297 },
-	  1.5,
-	  1.6,
-	  WAVE_NON_HARMONIC },
-	{ "law rig A, the vcan non-harmonic rig",
-	  { "lk1", "lk2", "lt1", "lt2", "m1", "m2", "rk1", "rk2", "ra1", "ra2" },
-	  { 0.048517, 0.032509, 0.001033, 0.0078806, 2.14816, 0.5, 0.02195, 0.017674, 0.03, 0.03 },
-	  4.2,
-	  3.8,
-	  WAVE_NON_HARMONIC },
-	{ "stand build ST (law rig B), Table 2 Test 14",
-	  { "lk1", "lk2", "m1", "m2", "rk1", "ra1", "r1", "lt1", "lt2" },
-	  { 0.010, 0.030, 0.4489, 1.1211, 0.038241, 0.014733, 0.0027052, 0.036553, 0.0093571 },
-	  2.0,
-	  3.5,
-	  WAVE_PULSATING },
-	{ "B2, Section 4.4 non-harmonic geometry",
-	  { "lk1", "rk1", "ra1", "r1", "lt1", "lt2" },
-	  { 0.010, 0.037374, 0.020603, 0.0010997, 0.029299, 0.0045965 },
-	  1.5,
-	  1.6,
-	  WAVE_PULSATING },
+static const struct law_case law_cases[] = {
+	{ "B1, Section 4.4 non-harmonic point", &build_b1, 1.5, 1.6, WAVE_NON_HARMONIC },
+	{ "law rig A, the vcan non-harmonic rig", &law_rig_a, 4.2, 3.8, WAVE_NON_HARMONIC },
+	{ "stand build ST (law rig B), Table 2 Test 14", &law_rig_b, 2.0, 3.5, WAVE_PULSATING },
+	{ "B2, Section 4.4 non-harmonic geometry", &build_b2, 1.5, 1.6, WAVE_PULSATING },
 };
 
 static void test_non_harmonic_and_pulsating_laws(void **st)
 {
 	(void)st;
-	for (size_t i = 0; i < sizeof(law_rigs) / sizeof(law_rigs[0]); i++) {
-		const struct law_rig *lr = &law_rigs[i];
+	for (size_t i = 0; i < sizeof(law_cases) / sizeof(law_cases[0]); i++) {
+		const struct law_case *lr = &law_cases[i];
 		struct model_params p = model_params_default();
-		for (int k = 0; k < 10 && lr->keys[k]; k++)
-			assert_int_equal(model_param_set(&p, lr->keys[k], lr->vals[k]), 0);
+		assert_int_equal(law_rig_apply(lr->rig, &p), 0);
 		struct wave_result w[2];
 		measure_for(&p, lr->q1, lr->q2, INTEG_RK4, 4.0, w);
 		if (w[1].law != lr->law)
@@ -396,10 +386,8 @@ static void test_non_harmonic_and_pulsating_laws(void **st)
 static void test_pulsating_over_section_4_4_range(void **st)
 {
 	(void)st;
-	const struct law_rig *lr = &law_rigs[2];
 	struct model_params p = model_params_default();
-	for (int k = 0; k < 10 && lr->keys[k]; k++)
-		assert_int_equal(model_param_set(&p, lr->keys[k], lr->vals[k]), 0);
+	assert_int_equal(law_rig_apply(&law_rig_b, &p), 0);
 	static const double p2s[] = { 4.0, 4.5, 5.0, 6.0 };
 	for (size_t i = 0; i < sizeof(p2s) / sizeof(p2s[0]); i++) {
 		struct wave_result w[2];
