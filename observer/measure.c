@@ -82,7 +82,7 @@ static void envelope(struct meas_elem *e)
 	if (nq > MEAS_NCYC / 2)
 		nq = MEAS_NCYC / 2;
 	unsigned n = e->nring < 2 * nq ? e->nring : 2 * nq;
-	double w[MEAS_NCYC], older = 0.0, newer = 0.0, pmin = INFINITY, pmax = 0.0;
+	double w[MEAS_NCYC], older = 0.0, newer = 0.0, pmin = INFINITY, pmax = 0.0, psum = 0.0;
 	unsigned nw = 0;
 	for (unsigned i = 0; i < n; i++) {
 		/* i = 0 is the oldest cycle of the span */
@@ -91,8 +91,10 @@ static void envelope(struct meas_elem *e)
 			const struct meas_cycle *d =
 			    &e->ring[(e->head + MEAS_NCYC - n + i + 1) % MEAS_NCYC];
 			w[nw++] = fmax(c->max, d->max) - fmin(c->min, d->min);
-			pmin = fmin(pmin, d->t - c->t);
-			pmax = fmax(pmax, d->t - c->t);
+			double p = d->t - c->t;
+			pmin = fmin(pmin, p);
+			pmax = fmax(pmax, p);
+			psum += p;
 		}
 		if (i < n - nq)
 			older = fmax(older, c->max - c->min);
@@ -104,10 +106,7 @@ static void envelope(struct meas_elem *e)
 	 * differ widely are two frequencies that do not lock (the non-harmonic
 	 * law of Section 4.4).  The per-cycle THD misses them: it is only taken
 	 * when a cycle is as long as the one before. */
-	double tspan = n >= 2 ? e->ring[(e->head + MEAS_NCYC - 1) % MEAS_NCYC].t -
-				    e->ring[(e->head + MEAS_NCYC - n) % MEAS_NCYC].t
-			      : 0.0;
-	e->irr = nw >= 3 && tspan > 0.0 ? (pmax - pmin) * (double)(n - 1) / tspan : 0.0;
+	e->irr = nw >= 3 && psum > 0.0 ? (pmax - pmin) * (double)nw / psum : 0.0;
 	e->sustained = n == 2 * nq && older > 0.0 && newer / older >= e->cfg.lim.sustain;
 }
 
