@@ -8,8 +8,10 @@ B=${B:-build}
 T=${T:-$(mktemp -d)}
 IF=${VIBRO_TEST_IFACE:-vcan0}
 PIDS=""
-# Whatever a test started dies with it, pass or fail.
-trap 'kill $PIDS 2>/dev/null' EXIT
+# Whatever a test started dies with it, pass or fail, and is gone before
+# the next test starts: a vibrod told to stop keeps sending status frames
+# for up to its safe-stop timeout, which the next test would read.
+trap 'kill $PIDS 2>/dev/null; wait 2>/dev/null' EXIT
 
 fail() {
 	echo "FAIL: $*"
