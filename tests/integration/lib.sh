@@ -11,7 +11,9 @@ PIDS=""
 # Whatever a test started dies with it, pass or fail, and is gone before
 # the next test starts: a vibrod told to stop keeps sending status frames
 # for up to its safe-stop timeout, which the next test would read.
-trap 'kill $PIDS 2>/dev/null; wait 2>/dev/null' EXIT
+# Only PIDS are waited for: a test may leave a helper of its own running
+# (t_daemon_ready's notify listener), which run-all kills after it.
+trap 'kill $PIDS 2>/dev/null; for _p in $PIDS; do wait $_p 2>/dev/null; done' EXIT
 
 fail() {
 	echo "FAIL: $*"

@@ -64,7 +64,9 @@ sleep 1
 kill $pid
 after=$(grep -c '^mode=AUTOVIBRATION' "$T/follow")
 [ $((after - before)) -eq 2 ] || fail "status --follow: expected 2 more lines for 2 bursts: $(cat "$T/follow")"
-grep -v '^mode=AUTOVIBRATION .* pk1=60.0kPa .* f1=19.29Hz .* reply=7:ACCEPTED' "$T/follow" | grep -q . &&
+# Every line after the first is a whole burst; the first may begin mid-burst
+# (vibroctl started listening while canplayer was sending: "mode=? ...").
+tail -n +2 "$T/follow" | grep -v '^mode=AUTOVIBRATION .* pk1=60.0kPa .* f1=19.29Hz .* reply=7:ACCEPTED' | grep -q . &&
 	fail "status --follow: incomplete line: $(cat "$T/follow")"
 
 # 3. no daemon: clear failure
