@@ -55,10 +55,22 @@ static double span_start(const struct meas_elem *e)
 	return e->t_up >= 0.0 ? e->t_up : e->t_span;
 }
 
+static double acc_rms(const struct meas_elem *e)
+{
+	return sqrt(fmax(0.0, e->acc_ms - e->acc_m * e->acc_m));
+}
+
+/* The accelerometer shows the swing (or there is none to check with). */
+static bool seen(const struct meas_elem *e)
+{
+	double w = 2.0 * M_PI * e->f;
+	return !e->acc_on || acc_rms(e) >= MEAS_ACC_SEEN * w * w * e->a / M_SQRT2;
+}
+
 static void classify(struct meas_elem *e)
 {
 	const struct wave_limits *l = &e->cfg.lim;
-	if (e->f <= 0.0 || !e->sustained || e->a < l->a_min)
+	if (e->f <= 0.0 || !e->sustained || e->a < l->a_min || !seen(e))
 		e->law = e->mean > l->lift_min ? WAVE_AIR_CUSHION : WAVE_IDLE;
 	else if (e->am > l->am_max)
 		e->law = WAVE_PULSATING;
@@ -244,6 +256,23 @@ int meas_elem_update(struct meas_elem *e, double x)
 	return rc;
 }
 
+int meas_elem_accel(struct meas_elem *e, double a)
+{
+	if (!e || !isfinite(a))
+		return -EINVAL;
+	/* The time constant of the mean lift: the check looks at the same
+	 * stretch of motion as the law. */
+	double k = 1.0 / (e->cfg.mean_tau * e->cfg.fs);
+	if (!e->acc_on) {
+		e->acc_m = a;
+		e->acc_ms = a * a;
+		e->acc_on = 1;
+	}
+	e->acc_m += k * (a - e->acc_m);
+	e->acc_ms += k * (a * a - e->acc_ms);
+	return 0;
+}
+
 int meas_elem_get(const struct meas_elem *e, struct meas_elem_result *r)
 {
 	if (!e || !r)
@@ -254,6 +283,7 @@ int meas_elem_get(const struct meas_elem *e, struct meas_elem_result *r)
 	r->thd = e->thd;
 	r->am = e->am;
 	r->irr = e->irr;
+	r->acc_rms = e->acc_on ? acc_rms(e) : 0.0;
 	r->sustained = e->sustained;
 	r->law = e->law;
 	return 0;

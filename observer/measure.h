@@ -34,6 +34,10 @@
  * frequencies that do not lock); see tests/unit/test_measure.c for where a
  * periodic motion with noise and a quasi-periodic one fall. */
 #define MEAS_IRR_MAX 0.15
+/* A measured element's accelerometer must show at least this fraction of
+ * the RMS acceleration a sine of the measured frequency and amplitude has
+ * ((2 pi f)^2 A / sqrt 2) for its lift swing to count as motion. */
+#define MEAS_ACC_SEEN 0.5
 
 struct meas_cfg {
 	double fs;		/* sample rate [Hz] */
@@ -62,7 +66,9 @@ struct meas_elem {
 	double cmax, cmin;  /* extremes of the cycle in progress */
 	double f, a;	    /* frequency [Hz] (0: no motion), amplitude [m] */
 	double thd, am;
-	double irr; /* period irregularity over the span: (max - min) / mean */
+	double irr;	      /* period irregularity over the span: (max - min) / mean */
+	double acc_m, acc_ms; /* EMA of the measured acceleration and of its square */
+	int acc_on;	      /* meas_elem_accel has been called: the check applies */
 	int sustained;
 	enum wave_law law;
 	double re[MEAS_NH], im[MEAS_NH]; /* harmonic sums of the cycle in progress */
@@ -83,6 +89,7 @@ struct meas {
 
 struct meas_elem_result {
 	double f, a, mean, thd, am, irr;
+	double acc_rms; /* measured acceleration RMS about its mean [m/s^2] (0: none) */
 	int sustained;
 	enum wave_law law;
 };
@@ -99,6 +106,13 @@ int meas_elem_init(struct meas_elem *e, const struct meas_cfg *c);
  * (-EINVAL on a non-finite x, which is ignored). */
 int meas_elem_update(struct meas_elem *e, double x);
 int meas_elem_get(const struct meas_elem *e, struct meas_elem_result *r);
+/* One accelerometer sample of the element [m/s^2], at the sample rate, if
+ * it has one.  The lift given to meas_elem_update is an estimate, which
+ * can swing where the rig does not (the observer's model in a regime of its
+ * own): a swing whose acceleration the accelerometer does not show
+ * (MEAS_ACC_SEEN) is then read as no motion.  0, or -EINVAL (ignored) on a
+ * non-finite sample. */
+int meas_elem_accel(struct meas_elem *e, double a);
 
 int meas_init(struct meas *m, const struct meas_cfg *c);
 /* One sample instant: lifts of element 1 and element 2 [m]. */

@@ -79,6 +79,7 @@ void est_adc(struct est *e, const struct proto_adc *a, double t)
 			continue;
 		}
 		obs_push(&e->obs, (unsigned)k, a->accel[i]);
+		meas_elem_accel(&e->meas.e[k], a->accel[i]);
 		if (e->obs.samples == e->seen)
 			continue;
 		/* A new sample instant: its estimated lifts feed the measures. */

@@ -313,6 +313,8 @@ static void osr_emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
 		}
 		int chan = ev.u.adc.chan[i];
 		uint64_t before = c->ob.samples;
+		if (chan >= 0 && chan < 2)
+			meas_elem_accel(&c->ms.e[chan], ev.u.adc.accel[i]);
 		obs_push(&c->ob, (unsigned)chan, ev.u.adc.accel[i]);
 		if (c->ob.samples != before) {
 			const double none[OBS_NCH] = { 0.0, 0.0 };

@@ -157,6 +157,41 @@ static void test_growing_sine_is_not_pulsating_online(void **st)
 	assert_int_equal(on.law, WAVE_HARMONIC);
 }
 
+/* A lift swing the accelerometer does not show is not motion: a 1 mm,
+ * 30 Hz wobble of the estimate over a still rig (the accelerometer reads
+ * its noise) is an air cushion; with the sine's own acceleration beside it
+ * (plus the same noise) it is harmonic. */
+static void test_swing_the_accelerometer_does_not_see(void **st)
+{
+	(void)st;
+	const double f = 30.0, a = 1e-3, w = 2.0 * M_PI * f;
+	synth(4e-3, a, f, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+	for (int still = 1; still >= 0; still--) {
+		struct meas_cfg c;
+		struct meas_elem e;
+		struct meas_elem_result r;
+		uint32_t rng = 7;
+		assert_int_equal(meas_cfg_default(&c, FS), 0);
+		assert_int_equal(meas_elem_init(&e, &c), 0);
+		for (int i = 0; i < N; i++) {
+			double acc = still ? 0.0 : -w * w * a * sin(w * i / FS);
+			rng = rng * 1664525u + 1013904223u; /* uniform, 0.5 m/s^2 RMS */
+			acc += sqrt(12.0) * 0.5 * ((double)(rng >> 8) / 16777216.0 - 0.5);
+			assert_int_equal(meas_elem_accel(&e, acc), 0);
+			meas_elem_update(&e, sig[i]);
+		}
+		assert_int_equal(meas_elem_get(&e, &r), 0);
+		assert_near(r.f, f, 0.01 * f);
+		assert_int_equal(r.law, still ? WAVE_AIR_CUSHION : WAVE_HARMONIC);
+		assert_near(r.acc_rms, still ? 0.5 : w * w * a / M_SQRT2, still ? 0.1 : 2.0);
+	}
+	struct meas_elem e;
+	struct meas_cfg c;
+	assert_int_equal(meas_cfg_default(&c, FS), 0);
+	assert_int_equal(meas_elem_init(&e, &c), 0);
+	assert_int_equal(meas_elem_accel(&e, NAN), -EINVAL);
+}
+
 static void test_fading_rest_and_cushion(void **st)
 {
 	(void)st;
@@ -242,6 +277,7 @@ int main(void)
 		cmocka_unit_test(test_growing_sine_is_not_pulsating_online),
 		cmocka_unit_test(test_two_unlocked_frequencies_are_non_harmonic),
 		cmocka_unit_test(test_level_follows_a_swing_after_a_transient),
+		cmocka_unit_test(test_swing_the_accelerometer_does_not_see),
 		cmocka_unit_test(test_fading_rest_and_cushion),
 		cmocka_unit_test(test_sync_ratio_and_phase),
 		cmocka_unit_test(test_bad_input),
