@@ -4,7 +4,8 @@
  * (both channel sets, or only MASK: 3 = two accelerometers, 2 = the working
  * body's) and meas_update over N sample instants of a run recorded at FS Hz
  * (default 2000; at most 4000, the plant samples once per RK4 step); run it
- * under valgrind --tool=callgrind for instruction counts.  Deterministic:
+ * under valgrind --tool=callgrind for instruction counts; `obs-score --bound`
+ * prints the floor no estimator can beat (below, "the bound").  Deterministic:
  * seeded noise and perturbations.  OBS_TUNE="key=value ..." overrides the
  * observer's tuning for experiments (sigma_acc, q_v, q_p, q_th, rel_err). */
 #include <errno.h>
@@ -41,29 +42,27 @@ static struct osr_scn run_of(struct osr_scn s, const char *name, unsigned mask, 
 	return s;
 }
 
+/* The rigs of the set; the Table 1 rows and the law rigs follow them. */
+static const struct osr_scn base[] = {
+	{ .name = "harmonic 1.6/2.0", .p1 = 1.6, .p2 = 2.0, .link = 1 },
+	{ .name = "low end 1.2/2.0", .p1 = 1.2, .p2 = 2.0, .link = 1 },
+	{ .name = "non-harm. rig lk1=10mm 1.5/1.6", .p1 = 1.5, .p2 = 1.6, .lk1 = 0.010, .link = 1 },
+	{ .name = "pulsating rig lk=10/30mm 1.0/3.5",
+	  .p1 = 1.0,
+	  .p2 = 3.5,
+	  .lk1 = 0.010,
+	  .lk2 = 0.030,
+	  .m2 = 1.57,
+	  .link = 1 },
+	{ .name = "fig15 rest 1.0/1.0", .p1 = 1.0, .p2 = 1.0, .link = 1 },
+	{ .name = "fig15 cushion 1.3/1.3", .p1 = 1.3, .p2 = 1.3, .link = 1 },
+	{ .name = "fig15 vibration 2.5/2.5", .p1 = 2.5, .p2 = 2.5, .link = 1 },
+	{ .name = "fig15 cushion 6.0/6.0", .p1 = 6.0, .p2 = 6.0, .link = 1 },
+	{ .name = "no link 1.6/2.0", .p1 = 1.6, .p2 = 2.0, .link = 0 },
+};
+
 static size_t scenarios(struct osr_scn *out)
 {
-	struct osr_scn base[] = {
-		{ .name = "harmonic 1.6/2.0", .p1 = 1.6, .p2 = 2.0, .link = 1 },
-		{ .name = "low end 1.2/2.0", .p1 = 1.2, .p2 = 2.0, .link = 1 },
-		{ .name = "non-harm. rig lk1=10mm 1.5/1.6",
-		  .p1 = 1.5,
-		  .p2 = 1.6,
-		  .lk1 = 0.010,
-		  .link = 1 },
-		{ .name = "pulsating rig lk=10/30mm 1.0/3.5",
-		  .p1 = 1.0,
-		  .p2 = 3.5,
-		  .lk1 = 0.010,
-		  .lk2 = 0.030,
-		  .m2 = 1.57,
-		  .link = 1 },
-		{ .name = "fig15 rest 1.0/1.0", .p1 = 1.0, .p2 = 1.0, .link = 1 },
-		{ .name = "fig15 cushion 1.3/1.3", .p1 = 1.3, .p2 = 1.3, .link = 1 },
-		{ .name = "fig15 vibration 2.5/2.5", .p1 = 2.5, .p2 = 2.5, .link = 1 },
-		{ .name = "fig15 cushion 6.0/6.0", .p1 = 6.0, .p2 = 6.0, .link = 1 },
-		{ .name = "no link 1.6/2.0", .p1 = 1.6, .p2 = 2.0, .link = 0 },
-	};
 	/* After the Table 1 rows, so that the rows above keep their seeds. */
 	const struct osr_scn laws[] = {
 		{ .name = "law rig A non-harm. 4.2/3.8",
@@ -111,6 +110,154 @@ static size_t scenarios(struct osr_scn *out)
 		for (size_t i = 0; i < sizeof(laws) / sizeof(*laws) && n < MAXS; i++)
 			out[n++] = run_of(laws[i], exact_names[i], mask, 0, 20 + i);
 	return n;
+}
+
+/* ---- the bound: plants an accelerometer cannot tell apart ---------------
+ * If two plants give the accelerometers the same record, every estimator
+ * gives both the same estimates, and by the triangle inequality its RMSE
+ * on the worse of the two is at least half the RMS difference of their
+ * pressures.  That happens (1) in a static regime, where every plant of
+ * the +-15 % box that stays still reads only noise, and (2) with one
+ * accelerometer and no link, where chamber 1's own constants never reach
+ * element 2.  `obs-score --bound` measures that floor on the model itself
+ * (no filter involved): no estimator can beat it on every plant of the box. */
+#define BND_FS	  2000
+#define BND_FROM  1.2 /* s: the scored window of the set (t_start + OSR_SETTLE) */
+#define BND_TO	  5.0
+#define BND_N	  7600 /* samples: (BND_TO - BND_FROM) * BND_FS */
+#define BND_CORN  256  /* seeded corners of the box for a static regime */
+#define BND_NOISE 0.5  /* m/s^2: the set's accelerometer noise */
+#define BND_STILL 0.1  /* a record whose norm is under this many noise sd reads as noise */
+
+struct bnd_rec {
+	double pk[2][BND_N], a[2][BND_N];
+};
+
+/* The model of p from rest at supplies u (absolute) over the window. */
+static int bnd_run(const struct model_params *p, const double u[2], struct bnd_rec *r)
+{
+	double x[MODEL_NX], dx[MODEL_NX];
+	struct integ_model_ctx mc = { .p = p, .u = { u[0], u[1] } };
+	int per = (int)lround(1.0 / (BND_FS * INTEG_RT_STEP));
+	model_rest_state(x);
+	for (long k = 1; k <= lround(BND_TO / INTEG_RT_STEP); k++) {
+		if (integ_rk4_step(integ_model_rhs, &mc, 0, x, MODEL_NX, INTEG_RT_STEP) < 0)
+			return -1;
+		long i = k / per - lround(BND_FROM * BND_FS);
+		if (k % per || i < 0 || i >= BND_N)
+			continue;
+		if (model_deriv(p, 0, x, u, dx) < 0)
+			return -1;
+		for (int j = 0; j < 2; j++) {
+			r->pk[j][i] = x[MODEL_PK1 + j];
+			r->a[j][i] = dx[MODEL_V1 + 2 * j];
+		}
+	}
+	return 0;
+}
+
+/* Euclidean norm of a record over the window, in noise standard deviations. */
+static double bnd_norm(const double *v)
+{
+	double s = 0.0;
+	for (int i = 0; i < BND_N; i++)
+		s += v[i] * v[i];
+	return sqrt(s) / BND_NOISE;
+}
+
+static double bnd_rmsdiff(const double *a, const double *b)
+{
+	double s = 0.0;
+	for (int i = 0; i < BND_N; i++)
+		s += (a[i] - b[i]) * (a[i] - b[i]);
+	return sqrt(s / BND_N);
+}
+
+/* Static regime: the spread of the still plants' pressures over the box.
+ * Two still records differ by at most 2 BND_STILL noise sd in norm, so no
+ * test tells them apart with a total variation above
+ * delta = erf(BND_STILL / sqrt 2) (0.08): for any estimator
+ * E_a|e| + E_b|e| >= (1 - delta) |pk_a - pk_b|, and the floor printed is
+ * (1 - delta) times half the spread. */
+static void bnd_static(const struct osr_scn *sc)
+{
+	static struct bnd_rec r;
+	double lo[2] = { INFINITY, INFINITY }, hi[2] = { -INFINITY, -INFINITY };
+	double u[2] = { fmax(sc->p1, 1.0) * MODEL_PA, fmax(sc->p2, 1.0) * MODEL_PA };
+	int still = 0, n = 0;
+	for (int c = 0; c <= BND_CORN; c++) {
+		struct osr_scn s = *sc;
+		struct model_params op, pp;
+		s.perturb = c ? 1 : 0; /* corner 0: the observer's own model */
+		s.seed = (uint64_t)c;
+		if (osr_rigs(&s, &op, &pp) < 0 || bnd_run(&pp, u, &r) < 0)
+			continue;
+		n++;
+		if (fmax(bnd_norm(r.a[0]), bnd_norm(r.a[1])) > BND_STILL)
+			continue;
+		still++;
+		for (int j = 0; j < 2; j++) {
+			double m = 0.0;
+			for (int i = 0; i < BND_N; i++)
+				m += r.pk[j][i] / BND_N;
+			lo[j] = fmin(lo[j], m);
+			hi[j] = fmax(hi[j], m);
+		}
+	}
+	printf("| %s | still plants %d of %d | ", sc->name, still, n);
+	for (int j = 0; j < 2; j++) {
+		double g = osr_gauge(j ? sc->p2 : sc->p1);
+		double h = still ? (1.0 - erf(BND_STILL / M_SQRT2)) * 0.5 * (hi[j] - lo[j]) : 0.0;
+		if (g <= 0.0)
+			g = fmax(osr_gauge(j ? sc->p1 : sc->p2), 0.1 * MODEL_PA);
+		printf("pk%d %.2f kPa (%.1f %%) | ", j + 1, h / 1e3, 100.0 * h / g);
+	}
+	printf("\n");
+}
+
+/* No link, one accelerometer: chamber 1's own constants (c1, k1, rs1, rx1)
+ * at the 16 corners, the rest as the scenario's plant; element 2's record
+ * is the same for all (checked), pk1 is not. */
+static void bnd_nolink(const struct osr_scn *sc)
+{
+	static struct bnd_rec r[16];
+	static const char *const own[] = { "c1", "k1", "rs1", "rx1" };
+	double u[2] = { sc->p1 * MODEL_PA, sc->p2 * MODEL_PA }, worst = 0.0, da2 = 0.0;
+	struct model_params op, pp;
+	if (osr_rigs(sc, &op, &pp) < 0)
+		return;
+	for (int c = 0; c < 16; c++) {
+		struct model_params p = pp;
+		for (int k = 0; k < 4; k++) {
+			double v;
+			model_param_get(&op, own[k], &v);
+			model_param_set(&p, own[k], v * ((c >> k) & 1 ? 1.15 : 0.85));
+		}
+		if (bnd_run(&p, u, &r[c]) < 0)
+			return;
+		for (int d = 0; d < c; d++) {
+			worst = fmax(worst, 0.5 * bnd_rmsdiff(r[c].pk[0], r[d].pk[0]));
+			da2 = fmax(da2, bnd_rmsdiff(r[c].a[1], r[d].a[1]));
+		}
+	}
+	printf("| %s, 1 acc | 16 corners of c1, k1, rs1, rx1; element 2's acceleration differs "
+	       "by %.2g m/s^2 RMS at most | pk1 %.2f kPa (%.1f %%) | |\n",
+	       sc->name, da2, worst / 1e3, 100.0 * worst / osr_gauge(sc->p1));
+}
+
+static int bound(void)
+{
+	printf("| scenario | plants | floor pk1 | floor pk2 |\n|---|---|---|---|\n");
+	for (size_t i = 0; i < sizeof(base) / sizeof(*base); i++) {
+		if (!base[i].link) {
+			struct osr_scn s = run_of(base[i], NULL, 2, 1, 1 + i);
+			bnd_nolink(&s);
+		} else if (strstr(base[i].name, "rest") || strstr(base[i].name, "cushion") ||
+			   strstr(base[i].name, "pulsating rig")) {
+			bnd_static(&base[i]);
+		}
+	}
+	return 0;
 }
 
 static const char *mask_name(unsigned m)
@@ -275,8 +422,10 @@ int main(int argc, char **argv)
 		return bench(argc >= 3 ? atol(argv[2]) : 200000,
 			     argc >= 4 ? (unsigned)atoi(argv[3]) : 0,
 			     argc >= 5 ? atof(argv[4]) : 2000);
+	if (argc >= 2 && !strcmp(argv[1], "--bound"))
+		return bound();
 	if (argc >= 2) {
-		fprintf(stderr, "usage: obs-score [--bench N [MASK [FS]]]\n");
+		fprintf(stderr, "usage: obs-score [--bench N [MASK [FS]] | --bound]\n");
 		return 2;
 	}
 	return score();
