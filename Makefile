@@ -148,10 +148,14 @@ format-check:
 format:
 	clang-format -i $(FORMAT_FILES)
 
-# Benchmarks (not timed tests): model speed and vibrod's footprint.
+# Benchmarks (not timed tests): model speed, vibrod's footprint, the
+# observer's scenario set with its floor and its cost per sample.
 bench: all
 	@B=$(B) sh tests/bench/model.sh
 	@B=$(B) sh tests/bench/footprint.sh
+	@$(B)/obs-score
+	@$(B)/obs-score --bound
+	@$(B)/obs-score --bench 200000
 
 demo: deps
 	@$(MAKE) --no-print-directory all

@@ -37,6 +37,8 @@ int obs_cfg_default(struct obs_cfg *cfg, const struct model_params *rig, double 
 	cfg->q_v = 2.0;
 	cfg->q_p = 1.0e5;
 	cfg->q_th = 0.1;
+	cfg->q_thm = 0.5;
+	cfg->v0_th = 0.1;
 	cfg->rel_err = 0.15;
 	cfg->gate = 49.0; /* 7 sigma */
 	cfg->chi2_max = 400.0;
@@ -320,8 +322,16 @@ static int predict(struct obs *o, double A[N][N], double f[MODEL_NX])
 		 * (unmeasured, it would soak up the link's error) and air flows
 		 * (a shut chamber says nothing about its exhaust; the scale ran
 		 * to its bound there, obs-score's pulsating rig). */
-		if ((g->chan_mask & (1u << j)) && o->u[j] > OBS_SHUT * MODEL_PA)
-			o->P[OBS_TH1 + j][OBS_TH1 + j] += g->q_th * g->q_th * o->T;
+		if ((g->chan_mask & (1u << j)) && o->u[j] > OBS_SHUT * MODEL_PA) {
+			/* Faster while the exhaust is open and the element moves:
+			 * the gap flow then changes over the cycle and tells the
+			 * scale.  Still (an air cushion) or seated, the scale is
+			 * not observable, it would wander along x, pk, th. */
+			double x = o->s[2 * j], v = o->s[2 * j + 1];
+			double w = x > 0.0 ? v * v / (v * v + g->v0_th * g->v0_th + 1e-12) : 0.0;
+			o->P[OBS_TH1 + j][OBS_TH1 + j] +=
+			    (g->q_th * g->q_th + w * g->q_thm * g->q_thm) * o->T;
+		}
 	}
 	return 0;
 }

@@ -62,6 +62,9 @@ struct obs_cfg {
 	double q_v;		   /* process noise on each acceleration [m/s^2 / sqrt(Hz)] */
 	double q_p;		   /* process noise on each dpk/dt [Pa/s / sqrt(Hz)] */
 	double q_th;		   /* random walk of th_j [1 / sqrt(s)] */
+	double q_thm;		   /* added to it while the exhaust is open and the element
+				      moves: weight v^2 / (v^2 + v0_th^2) [1 / sqrt(s)] */
+	double v0_th;		   /* velocity of half that weight [m/s] */
 	double gate;		   /* innovation gate on nu^2/S (1 dof chi^2) */
 	double chi2_max;	   /* fault when the windowed mean of nu^2/S exceeds this */
 	double chi2_tau;	   /* time constant of that window [s] */

@@ -110,6 +110,9 @@ static inline void osr_apply_row(struct osr_scn *s, int row)
 }
 
 static void (*osr_tune)(struct obs_cfg *cfg);
+/* "c1 c2 ...": plant constants the observer is given exactly (obs-score's
+ * OBS_KNOW), NULL for none. */
+static const char *osr_know;
 
 static uint64_t osr_rng(uint64_t *s)
 {
@@ -160,6 +163,26 @@ static int osr_rigs(const struct osr_scn *sc, struct model_params *obs_p, struct
 		}
 	}
 	*pl_p = p;
+	/* Constants the observer is told the plant's value of (experiments:
+	 * which mismatch costs what). */
+	for (const char *k = osr_know; k && *k;) {
+		char key[16];
+		int n = 0;
+		double v;
+		if (sscanf(k, " %15[a-z0-9]%n", key, &n) != 1)
+			break;
+		if (!strcmp(key, "pre1") || !strcmp(key, "pre2")) {
+			/* the spring preload c lt only, as a lift-off test gives it:
+			 * the observer's lt so that its c lt is the plant's */
+			int j = key[3] - '1';
+			obs_p->ch[j].lt = p.ch[j].c * p.ch[j].lt / obs_p->ch[j].c;
+		} else if (model_param_get(&p, key, &v) == 0) {
+			rc |= model_param_set(obs_p, key, v);
+		}
+		k += n;
+		while (*k == ' ' || *k == ',')
+			k++;
+	}
 	return rc ? -1 : 0;
 }
 

@@ -7,7 +7,9 @@
  * under valgrind --tool=callgrind for instruction counts; `obs-score --bound`
  * prints the floor no estimator can beat (below, "the bound").  Deterministic:
  * seeded noise and perturbations.  OBS_TUNE="key=value ..." overrides the
- * observer's tuning for experiments (sigma_acc, q_v, q_p, q_th, rel_err). */
+ * observer's tuning for experiments (sigma_acc, q_v, q_p, q_th, q_thm,
+ * v0_th, rel_err, p0_th); OBS_KNOW="c1 c2 ..." gives the observer the
+ * plant's own value of those constants (which mismatch costs what). */
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -265,11 +267,60 @@ static const char *mask_name(unsigned m)
 	return m == 3 ? "2" : "1";
 }
 
+/* Per class of rows (accelerometers x mismatch), how many meet each target
+ * and which miss it. */
+enum { T_RMSE, T_GAIN, T_GAIN_OL, T_CONV, T_WIN, T_ALL, T_ALL_OL, T_N };
+struct cls {
+	unsigned rows, met[T_N];
+	char miss[T_N][640];
+};
+
+static void note_miss(struct cls *c, int t, const char *name, const char *what)
+{
+	size_t l = strlen(c->miss[t]);
+	snprintf(c->miss[t] + l, sizeof(c->miss[t]) - l, "%s%s (%s)", l ? ", " : "", name, what);
+}
+
+static int cls_of(const struct osr_scn *s)
+{
+	return (s->mask == 3 ? 0 : 3) + (s->perturb == 1 ? 0 : s->perturb == 2 ? 1 : 2);
+}
+
+static void summary(const struct cls *cl)
+{
+	static const char *const cname[] = { "2 acc, +-15 %", "2 acc, +m,r", "2 acc, exact",
+					     "1 acc, +-15 %", "1 acc, +m,r", "1 acc, exact" };
+	static const char *const tname[] = { "RMSE",
+					     "3x open loop",
+					     "3x where open loop misses RMSE",
+					     "<= 100 ms",
+					     ">= 95 % windows",
+					     "every target",
+					     "every target, gain where open loop misses" };
+	printf("\n| rows | n | RMSE | 3x open loop | 3x where open loop misses RMSE | "
+	       "conv <= 100 ms | windows >= 95 %% | every target | every target, gain where "
+	       "open loop misses |\n|---|---|---|---|---|---|---|---|---|\n");
+	for (int k = 0; k < 6; k++) {
+		printf("| %s | %u |", cname[k], cl[k].rows);
+		for (int t = 0; t < T_N; t++)
+			printf(" %u |", cl[k].met[t]);
+		printf("\n");
+	}
+	printf("\nMissed, by target (two accelerometers: RMSE <= 3 %%, one: <= 6 %% of gauge "
+	       "supply):\n\n");
+	for (int k = 0; k < 6; k++)
+		for (int t = 0; t < T_ALL; t++)
+			if (t != T_GAIN && cl[k].miss[t][0])
+				printf("* %s, %s: %s\n", cname[k], tname[t], cl[k].miss[t]);
+}
+
 static int score(void)
 {
 	struct osr_scn sc[MAXS];
+	static struct cls cl[6];
 	size_t n = scenarios(sc);
-	unsigned pass = 0, total = 0;
+	unsigned pass = 0, pass_ol = 0, total = 0;
+	memset(cl, 0, sizeof(cl));
 	printf("| scenario | acc | RMSE pk1 kPa (%%) | RMSE pk2 kPa (%%) | open loop pk1/pk2 kPa | "
 	       "gain | conv ms | law windows | filter sd pk1/pk2 kPa | re-inits |\n");
 	printf("|---|---|---|---|---|---|---|---|---|---|\n");
@@ -280,26 +331,55 @@ static int score(void)
 			printf("| %s | %s | error %d |\n", sc[i].name, mask_name(sc[i].mask), rc);
 			continue;
 		}
-		double pc[2], gain = 1e9;
+		double pc[2], pc_ol = 0.0, gain = 1e9;
 		for (int j = 0; j < 2; j++) {
 			pc[j] = 100.0 * r.rmse[j] / r.gauge[j];
+			pc_ol = fmax(pc_ol, 100.0 * r.rmse_ol[j] / r.gauge[j]);
 			if (r.rmse[j] > 0)
 				gain = fmin(gain, r.rmse_ol[j] / r.rmse[j]);
 		}
 		double tgt = sc[i].mask == 3 ? 3.0 : 6.0;
 		double acc = r.windows ? 100.0 * r.windows_ok / r.windows : 0.0;
-		int ok =
-		    pc[0] <= tgt && pc[1] <= tgt && gain >= 3.0 && r.t_conv <= 0.1 && acc >= 95.0;
-		pass += ok;
+		int met[T_N];
+		met[T_RMSE] = pc[0] <= tgt && pc[1] <= tgt;
+		met[T_GAIN] = gain >= 3.0;
+		/* Where the open loop already meets the RMSE target (at rest, an
+		 * exact model) there is nothing to be 3x better than. */
+		met[T_GAIN_OL] = met[T_GAIN] || pc_ol <= tgt;
+		met[T_CONV] = r.t_conv <= 0.1;
+		met[T_WIN] = acc >= 95.0;
+		met[T_ALL] = met[T_RMSE] && met[T_GAIN] && met[T_CONV] && met[T_WIN];
+		met[T_ALL_OL] = met[T_RMSE] && met[T_GAIN_OL] && met[T_CONV] && met[T_WIN];
+		pass += met[T_ALL];
+		pass_ol += met[T_ALL_OL];
 		total++;
-		printf("| %s%s | %s | %.2f (%.1f) | %.2f (%.1f) | %.2f / %.2f | %.1fx | %.0f | "
+		struct cls *c = &cl[cls_of(&sc[i])];
+		char what[64];
+		c->rows++;
+		for (int t = 0; t < T_N; t++)
+			c->met[t] += met[t];
+		snprintf(what, sizeof(what), "%.1f / %.1f %%", pc[0], pc[1]);
+		if (!met[T_RMSE])
+			note_miss(c, T_RMSE, sc[i].name, what);
+		snprintf(what, sizeof(what), "%.1fx", gain);
+		if (!met[T_GAIN_OL])
+			note_miss(c, T_GAIN_OL, sc[i].name, what);
+		snprintf(what, sizeof(what), "%.0f ms", 1e3 * r.t_conv);
+		if (!met[T_CONV])
+			note_miss(c, T_CONV, sc[i].name, what);
+		snprintf(what, sizeof(what), "%.0f %%", acc);
+		if (!met[T_WIN])
+			note_miss(c, T_WIN, sc[i].name, what);
+		printf("| %s | %s | %.2f (%.1f) | %.2f (%.1f) | %.2f / %.2f | %.1fx | %.0f | "
 		       "%u/%u (%.0f%%) | %.2f / %.2f | %u |\n",
-		       sc[i].name, sc[i].perturb == 1 ? "" : "", mask_name(sc[i].mask),
-		       r.rmse[0] / 1e3, pc[0], r.rmse[1] / 1e3, pc[1], r.rmse_ol[0] / 1e3,
-		       r.rmse_ol[1] / 1e3, gain, 1e3 * r.t_conv, r.windows_ok, r.windows, acc,
-		       r.sd[0] / 1e3, r.sd[1] / 1e3, r.reinits);
+		       sc[i].name, mask_name(sc[i].mask), r.rmse[0] / 1e3, pc[0], r.rmse[1] / 1e3,
+		       pc[1], r.rmse_ol[0] / 1e3, r.rmse_ol[1] / 1e3, gain, 1e3 * r.t_conv,
+		       r.windows_ok, r.windows, acc, r.sd[0] / 1e3, r.sd[1] / 1e3, r.reinits);
 	}
+	summary(cl);
 	printf("\n%u of %u scenarios meet every target\n", pass, total);
+	printf("%u of %u with the gain asked only where the open loop misses the RMSE target\n",
+	       pass_ol, total);
 	return 0;
 }
 
@@ -407,6 +487,10 @@ static void tune_env(struct obs_cfg *c)
 			c->rel_err = v;
 		else if (!strcmp(key, "q_th"))
 			c->q_th = v;
+		else if (!strcmp(key, "q_thm"))
+			c->q_thm = v;
+		else if (!strcmp(key, "v0_th"))
+			c->v0_th = v;
 		else if (!strcmp(key, "p0_th")) {
 			c->p0_sd[OBS_TH1] = c->p0_sd[OBS_TH2] = v;
 			c->floor_sd[OBS_TH1] = c->floor_sd[OBS_TH2] = fmin(v, 1e-4) * 0.5 + 1e-9;
@@ -418,6 +502,7 @@ static void tune_env(struct obs_cfg *c)
 int main(int argc, char **argv)
 {
 	osr_tune = tune_env;
+	osr_know = getenv("OBS_KNOW");
 	if (argc >= 2 && !strcmp(argv[1], "--bench"))
 		return bench(argc >= 3 ? atol(argv[2]) : 200000,
 			     argc >= 4 ? (unsigned)atoi(argv[3]) : 0,
