@@ -217,14 +217,20 @@ static void bnd_static(const struct osr_scn *sc)
 	printf("\n");
 }
 
-/* No link, one accelerometer: chamber 1's own constants (c1, k1, rs1, rx1)
- * at the 16 corners, the rest as the scenario's plant; element 2's record
- * is the same for all (checked), pk1 is not. */
-static void bnd_nolink(const struct osr_scn *sc)
+/* One accelerometer (element 2's): chamber 1's own constants (c1, k1,
+ * rs1, rx1) at the 16 corners, the rest as the scenario's plant.  Without
+ * the link element 2's record is the same for all (checked: the largest
+ * difference is printed), with it the records differ by d noise sd in
+ * norm, and a pair then bounds every estimator by
+ * (1 - erf(d / (2 sqrt 2))) times half the RMS difference of their pk1
+ * (the total variation between two Gaussians d sd apart); the floor is the
+ * largest over the pairs. */
+static void bnd_one_acc(const struct osr_scn *sc)
 {
 	static struct bnd_rec r[16];
 	static const char *const own[] = { "c1", "k1", "rs1", "rx1" };
-	double u[2] = { sc->p1 * MODEL_PA, sc->p2 * MODEL_PA }, worst = 0.0, da2 = 0.0;
+	double u[2] = { fmax(sc->p1, 1.0) * MODEL_PA, fmax(sc->p2, 1.0) * MODEL_PA };
+	double worst = 0.0, da_min = INFINITY, da_max = 0.0;
 	struct model_params op, pp;
 	if (osr_rigs(sc, &op, &pp) < 0)
 		return;
@@ -238,24 +244,34 @@ static void bnd_nolink(const struct osr_scn *sc)
 		if (bnd_run(&p, u, &r[c]) < 0)
 			return;
 		for (int d = 0; d < c; d++) {
-			worst = fmax(worst, 0.5 * bnd_rmsdiff(r[c].pk[0], r[d].pk[0]));
-			da2 = fmax(da2, bnd_rmsdiff(r[c].a[1], r[d].a[1]));
+			double da[BND_N];
+			for (int i = 0; i < BND_N; i++)
+				da[i] = r[c].a[1][i] - r[d].a[1][i];
+			double dn = bnd_norm(da);
+			double f = (1.0 - erf(dn / (2.0 * M_SQRT2))) * 0.5 *
+				   bnd_rmsdiff(r[c].pk[0], r[d].pk[0]);
+			da_min = fmin(da_min, dn);
+			da_max = fmax(da_max, dn);
+			worst = fmax(worst, f);
 		}
 	}
-	printf("| %s, 1 acc | 16 corners of c1, k1, rs1, rx1; element 2's acceleration differs "
-	       "by %.2g m/s^2 RMS at most | pk1 %.2f kPa (%.1f %%) | |\n",
-	       sc->name, da2, worst / 1e3, 100.0 * worst / osr_gauge(sc->p1));
+	double g = osr_gauge(sc->p1) > 0.0 ? osr_gauge(sc->p1) : osr_gauge(sc->p2);
+	printf("| %s, 1 acc | 16 corners of c1, k1, rs1, rx1: element 2's records %.2g to %.2g "
+	       "noise sd apart | pk1 %.2f kPa (%.1f %%) | |\n",
+	       sc->name, da_min, da_max, worst / 1e3, 100.0 * worst / g);
 }
 
 static int bound(void)
 {
 	printf("| scenario | plants | floor pk1 | floor pk2 |\n|---|---|---|---|\n");
 	for (size_t i = 0; i < sizeof(base) / sizeof(*base); i++) {
-		if (!base[i].link) {
-			struct osr_scn s = run_of(base[i], NULL, 2, 1, 1 + i);
-			bnd_nolink(&s);
-		} else if (strstr(base[i].name, "rest") || strstr(base[i].name, "cushion") ||
-			   strstr(base[i].name, "pulsating rig")) {
+		/* One accelerometer: without the link, and the default rig with it
+		 * for contrast (its records tell the corners apart). */
+		struct osr_scn s = run_of(base[i], NULL, 2, 1, 1 + i);
+		if (!base[i].link || i == 0)
+			bnd_one_acc(&s);
+		if (strstr(base[i].name, "rest") || strstr(base[i].name, "cushion") ||
+		    strstr(base[i].name, "pulsating rig")) {
 			bnd_static(&base[i]);
 		}
 	}
