@@ -14,7 +14,8 @@
 #include "tests/bench/obs_run.h"
 
 /* The scenarios and seeds are those of obs-score's rows (seed 7 = its
- * "fig15 vibration 2.5/2.5", 11 = "table1 row2"), which meet every target;
+ * "fig15 vibration 2.5/2.5", 11 = "table1 row2", 13 = "table1 row4"),
+ * which meet every target;
  * the rows that miss are reported in docs/observer.md, not tested here. */
 static struct osr_scn scn(const char *name, double p, unsigned mask, int perturb)
 {
@@ -80,6 +81,54 @@ static void test_targets_one_accelerometer(void **st)
 	(void)st;
 	struct osr_scn s = scn("fig15 vibration 2.5/2.5, 1 acc", 2.5, 2, 1);
 	assert_targets(&s, 6.0);
+	/* Table 1 row 4 (lk 40/60 mm), seed 13 as its obs-score row */
+	s.name = "table1 row4, 1 acc";
+	osr_apply_row(&s, 4);
+	s.seed = 13;
+	assert_targets(&s, 6.0);
+}
+
+/* The three laws on the law rigs (tests/plant/law_rigs.h) without
+ * mismatch, as obs-score's "exact" rows (seeds 20-22): the plant shows the
+ * law the rig was built for, and the observer must read it in 95 % of the
+ * windows, with the pressures within 1 % of gauge supply after 100 ms.
+ * (Not 3x better than the open loop: without mismatch that is the truth.) */
+static void test_laws_without_mismatch(void **st)
+{
+	(void)st;
+	static const struct {
+		const char *name;
+		const struct law_rig *rig;
+		double p1, p2;
+		enum wave_law law;
+		uint64_t seed;
+	} rows[] = {
+		{ "law rig A non-harmonic", &law_rig_a, 4.2, 3.8, WAVE_NON_HARMONIC, 20 },
+		{ "law rig B non-harmonic", &law_rig_b, 2.7, 5.8, WAVE_NON_HARMONIC, 21 },
+		{ "law rig B pulsating", &law_rig_b, 2.0, 3.5, WAVE_PULSATING, 22 },
+	};
+	for (size_t i = 0; i < sizeof(rows) / sizeof(*rows); i++)
+		for (unsigned mask = 3; mask >= 2; mask--) {
+			struct osr_scn s = scn(rows[i].name, 0.0, mask, 0);
+			struct osr_result r;
+			s.p1 = rows[i].p1;
+			s.p2 = rows[i].p2;
+			s.rig = rows[i].rig;
+			s.seed = rows[i].seed;
+			assert_int_equal(osr_run(&s, &r), 0);
+			if (!(r.true_law[rows[i].law] >= 0.25 * r.windows))
+				fail_msg("%s: the plant shows %s in %.0f of %u windows only",
+					 s.name, wave_law_name(rows[i].law),
+					 r.true_law[rows[i].law], r.windows);
+			if (!(r.windows_ok >= 0.95 * r.windows))
+				fail_msg("%s, mask %u: %u of %u windows right", s.name, mask,
+					 r.windows_ok, r.windows);
+			for (int j = 0; j < 2; j++)
+				if (!(r.rmse[j] <= 0.01 * r.gauge[j]))
+					fail_msg("%s, mask %u: pk%d RMSE %.0f Pa", s.name, mask,
+						 j + 1, r.rmse[j]);
+			assert_true(r.t_conv <= 0.1);
+		}
 }
 
 static void test_exact_model_converges_fast(void **st)
@@ -328,6 +377,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_targets_two_accelerometers),
 		cmocka_unit_test(test_targets_one_accelerometer),
+		cmocka_unit_test(test_laws_without_mismatch),
 		cmocka_unit_test(test_exact_model_converges_fast),
 		cmocka_unit_test(test_one_accelerometer_observability),
 		cmocka_unit_test_setup(test_covariance_invariants, setup_rec),
