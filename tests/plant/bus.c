@@ -65,7 +65,8 @@ static void usage(FILE *to)
 	    "  --master-timeout S     vent when the master's heartbeat stops (1.0; 0 = off)\n"
 	    "  --autostart            operational without NMT start\n"
 	    "  --fault 'SPEC'         start with a fault: 'silent adc', 'stuck reg1',\n"
-	    "                         'corrupt 0.01', 'noise 5', 'drift c1 100' (repeatable)\n"
+	    "                         'corrupt 0.01', 'drop 0.01', 'noise 5', 'drift c1 100'\n"
+	    "                         (repeatable)\n"
 	    "  --control FIFO         read the same fault lines at run time ('clear' ends them)\n"
 	    "  --trace FILE.csv       true state every --trace-rate HZ (1000)\n"
 	    "  --duration S           stop after S seconds (default: until SIGTERM)\n");
@@ -443,8 +444,8 @@ int plant_bus_main(int argc, char **argv)
 		fclose(b.trace);
 	fprintf(stderr,
 		"vibro-plant bus: stopped at t=%.3f s: %lu frames sent (%lu corrupted on purpose, "
-		"%lu failed), %lu bad frames received\n",
-		b.pl.t, b.pl.sent, b.pl.corrupted, b.tx_fail, b.pl.rx_bad);
+		"%lu failed), %lu dropped on purpose, %lu bad frames received\n",
+		b.pl.t, b.pl.sent, b.pl.corrupted, b.tx_fail, b.pl.dropped, b.pl.rx_bad);
 	canbus_close(b.sock);
 	return rc == 0 ? 0 : 1;
 }

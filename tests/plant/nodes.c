@@ -77,6 +77,12 @@ static void send(struct plant *pl, int node, enum proto_frame fr, const void *ms
 	if (proto_encode(&pl->cfg.proto, fr, msg, &f) < 0)
 		return;
 	bool fd = proto_frames[fr].layout->fd;
+	/* Lost on the way (a receive queue overrun, a frame the bus never
+	 * delivered): the receiver sees only the gap in the counters. */
+	if (pl->cfg.faults.drop_rate > 0 && rng_uniform(pl) < pl->cfg.faults.drop_rate) {
+		pl->dropped++;
+		return;
+	}
 	if (pl->cfg.faults.corrupt_rate > 0 && rng_uniform(pl) < pl->cfg.faults.corrupt_rate) {
 		/* Either a flipped payload bit or a wrong length: the two ways a
 		 * broken node shows up that a decoder must catch. */
@@ -364,14 +370,20 @@ int plant_fault(struct plant *pl, const char *line, const char **why)
 		fl->stuck[nd] = true;
 		return 0;
 	}
-	if (n >= 2 && (!strcmp(verb, "corrupt") || !strcmp(verb, "noise"))) {
+	if (n >= 2 &&
+	    (!strcmp(verb, "corrupt") || !strcmp(verb, "drop") || !strcmp(verb, "noise"))) {
 		char *end;
 		double x = strtod(arg, &end);
-		if (*end || !(x >= 0) || (verb[0] == 'c' && x > 1)) {
-			*why = "corrupt takes a probability 0..1, noise a deviation >= 0 in m/s^2";
+		bool prob = verb[0] != 'n';
+		if (*end || !(x >= 0) || (prob && x > 1)) {
+			*why =
+			    "corrupt and drop take a probability 0..1, noise a deviation >= 0 in "
+			    "m/s^2";
 			return -EINVAL;
 		}
-		*(verb[0] == 'c' ? &fl->corrupt_rate : &fl->noise) = x;
+		*(verb[0] == 'c'   ? &fl->corrupt_rate
+		  : verb[0] == 'd' ? &fl->drop_rate
+				   : &fl->noise) = x;
 		return 0;
 	}
 	if (n == 3 && !strcmp(verb, "drift")) {
@@ -384,7 +396,7 @@ int plant_fault(struct plant *pl, const char *line, const char **why)
 		fl->drift_rate = v;
 		return 0;
 	}
-	*why = "expected one of: silent NODE, talk NODE, stuck REG, corrupt P, noise SIGMA, "
-	       "drift KEY RATE, clear";
+	*why = "expected one of: silent NODE, talk NODE, stuck REG, corrupt P, drop P, noise "
+	       "SIGMA, drift KEY RATE, clear";
 	return -EINVAL;
 }

@@ -31,6 +31,7 @@ struct plant_faults {
 	bool silent[PLANT_NNODES]; /* node sends nothing (heartbeat included) */
 	bool stuck[2];		   /* regulator output frozen where it is */
 	double corrupt_rate;	   /* probability that a sent frame is corrupted */
+	double drop_rate;	   /* probability that a sent frame never arrives */
 	double noise;		   /* accelerometer noise, standard deviation [m/s^2] */
 	char drift_key[16];	   /* model parameter drifting ("" : none) */
 	double drift_rate;	   /* its rate of change [unit/s] */
@@ -75,7 +76,7 @@ struct plant {
 	struct proto_adc adc; /* samples being collected into the next frame */
 	uint8_t adc_seq;
 	uint64_t rng;
-	unsigned long sent, corrupted, rx_bad;
+	unsigned long sent, corrupted, dropped, rx_bad;
 	int model_err; /* non-zero once the model failed (state frozen) */
 };
 

@@ -173,6 +173,18 @@ static void test_fault_switches(void **state)
 	run_with_master(fx, 0.2);
 	assert_true(fx->sink.bad > 0);
 	assert_true(fx->pl.corrupted > 0);
+	/* Dropped frames never reach the bus: the ADC's counter shows the gaps. */
+	assert_int_not_equal(plant_fault(&fx->pl, "drop 1.5", &why), 0);
+	assert_int_equal(plant_fault(&fx->pl, "clear", &why), 0);
+	assert_int_equal(plant_fault(&fx->pl, "drop 0.2", &why), 0);
+	unsigned long sent = fx->pl.sent, adc = fx->sink.count[PROTO_F_ADC_SAMPLES];
+	unsigned bad = fx->sink.bad;
+	run_with_master(fx, 0.5);
+	unsigned long got = fx->sink.count[PROTO_F_ADC_SAMPLES] - adc;
+	double rate = (double)fx->pl.dropped / (double)(fx->pl.dropped + fx->pl.sent - sent);
+	assert_true(rate > 0.1 && rate < 0.3);
+	assert_true(got > 0 && fx->pl.dropped > 0);
+	assert_int_equal(fx->sink.bad, bad); /* lost, not malformed */
 }
 
 static void test_autovibration_shows_in_accelerometer(void **state)
