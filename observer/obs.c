@@ -494,7 +494,11 @@ int obs_push(struct obs *o, unsigned chan, double accel)
 	 * it would add a prediction step and shift the time base. */
 	if (!(o->cfg.chan_mask & (1u << chan)))
 		return 0;
-	if (o->pend_mask & (1u << chan)) {
+	/* A repeated channel, or the first channel of the mask (the ADC
+	 * samples its channels in order), begins a new instant: what is
+	 * pending was an instant whose other channels were lost. */
+	unsigned first = o->cfg.chan_mask & (~o->cfg.chan_mask + 1u);
+	if (o->pend_mask && ((o->pend_mask & (1u << chan)) || (1u << chan) == first)) {
 		rc = obs_update(o, o->pend, o->pend_mask);
 		o->pend_mask = 0;
 	}
@@ -506,6 +510,18 @@ int obs_push(struct obs *o, unsigned chan, double accel)
 		rc = rc ? rc : r2;
 	}
 	return rc;
+}
+
+int obs_flush(struct obs *o)
+{
+	if (!o)
+		return -EINVAL;
+	if (!o->pend_mask)
+		return 0;
+	unsigned missing = o->cfg.chan_mask & ~o->pend_mask;
+	obs_update(o, o->pend, o->pend_mask);
+	o->pend_mask = 0;
+	return __builtin_popcount(missing);
 }
 
 int obs_get(const struct obs *o, struct obs_estimate *e)

@@ -128,10 +128,16 @@ int obs_set_supply_gauge(struct obs *o, unsigned j, double p_gauge);
  * Returns 0, or 1 when the filter faulted and re-initialised. */
 int obs_update(struct obs *o, const double acc[OBS_NCH], unsigned valid);
 /* One ADC sample as it comes out of a frame: collected until every channel
- * of chan_mask has arrived (or a channel repeats), then obs_update.  A
+ * of chan_mask has arrived (or a channel repeats, or the mask's first
+ * channel comes again: the ADC samples in channel order), then obs_update.  A
  * channel outside chan_mask is ignored.  Returns obs_update's result, 0
  * while collecting, -EINVAL for a bad channel. */
 int obs_push(struct obs *o, unsigned chan, double accel);
+/* End the instant obs_push is collecting with the channels that arrived,
+ * when the others were lost (a gap in the ADC frame counter): one
+ * obs_update on those.  Returns how many channels of chan_mask were
+ * missing from it (0: nothing was pending, nothing done), or -EINVAL. */
+int obs_flush(struct obs *o);
 /* The current estimate; never NaN.  0 or -EINVAL. */
 int obs_get(const struct obs *o, struct obs_estimate *e);
 void obs_clear_faults(struct obs *o);

@@ -49,6 +49,38 @@ static int elem_of(const struct est *e, unsigned chan)
 	return -1;
 }
 
+/* The newest sample instant's estimated lifts to the measures, so that
+ * they see every instant of the ADC's clock, predicted ones included. */
+static void to_meas(struct est *e)
+{
+	struct obs_estimate est;
+	if (e->obs.samples == e->seen || obs_get(&e->obs, &est) != 0)
+		return;
+	double x[2] = { est.x[MODEL_X1], est.x[MODEL_X2] };
+	for (; e->seen < e->obs.samples; e->seen++)
+		meas_update(&e->meas, x);
+}
+
+/* n samples lost (a gap in the frame counter): the instant being
+ * collected ends with what it has, the instants wholly lost are predicted
+ * without correction, so the filter's and the measures' clock stays the
+ * ADC's (each obs_update covers exactly one sample period).  An instant
+ * the gap ends in is closed by obs_push when its next one begins.  The
+ * samples are taken to be all of the observer's channels. */
+static void est_lost(struct est *e, uint64_t n)
+{
+	const double none[OBS_NCH] = { 0, 0 };
+	uint64_t nch = (uint64_t)((e->cfg.chan_elem[0] >= 0) + (e->cfg.chan_elem[1] >= 0));
+	uint64_t g0 = e->nsamp, whole = (g0 + n) / nch - (g0 + nch - 1) / nch;
+	if (obs_flush(&e->obs) > 0)
+		to_meas(e);
+	for (uint64_t k = 0; k < whole; k++) {
+		obs_update(&e->obs, none, 0);
+		to_meas(e);
+	}
+	e->nsamp = g0 + n;
+}
+
 void est_adc(struct est *e, const struct proto_adc *a, double t)
 {
 	if (!e->on)
@@ -62,13 +94,8 @@ void est_adc(struct est *e, const struct proto_adc *a, double t)
 	 * ADC's (each obs_update covers exactly one sample period). */
 	if (e->seq_valid && (uint8_t)(a->seq - e->seq) != 1) {
 		unsigned lost = (uint8_t)(a->seq - e->seq - 1);
-		unsigned nch = (e->cfg.chan_elem[0] >= 0) + (e->cfg.chan_elem[1] >= 0);
-		double none[OBS_NCH] = { 0, 0 };
 		e->seq_gaps++;
-		e->lost_samples += lost * a->n;
-		for (; e->lost_samples >= nch; e->lost_samples -= nch)
-			obs_update(&e->obs, none, 0);
-		e->seen = e->obs.samples;
+		est_lost(e, (uint64_t)lost * a->n);
 	}
 	e->seq = a->seq;
 	e->seq_valid = true;
@@ -79,16 +106,9 @@ void est_adc(struct est *e, const struct proto_adc *a, double t)
 			continue;
 		}
 		obs_push(&e->obs, (unsigned)k, a->accel[i]);
+		e->nsamp++;
 		meas_elem_accel(&e->meas.e[k], a->accel[i]);
-		if (e->obs.samples == e->seen)
-			continue;
-		/* A new sample instant: its estimated lifts feed the measures. */
-		struct obs_estimate est;
-		e->seen = e->obs.samples;
-		if (obs_get(&e->obs, &est) == 0) {
-			double x[2] = { est.x[MODEL_X1], est.x[MODEL_X2] };
-			meas_update(&e->meas, x);
-		}
+		to_meas(e);
 	}
 }
 

@@ -39,7 +39,7 @@ struct est {
 	bool seq_valid;
 	uint8_t seq; /* last ADC frame counter */
 	unsigned long seq_gaps, samples_ignored;
-	unsigned lost_samples; /* of lost frames, not yet a whole instant */
+	uint64_t nsamp; /* ADC samples of the ADC's clock, lost ones included */
 };
 
 void est_cfg_default(struct est_cfg *cfg);

@@ -48,6 +48,7 @@ struct osr_scn {
 	double t_start;		   /* observer start [s] (the plant runs from rest at 0) */
 	double duration;	   /* plant run [s] */
 	double fs;		   /* ADC rate per channel [Hz] */
+	double drop;		   /* probability that a frame is lost on the way */
 };
 
 struct osr_result {
@@ -76,8 +77,11 @@ struct osr_ctx {
 	struct obs ob, ol;
 	struct meas ms;
 	unsigned nch;
-	uint64_t nsamp; /* ADC samples seen */
+	uint64_t nsamp; /* ADC samples of the ADC's clock, lost ones included */
 	int started;
+	uint64_t k0, s0; /* the first instant the filter processed, its sample count then */
+	uint8_t seq;	 /* last ADC frame counter */
+	int seq_valid;
 	double truth[64][MODEL_NX]; /* ring of true states by sample instant */
 	uint64_t instant;	    /* plant sample instants so far */
 	double last_next;	    /* pl->next_sample when the last instant was counted */
@@ -229,9 +233,11 @@ static void osr_window(struct osr_ctx *c)
 
 static void osr_instant(struct osr_ctx *c)
 {
-	/* The filter just processed one sample instant: score it. */
+	/* The filter just processed one sample instant: score it.  Its count
+	 * follows the ADC's clock, lost frames included (osr_lost). */
 	const struct osr_scn *sc = c->sc;
-	uint64_t k = (c->nsamp - 1) / c->nch; /* the instant just completed */
+	uint64_t k = c->k0 + (c->ob.samples - c->s0) - 1; /* the instant just completed */
+	obs_update(&c->ol, (const double[OBS_NCH]){ 0.0, 0.0 }, 0);
 	const double *tx = c->truth[k % 64];
 	struct obs_estimate e, eo;
 	obs_get(&c->ob, &e);
@@ -295,6 +301,23 @@ static void osr_sync_truth(struct osr_ctx *c)
 	osr_record(c, c->instant++);
 }
 
+/* n samples lost (a gap in the ADC frame counter), as the daemon's core
+ * handles them (daemon/core/estimate.c): the instant being collected ends
+ * with what it has, the instants wholly lost are predicted through. */
+static void osr_lost(struct osr_ctx *c, uint64_t n)
+{
+	uint64_t g0 = c->nsamp, nch = c->nch, whole = (g0 + n) / nch - (g0 + nch - 1) / nch;
+	c->nsamp = g0 + n;
+	if (!c->started)
+		return;
+	if (obs_flush(&c->ob) > 0)
+		osr_instant(c);
+	for (uint64_t k = 0; k < whole; k++) {
+		obs_update(&c->ob, (const double[OBS_NCH]){ 0.0, 0.0 }, 0);
+		osr_instant(c);
+	}
+}
+
 static void osr_emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
 {
 	struct osr_ctx *c = ctx;
@@ -311,6 +334,10 @@ static void osr_emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
 	if (ev.kind != PROTO_K_ADC)
 		return;
 	osr_record(c, c->instant); /* the instant of the frame's last sample */
+	if (c->seq_valid && (uint8_t)(ev.u.adc.seq - c->seq) != 1)
+		osr_lost(c, (uint64_t)(uint8_t)(ev.u.adc.seq - c->seq - 1) * ev.u.adc.n);
+	c->seq = ev.u.adc.seq;
+	c->seq_valid = 1;
 	for (unsigned i = 0; i < ev.u.adc.n; i++) {
 		uint64_t g = c->nsamp++;
 		uint64_t inst = g / c->nch; /* 0-based sample instant of this sample */
@@ -333,17 +360,16 @@ static void osr_emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
 			obs_reset(&c->ob, x0);
 			obs_reset(&c->ol, xp);
 			c->started = 1;
+			c->k0 = inst;
+			c->s0 = c->ob.samples;
 		}
 		int chan = ev.u.adc.chan[i];
 		uint64_t before = c->ob.samples;
 		if (chan >= 0 && chan < 2)
 			meas_elem_accel(&c->ms.e[chan], ev.u.adc.accel[i]);
 		obs_push(&c->ob, (unsigned)chan, ev.u.adc.accel[i]);
-		if (c->ob.samples != before) {
-			const double none[OBS_NCH] = { 0.0, 0.0 };
-			obs_update(&c->ol, none, 0);
+		if (c->ob.samples != before)
 			osr_instant(c);
-		}
 	}
 }
 
@@ -365,6 +391,7 @@ static int osr_run(const struct osr_scn *sc, struct osr_result *res)
 	cfg.adc_rate_hz = sc->fs;
 	cfg.adc_chan_mask = sc->mask;
 	cfg.faults.noise = sc->noise;
+	cfg.faults.drop_rate = sc->drop;
 	cfg.seed = sc->seed + 1;
 	/* Ideal regulators as plant_record_run. */
 	cfg.autostart = true;

@@ -111,6 +111,22 @@ static size_t scenarios(struct osr_scn *out)
 	for (unsigned mask = 3; mask >= 2; mask--)
 		for (size_t i = 0; i < sizeof(laws) / sizeof(*laws) && n < MAXS; i++)
 			out[n++] = run_of(laws[i], exact_names[i], mask, 0, 20 + i);
+	/* The first row again (same perturbation) at the ends of the ADC rates
+	 * the plant can sample (once per 4 kHz model step at most), and with
+	 * frames lost on the way (predicted through, as the daemon does). */
+	for (unsigned mask = 3; mask >= 2; mask--) {
+		struct osr_scn r = run_of(all[0], "harmonic 1.6/2.0, 5 % frames lost", mask, 1, 1);
+		r.drop = 0.05;
+		out[n++] = r;
+	}
+	static const double rates[] = { 1000, 4000 };
+	static const char *const rate_names[] = { "harmonic 1.6/2.0 at 1 kHz",
+						  "harmonic 1.6/2.0 at 4 kHz" };
+	for (size_t i = 0; i < 2; i++) {
+		struct osr_scn r = run_of(all[0], rate_names[i], 3, 1, 1);
+		r.fs = rates[i];
+		out[n++] = r;
+	}
 	return n;
 }
 

@@ -153,6 +153,18 @@ static void test_lost_frames_predicted_through(void **state)
 	/* The observer's clock stayed the ADC's: 4 s at 2 kHz, less rounding. */
 	assert_true(b.est.obs.samples > 7990 && b.est.obs.samples <= 8000);
 	assert_true(sqrt(b.se[1] / b.n) < 0.03 * 100e3);
+	/* So did the measures': the working body's frequency is the one of a
+	 * run that lost nothing (a measure that skipped the lost instants
+	 * would run 20 % slow and read the frequency 25 % high). */
+	static struct bench ref;
+	struct meas_result r, rr;
+	setup_bench(&ref, 60e3, 100e3, 3u);
+	assert_int_equal(plant_advance(&ref.pl, 4.0, to_est, &ref), 0);
+	meas_get(&b.est.meas, &r);
+	meas_get(&ref.est.meas, &rr);
+	assert_true(rr.e[1].f > 5.0);
+	if (!(fabs(r.e[1].f - rr.e[1].f) < 0.01 * rr.e[1].f))
+		fail_msg("f2 %.3f Hz with lost frames, %.3f Hz without", r.e[1].f, rr.e[1].f);
 }
 
 int main(void)

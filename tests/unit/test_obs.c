@@ -268,6 +268,21 @@ static void test_push_equals_update(void **st)
 	assert_int_equal(obs_push(&b, 1, acc_rec[0][1]), 0);
 	assert_int_equal(obs_push(&b, 1, acc_rec[1][1]), 0);
 	assert_int_equal(b.samples, 1);
+	/* After a gap that ended mid-instant the first sample is channel 1:
+	 * channel 0 coming next begins a new instant, it does not complete
+	 * that one with the next instant's sample. */
+	start(&b, 3);
+	assert_int_equal(obs_push(&b, 1, acc_rec[0][1]), 0);
+	assert_int_equal(obs_push(&b, 0, acc_rec[1][0]), 0);
+	assert_int_equal(b.samples, 1);
+	assert_int_equal(obs_push(&b, 1, acc_rec[1][1]), 0);
+	assert_int_equal(b.samples, 2);
+	/* obs_flush ends a half-collected instant and says what it missed. */
+	assert_int_equal(obs_push(&b, 0, acc_rec[2][0]), 0);
+	assert_int_equal(obs_flush(&b), 1);
+	assert_int_equal(b.samples, 3);
+	assert_int_equal(obs_flush(&b), 0);
+	assert_int_equal(obs_flush(NULL), -EINVAL);
 }
 
 static void test_bad_configuration_and_input(void **st)
