@@ -100,6 +100,7 @@ struct vibro_config {
 		double overpressure_pa[2]; /* estimated P_k1 / P_k2 above this: FAULT */
 		double track_tol_pa;	   /* regulator actual vs set point tolerance */
 		double track_time_s;	   /* ... exceeded this long: FAULT */
+		double adc_loss_max;	   /* fraction of ADC samples lost: FAULT above */
 	} limits;
 	struct model_params rig; /* [rig]: the model parameters of this rig */
 	struct {

@@ -171,6 +171,10 @@ static const struct config_key config_key_table[] = {
 	{ "limits", "track_time_s", CONFIG_T_F64, "s", 1, NULL, 0.01, 60,
 	  "a regulator outside track_tol_pa for longer than this: FAULT", OFF(limits.track_time_s),
 	  0 },
+	{ "limits", "adc_loss_max", CONFIG_T_F64, "", 0.2, NULL, 0.001, 1,
+	  "fraction of the ADC samples lost (frame counter gaps, over the last second) above "
+	  "which the observer is blind: FAULT outside IDLE; 1 = never",
+	  OFF(limits.adc_loss_max), 0 },
 
 	/* [modes]: defaults from the paper's conditions (Section 4.4, Table 1
 	 * row 1, Figure 15) as gauge Pa.  Checked with `vibro-plant map` on the

@@ -102,6 +102,7 @@ static void core_cfg_from(const struct vibro_config *vc, struct core_cfg *cc)
 		cc->mode.overpressure_pa[k] = vc->limits.overpressure_pa[k];
 	cc->mode.track_tol_pa = vc->limits.track_tol_pa;
 	cc->mode.track_time_s = vc->limits.track_time_s;
+	cc->adc_loss_max = vc->limits.adc_loss_max;
 	cc->mode.band_frac = vc->hold.band_frac;
 	cc->mode.lost_s = vc->modes.regime_lost_s;
 	cc->hold.freq_gain_hz_pa = vc->hold.freq_gain_hz_pa;

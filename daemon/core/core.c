@@ -43,6 +43,7 @@ void core_cfg_default(struct core_cfg *cfg)
 	cfg->hold.amp_tol_m = 0.1e-3;
 	cfg->reg_fresh_s = 0.5;
 	cfg->meas_timeout_s = 2.0;
+	cfg->adc_loss_max = 0.2;
 }
 
 static void logf_(struct core_out *out, enum core_level lv, const char *fmt, ...)
@@ -300,6 +301,26 @@ static void take(struct core *c, const struct mode_result *r, struct core_out *o
 static int sup_index(enum proto_node n)
 {
 	return n >= PROTO_NODE_REG1 && n <= PROTO_NODE_ADC ? (int)(n - PROTO_NODE_REG1) : -1;
+}
+
+/* Outside IDLE the observer must see the rig: when too many ADC samples
+ * are lost it runs on its model alone, and the mode machine would judge
+ * regimes on a guess. */
+static void check_adc_loss(struct core *c, struct core_out *out)
+{
+	uint8_t st = c->mm.st;
+	if (!(c->est.loss > c->cfg.adc_loss_max) || st == MODE_S_IDLE || st == MODE_S_FAULT ||
+	    st == MODE_S_STOPPING)
+		return;
+	char why[200];
+	snprintf(
+	    why, sizeof(why),
+	    "ADC samples lost: %.0f %% over the last %.1f s (%lu gaps in the frame counter of "
+	    "0x%03X so far); check the bus load and the ADC node, or raise [limits] adc_loss_max "
+	    "(%.2f)",
+	    100.0 * c->est.loss, EST_LOSS_TAU_S, c->est.seq_gaps,
+	    (unsigned)proto_cob_id(&c->cfg.proto, PROTO_F_ADC_SAMPLES), c->cfg.adc_loss_max);
+	enter_fault(c, PROTO_FAULT_ADC_SEQ, out, why);
 }
 
 static void on_heartbeat(struct core *c, const struct proto_event *ev, struct core_out *out)
@@ -580,6 +601,7 @@ void core_on_frame(struct core *c, const struct canfd_frame *f, bool fd, double 
 	}
 	case PROTO_K_ADC:
 		est_adc(&c->est, &ev.u.adc, t);
+		check_adc_loss(c, out);
 		break;
 	case PROTO_K_MODE_CMD:
 		on_mode_cmd(c, &ev.u.mode_cmd, out);

@@ -85,6 +85,10 @@ struct core_cfg {
 	 * PROTO_FAULT_OBSERVER.  Before the first measure nothing is judged:
 	 * the confirmation timeout covers a missing observer. */
 	double meas_timeout_s;
+	/* More than this fraction of the ADC samples lost (frame counter
+	 * gaps, est.loss over EST_LOSS_TAU_S) outside IDLE:
+	 * PROTO_FAULT_ADC_SEQ; the observer would run on its model alone. */
+	double adc_loss_max;
 	/* The observer (estimate.h): rig, ADC rate and channels. */
 	struct est_cfg est;
 };

@@ -2,6 +2,7 @@
 #include "daemon/core/estimate.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -61,6 +62,14 @@ static void to_meas(struct est *e)
 		meas_update(&e->meas, x);
 }
 
+/* Weight of one sample in est.loss: a time constant of EST_LOSS_TAU_S at
+ * the ADC's rate over the observer's channels. */
+static double loss_alpha(const struct est *e)
+{
+	double nch = (e->cfg.chan_elem[0] >= 0) + (e->cfg.chan_elem[1] >= 0);
+	return 1.0 / (EST_LOSS_TAU_S * e->cfg.fs * nch);
+}
+
 /* n samples lost (a gap in the frame counter): the instant being
  * collected ends with what it has, the instants wholly lost are predicted
  * without correction, so the filter's and the measures' clock stays the
@@ -72,6 +81,9 @@ static void est_lost(struct est *e, uint64_t n)
 	const double none[OBS_NCH] = { 0, 0 };
 	uint64_t nch = (uint64_t)((e->cfg.chan_elem[0] >= 0) + (e->cfg.chan_elem[1] >= 0));
 	uint64_t g0 = e->nsamp, whole = (g0 + n) / nch - (g0 + nch - 1) / nch;
+	/* The loss fraction moves toward 1 by one sample's weight per lost
+	 * sample (toward 0 per received one, est_adc). */
+	e->loss = 1.0 - (1.0 - e->loss) * pow(1.0 - loss_alpha(e), (double)n);
 	if (obs_flush(&e->obs) > 0)
 		to_meas(e);
 	for (uint64_t k = 0; k < whole; k++) {
@@ -107,6 +119,7 @@ void est_adc(struct est *e, const struct proto_adc *a, double t)
 		}
 		obs_push(&e->obs, (unsigned)k, a->accel[i]);
 		e->nsamp++;
+		e->loss *= 1.0 - loss_alpha(e);
 		meas_elem_accel(&e->meas.e[k], a->accel[i]);
 		to_meas(e);
 	}

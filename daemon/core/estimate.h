@@ -40,7 +40,11 @@ struct est {
 	uint8_t seq; /* last ADC frame counter */
 	unsigned long seq_gaps, samples_ignored;
 	uint64_t nsamp; /* ADC samples of the ADC's clock, lost ones included */
+	double loss;	/* fraction of the samples lost, EMA over EST_LOSS_TAU_S */
 };
+
+/* Time constant of est.loss, the fraction of ADC samples lost [s]. */
+#define EST_LOSS_TAU_S 1.0
 
 void est_cfg_default(struct est_cfg *cfg);
 /* 0, or -EINVAL for a configuration the observer refuses. */

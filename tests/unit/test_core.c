@@ -551,6 +551,55 @@ static void test_measures_that_stop_are_an_observer_fault(void **state)
 	assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
 }
 
+/* ADC frames for dt seconds at the default 2 kHz on channels 0 and 1
+ * (classic frames, 3 samples), every skip-th frame lost (0: none), with
+ * 10 ms ticks, heartbeats and regulators that follow. */
+static void adc_for(struct rig *r, double dt, unsigned skip, uint8_t *seq)
+{
+	static unsigned k;
+	double frames_per_tick = 2000.0 * 2 / 3 * 0.01, acc = 0.0;
+	for (double t = 0; t < dt - 1e-9; t += 0.01) {
+		clear_out(r);
+		all_operational(r);
+		actual(r, PROTO_F_REG1_ACTUAL, r->c.sp_pa[0]);
+		actual(r, PROTO_F_REG2_ACTUAL, r->c.sp_pa[1]);
+		for (acc += frames_per_tick; acc >= 1.0; acc -= 1.0) {
+			struct proto_adc a = { .seq = (*seq)++ };
+			for (unsigned i = 0; i < 3; i++)
+				a.chan[i] = (uint8_t)((k * 3 + i) % 2);
+			k++;
+			if (skip && k % skip == 0)
+				continue; /* lost on the way */
+			feed(r, PROTO_F_ADC_SAMPLES, &a);
+			if (r->c.mode == PROTO_MODE_FAULT)
+				return;
+		}
+		tick(r, 0.01);
+	}
+}
+
+/* A few lost ADC frames are predicted through; when the observer loses more
+ * than [limits] adc_loss_max of its samples it is blind: FAULT adc_seq,
+ * with the rate and what to check in the log.  In IDLE nothing is judged. */
+static void test_adc_frames_lost_fault(void **state)
+{
+	struct rig *r = *state;
+	uint8_t seq = 0;
+	adc_for(r, 1.5, 2, &seq); /* half lost, at rest */
+	assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
+	assert_true(r->c.est.loss > 0.3); /* 0.5 (1 - e^-1.5) */
+	adc_for(r, 4.0, 20, &seq);	  /* the last second counts: 5 % */
+	mode_cmd(r, 1, PROTO_MODE_AIR_CUSHION, 0);
+	adc_for(r, 2.0, 20, &seq); /* 5 % */
+	assert_int_not_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_true(r->c.est.loss > 0.03 && r->c.est.loss < 0.08);
+	adc_for(r, 2.0, 2, &seq); /* 50 % */
+	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_true(r->c.faults & PROTO_FAULT_ADC_SEQ);
+	assert_true(log_has(r, "ADC samples lost: 2"));
+	assert_true(log_has(r, "[limits] adc_loss_max"));
+}
+
 static int setup_program(void **state)
 {
 	static struct rig r;
@@ -639,6 +688,7 @@ int main(void)
 		cmocka_unit_test_setup(test_track_fault_from_regulator_values, setup_running),
 		cmocka_unit_test_setup(test_overpressure_and_observer_fault_in_same_call,
 				       setup_running),
+		cmocka_unit_test_setup(test_adc_frames_lost_fault, setup_running),
 		cmocka_unit_test_setup(test_measures_that_stop_are_an_observer_fault,
 				       setup_running),
 		cmocka_unit_test_setup(test_program_autostart_and_outside_command_stops_it,
