@@ -154,11 +154,11 @@ run_program() {
 		fail "supplies not vented at the end"
 }
 
-# start_autovibration: the plant (default rig) and vibrod with
+# start_autovibration [PLANT ARGS]: the plant (default rig) and vibrod with
 # $T/vibrod.conf; once vibrod is ready, `vibroctl mode autovibration
 # --law harmonic` and wait until the observer confirmed it.
 start_autovibration() {
-	start_plant
+	start_plant "$@"
 	start_daemon -c "$T/vibrod.conf"
 	wait_for "$T/vibrod.err" 'ready' 30 || fail "vibrod not ready"
 	"$B/vibroctl" -i "$IF" --timeout 10 mode autovibration --law harmonic >"$T/ctl.log" 2>&1 ||
