@@ -521,7 +521,7 @@ int obs_flush(struct obs *o)
 	unsigned missing = o->cfg.chan_mask & ~o->pend_mask;
 	obs_update(o, o->pend, o->pend_mask);
 	o->pend_mask = 0;
-	return __builtin_popcount(missing);
+	return (int)((missing & 1u) + ((missing >> 1) & 1u)); /* two channels at most */
 }
 
 int obs_get(const struct obs *o, struct obs_estimate *e)

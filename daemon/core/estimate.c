@@ -101,9 +101,7 @@ void est_adc(struct est *e, const struct proto_adc *a, double t)
 		e->t_first = t;
 		e->t_next = t + e->cfg.warmup_s;
 	}
-	/* A gap in the frame counter: the lost frames' sample instants are
-	 * predicted without correction, so the filter's clock stays the
-	 * ADC's (each obs_update covers exactly one sample period). */
+	/* A gap in the frame counter: est_lost. */
 	if (e->seq_valid && (uint8_t)(a->seq - e->seq) != 1) {
 		unsigned lost = (uint8_t)(a->seq - e->seq - 1);
 		e->seq_gaps++;
