@@ -57,6 +57,8 @@ struct osr_result {
 	double t_conv;		    /* convergence time from the 50 %-wrong start [s] */
 	double sd[2];		    /* mean filter standard deviation of pk [Pa] */
 	unsigned windows, windows_ok;
+	unsigned truth_agree; /* the online measures on the TRUE lift give the label */
+	unsigned est_agree;   /* the estimate's law equals the online measures' on the truth */
 	uint32_t faults, reinits;
 	double true_law[5]; /* labelled windows per law (of the truth) */
 	int err;
@@ -76,6 +78,7 @@ struct osr_ctx {
 	struct plant *pl;
 	struct obs ob, ol;
 	struct meas ms;
+	struct meas mt; /* the online measures on the true lift (what a perfect estimate gives) */
 	unsigned nch;
 	uint64_t nsamp; /* ADC samples of the ADC's clock, lost ones included */
 	int started;
@@ -206,8 +209,9 @@ static void osr_window(struct osr_ctx *c)
 	if (c->nh < n)
 		return;
 	struct wave_limits lim = wave_limits_default();
-	struct meas_result mr;
+	struct meas_result mr, mt;
 	meas_get(&c->ms, &mr);
+	meas_get(&c->mt, &mt);
 	for (int j = 0; j < 2; j++) {
 		double seg[OSR_HIST];
 		for (uint64_t i = 0; i < n; i++)
@@ -219,14 +223,15 @@ static void osr_window(struct osr_ctx *c)
 		c->res->true_law[wr.law] += 1;
 		if (mr.e[j].law == wr.law)
 			c->res->windows_ok++;
+		c->res->truth_agree += mt.e[j].law == wr.law;
+		c->res->est_agree += mr.e[j].law == mt.e[j].law;
 #ifdef OSR_DEBUG
-		else
-			fprintf(stderr,
-				"%s el%d: true %s (A %.3g mean %.3g thd %.3g am %.3g) est %s (A "
-				"%.3g mean %.3g thd %.3g am %.3g f %.3g s %d)\n",
-				c->sc->name, j + 1, wave_law_name(wr.law), wr.a, wr.mean, wr.thd,
-				wr.am, wave_law_name(mr.e[j].law), mr.e[j].a, mr.e[j].mean,
-				mr.e[j].thd, mr.e[j].am, mr.e[j].f, mr.e[j].sustained);
+		else fprintf(stderr,
+			     "%s el%d: true %s (A %.3g mean %.3g thd %.3g am %.3g) est %s (A "
+			     "%.3g mean %.3g thd %.3g am %.3g f %.3g s %d)\n",
+			     c->sc->name, j + 1, wave_law_name(wr.law), wr.a, wr.mean, wr.thd,
+			     wr.am, wave_law_name(mr.e[j].law), mr.e[j].a, mr.e[j].mean,
+			     mr.e[j].thd, mr.e[j].am, mr.e[j].f, mr.e[j].sustained);
 #endif
 	}
 }
@@ -244,6 +249,7 @@ static void osr_instant(struct osr_ctx *c)
 	obs_get(&c->ol, &eo);
 	double xs[2] = { e.x[MODEL_X1], e.x[MODEL_X2] };
 	meas_update(&c->ms, xs);
+	meas_update(&c->mt, (double[2]){ tx[MODEL_X1], tx[MODEL_X2] });
 	double t = (double)k / sc->fs - sc->t_start;
 	c->xh[0][c->nh % OSR_HIST] = tx[MODEL_X1];
 	c->xh[1][c->nh % OSR_HIST] = tx[MODEL_X2];
@@ -367,6 +373,8 @@ static void osr_emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
 		uint64_t before = c->ob.samples;
 		if (chan >= 0 && chan < 2)
 			meas_elem_accel(&c->ms.e[chan], ev.u.adc.accel[i]);
+		if (chan >= 0 && chan < 2)
+			meas_elem_accel(&c->mt.e[chan], ev.u.adc.accel[i]);
 		obs_push(&c->ob, (unsigned)chan, ev.u.adc.accel[i]);
 		if (c->ob.samples != before)
 			osr_instant(c);
@@ -413,6 +421,7 @@ static int osr_run(const struct osr_scn *sc, struct osr_result *res)
 	struct meas_cfg mc;
 	meas_cfg_default(&mc, sc->fs);
 	meas_init(&c.ms, &mc);
+	meas_init(&c.mt, &mc);
 	res->gauge[0] = osr_gauge(sc->p1);
 	res->gauge[1] = osr_gauge(sc->p2);
 	/* A shut supply has no scale of its own: use the other one's. */

@@ -304,6 +304,7 @@ static const char *mask_name(unsigned m)
 enum { T_RMSE, T_GAIN, T_GAIN_OL, T_CONV, T_WIN, T_ALL, T_ALL_OL, T_N };
 struct cls {
 	unsigned rows, met[T_N];
+	unsigned win, win_ok, truth_agree, est_agree; /* law windows */
 	char miss[T_N][640];
 };
 
@@ -338,6 +339,14 @@ static void summary(const struct cls *cl)
 			printf(" %u |", cl[k].met[t]);
 		printf("\n");
 	}
+	printf("\nLaw windows: the estimate's law against the label (the offline classifier on "
+	       "the true lift), the online measures run on the true lift against the label (what a "
+	       "perfect estimate would score), and the estimate's law against those:\n\n"
+	       "| rows | windows | estimate = label | online on truth = label | estimate = "
+	       "online on truth |\n|---|---|---|---|---|\n");
+	for (int k = 0; k < 6; k++)
+		printf("| %s | %u | %u | %u | %u |\n", cname[k], cl[k].win, cl[k].win_ok,
+		       cl[k].truth_agree, cl[k].est_agree);
 	printf("\nMissed, by target (two accelerometers: RMSE <= 3 %%, one: <= 6 %% of gauge "
 	       "supply):\n\n");
 	for (int k = 0; k < 6; k++)
@@ -388,6 +397,10 @@ static int score(void)
 		struct cls *c = &cl[cls_of(&sc[i])];
 		char what[64];
 		c->rows++;
+		c->win += r.windows;
+		c->win_ok += r.windows_ok;
+		c->truth_agree += r.truth_agree;
+		c->est_agree += r.est_agree;
 		for (int t = 0; t < T_N; t++)
 			c->met[t] += met[t];
 		snprintf(what, sizeof(what), "%.1f / %.1f %%", pc[0], pc[1]);
