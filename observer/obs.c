@@ -40,6 +40,9 @@ int obs_cfg_default(struct obs_cfg *cfg, const struct model_params *rig, double 
 	cfg->q_thm = 0.5;
 	cfg->v0_th = 0.1;
 	cfg->rel_err = 0.15;
+	cfg->p0_c = 0.04;
+	cfg->tau_f = 1e-2;
+	cfg->q_c = 0.0;
 	cfg->gate = 49.0; /* 7 sigma */
 	cfg->chi2_max = 400.0;
 	cfg->chi2_tau = 0.2;
@@ -51,6 +54,8 @@ int obs_cfg_default(struct obs_cfg *cfg, const struct model_params *rig, double 
 		cfg->p0_sd[i] = p0[i];
 		if (i >= OBS_TH1 && !(chan_mask & (1u << (i - OBS_TH1))))
 			cfg->p0_sd[i] = fl[i];
+		if (i == OBS_TH1 && (chan_mask & 3u) == 2u)
+			cfg->p0_sd[i] = cfg->p0_c;
 		cfg->floor_sd[i] = fl[i];
 		cfg->ceil_sd[i] = ce[i];
 		cfg->blow_sd[i] = 100.0 * ce[i];
@@ -140,13 +145,25 @@ int obs_set_supply_gauge(struct obs *o, unsigned j, double p_gauge)
 
 /* ---- model with the disturbance states ---------------------------------- */
 
+/* Element 1 without accelerometer (element 2 with one): its exhaust scale
+ * would be frozen, so the slot of th1 carries a spring-rate scale g1 of
+ * element 1 instead (c1 g1: the spring and its preload c1 lt1, the largest
+ * mechanical term pk1 is read against through the link). */
+static int spring_mode(const struct obs *o)
+{
+	return (o->cfg.chan_mask & 3u) == 2u;
+}
+
 /* The observer's model with exhaust scales th1, th2: the gap area of
  * chamber j is th_j min(2 pi rs x, pi rx^2), written into the scratch copy
- * o->pm as rs_j th_j and rx_j sqrt(th_j). */
+ * o->pm as rs_j th_j and rx_j sqrt(th_j).  In spring_mode chamber 1's
+ * exhaust is unscaled and its spring rate is c1 g1. */
 static void set_scales(struct obs *o, const double *s)
 {
+	if (spring_mode(o))
+		o->pm.ch[0].c = o->cfg.model.ch[0].c * s[OBS_TH1];
 	for (int j = 0; j < 2; j++) {
-		double th = s[OBS_TH1 + j];
+		double th = j == 0 && spring_mode(o) ? 1.0 : s[OBS_TH1 + j];
 		o->pm.ch[j].rs = o->cfg.model.ch[j].rs * th;
 		o->pm.ch[j].rx = o->cfg.model.ch[j].rx * sqrt(th);
 	}
@@ -167,6 +184,8 @@ static void clamp_state(const struct obs *o, double *s)
 		s[MODEL_PK1 + j] = fmin(fmax(s[MODEL_PK1 + j], OBS_P_MIN), pmax);
 		s[OBS_TH1 + j] = fmin(fmax(s[OBS_TH1 + j], OBS_TH_MIN), OBS_TH_MAX);
 	}
+	if (spring_mode(o)) /* a spring within 40 % of its nominal rate */
+		s[OBS_TH1] = fmin(fmax(s[OBS_TH1], 0.6), 1.4);
 }
 
 /* The mechanical rows of the Jacobian, analytic: linear in every state
@@ -186,6 +205,10 @@ static void mech_rows(const struct obs *o, const double *s, double A[N][N])
 		A[iv][io] = p->c3 / c->m;
 		A[iv][iov] = p->k3 / c->m;
 		A[iv][MODEL_PK1 + j] = M_PI * c->rk * c->rk / c->m;
+	}
+	if (spring_mode(o)) {
+		const struct model_chamber *c = &o->cfg.model.ch[0];
+		A[MODEL_V1][OBS_TH1] = -c->c * (s[MODEL_X1] + c->lt) / c->m;
 	}
 }
 
@@ -227,7 +250,8 @@ static int jacobian(struct obs *o, const double *s, double A[N][N], double f[MOD
 	set_scales(o, s);
 	if (rc < 0)
 		return rc;
-	A[MODEL_PK1][OBS_TH1] = (fp[MODEL_PK1] - f[MODEL_PK1]) / dth;
+	if (!spring_mode(o))
+		A[MODEL_PK1][OBS_TH1] = (fp[MODEL_PK1] - f[MODEL_PK1]) / dth;
 	A[MODEL_PK2][OBS_TH2] = (fp[MODEL_PK2] - f[MODEL_PK2]) / dth;
 	return 0;
 }
@@ -277,6 +301,8 @@ static uint32_t condition(struct obs *o)
 /* Predict over one sample period: RK4 for the state (d held), and
  * P = F P F' + Q with F = I + A T + (A T)^2 / 2 from the Jacobian at the
  * start of the period. */
+static double model_var(const struct obs *o, int j);
+
 static int predict(struct obs *o, double A[N][N], double f[MODEL_NX])
 {
 	double F[N][N], AT[N][N], FP[N][N];
@@ -315,6 +341,14 @@ static int predict(struct obs *o, double A[N][N], double f[MODEL_NX])
 			o->P[i][j] = o->P[j][i] = acc;
 		}
 	const struct obs_cfg *g = &o->cfg;
+	if (spring_mode(o)) {
+		o->P[OBS_TH1][OBS_TH1] += g->q_c * g->q_c * o->T;
+		/* A measured element's force error (model_var) widens its
+		 * measurement; an unmeasured one has no measurement, and the
+		 * error went into pk1.  It goes into its velocity instead, as a
+		 * force error correlated over tau_f. */
+		o->P[MODEL_V1][MODEL_V1] += model_var(o, 0) * o->T * g->tau_f;
+	}
 	for (int j = 0; j < 2; j++) {
 		o->P[2 * j + 1][2 * j + 1] += g->q_v * g->q_v * o->T;
 		o->P[MODEL_PK1 + j][MODEL_PK1 + j] += g->q_p * g->q_p * o->T;
@@ -540,8 +574,13 @@ int obs_get(const struct obs *o, struct obs_estimate *e)
 	}
 	struct model_params pm = o->pm;
 	for (int j = 0; j < 2; j++) {
-		pm.ch[j].rs = o->cfg.model.ch[j].rs * s[OBS_TH1 + j];
-		pm.ch[j].rx = o->cfg.model.ch[j].rx * sqrt(s[OBS_TH1 + j]);
+		double th = j == 0 && spring_mode(o) ? 1.0 : s[OBS_TH1 + j];
+		pm.ch[j].rs = o->cfg.model.ch[j].rs * th;
+		pm.ch[j].rx = o->cfg.model.ch[j].rx * sqrt(th);
+	}
+	if (spring_mode(o)) {
+		pm.ch[0].c = o->cfg.model.ch[0].c * s[OBS_TH1];
+		e->th[0] = 1.0;
 	}
 	if (model_deriv(&pm, o->t, s, o->u, f) == 0) {
 		e->acc[0] = f[MODEL_V1];

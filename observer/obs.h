@@ -7,8 +7,12 @@
  *
  * th_j [-] multiplies chamber j's exhaust gap area (a random walk): it
  * absorbs most of a wrong discharge coefficient or seat radius, the
- * mismatch that hurt the pressures most (docs/observer.md).  It is frozen
- * for an element without accelerometer.  Inputs: absolute supply pressures
+ * mismatch that hurt the pressures most (docs/observer.md).  With element
+ * 2's accelerometer only, element 1's exhaust scale could not be learnt
+ * (it soaked up the link's error); its slot s[6] then carries g1, a
+ * spring-rate scale of element 1 (c1 g1, preload c1 lt1 included, a
+ * constant with a small prior), and element 1's unmeasured force error
+ * goes into its velocity as process noise.  Inputs: absolute supply pressures
  * (from the regulators' actual values).  Measurements: the acceleration of
  * each element, z_j = dv_j/dt = f_vj(s), which depends on pk_j directly.
  *
@@ -39,7 +43,7 @@
 
 #define OBS_NX	 8 /* estimator state dimension */
 #define OBS_NCH	 2 /* accelerometer channels: 0 = element 1, 1 = element 2 */
-#define OBS_TH1	 6 /* index of th1 */
+#define OBS_TH1	 6 /* index of th1 (g1 when element 1 has no accelerometer) */
 #define OBS_TH2	 7 /* index of th2 */
 #define OBS_NSUB 8 /* most RK4 sub-steps per sample (fs >= 500 Hz at INTEG_RT_STEP) */
 
@@ -65,14 +69,17 @@ struct obs_cfg {
 	double q_thm;		   /* added to it while the exhaust is open and the element
 				      moves: weight v^2 / (v^2 + v0_th^2) [1 / sqrt(s)] */
 	double v0_th;		   /* velocity of half that weight [m/s] */
-	double gate;		   /* innovation gate on nu^2/S (1 dof chi^2) */
-	double chi2_max;	   /* fault when the windowed mean of nu^2/S exceeds this */
-	double chi2_tau;	   /* time constant of that window [s] */
-	unsigned gated_max;	   /* fault after this many consecutive gated samples */
-	double p0_sd[OBS_NX];	   /* initial standard deviations */
-	double floor_sd[OBS_NX];   /* covariance floor per state (standard deviation) */
-	double ceil_sd[OBS_NX];	   /* covariance ceiling per state (clamped to it) */
-	double blow_sd[OBS_NX];	   /* beyond this before clamping: fault and re-init */
+	double p0_c;		 /* element 1 unmeasured: initial sd of its spring-rate scale g1 */
+	double q_c;		 /* and the random walk of g1 [1 / sqrt(s)] */
+	double tau_f;		 /* correlation time of element 1's unmeasured force error [s] */
+	double gate;		 /* innovation gate on nu^2/S (1 dof chi^2) */
+	double chi2_max;	 /* fault when the windowed mean of nu^2/S exceeds this */
+	double chi2_tau;	 /* time constant of that window [s] */
+	unsigned gated_max;	 /* fault after this many consecutive gated samples */
+	double p0_sd[OBS_NX];	 /* initial standard deviations */
+	double floor_sd[OBS_NX]; /* covariance floor per state (standard deviation) */
+	double ceil_sd[OBS_NX];	 /* covariance ceiling per state (clamped to it) */
+	double blow_sd[OBS_NX];	 /* beyond this before clamping: fault and re-init */
 };
 
 /* What a control tick reads. */

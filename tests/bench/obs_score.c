@@ -8,7 +8,7 @@
  * prints the floor no estimator can beat (below, "the bound").  Deterministic:
  * seeded noise and perturbations.  OBS_TUNE="key=value ..." overrides the
  * observer's tuning for experiments (sigma_acc, q_v, q_p, q_th, q_thm,
- * v0_th, rel_err, p0_th); OBS_KNOW="c1 c2 ..." gives the observer the
+ * v0_th, rel_err, p0_th, p0_c, tau_f, q_c); OBS_KNOW="c1 c2 ..." gives the observer the
  * plant's own value of those constants (which mismatch costs what). */
 #include <errno.h>
 #include <stdio.h>
@@ -536,7 +536,14 @@ static void tune_env(struct obs_cfg *c)
 			c->q_thm = v;
 		else if (!strcmp(key, "v0_th"))
 			c->v0_th = v;
-		else if (!strcmp(key, "p0_th")) {
+		else if (!strcmp(key, "tau_f"))
+			c->tau_f = v;
+		else if (!strcmp(key, "q_c"))
+			c->q_c = v;
+		else if (!strcmp(key, "p0_c")) {
+			if ((c->chan_mask & 3u) == 2u)
+				c->p0_sd[OBS_TH1] = v;
+		} else if (!strcmp(key, "p0_th")) {
 			c->p0_sd[OBS_TH1] = c->p0_sd[OBS_TH2] = v;
 			c->floor_sd[OBS_TH1] = c->floor_sd[OBS_TH2] = fmin(v, 1e-4) * 0.5 + 1e-9;
 		}
