@@ -158,6 +158,37 @@ static void test_one_accelerometer_observability(void **st)
 	assert_true(r1.rmse[0] > r2.rmse[0]);
 }
 
+/* With element 2's accelerometer only, element 1's spring-rate scale and
+ * its force error as velocity noise (obs.h) take pk1 on the default rig
+ * with mismatch (obs-score's "harmonic 1.6/2.0", seed 1) from 10.5 % to
+ * 7.2 % of gauge supply: at least a fifth better than with both off, and
+ * under 8 %; pk2 no worse. */
+static void spring_scale_off(struct obs_cfg *c)
+{
+	c->p0_sd[OBS_TH1] = c->floor_sd[OBS_TH1];
+	c->tau_f = 0.0;
+}
+
+static void test_one_accelerometer_spring_scale(void **st)
+{
+	(void)st;
+	struct osr_scn s = scn("harmonic 1.6/2.0, 1 acc", 0.0, 2, 1);
+	struct osr_result on, off;
+	s.p1 = 1.6;
+	s.p2 = 2.0;
+	s.seed = 1;
+	assert_int_equal(osr_run(&s, &on), 0);
+	osr_tune = spring_scale_off;
+	int rc = osr_run(&s, &off);
+	osr_tune = NULL;
+	assert_int_equal(rc, 0);
+	print_message("pk1 RMSE %.0f Pa with the scale, %.0f Pa without (gauge %.0f)\n", on.rmse[0],
+		      off.rmse[0], on.gauge[0]);
+	assert_true(on.rmse[0] < 0.8 * off.rmse[0]);
+	assert_true(on.rmse[0] < 0.08 * on.gauge[0]);
+	assert_true(on.rmse[1] <= 1.05 * off.rmse[1]);
+}
+
 /* A recorded stretch of accelerations of the default rig (truth model). */
 #define NS 3000
 static double acc_rec[NS][2];
@@ -395,6 +426,7 @@ int main(void)
 		cmocka_unit_test(test_laws_without_mismatch),
 		cmocka_unit_test(test_exact_model_converges_fast),
 		cmocka_unit_test(test_one_accelerometer_observability),
+		cmocka_unit_test(test_one_accelerometer_spring_scale),
 		cmocka_unit_test_setup(test_covariance_invariants, setup_rec),
 		cmocka_unit_test_setup(test_push_equals_update, setup_rec),
 		cmocka_unit_test_setup(test_bad_configuration_and_input, setup_rec),
