@@ -11,6 +11,7 @@
  * v0_th, rel_err, p0_th, p0_c, tau_f, q_c); OBS_KNOW="c1 c2 ..." gives the observer the
  * plant's own value of those constants (which mismatch costs what). */
 #include <errno.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -514,39 +515,59 @@ static int bench(long n, unsigned only, double fs)
 	return 0;
 }
 
+/* The OBS_TUNE keys that are plain fields of struct obs_cfg. */
+static const struct {
+	const char *key;
+	size_t off;
+} tune_keys[] = {
+	{ "sigma_acc", offsetof(struct obs_cfg, sigma_acc) },
+	{ "q_v", offsetof(struct obs_cfg, q_v) },
+	{ "q_p", offsetof(struct obs_cfg, q_p) },
+	{ "rel_err", offsetof(struct obs_cfg, rel_err) },
+	{ "q_th", offsetof(struct obs_cfg, q_th) },
+	{ "q_thm", offsetof(struct obs_cfg, q_thm) },
+	{ "v0_th", offsetof(struct obs_cfg, v0_th) },
+	{ "tau_f", offsetof(struct obs_cfg, tau_f) },
+	{ "q_c", offsetof(struct obs_cfg, q_c) },
+};
+
+/* One OBS_TUNE key; 0, or -ENOENT for a key it does not know. */
+static int tune_key(struct obs_cfg *c, const char *key, double v)
+{
+	for (size_t i = 0; i < sizeof(tune_keys) / sizeof(*tune_keys); i++)
+		if (!strcmp(key, tune_keys[i].key)) {
+			memcpy((char *)c + tune_keys[i].off, &v, sizeof(v));
+			return 0;
+		}
+	/* Initial sds: p0_c is element 1's spring-rate scale (one
+	 * accelerometer), p0_th the exhaust scales (floors follow). */
+	if (!strcmp(key, "p0_c")) {
+		if ((c->chan_mask & 3u) == 2u)
+			c->p0_sd[OBS_TH1] = v;
+		return 0;
+	}
+	if (!strcmp(key, "p0_th")) {
+		c->p0_sd[OBS_TH1] = c->p0_sd[OBS_TH2] = v;
+		c->floor_sd[OBS_TH1] = c->floor_sd[OBS_TH2] = fmin(v, 1e-4) * 0.5 + 1e-9;
+		return 0;
+	}
+	return -ENOENT;
+}
+
 /* OBS_TUNE="sigma_acc=3 q_p=1e5": tuning experiments. */
 static void tune_env(struct obs_cfg *c)
 {
+	static int warned;
 	const char *e = getenv("OBS_TUNE");
 	char key[32];
 	double v;
 	int n;
 	while (e && sscanf(e, " %31[a-z_0-9]=%lf%n", key, &v, &n) == 2) {
-		if (!strcmp(key, "sigma_acc"))
-			c->sigma_acc = v;
-		else if (!strcmp(key, "q_v"))
-			c->q_v = v;
-		else if (!strcmp(key, "q_p"))
-			c->q_p = v;
-		else if (!strcmp(key, "rel_err"))
-			c->rel_err = v;
-		else if (!strcmp(key, "q_th"))
-			c->q_th = v;
-		else if (!strcmp(key, "q_thm"))
-			c->q_thm = v;
-		else if (!strcmp(key, "v0_th"))
-			c->v0_th = v;
-		else if (!strcmp(key, "tau_f"))
-			c->tau_f = v;
-		else if (!strcmp(key, "q_c"))
-			c->q_c = v;
-		else if (!strcmp(key, "p0_c")) {
-			if ((c->chan_mask & 3u) == 2u)
-				c->p0_sd[OBS_TH1] = v;
-		} else if (!strcmp(key, "p0_th")) {
-			c->p0_sd[OBS_TH1] = c->p0_sd[OBS_TH2] = v;
-			c->floor_sd[OBS_TH1] = c->floor_sd[OBS_TH2] = fmin(v, 1e-4) * 0.5 + 1e-9;
-		}
+		if (tune_key(c, key, v) < 0 && !warned++)
+			fprintf(stderr,
+				"obs-score: OBS_TUNE key '%s' unknown (ignored); keys: the "
+				"doubles of struct obs_cfg in tune_keys[], p0_c, p0_th\n",
+				key);
 		e += n;
 	}
 }
