@@ -155,18 +155,23 @@ static int spring_mode(const struct obs *o)
 }
 
 /* The observer's model with exhaust scales th1, th2: the gap area of
- * chamber j is th_j min(2 pi rs x, pi rx^2), written into the scratch copy
- * o->pm as rs_j th_j and rx_j sqrt(th_j).  In spring_mode chamber 1's
+ * chamber j is th_j min(2 pi rs x, pi rx^2), written into pm (the scratch
+ * copy o->pm, or obs_get's own) as rs_j th_j and rx_j sqrt(th_j).  In spring_mode chamber 1's
  * exhaust is unscaled and its spring rate is c1 g1. */
-static void set_scales(struct obs *o, const double *s)
+static void scaled_params(const struct obs *o, const double *s, struct model_params *pm)
 {
 	if (spring_mode(o))
-		o->pm.ch[0].c = o->cfg.model.ch[0].c * s[OBS_TH1];
+		pm->ch[0].c = o->cfg.model.ch[0].c * s[OBS_TH1];
 	for (int j = 0; j < 2; j++) {
 		double th = j == 0 && spring_mode(o) ? 1.0 : s[OBS_TH1 + j];
-		o->pm.ch[j].rs = o->cfg.model.ch[j].rs * th;
-		o->pm.ch[j].rx = o->cfg.model.ch[j].rx * sqrt(th);
+		pm->ch[j].rs = o->cfg.model.ch[j].rs * th;
+		pm->ch[j].rx = o->cfg.model.ch[j].rx * sqrt(th);
 	}
+}
+
+static void set_scales(struct obs *o, const double *s)
+{
+	scaled_params(o, s, &o->pm);
 }
 
 static int rhs(double t, const double *x, double *dx, void *ctx)
@@ -573,15 +578,9 @@ int obs_get(const struct obs *o, struct obs_estimate *e)
 		e->th[j] = s[OBS_TH1 + j];
 	}
 	struct model_params pm = o->pm;
-	for (int j = 0; j < 2; j++) {
-		double th = j == 0 && spring_mode(o) ? 1.0 : s[OBS_TH1 + j];
-		pm.ch[j].rs = o->cfg.model.ch[j].rs * th;
-		pm.ch[j].rx = o->cfg.model.ch[j].rx * sqrt(th);
-	}
-	if (spring_mode(o)) {
-		pm.ch[0].c = o->cfg.model.ch[0].c * s[OBS_TH1];
-		e->th[0] = 1.0;
-	}
+	scaled_params(o, s, &pm);
+	if (spring_mode(o))
+		e->th[0] = 1.0; /* s[OBS_TH1] is g1, chamber 1's exhaust is unscaled */
 	if (model_deriv(&pm, o->t, s, o->u, f) == 0) {
 		e->acc[0] = f[MODEL_V1];
 		e->acc[1] = f[MODEL_V2];
