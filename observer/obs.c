@@ -551,6 +551,12 @@ int obs_push(struct obs *o, unsigned chan, double accel)
 	return rc;
 }
 
+/* Channels in a mask of at most two. */
+static unsigned nbits(unsigned m)
+{
+	return (m & 1u) + ((m >> 1) & 1u);
+}
+
 int obs_flush(struct obs *o)
 {
 	if (!o)
@@ -560,7 +566,23 @@ int obs_flush(struct obs *o)
 	unsigned missing = o->cfg.chan_mask & ~o->pend_mask;
 	obs_update(o, o->pend, o->pend_mask);
 	o->pend_mask = 0;
-	return (int)((missing & 1u) + ((missing >> 1) & 1u)); /* two channels at most */
+	return (int)nbits(missing);
+}
+
+long obs_gap(struct obs *o, unsigned long n)
+{
+	if (!o)
+		return -EINVAL;
+	unsigned long nch = nbits(o->cfg.chan_mask), have = nbits(o->pend_mask);
+	if (nch == 0)
+		return 0;
+	if (have) {
+		if (n < nch - have)
+			return 0;
+		n -= nch - have;
+		obs_flush(o);
+	}
+	return (long)(n / nch);
 }
 
 int obs_get(const struct obs *o, struct obs_estimate *e)

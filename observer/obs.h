@@ -145,6 +145,13 @@ int obs_push(struct obs *o, unsigned chan, double accel);
  * obs_update on those.  Returns how many channels of chan_mask were
  * missing from it (0: nothing was pending, nothing done), or -EINVAL. */
 int obs_flush(struct obs *o);
+/* n samples of chan_mask's channels lost (a gap in the ADC frame counter,
+ * frames x samples per frame): ends the instant being collected if the
+ * lost samples complete it (obs_flush), and returns how many instants
+ * they cover wholly, each for the caller to predict (obs_update(..., 0))
+ * and measure; an instant the gap ends in is closed by obs_push.  -EINVAL
+ * for a NULL o. */
+long obs_gap(struct obs *o, unsigned long n);
 /* The current estimate; never NaN.  0 or -EINVAL. */
 int obs_get(const struct obs *o, struct obs_estimate *e);
 void obs_clear_faults(struct obs *o);

@@ -70,27 +70,23 @@ static double loss_alpha(const struct est *e)
 	return 1.0 / (EST_LOSS_TAU_S * e->cfg.fs * nch);
 }
 
-/* n samples lost (a gap in the frame counter): the instant being
- * collected ends with what it has, the instants wholly lost are predicted
- * without correction, so the filter's and the measures' clock stays the
- * ADC's (each obs_update covers exactly one sample period).  An instant
- * the gap ends in is closed by obs_push when its next one begins.  The
- * samples are taken to be all of the observer's channels. */
-static void est_lost(struct est *e, uint64_t n)
+/* n samples lost (a gap in the frame counter): the instants they cover
+ * (obs_gap) are predicted without correction and measured on the
+ * predicted lifts, so the filter's and the measures' clock stays the
+ * ADC's (each obs_update covers exactly one sample period).  The samples
+ * are taken to be all of the observer's channels. */
+static void est_lost(struct est *e, unsigned long n)
 {
 	const double none[OBS_NCH] = { 0, 0 };
-	uint64_t nch = (uint64_t)((e->cfg.chan_elem[0] >= 0) + (e->cfg.chan_elem[1] >= 0));
-	uint64_t g0 = e->nsamp, whole = (g0 + n) / nch - (g0 + nch - 1) / nch;
 	/* The loss fraction moves toward 1 by one sample's weight per lost
 	 * sample (toward 0 per received one, est_adc). */
 	e->loss = 1.0 - (1.0 - e->loss) * pow(1.0 - loss_alpha(e), (double)n);
-	if (obs_flush(&e->obs) > 0)
-		to_meas(e);
-	for (uint64_t k = 0; k < whole; k++) {
+	long whole = obs_gap(&e->obs, n);
+	to_meas(e);
+	for (long k = 0; k < whole; k++) {
 		obs_update(&e->obs, none, 0);
 		to_meas(e);
 	}
-	e->nsamp = g0 + n;
 }
 
 void est_adc(struct est *e, const struct proto_adc *a, double t)
@@ -105,7 +101,7 @@ void est_adc(struct est *e, const struct proto_adc *a, double t)
 	if (e->seq_valid && (uint8_t)(a->seq - e->seq) != 1) {
 		unsigned lost = (uint8_t)(a->seq - e->seq - 1);
 		e->seq_gaps++;
-		est_lost(e, (uint64_t)lost * a->n);
+		est_lost(e, (unsigned long)lost * a->n);
 	}
 	e->seq = a->seq;
 	e->seq_valid = true;
@@ -116,7 +112,6 @@ void est_adc(struct est *e, const struct proto_adc *a, double t)
 			continue;
 		}
 		obs_push(&e->obs, (unsigned)k, a->accel[i]);
-		e->nsamp++;
 		e->loss *= 1.0 - loss_alpha(e);
 		meas_elem_accel(&e->meas.e[k], a->accel[i]);
 		to_meas(e);

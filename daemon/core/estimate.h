@@ -39,8 +39,7 @@ struct est {
 	bool seq_valid;
 	uint8_t seq; /* last ADC frame counter */
 	unsigned long seq_gaps, samples_ignored;
-	uint64_t nsamp; /* ADC samples of the ADC's clock, lost ones included */
-	double loss;	/* fraction of the samples lost, EMA over EST_LOSS_TAU_S */
+	double loss; /* fraction of the samples lost, EMA over EST_LOSS_TAU_S */
 };
 
 /* Time constant of est.loss, the fraction of ADC samples lost [s]. */

@@ -308,17 +308,18 @@ static void osr_sync_truth(struct osr_ctx *c)
 }
 
 /* n samples lost (a gap in the ADC frame counter), as the daemon's core
- * handles them (daemon/core/estimate.c): the instant being collected ends
- * with what it has, the instants wholly lost are predicted through. */
+ * handles them (daemon/core/estimate.c): the instants obs_gap says they
+ * cover are predicted through and scored. */
 static void osr_lost(struct osr_ctx *c, uint64_t n)
 {
-	uint64_t g0 = c->nsamp, nch = c->nch, whole = (g0 + n) / nch - (g0 + nch - 1) / nch;
-	c->nsamp = g0 + n;
+	c->nsamp += n;
 	if (!c->started)
 		return;
-	if (obs_flush(&c->ob) > 0)
+	uint64_t before = c->ob.samples;
+	long whole = obs_gap(&c->ob, (unsigned long)n);
+	if (c->ob.samples != before)
 		osr_instant(c);
-	for (uint64_t k = 0; k < whole; k++) {
+	for (long k = 0; k < whole; k++) {
 		obs_update(&c->ob, (const double[OBS_NCH]){ 0.0, 0.0 }, 0);
 		osr_instant(c);
 	}

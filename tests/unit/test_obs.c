@@ -314,6 +314,14 @@ static void test_push_equals_update(void **st)
 	assert_int_equal(b.samples, 3);
 	assert_int_equal(obs_flush(&b), 0);
 	assert_int_equal(obs_flush(NULL), -EINVAL);
+	/* obs_gap: 4 samples lost after channel 0 complete that instant (one)
+	 * and cover one more wholly; the fourth begins the next one. */
+	assert_int_equal(obs_push(&b, 0, acc_rec[3][0]), 0);
+	assert_int_equal(obs_gap(&b, 4), 1);
+	assert_int_equal(b.samples, 4);
+	assert_int_equal(obs_gap(&b, 3), 1); /* nothing pending: 3 samples, 1 instant */
+	assert_int_equal(b.samples, 4);
+	assert_int_equal(obs_gap(NULL, 1), -EINVAL);
 }
 
 static void test_bad_configuration_and_input(void **st)
