@@ -64,6 +64,8 @@ static void ctl_help(void)
 	    "       LAW: harmonic, non_harmonic (AUTOVIBRATION only)\n"
 	    "       P: supply pressure as P/Pa ratio like the paper (1.6), or gauge with a unit\n"
 	    "          (60kPa, 0.6bar, 60000Pa); 0 = vented\n"
+	    "       Numbers are decimal; a value outside what the frame carries (P: the set\n"
+	    "       point limits, 0..800 kPa by default) is refused with exit 2, never clamped\n"
 	    "  target [--freq HZ] [--amp M] [--chamber 0|1|2] [--release]\n"
 	    "  reset                      leave FAULT\n"
 	    "  program                    run the [program] of vibrod's config from its start\n"
@@ -93,61 +95,90 @@ static void ctl_help(void)
 
 /* ---- small parsers ------------------------------------------------------------ */
 
+/* End of a decimal number at the start of s ([+-]digits[.digits][e[+-]digits]),
+ * or NULL.  Written out because strtod() also takes hex ("0x10" was read as
+ * the ratio 16 and drove a regulator to its maximum), "inf", "nan" and
+ * leading blanks. */
+static const char *scan_decimal(const char *s)
+{
+	const char *p = s + (*s == '+' || *s == '-');
+	size_t digits = 0;
+	for (; isdigit((unsigned char)*p); p++)
+		digits++;
+	if (*p == '.')
+		for (p++; isdigit((unsigned char)*p); p++)
+			digits++;
+	if (!digits)
+		return NULL;
+	if (*p == 'e' || *p == 'E') {
+		const char *e = p + 1 + (p[1] == '+' || p[1] == '-');
+		if (!isdigit((unsigned char)*e))
+			return NULL;
+		for (p = e; isdigit((unsigned char)*p); p++)
+			;
+	}
+	return p;
+}
+
+/* A decimal number of n characters (the whole string when n is -1), finite
+ * and representable (no overflow to infinity, no underflow to 0). */
+static bool parse_decimal(const char *s, ptrdiff_t n, double *out)
+{
+	const char *end = scan_decimal(s);
+	if (!end || (n < 0 ? *end != 0 : end - s != n))
+		return false;
+	char *e;
+	errno = 0;
+	double v = strtod(s, &e);
+	if (errno == ERANGE || e != end || !isfinite(v))
+		return false;
+	*out = v;
+	return true;
+}
+
 static bool parse_double(const char *s, double *out)
 {
-	char *end;
-	errno = 0;
-	double v = strtod(s, &end);
-	if (errno || end == s || *end || !isfinite(v))
-		return false;
-	*out = v;
-	return true;
+	return parse_decimal(s, -1, out);
 }
 
+/* Decimal, or hex with 0x; never octal (strtoul's "010" is 8), no sign, no
+ * blanks. */
 static bool parse_uint(const char *s, unsigned long max, unsigned long *out)
 {
+	bool hex = s[0] == '0' && (s[1] == 'x' || s[1] == 'X');
+	const char *p = hex ? s + 2 : s;
+	if (!(hex ? isxdigit((unsigned char)*p) : isdigit((unsigned char)*p)))
+		return false;
 	char *end;
 	errno = 0;
-	if (*s == '-')
-		return false;
-	unsigned long v = strtoul(s, &end, 0);
-	if (errno || end == s || *end || v > max)
+	unsigned long v = strtoul(p, &end, hex ? 16 : 10);
+	if (errno || *end || v > max)
 		return false;
 	*out = v;
 	return true;
 }
 
-/* Ratio P/Pa (absolute, the paper's notation) or gauge with a unit. */
+/* Ratio P/Pa (absolute, the paper's notation; 0 = vented) or gauge with a
+ * unit, as gauge Pa.  Only the syntax is checked here: a ratio below 1 comes
+ * out as a negative gauge pressure, which the range check refuses. */
 static bool parse_pressure(const char *s, double *gauge_pa)
 {
-	char num[64];
-	size_t n = strcspn(s, "kKbBpP");
-	if (n == 0 || n >= sizeof(num))
-		return false;
-	memcpy(num, s, n);
-	num[n] = 0;
+	const char *end = scan_decimal(s);
 	double v;
-	if (!parse_double(num, &v))
+	if (!end || !parse_decimal(s, end - s, &v))
 		return false;
-	const char *unit = s + n;
-	if (!*unit) {
-		if (v == 0) {
-			*gauge_pa = 0;
-			return true;
-		}
-		if (v < 1.0)
-			return false; /* below atmospheric: not a supply pressure */
-		*gauge_pa = (v - 1.0) * CTL_PA;
+	if (!*end) {
+		*gauge_pa = v == 0 ? 0 : (v - 1.0) * CTL_PA;
 		return true;
 	}
-	double mul = !strcasecmp(unit, "pa")	? 1.0
-		     : !strcasecmp(unit, "kpa") ? 1e3
-		     : !strcasecmp(unit, "bar") ? 1e5
-						: -1;
+	double mul = !strcasecmp(end, "pa")    ? 1.0
+		     : !strcasecmp(end, "kpa") ? 1e3
+		     : !strcasecmp(end, "bar") ? 1e5
+					       : -1;
 	if (mul < 0)
 		return false;
 	*gauge_pa = v * mul;
-	return true;
+	return isfinite(*gauge_pa);
 }
 
 static int lookup_name(const struct proto_signal *s, const char *name, int64_t max)
@@ -175,6 +206,53 @@ static const struct proto_signal *find_signal(enum proto_frame f, const char *na
 		if (!strcmp(l->sig[i].name, name))
 			return &l->sig[i];
 	return NULL;
+}
+
+/* v in the signal's unit as text (pressures in kPa, as people write them),
+ * with the unit or without. */
+static void value_text(double v, const struct proto_signal *s, bool unit, char *buf, size_t len)
+{
+	bool pa = !strcmp(s->unit, "Pa");
+	const char *u = !unit ? "" : pa ? " kPa" : *s->unit ? " " : "";
+	if (!isfinite(v))
+		snprintf(buf, len, "%s%s", v > 0 ? "infinity" : "-infinity", u);
+	else
+		snprintf(buf, len, "%.10g%s%s", pa ? v / 1e3 : v, u, unit && !pa ? s->unit : "");
+}
+
+/* A value must lie within what signal s of frame f carries under the
+ * configuration (the table's raw range, set point limits included), or it
+ * is refused: the encoder would clamp it, and a clamped set point is not
+ * what the user asked for.  A value within float noise of a limit is put on
+ * it, so the encoder's clamp stays a last line of defence that never fires. */
+static int check_range(const struct ctl *c, enum proto_frame f, const struct proto_signal *s,
+		       const char *what, double *v)
+{
+	const double eps = 1e-6; /* LSB */
+	int64_t lo, hi;
+	proto_signal_limits(&c->cfg, f, s, &lo, &hi);
+	double sc = proto_signal_scale(&c->cfg, s);
+	double raw = (*v - s->offset) / sc;
+	double plo = (double)lo * sc + s->offset, phi = (double)hi * sc + s->offset;
+	if (raw >= (double)lo - eps && raw <= (double)hi + eps) {
+		*v = fmin(fmax(*v, plo), phi);
+		return 0;
+	}
+	char val[40], lim[40], los[40], his[40], src[60] = "the signal's range";
+	bool below = !(raw >= (double)lo - eps);
+	value_text(*v, s, true, val, sizeof(val));
+	value_text(below ? plo : phi, s, true, lim, sizeof(lim));
+	value_text(plo, s, false, los, sizeof(los));
+	value_text(phi, s, true, his, sizeof(his));
+	int reg = s->lim == PROTO_LIM_SP1	 ? 1
+		  : s->lim == PROTO_LIM_SP2	 ? 2
+		  : s->lim == PROTO_LIM_SP_FRAME ? proto_frames[f].reg + 1
+						 : 0;
+	if (reg > 0)
+		snprintf(src, sizeof(src), "set point limit of regulator %d", reg);
+	return ctl_usage("%s: %s is %s the protocol's %s of %s for %s.%s (%s); give %s..%s", what,
+			 val, below ? "below" : "above", below ? "minimum" : "maximum", lim,
+			 proto_frames[f].name, s->name, src, los, his);
 }
 
 static int parse_node_opt(struct ctl *c, const char *arg)
@@ -252,9 +330,11 @@ static int parse_global(struct ctl *c, int argc, char **argv)
 			c->fd = true;
 			break;
 		case OPT_TIMEOUT:
-			if (!parse_double(optarg, &c->timeout_s) || c->timeout_s <= 0)
-				rc = ctl_usage("--timeout %s: need a positive number of seconds",
-					       optarg);
+			/* bounded: the wait is handed to poll() in int milliseconds */
+			if (!parse_double(optarg, &c->timeout_s) ||
+			    !(c->timeout_s > 0 && c->timeout_s <= 86400))
+				rc =
+				    ctl_usage("--timeout %s: need seconds, 0 < S <= 86400", optarg);
 			break;
 		case 'h':
 			ctl_help();
@@ -455,9 +535,55 @@ enum {
 	OPT_SEQ
 };
 
-static int cmd_option(struct cmd_opts *o, int opt, const char *arg, const char *cmd)
+/* --p1/--p2: the syntax, then the range of MODE_CMD's p1/p2. */
+static int opt_pressure(const struct ctl *c, struct cmd_opts *o, int k, const char *arg,
+			const char *cmd)
+{
+	char what[96];
+	double *p = k == 1 ? &o->p1 : &o->p2;
+	snprintf(what, sizeof(what), "%s --p%d %s", cmd, k, arg);
+	if (!parse_pressure(arg, p))
+		return ctl_usage("%s: expected a P/Pa ratio >= 1 (e.g. 1.6), 0, or a gauge "
+				 "pressure with unit (60kPa, 0.6bar, 60000Pa)",
+				 what);
+	int rc = check_range(c, PROTO_F_MODE_CMD,
+			     find_signal(PROTO_F_MODE_CMD, k == 1 ? "p1" : "p2"), what, p);
+	if (!rc)
+		*(k == 1 ? &o->p1_set : &o->p2_set) = true;
+	return rc;
+}
+
+/* --freq/--amp: a decimal number within TARGET_CMD's signal. */
+static int opt_target(const struct ctl *c, const char *sig, const char *arg, const char *cmd,
+		      double *v, bool *set)
+{
+	char what[96];
+	const struct proto_signal *s = find_signal(PROTO_F_TARGET_CMD, sig);
+	snprintf(what, sizeof(what), "%s --%s %s", cmd, sig, arg);
+	if (!parse_double(arg, v))
+		return ctl_usage("%s: not a decimal number of %s", what, s->unit);
+	int rc = check_range(c, PROTO_F_TARGET_CMD, s, what, v);
+	*set = rc == 0;
+	return rc;
+}
+
+/* An integer option within the raw range of a signal of the table. */
+static int opt_uint(enum proto_frame f, const char *sig, const char *opt, const char *arg,
+		    const char *cmd, unsigned long *v)
+{
+	const struct proto_signal *s = find_signal(f, sig);
+	if (!parse_uint(arg, (unsigned long)s->raw_max, v) || *v < (unsigned long)s->raw_min)
+		return ctl_usage("%s --%s %s: need an integer %lld..%lld (%s.%s)", cmd, opt, arg,
+				 (long long)s->raw_min, (long long)s->raw_max, proto_frames[f].name,
+				 s->name);
+	return 0;
+}
+
+static int cmd_option(const struct ctl *c, struct cmd_opts *o, int opt, const char *arg,
+		      const char *cmd)
 {
 	unsigned long v;
+	int rc;
 	switch (opt) {
 	case OPT_LAW:
 		o->law = lookup_name(find_signal(PROTO_F_MODE_CMD, "law"), arg, 2);
@@ -467,29 +593,15 @@ static int cmd_option(struct cmd_opts *o, int opt, const char *arg, const char *
 		return 0;
 	case OPT_P1:
 	case OPT_P2:
-		if (!parse_pressure(arg, opt == OPT_P1 ? &o->p1 : &o->p2))
-			return ctl_usage(
-			    "%s --p%d %s: expected P/Pa >= 1 (e.g. 1.6), 0, or a gauge "
-			    "pressure with unit (60kPa, 0.6bar, 60000Pa)",
-			    cmd, opt == OPT_P1 ? 1 : 2, arg);
-		*(opt == OPT_P1 ? &o->p1_set : &o->p2_set) = true;
-		return 0;
+		return opt_pressure(c, o, opt == OPT_P1 ? 1 : 2, arg, cmd);
 	case OPT_FREQ:
-		if (!parse_double(arg, &o->freq) || o->freq < 0 || o->freq > 655.35)
-			return ctl_usage("%s --freq %s: need 0..655.35 Hz", cmd, arg);
-		o->freq_set = true;
-		return 0;
+		return opt_target(c, "freq", arg, cmd, &o->freq, &o->freq_set);
 	case OPT_AMP:
-		if (!parse_double(arg, &o->amp) || o->amp < 0 || o->amp > 0.04)
-			return ctl_usage("%s --amp %s: need an amplitude in metres, 0..0.04", cmd,
-					 arg);
-		o->amp_set = true;
-		return 0;
+		return opt_target(c, "amp", arg, cmd, &o->amp, &o->amp_set);
 	case OPT_CHAMBER:
-		if (!parse_uint(arg, 2, &v))
-			return ctl_usage("%s --chamber %s: need 0 (both), 1 or 2", cmd, arg);
+		rc = opt_uint(PROTO_F_TARGET_CMD, "chamber", "chamber", arg, cmd, &v);
 		o->chamber = (unsigned)v;
-		return 0;
+		return rc;
 	case OPT_RELEASE:
 		o->release = true;
 		return 0;
@@ -497,17 +609,16 @@ static int cmd_option(struct cmd_opts *o, int opt, const char *arg, const char *
 		o->no_wait = true;
 		return 0;
 	case OPT_SEQ:
-		if (!parse_uint(arg, 255, &o->seq))
-			return ctl_usage("%s --seq %s: need 0..255", cmd, arg);
-		o->seq_set = true;
-		return 0;
+		rc = opt_uint(PROTO_F_MODE_CMD, "seq", "seq", arg, cmd, &o->seq);
+		o->seq_set = rc == 0;
+		return rc;
 	default:
 		return ctl_usage("%s: unknown option", cmd);
 	}
 }
 
-static int parse_cmd_opts(int argc, char **argv, const char *cmd, struct cmd_opts *o,
-			  const char *allowed)
+static int parse_cmd_opts(const struct ctl *c, int argc, char **argv, const char *cmd,
+			  struct cmd_opts *o, const char *allowed)
 {
 	static const struct option opts[] = {
 		{ "law", required_argument, NULL, OPT_LAW },
@@ -528,7 +639,7 @@ static int parse_cmd_opts(int argc, char **argv, const char *cmd, struct cmd_opt
 			return ctl_usage("%s: option %s needs an argument", cmd, argv[optind - 1]);
 		if (opt == '?' || !strstr(allowed, opts[idx].name))
 			return ctl_usage("%s: option '%s' not valid here", cmd, argv[optind - 1]);
-		int rc = cmd_option(o, opt, optarg, cmd);
+		int rc = cmd_option(c, o, opt, optarg, cmd);
 		if (rc)
 			return rc;
 		idx = 0;
@@ -548,7 +659,7 @@ static int cmd_mode(const struct ctl *c, int argc, char **argv)
 		return ctl_usage("mode '%s' is not one of idle, air_cushion, autovibration, "
 				 "pulsating, air_cushion_high",
 				 argv[1]);
-	int rc = parse_cmd_opts(argc - 1, argv + 1, "mode", &o,
+	int rc = parse_cmd_opts(c, argc - 1, argv + 1, "mode", &o,
 				"law p1 p2 freq amp chamber no-wait seq");
 	if (rc)
 		return rc;
@@ -562,7 +673,8 @@ static int cmd_mode(const struct ctl *c, int argc, char **argv)
 static int cmd_target(const struct ctl *c, int argc, char **argv)
 {
 	struct cmd_opts o = { .mode = -1 };
-	int rc = parse_cmd_opts(argc, argv, "target", &o, "freq amp chamber release no-wait seq");
+	int rc =
+	    parse_cmd_opts(c, argc, argv, "target", &o, "freq amp chamber release no-wait seq");
 	if (rc)
 		return rc;
 	if (optind < argc)
@@ -575,7 +687,7 @@ static int cmd_target(const struct ctl *c, int argc, char **argv)
 static int cmd_program(const struct ctl *c, int argc, char **argv)
 {
 	struct cmd_opts o = { .mode = -2 };
-	int rc = parse_cmd_opts(argc, argv, "program", &o, "no-wait seq");
+	int rc = parse_cmd_opts(c, argc, argv, "program", &o, "no-wait seq");
 	if (rc)
 		return rc;
 	if (optind < argc)
@@ -586,7 +698,7 @@ static int cmd_program(const struct ctl *c, int argc, char **argv)
 static int cmd_reset(const struct ctl *c, int argc, char **argv)
 {
 	struct cmd_opts o = { .mode = -1 };
-	int rc = parse_cmd_opts(argc, argv, "reset", &o, "no-wait seq");
+	int rc = parse_cmd_opts(c, argc, argv, "reset", &o, "no-wait seq");
 	if (rc)
 		return rc;
 	if (optind < argc)
@@ -965,7 +1077,7 @@ static const struct proto_signal *signal_by_key(enum proto_frame f, const char *
 }
 
 /* One "signal=value" argument; integers accept 0x..., named values their name. */
-static int set_signal(enum proto_frame f, void *msg, const char *arg)
+static int set_signal(const struct ctl *c, enum proto_frame f, void *msg, const char *arg)
 {
 	const char *eq = strchr(arg, '=');
 	unsigned idx;
@@ -987,6 +1099,13 @@ static int set_signal(enum proto_frame f, void *msg, const char *arg)
 	if (s->ftype != PROTO_FT_F64 && (v < (double)s->raw_min || v > (double)s->raw_max))
 		return ctl_usage("%s: %s=%s is outside %lld..%lld", proto_frames[f].name, s->name,
 				 val, (long long)s->raw_min, (long long)s->raw_max);
+	if (s->ftype == PROTO_FT_F64 && named < 0) {
+		char what[96];
+		snprintf(what, sizeof(what), "%s %s", proto_frames[f].name, arg);
+		int rc = check_range(c, f, s, what, &v);
+		if (rc)
+			return rc;
+	}
 	proto_field_store(s, msg, idx, v);
 	return 0;
 }
@@ -1002,7 +1121,7 @@ static int build_frame(const struct ctl *c, int argc, char **argv, struct canfd_
 	struct proto_event msg;
 	memset(&msg, 0, sizeof(msg));
 	for (int i = 2; i < argc; i++) {
-		int rc = set_signal(f, &msg.u, argv[i]);
+		int rc = set_signal(c, f, &msg.u, argv[i]);
 		if (rc)
 			return rc;
 	}

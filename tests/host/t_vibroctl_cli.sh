@@ -1,6 +1,6 @@
 #!/bin/sh
 # vibroctl's command line: usage errors exit 2 with one line saying what is
-# wrong; decode turns a candump log into one line per frame; a CAN command on
+# wrong (a number out of the protocol's range too, never clamped); decode turns a candump log into one line per frame; a CAN command on
 # a missing interface fails with exit 1 and names the interface.
 set -u
 B=${B:-build}
@@ -25,6 +25,41 @@ for args in "" "bogus" "-i vcan0 mode" "-i vcan0 mode warp" "-i vcan0 mode autov
 	[ "$(wc -l <"$tmp/err")" -eq 1 ] || fail "'vibroctl $args' printed $(wc -l <"$tmp/err") lines on stderr, expected 1: $(cat "$tmp/err")"
 	[ ! -s "$tmp/out" ] || fail "'vibroctl $args' printed on stdout: $(cat "$tmp/out")"
 done
+
+# out-of-range and malformed numbers are refused (exit 2, one line naming
+# the option and the protocol's limit), never clamped and sent
+while IFS='|' read -r args want; do
+	# shellcheck disable=SC2086
+	"$ctl" $args >"$tmp/out" 2>"$tmp/err"
+	rc=$?
+	[ $rc -eq 2 ] || fail "'vibroctl $args' exited $rc, expected 2: $(cat "$tmp/err")"
+	[ "$(wc -l <"$tmp/err")" -eq 1 ] || fail "'vibroctl $args': $(wc -l <"$tmp/err") lines on stderr: $(cat "$tmp/err")"
+	grep -qF -- "$want" "$tmp/err" || fail "'vibroctl $args' does not say '$want': $(cat "$tmp/err")"
+	[ ! -s "$tmp/out" ] || fail "'vibroctl $args' printed on stdout: $(cat "$tmp/out")"
+done <<'CASES'
+-i vcan0 mode air_cushion --p1 9bar|--p1 9bar: 900 kPa is above the protocol's maximum of 800 kPa for MODE_CMD.p1
+-i vcan0 mode air_cushion --p2 1e308|--p2 1e308: infinity kPa is above the protocol's maximum of 800 kPa for MODE_CMD.p2
+-i vcan0 mode air_cushion --p1 0x10|--p1 0x10: expected a P/Pa ratio
+-i vcan0 mode air_cushion --p1 -50kPa|--p1 -50kPa: -50 kPa is below the protocol's minimum of 0 kPa for MODE_CMD.p1
+-i vcan0 mode air_cushion --p1 800000.5Pa|above the protocol's maximum of 800 kPa
+-i vcan0 mode air_cushion --p1 inf|--p1 inf: expected
+-i vcan0 mode air_cushion --p1 nan|--p1 nan: expected
+-i vcan0 mode air_cushion --p1 1.6e|--p1 1.6e: expected
+-i vcan0 mode air_cushion --p1 1.6kPa.|--p1 1.6kPa.: expected
+-i vcan0 mode autovibration --freq 655.36|above the protocol's maximum of 655.35 Hz for TARGET_CMD.freq
+-i vcan0 mode autovibration --freq 0x20|--freq 0x20: not a decimal number
+-i vcan0 target --amp 43|above the protocol's maximum of 42.94967295 m for TARGET_CMD.amp
+-i vcan0 target --amp -1e-3|below the protocol's minimum of 0 m for TARGET_CMD.amp
+-i vcan0 target --freq 10 --chamber 3|--chamber 3: need an integer 0..2 (TARGET_CMD.chamber)
+-i vcan0 reset --seq 256|--seq 256: need an integer 0..255 (MODE_CMD.seq)
+-i vcan0 reset --seq -1|--seq -1: need an integer 0..255
+-i vcan0 --timeout 1e308 status|--timeout 1e308: need seconds
+-i vcan0 --timeout 0x1p3 status|--timeout 0x1p3: need seconds
+--pressure-scale 0x64 dbc|--pressure-scale 0x64: not a number
+encode REG1_SETPOINT setpoint=9e6|9000 kPa is above the protocol's maximum of 800 kPa for REG1_SETPOINT.setpoint
+encode MODE_CMD p1=-1|below the protocol's minimum of 0 kPa for MODE_CMD.p1
+send REG2_SETPOINT setpoint=800001|above the protocol's maximum of 800 kPa for REG2_SETPOINT.setpoint
+CASES
 
 "$ctl" --version | grep -q '^vibroctl ' || fail "--version does not print 'vibroctl VERSION'"
 "$ctl" --help | grep -q 'usage: vibroctl' || fail "--help does not print the usage"
@@ -58,8 +93,8 @@ grep -q "$tmp/bad:2:" "$tmp/err" || fail "bad line not reported as FILE:LINE: $(
 [ "$("$ctl" encode REG1_SETPOINT control=1 setpoint=60000)" = "210#01005802" ] || fail "encode REG1_SETPOINT"
 [ "$("$ctl" encode MODE_CMD seq=3 cmd=SET_MODE mode=autovibration law=harmonic p1_valid=1 p1=60000)" = "201#0301021158020000" ] ||
 	fail "encode MODE_CMD: $("$ctl" encode MODE_CMD seq=3 cmd=SET_MODE mode=autovibration law=harmonic p1_valid=1 p1=60000)"
-[ "$("$ctl" encode REG1_SETPOINT setpoint=9e6 2>/dev/null)" = "210#0000401F" ] || fail "encode must clamp the set point to 800 kPa"
-"$ctl" encode REG1_SETPOINT setpoint=9e6 2>&1 >/dev/null | grep -q clamped || fail "encode does not warn about clamping"
+[ "$("$ctl" encode REG1_SETPOINT setpoint=800000 2>&1)" = "210#0000401F" ] || fail "encode of the 800 kPa limit itself"
+[ "$("$ctl" encode MODE_CMD cmd=SET_MODE mode=air_cushion p1_valid=1 p1=1e-300 2>&1)" = "201#0001011000000000" ] || fail "encode of a value within the range"
 "$ctl" encode STATUS_MODE mode=FAULT faults=0x21 | "$ctl" decode | grep -q 'mode=FAULT .*faults=0x00000021(hb_reg1,bus_off)' ||
 	fail "encode | decode of STATUS_MODE"
 
