@@ -539,25 +539,42 @@ static void on_target_cmd(struct core *c, const struct proto_target_cmd *tc, str
 	reply(c, tc->seq, r, out);
 }
 
+/* Why an override did not decode: below the lowest set point (a negative
+ * pressure) or above the regulator's [limits] maximum. */
+static void log_override_refused(const struct core *c, uint8_t seq, const struct proto_event *ev,
+				 const struct proto_signal *s, struct core_out *out)
+{
+	int k = s->name[1] - '1';
+	int64_t lo, hi;
+	proto_signal_limits(&c->cfg.proto, ev->frame, s, &lo, &hi);
+	double pa = (double)ev->bad_raw * proto_signal_scale(&c->cfg.proto, s);
+	if (ev->bad_raw < lo)
+		logf_(out, CORE_WARNING,
+		      "mode command (seq %u) refused: override %s of %.1f kPa below %.1f kPa, "
+		      "the lowest set point of regulator %d; command 0 (vented) or more",
+		      seq, s->name, pa / 1e3, c->cfg.proto.sp_min[k] / 1e3, k + 1);
+	else
+		logf_(out, CORE_WARNING,
+		      "mode command (seq %u) refused: override %s of %.1f kPa above %.1f kPa "
+		      "([limits] reg%d_max_pa); command a lower pressure",
+		      seq, s->name, pa / 1e3, c->cfg.proto.sp_max[k] / 1e3, k + 1);
+}
+
 /* A command frame that did not decode: answered with the sender's counter
- * (byte 0) so vibroctl sees the reply; an override above the regulator's
- * limit is a PRESSURE_LIMIT, everything else a BAD_FRAME. */
+ * (byte 0) so vibroctl sees the reply; an override outside the regulator's
+ * limits is a PRESSURE_LIMIT, everything else a BAD_FRAME. */
 static void bad_command(struct core *c, const struct canfd_frame *f, const struct proto_event *ev,
 			int rc, struct core_out *out)
 {
 	uint8_t seq = f->len >= 1 ? f->data[0] : 0;
 	enum proto_reply r = PROTO_REPLY_BAD_FRAME;
-	const char *sig = NULL;
+	const struct proto_signal *sig = NULL;
 	if (rc == PROTO_E_RANGE && ev->frame == PROTO_F_MODE_CMD && ev->bad_signal >= 0 &&
 	    (unsigned)ev->bad_signal < proto_frames[ev->frame].layout->n_sig)
-		sig = proto_frames[ev->frame].layout->sig[ev->bad_signal].name;
-	if (sig && (strcmp(sig, "p1") == 0 || strcmp(sig, "p2") == 0)) {
+		sig = &proto_frames[ev->frame].layout->sig[ev->bad_signal];
+	if (sig && (strcmp(sig->name, "p1") == 0 || strcmp(sig->name, "p2") == 0)) {
 		r = PROTO_REPLY_PRESSURE_LIMIT;
-		int k = sig[1] - '1';
-		logf_(out, CORE_WARNING,
-		      "mode command (seq %u) refused: override %s above %.1f kPa ([limits] "
-		      "reg%d_max_pa); command a lower pressure",
-		      seq, sig, c->cfg.proto.sp_max[k] / 1e3, k + 1);
+		log_override_refused(c, seq, ev, sig, out);
 	} else {
 		char d[160];
 		proto_describe_error(&c->cfg.proto, ev, rc, d, sizeof(d));

@@ -669,6 +669,38 @@ static void test_reconfigure_only_at_rest(void **state)
 	assert_true(r->c.mm.cfg.ramp_pa_s == 12345.0);
 }
 
+/* An override the codec refuses is a PRESSURE_LIMIT with its true reason: a
+ * negative one is below the lowest set point, not "above" the maximum. */
+static void test_override_refusal_names_the_side(void **state)
+{
+	struct rig *r = *state;
+	struct proto_config wide = r->cfg.proto;
+	wide.sp_min[0] = wide.sp_min[1] = -2e5;
+	wide.sp_max[0] = wide.sp_max[1] = 2e6;
+	const double p[] = { -50e3, 900e3 };
+	const char *const want[] = {
+		"override p1 of -50.0 kPa below 0.0 kPa",
+		"override p1 of 900.0 kPa above 800.0 kPa ([limits] reg1_max_pa)"
+	};
+	for (unsigned i = 0; i < 2; i++) {
+		struct proto_mode_cmd m = { .seq = (uint8_t)(10 + i),
+					    .cmd = PROTO_CMD_SET_MODE,
+					    .mode = PROTO_MODE_AIR_CUSHION,
+					    .p1_valid = true,
+					    .p1_pa = p[i] };
+		struct canfd_frame fr;
+		assert_int_equal(proto_encode(&wide, PROTO_F_MODE_CMD, &m, &fr), PROTO_OK);
+		clear_out(r);
+		core_on_frame(&r->c, &fr, false, r->t, &r->out);
+		assert_int_equal(last_reply(r), PROTO_REPLY_PRESSURE_LIMIT);
+		if (!log_has(r, want[i]))
+			fail_msg("log lacks '%s': %s", want[i],
+				 r->out.n_logs ? r->out.log[0].text : "(no log)");
+		assert_false(log_has(r, i == 0 ? "above" : "below"));
+		assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
+	}
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -695,6 +727,7 @@ int main(void)
 				       setup_program),
 		cmocka_unit_test_setup(test_program_start_refused_without_steps, setup_running),
 		cmocka_unit_test_setup(test_reconfigure_only_at_rest, setup_running),
+		cmocka_unit_test_setup(test_override_refusal_names_the_side, setup_running),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
