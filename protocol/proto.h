@@ -493,10 +493,15 @@ struct proto_candump {
 	struct canfd_frame frame;
 };
 /* Parse "(1735270496.916858) can0 110#00112233", "can0 110##1<data>",
- * "110#R", or a bare "110#0011" (cansend syntax).  Blank lines and lines
- * starting with '#' give PROTO_SKIP.  On PROTO_E_SYNTAX, *why says what. */
+ * "110#R", or a bare "110#0011" (cansend syntax), by the rules of can-utils'
+ * parse_canframe(), refusing what candump never writes: a 3-digit ID above
+ * 7FF, an 8-digit ID with bit 31 or 30 set, a remote or CAN FD error frame,
+ * more than 8 (64) bytes, CAN XL.  Blank lines and lines starting with '#'
+ * give PROTO_SKIP.  On PROTO_E_SYNTAX, *why says what. */
 int proto_candump_parse(const char *line, struct proto_candump *rec, const char **why);
-/* Format as candump -l does (without newline).  Returns chars written or <0. */
+/* Format as candump -l does (without newline).  Returns chars written or <0;
+ * PROTO_E_ARG also for a record no line can carry (see candump.c), so that
+ * parsing the line always gives rec back. */
 int proto_candump_format(const struct proto_candump *rec, char *buf, size_t len);
 
 #endif

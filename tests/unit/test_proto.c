@@ -443,18 +443,33 @@ static void test_candump_parse(void **state)
 	assert_int_equal(proto_candump_parse("12345678#11.22", &r, &why), PROTO_OK);
 	assert_int_equal(r.frame.can_id, 0x12345678 | CAN_EFF_FLAG);
 	assert_int_equal(r.frame.len, 2);
+	/* parse_canframe()'s rules: an error frame is 8 digits with bit 29, no
+	 * EFF flag; "R8_X" is a remote frame with a raw DLC; one '.' may
+	 * precede each byte */
+	assert_int_equal(proto_candump_parse("20000004#0000080000000000", &r, &why), PROTO_OK);
+	assert_int_equal(r.frame.can_id, CAN_ERR_FLAG | 4);
+	assert_int_equal(r.frame.len, 8);
+	assert_int_equal(proto_candump_parse("7A1#r8_E", &r, &why), PROTO_OK);
+	assert_int_equal(r.frame.can_id, 0x7A1 | CAN_RTR_FLAG);
+	assert_int_equal(r.frame.len, 8);
+	assert_int_equal(r.len8_dlc, 14);
+	assert_int_equal(proto_candump_parse("1FFFFFFF#.11.22.", &r, &why), PROTO_OK);
+	assert_int_equal(r.frame.can_id, CAN_EFF_MASK | CAN_EFF_FLAG);
+	assert_int_equal(r.frame.len, 2);
+	assert_int_equal(proto_candump_parse("7FF##F", &r, &why), PROTO_OK);
+	assert_int_equal(r.frame.flags, 0xF);
 	assert_int_equal(proto_candump_parse("   ", &r, &why), PROTO_SKIP);
 	assert_int_equal(proto_candump_parse("# comment", &r, &why), PROTO_SKIP);
 
-	const char *bad[] = { "(12.5 can0 123#00",
-			      "can0 1234#00",
-			      "can0 123#0",
-			      "can0 123#001122334455667788",
-			      "can0 123##",
-			      "can0 123##1001122334455667788",
-			      "can0 123#00 trailing",
-			      "averyveryverylongifname 123#00",
-			      "(x) c 1#" };
+	const char *bad[] = { "(12.5 can0 123#00", "can0 1234#00", "can0 123#0",
+			      "can0 123#001122334455667788", "can0 123##",
+			      "can0 123##1001122334455667788", "can0 123#00 trailing",
+			      "averyveryverylongifname 123#00", "(x) c 1#",
+			      /* what candump never writes, or parse_canframe() refuses */
+			      "800#00", "FFF#", "720002A0##03FE105EB14", "71114C14#.10",
+			      "C0000123#", "80000123#11", "40000123#R", "20000004#R", "20000004##1",
+			      "12345#00", "123#11..22", "123#..11", "123#R9", "123#R8_3",
+			      "123#R7_9", "123#11_9", "123#0011223344556677_8", "123##G00" };
 	for (unsigned i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
 		why = NULL;
 		if (proto_candump_parse(bad[i], &r, &why) != PROTO_E_SYNTAX)
@@ -471,7 +486,10 @@ static void test_candump_format(void **state)
 				"vcan0 181#R",
 				"123#",
 				"12345678#AA",
-				"201#0102030405060708_C" };
+				"201#0102030405060708_C",
+				"20000004#0000080000000000",
+				"7A1#R8_E",
+				"7FF##F" };
 	for (unsigned i = 0; i < sizeof(lines) / sizeof(lines[0]); i++) {
 		struct proto_candump r;
 		char buf[256];
@@ -483,6 +501,24 @@ static void test_candump_format(void **state)
 	char tiny[8];
 	assert_int_equal(proto_candump_parse(lines[0], &r, NULL), PROTO_OK);
 	assert_true(proto_candump_format(&r, tiny, sizeof(tiny)) < 0);
+	/* records no line can carry are refused, not written as another frame */
+	struct proto_candump bad[10];
+	memset(bad, 0, sizeof(bad));
+	bad[0].frame.can_id = 0x800;				      /* SFF above 7FF */
+	bad[1].frame.can_id = CAN_ERR_FLAG | CAN_RTR_FLAG | 4;	      /* RTR error frame */
+	bad[2].frame.can_id = CAN_ERR_FLAG | 4, bad[2].fd = true;     /* FD error frame */
+	bad[3].frame.can_id = CAN_ERR_FLAG | CAN_EFF_FLAG | 4;	      /* both */
+	bad[4].frame.can_id = 0x123 | CAN_RTR_FLAG, bad[4].fd = true; /* FD remote */
+	bad[5].frame.can_id = 0x123, bad[5].fd = true, bad[5].frame.flags = 0x10;
+	bad[6].frame.can_id = 0x123, bad[6].frame.len = 9;     /* classic 9 bytes */
+	bad[7].frame.can_id = 0x123, bad[7].len8_dlc = 9;      /* DLC 9 with 0 bytes */
+	bad[8].has_time = true, bad[8].usec = 1000000;	       /* not a fraction */
+	snprintf(bad[9].iface, sizeof(bad[9].iface), "can 0"); /* two words */
+	for (unsigned i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		char buf[256];
+		if (proto_candump_format(&bad[i], buf, sizeof(buf)) >= 0)
+			fail_msg("record %u was written as '%s'", i, buf);
+	}
 }
 
 static void test_format(void **state)

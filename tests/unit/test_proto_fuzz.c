@@ -1,5 +1,6 @@
 /* test_proto_fuzz.c — randomized frames with a fixed seed: decoders never
- * crash, and wherever decode succeeds, encode(decode(f)) == f bit for bit. */
+ * crash, and wherever decode succeeds, encode(decode(f)) == f bit for bit;
+ * candump lines: format -> parse and parse -> format -> parse are identities. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -135,44 +136,138 @@ static void test_fuzz_roundtrip(void **state)
 				 err_per_class[c]);
 }
 
-/* candump text: format then parse gives the same frame back. */
+/* A random record of everything a candump line can say: standard, extended
+ * and error frames, remote frames with a length and raw DLC, CAN FD with any
+ * flags digit, a classic raw DLC 9..F, a timestamp and an interface or not. */
+static void random_record(struct proto_candump *r)
+{
+	static const uint8_t fdlens[] = { 0, 1, 7, 8, 12, 16, 20, 24, 32, 48, 64 };
+	static const char *const ifaces[] = { "vcan0", "can1", "x", "a.b-c_d@e%f\"'",
+					      "fifteen_chars_x" };
+	memset(r, 0, sizeof(*r));
+	r->has_time = below(2);
+	if (r->has_time) {
+		r->sec = below(4) ? (int64_t)below(2000000000) : (int64_t)(next() >> 5);
+		r->usec = (int32_t)below(1000000);
+	}
+	if (below(2))
+		strcpy(r->iface, ifaces[below(5)]);
+	unsigned kind = below(4); /* 0 SFF, 1 EFF, 2 error frame, 3 CAN FD */
+	uint32_t id = kind == 0 ? below(0x800) : (uint32_t)next() & CAN_EFF_MASK;
+	r->frame.can_id = kind == 2 ? id | CAN_ERR_FLAG : kind == 0 ? id : id | CAN_EFF_FLAG;
+	if (kind == 3 && below(2))
+		r->frame.can_id = below(0x800);
+	r->fd = kind == 3;
+	r->frame.len = r->fd ? fdlens[below(sizeof(fdlens))] : (uint8_t)below(9);
+	if (r->fd)
+		r->frame.flags = (uint8_t)below(16);
+	bool rtr = kind < 2 && below(4) == 0;
+	if (rtr)
+		r->frame.can_id |= CAN_RTR_FLAG;
+	else
+		for (unsigned i = 0; i < r->frame.len; i++)
+			r->frame.data[i] = (uint8_t)next();
+	if (!r->fd && r->frame.len == CAN_MAX_DLEN && below(3) == 0)
+		r->len8_dlc = (uint8_t)(9 + below(7));
+}
+
+static void assert_same_record(const struct proto_candump *a, const struct proto_candump *b,
+			       const char *line)
+{
+	if (a->frame.can_id != b->frame.can_id || a->frame.len != b->frame.len ||
+	    memcmp(a->frame.data, b->frame.data, a->frame.len) || a->fd != b->fd ||
+	    a->frame.flags != b->frame.flags || a->len8_dlc != b->len8_dlc ||
+	    a->has_time != b->has_time || a->sec != b->sec || a->usec != b->usec ||
+	    strcmp(a->iface, b->iface))
+		fail_msg(
+		    "'%s' reads back as id %08X len %u fd %d flags %X dlc %u time %d %lld.%06d "
+		    "iface '%s', was id %08X len %u fd %d flags %X dlc %u time %d %lld.%06d "
+		    "iface '%s'",
+		    line, b->frame.can_id, b->frame.len, b->fd, b->frame.flags, b->len8_dlc,
+		    b->has_time, (long long)b->sec, (int)b->usec, b->iface, a->frame.can_id,
+		    a->frame.len, a->fd, a->frame.flags, a->len8_dlc, a->has_time,
+		    (long long)a->sec, (int)a->usec, a->iface);
+}
+
+/* candump text: format then parse is the identity on every record a line
+ * can carry. */
 static void test_fuzz_candump(void **state)
 {
 	(void)state;
-	for (unsigned n = 0; n < 50000; n++) {
+	unsigned kinds[4] = { 0 };
+	for (unsigned n = 0; n < 100000; n++) {
 		struct proto_candump r, back;
-		memset(&r, 0, sizeof(r));
-		r.has_time = below(2);
-		r.sec = (int64_t)below(2000000000);
-		r.usec = (int32_t)below(1000000);
-		if (below(2))
-			strcpy(r.iface, "vcan0");
-		r.fd = below(3) == 0;
-		static const uint8_t fdlens[] = { 0, 1, 7, 8, 12, 16, 20, 24, 32, 48, 64 };
-		r.frame.len = r.fd ? fdlens[below(sizeof(fdlens))] : (uint8_t)below(9);
-		r.frame.can_id =
-		    below(2) ? below(0x800) : ((uint32_t)next() & CAN_EFF_MASK) | CAN_EFF_FLAG;
-		if (r.fd)
-			r.frame.flags = (uint8_t)below(16);
-		for (unsigned i = 0; i < r.frame.len; i++)
-			r.frame.data[i] = (uint8_t)next();
+		random_record(&r);
 		char buf[512];
-		assert_true(proto_candump_format(&r, buf, sizeof(buf)) > 0);
+		if (proto_candump_format(&r, buf, sizeof(buf)) <= 0)
+			fail_msg("record %u (id %08X) could not be formatted", n, r.frame.can_id);
 		const char *why = NULL;
 		if (proto_candump_parse(buf, &back, &why) != PROTO_OK)
 			fail_msg("'%s' did not parse back: %s", buf, why);
-		assert_int_equal(back.frame.can_id, r.frame.can_id);
-		assert_int_equal(back.frame.len, r.frame.len);
-		assert_memory_equal(back.frame.data, r.frame.data, r.frame.len);
-		assert_int_equal(back.fd, r.fd);
-		assert_true(back.sec == (r.has_time ? r.sec : 0));
-		/* random garbage lines never crash the parser */
-		char junk[64];
-		for (unsigned i = 0; i < sizeof(junk) - 1; i++)
-			junk[i] = "0123456789ABCDEF#().R_ can"[below(26)];
-		junk[sizeof(junk) - 1] = 0;
-		(void)proto_candump_parse(junk, &back, &why);
+		assert_same_record(&r, &back, buf);
+		kinds[(r.frame.can_id & CAN_ERR_FLAG)	? 2
+		      : r.fd				? 3
+		      : (r.frame.can_id & CAN_RTR_FLAG) ? 1
+							: 0]++;
 	}
+	for (unsigned k = 0; k < 4; k++)
+		assert_true(kinds[k] > 10000);
+}
+
+/* And the other way: any line the parser takes (random edits of valid lines
+ * and of lines candump never writes) formats to a line that parses to the
+ * same record; junk never crashes the parser. */
+static void test_fuzz_candump_lines(void **state)
+{
+	(void)state;
+	static const char alphabet[] = "0123456789ABCDEFabcdef#().Rr_ \t-xXcanT\n";
+	unsigned accepted = 0;
+	for (unsigned n = 0; n < 200000; n++) {
+		struct proto_candump r, first, back;
+		char line[320], out[512];
+		random_record(&r);
+		if (proto_candump_format(&r, line, sizeof(line) - 8) <= 0)
+			fail_msg("record %u could not be formatted", n);
+		size_t len = strlen(line);
+		for (unsigned e = below(4); e > 0; e--) {
+			size_t at = below((unsigned)len + 1);
+			char c = alphabet[below(sizeof(alphabet) - 1)];
+			switch (below(3)) {
+			case 0: /* replace */
+				if (at < len)
+					line[at] = c;
+				break;
+			case 1: /* insert */
+				memmove(line + at + 1, line + at, len - at + 1);
+				line[at] = c;
+				len++;
+				break;
+			default: /* delete */
+				if (at < len) {
+					memmove(line + at, line + at + 1, len - at);
+					len--;
+				}
+			}
+		}
+		const char *why = NULL;
+		int rc = proto_candump_parse(line, &first, &why);
+		if (rc == PROTO_SKIP)
+			continue;
+		if (rc != PROTO_OK) {
+			assert_int_equal(rc, PROTO_E_SYNTAX);
+			assert_non_null(why);
+			continue;
+		}
+		accepted++;
+		if (proto_candump_format(&first, out, sizeof(out)) <= 0)
+			fail_msg("'%s' parsed but cannot be written back", line);
+		if (proto_candump_parse(out, &back, &why) != PROTO_OK)
+			fail_msg("'%s' parsed, was written as '%s', which does not parse: %s", line,
+				 out, why);
+		/* a remote frame's line carries no data */
+		assert_same_record(&first, &back, out);
+	}
+	assert_true(accepted > 20000);
 }
 
 int main(void)
@@ -180,6 +275,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_fuzz_roundtrip),
 		cmocka_unit_test(test_fuzz_candump),
+		cmocka_unit_test(test_fuzz_candump_lines),
 	};
 	return cmocka_run_group_tests_name("proto_fuzz", tests, NULL, NULL);
 }
