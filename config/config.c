@@ -312,14 +312,15 @@ static bool parse_mode(const char *s, uint8_t *out)
 	return false;
 }
 
-/* What the kernel accepts as a device name (dev_valid_name()). */
+/* What the kernel accepts as a device name (dev_valid_name()), less the
+ * control characters, which a config file cannot carry. */
 static bool valid_ifname(const char *s)
 {
 	size_t n = strlen(s);
 	if (n == 0 || n >= CONFIG_IFNAME_LEN || strcmp(s, ".") == 0 || strcmp(s, "..") == 0)
 		return false;
 	for (const char *p = s; *p; p++)
-		if (*p == '/' || *p == ':' || *p == ' ' || *p == '\t')
+		if (*p == '/' || *p == ':' || *p == ' ' || (unsigned char)*p < 0x20 || *p == 0x7f)
 			return false;
 	return true;
 }
@@ -338,6 +339,7 @@ struct cfg_parse {
 	char *msg;
 	size_t msglen;
 	unsigned key_line[MAX_TRACKED]; /* where each key was set, 0 = not set */
+	bool has_text;			/* a line with more than blanks was read */
 };
 
 /* Messages go to one log line: a value with control characters in it (a
@@ -418,6 +420,38 @@ static void check_section_line(struct cfg_parse *p, const char *line)
 	     line + 1, known);
 }
 
+/* A config file is text: a NUL would cut the value short where inih reads
+ * it ("can0\0evil" loaded as "can0"), and other control characters are not
+ * visible in an editor.  Tabs, and a CR ending the line (DOS), are fine. */
+static void check_line_bytes(struct cfg_parse *p, const char *str, size_t n, unsigned col0)
+{
+	for (size_t i = 0; i < n; i++) {
+		unsigned char ch = (unsigned char)str[i];
+		if (ch == '\t' || (ch == '\r' && i + 1 == n) || (ch >= 0x20 && ch != 0x7f))
+			continue;
+		if (ch == 0)
+			perr(p, CONFIG_E_SYNTAX,
+			     "NUL byte at column %zu; a config file is text: remove it (a "
+			     "truncated or binary file?)",
+			     col0 + i + 1);
+		else
+			perr(p, CONFIG_E_SYNTAX,
+			     "control character 0x%02X at column %zu; remove it (only tabs, and a "
+			     "CR at the line end, are allowed)",
+			     ch, col0 + i + 1);
+		return;
+	}
+}
+
+/* Whether a line has anything but blanks (and the UTF-8 byte order mark
+ * inih skips): a file without any is refused as empty. */
+static bool line_has_text(const char *str, unsigned line)
+{
+	if (line == 1 && strncmp(str, "\xef\xbb\xbf", 3) == 0)
+		str += 3;
+	return str[strspn(str, " \t\r")] != 0;
+}
+
 /* inih's reader: one physical line per call, so inih's count and ours agree. */
 static char *cfg_reader(char *str, int num, void *stream)
 {
@@ -426,7 +460,8 @@ static char *cfg_reader(char *str, int num, void *stream)
 	if (c == EOF)
 		return NULL;
 	p->line++;
-	while (c == ' ' || c == '\t')
+	unsigned col0 = 0;
+	for (; c == ' ' || c == '\t'; col0++)
 		c = src_getc(p);
 	/* inih needs room for "\r\n\0" beyond the longest line */
 	size_t n = 0, cap = num > 3 ? (size_t)num - 3 : 0;
@@ -440,8 +475,10 @@ static char *cfg_reader(char *str, int num, void *stream)
 			too_long = true;
 	}
 	str[n] = 0;
+	check_line_bytes(p, str, n, col0);
 	if (too_long)
 		perr(p, CONFIG_E_SYNTAX, "line longer than %zu characters; shorten it", cap);
+	p->has_text = p->has_text || line_has_text(str, p->line);
 	check_section_line(p, str);
 	return str;
 }
@@ -928,7 +965,7 @@ static int check_program(const struct vibro_config *c, const struct blame *b)
 			continue;
 		if (config_law_reachable(c, s->law, why, sizeof(why)))
 			continue;
-		char txt[128], where[32] = "";
+		char txt[CONFIG_STEP_STR_LEN], where[32] = "";
 		config_step_str(s, txt, sizeof(txt));
 		if (s->line)
 			snprintf(where, sizeof(where), ":%u", s->line);
@@ -991,6 +1028,14 @@ static int run_parse(struct cfg_parse *p, struct vibro_config *out)
 	if (p->file && ferror(p->file) && !p->err) {
 		perr(p, CONFIG_E_IO, "read error: %s; give a readable regular file",
 		     strerror(errno));
+	}
+	if (!p->err && !p->has_text) {
+		/* most likely a failed copy or write; an intentional "all defaults"
+		 * file has at least a comment saying so */
+		p->line = 0;
+		perr(p, CONFIG_E_SYNTAX,
+		     "the file is empty; write the keys to change (see vibrod.conf(5) and the "
+		     "example config), or run without -c for the built-in defaults");
 	}
 	if (p->err)
 		return p->err;

@@ -61,9 +61,10 @@ static void ini_key(const struct vibro_config *cfg, const struct vibro_config *d
 			for (size_t i = 0; i < N_STEP_EXAMPLES; i++)
 				putf(put, ctx, ";step = %s\n", step_examples[i]);
 		}
+		char step[CONFIG_STEP_STR_LEN];
 		for (unsigned i = 0; i < cfg->program.n_steps; i++) {
-			config_step_str(&cfg->program.step[i], val, sizeof(val));
-			putf(put, ctx, "step = %s\n", val);
+			config_step_str(&cfg->program.step[i], step, sizeof(step));
+			putf(put, ctx, "step = %s\n", step);
 		}
 		return;
 	}
@@ -74,7 +75,9 @@ static void ini_key(const struct vibro_config *cfg, const struct vibro_config *d
 		putf(put, ctx, "; %s\n; %s%s%s, default %s\n", k->doc, range, *k->unit ? " " : "",
 		     k->unit, dv);
 	}
-	putf(put, ctx, "%s = %s\n", k->key, val);
+	/* inih takes " ;" as the start of a comment, so "interface = ;x" would
+	 * read back empty: a value starting with ';' follows '=' directly. */
+	putf(put, ctx, "%s =%s%s\n", k->key, val[0] == ';' ? "" : " ", val);
 }
 
 static void ini_rig(const struct vibro_config *cfg, bool docs, config_sink put, void *ctx)
@@ -228,6 +231,9 @@ static const char man_head[] =
     "by a blank starts a comment after a value.\n"
     "Leading blanks are ignored; a value never continues on the next line.\n"
     "A line may have up to " CONFIG_MAX_LINE_TEXT " characters.\n"
+    "The file is text: a NUL byte or a control character other than a tab\n"
+    "(or a CR ending the line) is an error, and so is an empty file; a file\n"
+    "of comments only gives the defaults.\n"
     "Unknown sections and keys are errors, so a misspelt key cannot pass\n"
     "silently, and each key may appear once (except\n"
     ".BR step ).\n"

@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <cmocka.h>
 
@@ -167,12 +168,17 @@ static void test_hold_defaults_agree_with_the_core(void **state)
 		     "freq_gain_hz_pa");
 }
 
-static void test_empty_file_gives_defaults(void **state)
+/* An empty file is a failed copy more often than a wish for the defaults:
+ * refused, without a line number; a file that only has comments is fine. */
+static void test_empty_file_refused_comments_give_defaults(void **state)
 {
 	(void)state;
 	struct vibro_config c, d;
 	static struct text a, b;
-	assert_int_equal(load("", &c), CONFIG_OK);
+	static const char *const empty[] = { "", "\n", " \t\r\n\n", "\xef\xbb\xbf\r\n" };
+	for (size_t i = 0; i < sizeof(empty) / sizeof(empty[0]); i++)
+		expect_error(empty[i], CONFIG_E_SYNTAX, NAME ": the file is empty", "-c");
+	assert_int_equal(load("; every key at its default\n", &c), CONFIG_OK);
 	config_defaults(&d);
 	ini_of(&c, &a);
 	ini_of(&d, &b);
@@ -516,6 +522,40 @@ static void test_syntax_and_io_errors(void **state)
 	assert_int_equal(errno, ENOENT);
 }
 
+/* A NUL cut a value short where inih read it ("can0\\0evil" loaded as
+ * "can0"); control characters are refused too, with file:line:column.
+ * Tabs and a CR at the line end are text. */
+static void test_nul_and_control_characters_refused(void **state)
+{
+	(void)state;
+	expect_error("[can]\ninterface = can\x01x\n", CONFIG_E_SYNTAX,
+		     NAME ":2:", "control character 0x01 at column 16");
+	expect_error("[can]\n; a comment \x1b[31m red\n", CONFIG_E_SYNTAX,
+		     NAME ":2:", "control character 0x1B at column 13");
+	expect_error("[can]\r\ninterface = a\rb\r\n", CONFIG_E_SYNTAX,
+		     NAME ":2:", "control character 0x0D at column 14");
+	expect_error("[control]\n  tick_hz = 500\x7f\n", CONFIG_E_SYNTAX,
+		     NAME ":2:", "control character 0x7F at column 16");
+	struct vibro_config c;
+	assert_int_equal(load("[can]\r\n\tinterface\t=\tcan1\t\r\n", &c), CONFIG_OK);
+	assert_string_equal(c.can.interface, "can1");
+
+	/* a NUL can only come from a file */
+	char path[] = "/tmp/test_config_XXXXXX";
+	int fd = mkstemp(path);
+	assert_true(fd >= 0);
+	static const char nul[] = "[can]\ninterface = can0\0evil\n";
+	assert_int_equal(write(fd, nul, sizeof(nul) - 1), (ssize_t)(sizeof(nul) - 1));
+	close(fd);
+	err[0] = 0;
+	int rc = config_load(path, &c, err, sizeof(err));
+	unlink(path);
+	char want[64];
+	snprintf(want, sizeof(want), "%s:2: NUL byte at column 17", path);
+	if (rc != CONFIG_E_SYNTAX || strncmp(err, want, strlen(want)) != 0)
+		fail_msg("want status %d and '%s...', got %d: %s", CONFIG_E_SYNTAX, want, rc, err);
+}
+
 /* A failed load leaves the running config alone (SIGHUP keeps it). */
 static void test_failed_load_keeps_config(void **state)
 {
@@ -596,6 +636,176 @@ static void test_write_ini_round_trip(void **state)
 	assert_int_equal(back.program.n_steps, 2);
 	assert_true(back.program.step[0].target_amp_m == 2e-05);
 	assert_true(back.rig.ch[0].lk == 0.012);
+}
+
+/* ---- write -> load is the identity: a property over random configs ---------- */
+
+static uint64_t prop_rng;
+
+static uint64_t prop_next(void)
+{
+	prop_rng ^= prop_rng << 13;
+	prop_rng ^= prop_rng >> 7;
+	prop_rng ^= prop_rng << 17;
+	return prop_rng;
+}
+
+static double prop_unit(void)
+{
+	return (double)(prop_next() >> 11) * 0x1p-53;
+}
+
+/* A number in [lo, hi]: the ends, a short decimal, or any double between. */
+static double prop_number(double lo, double hi, bool integer)
+{
+	double v;
+	switch (prop_next() % 5) {
+	case 0:
+		v = lo;
+		break;
+	case 1:
+		v = hi;
+		break;
+	case 2:
+		v = lo + round(prop_unit() * 100) / 100 * (hi - lo);
+		break;
+	default:
+		v = lo + prop_unit() * (hi - lo);
+	}
+	v = integer ? round(v) : v;
+	return v < lo ? lo : v > hi ? hi : v;
+}
+
+/* An interface name the kernel takes, rich in what a config file treats
+ * specially: ';' and '#' (comments), '=', quotes, brackets, backslash,
+ * bytes above 0x7f. */
+static void prop_ifname(char *buf)
+{
+	static const char special[] = ";#=\"'[]\\\\$%&*~{}";
+	size_t n = 1 + prop_next() % (CONFIG_IFNAME_LEN - 1);
+	for (size_t i = 0; i < n; i++) {
+		unsigned r = (unsigned)(prop_next() % 4);
+		char c = r == 0	  ? special[prop_next() % (sizeof(special) - 1)]
+			 : r == 1 ? (char)(0x80 + prop_next() % 0x80)
+				  : (char)(0x21 + prop_next() % 0x5e);
+		buf[i] = c == '/' || c == ':' ? 'x' : c;
+	}
+	buf[n] = 0;
+	if (prop_next() % 4 == 0)
+		buf[0] = ';'; /* "interface = ;x" read back empty */
+	if (!strcmp(buf, ".") || !strcmp(buf, ".."))
+		buf[0] = 'x';
+}
+
+static void prop_steps(struct vibro_config *c)
+{
+	c->program.n_steps = (unsigned)(prop_next() % (CONFIG_MAX_STEPS + 1));
+	for (unsigned i = 0; i < c->program.n_steps; i++) {
+		struct config_step *st = &c->program.step[i];
+		memset(st, 0, sizeof(*st));
+		st->mode = (uint8_t)(prop_next() % (PROTO_MODE_LAST_COMMANDABLE + 1));
+		bool av = st->mode == PROTO_MODE_AUTOVIBRATION;
+		st->law = av ? (uint8_t)(prop_next() % 3) : PROTO_LAW_DEFAULT;
+		st->until_confirmed = prop_next() % 3 == 0;
+		st->duration_s = st->until_confirmed ? 0 : prop_number(1e-3, 86400, false);
+		if (av && prop_next() % 2)
+			st->target_freq_hz = prop_number(0.1, 1000, false);
+		if (av && prop_next() % 2)
+			st->target_amp_m = prop_number(1e-7, 0.05, false);
+	}
+}
+
+static void prop_key(struct vibro_config *c, const struct config_key *k)
+{
+	void *f = (char *)c + k->offset;
+	switch (k->type) {
+	case CONFIG_T_BOOL:
+		*(bool *)f = prop_next() % 2;
+		break;
+	case CONFIG_T_U8:
+		*(uint8_t *)f = (uint8_t)prop_number(k->min, k->max, true);
+		break;
+	case CONFIG_T_U32:
+		*(uint32_t *)f = (uint32_t)prop_number(k->min, k->max, true);
+		break;
+	case CONFIG_T_I32:
+		*(int32_t *)f = (int32_t)prop_number(k->min, k->max, true);
+		break;
+	case CONFIG_T_F64:
+		*(double *)f = prop_number(k->min, k->max, false);
+		break;
+	case CONFIG_T_IFNAME:
+		prop_ifname(f);
+		break;
+	case CONFIG_T_LAW:
+		*(uint8_t *)f = prop_next() % 2 ? PROTO_LAW_HARMONIC : PROTO_LAW_NON_HARMONIC;
+		break;
+	case CONFIG_T_STEP:
+		prop_steps(c);
+		break;
+	}
+}
+
+/* Defaults with a random part of the keys changed, until config_validate()
+ * takes it: the configs the daemon may run with. */
+static void prop_config(struct vibro_config *c, double share)
+{
+	for (;;) {
+		config_defaults(c);
+		for (size_t i = 0; i < config_key_count(); i++)
+			if (prop_unit() < share)
+				prop_key(c, config_key_at(i));
+		for (size_t i = 0; i < model_param_count(); i++) {
+			const struct model_param_desc *d = model_param_at(i);
+			if (prop_unit() < share)
+				assert_int_equal(
+				    model_param_set(&c->rig, d->key,
+						    prop_number(d->min, d->max, false)),
+				    0);
+		}
+		if (config_validate(c, NULL, 0) == CONFIG_OK)
+			return;
+	}
+}
+
+/* The first key whose text differs, for the failure message. */
+static void prop_explain(const struct vibro_config *a, const struct vibro_config *b,
+			 const char *text)
+{
+	static struct text ta, tb;
+	ini_of(a, &ta);
+	ini_of(b, &tb);
+	if (strcmp(ta.buf, tb.buf))
+		assert_same_text(tb.buf, ta.buf);
+	if (strcmp(a->can.interface, b->can.interface))
+		fail_msg("interface '%s' read back as '%s'", a->can.interface, b->can.interface);
+	fail_msg("same text but different configs; text:\n%s", text);
+}
+
+static void test_write_load_is_identity(void **state)
+{
+	(void)state;
+	static struct text t;
+	static struct vibro_config c, back;
+	unsigned semicolon = 0, steps = 0;
+	prop_rng = 0x243F6A8885A308D3ull; /* fixed seed: a failure reproduces */
+	for (int iter = 0; iter < 3000; iter++) {
+		prop_config(&c, iter % 2 ? 0.1 : 0.4);
+		ini_of(&c, &t);
+		if (load(t.buf, &back) != CONFIG_OK)
+			fail_msg("iteration %d: written config does not load: %s\n%s", iter, err,
+				 t.buf);
+		/* where a step was read is not part of the config */
+		for (unsigned i = 0; i < back.program.n_steps; i++)
+			back.program.step[i].line = 0;
+		if (memcmp(&c, &back, sizeof(c)) != 0)
+			prop_explain(&c, &back, t.buf);
+		semicolon += c.can.interface[0] == ';';
+		steps += c.program.n_steps > 0;
+	}
+	/* the generator reached the cases that matter */
+	assert_true(semicolon > 20);
+	assert_true(steps > 300);
 }
 
 static void test_example_text_loads_as_defaults(void **state)
@@ -732,7 +942,7 @@ int main(void)
 		cmocka_unit_test(test_defaults_valid_and_as_documented),
 		cmocka_unit_test(test_table_defaults_match_struct),
 		cmocka_unit_test(test_hold_defaults_agree_with_the_core),
-		cmocka_unit_test(test_empty_file_gives_defaults),
+		cmocka_unit_test(test_empty_file_refused_comments_give_defaults),
 		cmocka_unit_test(test_every_key_parses),
 		cmocka_unit_test(test_keys_land_in_their_fields),
 		cmocka_unit_test(test_program_steps),
@@ -743,10 +953,12 @@ int main(void)
 		cmocka_unit_test(test_bad_program_steps),
 		cmocka_unit_test(test_conflicts_name_the_key),
 		cmocka_unit_test(test_syntax_and_io_errors),
+		cmocka_unit_test(test_nul_and_control_characters_refused),
 		cmocka_unit_test(test_failed_load_keeps_config),
 		cmocka_unit_test(test_config_set),
 		cmocka_unit_test(test_mode_supply_and_laws),
 		cmocka_unit_test(test_write_ini_round_trip),
+		cmocka_unit_test(test_write_load_is_identity),
 		cmocka_unit_test(test_example_text_loads_as_defaults),
 		cmocka_unit_test(test_example_file_loads_as_defaults),
 		cmocka_unit_test(test_man_page_has_every_key),
