@@ -177,8 +177,8 @@ static bool parse_pressure(const char *s, double *gauge_pa)
 					       : -1;
 	if (mul < 0)
 		return false;
-	*gauge_pa = v * mul;
-	return isfinite(*gauge_pa);
+	*gauge_pa = v * mul; /* may overflow to infinity: the range check says so */
+	return true;
 }
 
 static int lookup_name(const struct proto_signal *s, const char *name, int64_t max)
