@@ -53,7 +53,7 @@ __attribute__((format(printf, 1, 2))) static int ctl_fail(const char *fmt, ...)
 	return CTL_EXIT_FAIL;
 }
 
-static void ctl_help(void)
+static void ctl_help(const struct proto_config *cfg)
 {
 	printf(
 	    "usage: vibroctl [GLOBAL OPTIONS] COMMAND [OPTIONS]\n"
@@ -65,7 +65,7 @@ static void ctl_help(void)
 	    "       P: supply pressure as P/Pa ratio like the paper (1.6), or gauge with a unit\n"
 	    "          (60kPa, 0.6bar, 60000Pa); 0 = vented\n"
 	    "       Numbers are decimal; a value outside what the frame carries (P: the set\n"
-	    "       point limits, 0..800 kPa by default) is refused with exit 2, never clamped\n"
+	    "       point limits, %g..%g kPa) is refused with exit 2, never clamped\n"
 	    "  target [--freq HZ] [--amp M] [--chamber 0|1|2] [--release]\n"
 	    "  reset                      leave FAULT\n"
 	    "  program                    run the [program] of vibrod's config from its start\n"
@@ -90,7 +90,8 @@ static void ctl_help(void)
 	    "  -h, --help                 this text\n"
 	    "  -V, --version              print the version\n"
 	    "\n"
-	    "Exit status: 0 ok, 1 failure (no reply, rejected, CAN error), 2 usage error.\n");
+	    "Exit status: 0 ok, 1 failure (no reply, rejected, CAN error), 2 usage error.\n",
+	    fmin(cfg->sp_min[0], cfg->sp_min[1]) / 1e3, fmax(cfg->sp_max[0], cfg->sp_max[1]) / 1e3);
 }
 
 /* ---- small parsers ------------------------------------------------------------ */
@@ -337,7 +338,7 @@ static int parse_global(struct ctl *c, int argc, char **argv)
 				    ctl_usage("--timeout %s: need seconds, 0 < S <= 86400", optarg);
 			break;
 		case 'h':
-			ctl_help();
+			ctl_help(&c->cfg);
 			return -1;
 		case 'V':
 			printf("vibroctl %s\n", VIBRO_VERSION);

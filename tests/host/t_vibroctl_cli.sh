@@ -63,6 +63,7 @@ CASES
 
 "$ctl" --version | grep -q '^vibroctl ' || fail "--version does not print 'vibroctl VERSION'"
 "$ctl" --help | grep -q 'usage: vibroctl' || fail "--help does not print the usage"
+"$ctl" --help | grep -q 'point limits, 0\.\.800 kPa) is refused' || fail "--help does not give the set point limits"
 
 # decode: known frames, an unknown one, a bad length, a comment; stdin and file
 cat >"$tmp/log" <<'LOG'
