@@ -5,7 +5,7 @@
 # it 3.6 % high); with 90 % lost the observer is blind and vibrod goes to FAULT with
 # adc_seq, both regulators commanded to 0 with the vent bit.
 . tests/integration/lib.sh
-: >"$T/vibrod.conf"
+echo "; every key at its default (an empty file is refused)" >"$T/vibrod.conf"
 start_dump
 start_autovibration --fault 'drop 0.05'
 sleep 2
