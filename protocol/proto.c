@@ -70,7 +70,7 @@ const char *proto_node_name(enum proto_node n)
 static const char *const fault_names[PROTO_FAULT_NBITS] = {
 	"hb_reg1",	   "hb_reg2",	    "hb_adc",	     "track_reg1", "track_reg2", "bus_off",
 	"observer",	   "overpressure1", "overpressure2", "emcy_reg1",  "emcy_reg2",	 "emcy_adc",
-	"confirm_timeout", "can_error",	    "adc_seq",	     "internal",
+	"confirm_timeout", "can_error",	    "adc_seq",	     "internal",   "stall",
 };
 
 const char *proto_fault_name(unsigned bit)

@@ -180,8 +180,10 @@ enum proto_fault {
 	PROTO_FAULT_CAN_ERROR = 1u << 13,	/* error passive, RX overflow */
 	PROTO_FAULT_ADC_SEQ = 1u << 14,		/* ADC sequence counter gaps */
 	PROTO_FAULT_INTERNAL = 1u << 15,	/* control loop overrun or internal error */
+	PROTO_FAULT_STALL = 1u << 16,		/* the daemon was not scheduled for longer
+						 * than its heartbeat timeouts */
 };
-#define PROTO_FAULT_NBITS 16
+#define PROTO_FAULT_NBITS 17
 /* Name of one fault bit (index 0..31), or NULL when not defined. */
 const char *proto_fault_name(unsigned bit);
 
@@ -292,7 +294,8 @@ struct proto_status_mode {
 	uint8_t target_mode; /* enum proto_mode, 0..4 */
 	uint8_t law;	     /* enum proto_law in effect */
 	uint8_t state;	     /* enum proto_state */
-	uint8_t last_seq;    /* seq of the last accepted command */
+	uint8_t last_seq;    /* the counter's reference: last command that decoded and was not
+			      * stale, accepted or refused; send last_seq + 1 next */
 	uint32_t faults;     /* enum proto_fault bits */
 	uint8_t regime;	     /* enum proto_regime the observer sees */
 };
@@ -308,7 +311,8 @@ struct proto_status_track {
 	double freq_err_hz; /* measured - target */
 	double amp_err_m;
 	uint8_t track_flags;  /* PROTO_TRACK_* */
-	uint8_t reply_seq;    /* seq of the last command received (accepted or not) */
+	uint8_t reply_seq;    /* seq of the command this answers (echoed, even from a frame
+			       * that did not decode: never a basis for the next seq) */
 	uint8_t reply_result; /* enum proto_reply */
 	uint8_t reject_count; /* commands rejected or ignored since start, wraps */
 };

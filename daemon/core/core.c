@@ -44,20 +44,31 @@ void core_cfg_default(struct core_cfg *cfg)
 	cfg->reg_fresh_s = 0.5;
 	cfg->meas_timeout_s = 2.0;
 	cfg->adc_loss_max = 0.2;
+	cfg->reject_rate_hz = 10.0;
 }
 
 static void logf_(struct core_out *out, enum core_level lv, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 static void logf_(struct core_out *out, enum core_level lv, const char *fmt, ...)
 {
-	if (out->n_logs >= CORE_MAX_LOGS)
+	if (out->n_logs >= CORE_MAX_LOGS) {
+		out->dropped_logs++;
 		return;
+	}
 	va_list ap;
 	va_start(ap, fmt);
 	vsnprintf(out->log[out->n_logs].text, CORE_LOG_LEN, fmt, ap);
 	va_end(ap);
 	out->log[out->n_logs++].level = lv;
 }
+
+/* The worst case of one call (core.h, CORE_MAX_FRAMES), from the table. */
+enum {
+	WORST_FRAMES = (PROTO_F_REG2_SETPOINT - PROTO_F_REG1_SETPOINT + 1) + N_NODES + 1 +
+		       (PROTO_F_STATUS_TRACK - PROTO_F_STATUS_MODE + 1) + 1,
+};
+_Static_assert(CORE_MAX_FRAMES >= WORST_FRAMES, "a core call can put out more frames than "
+						"struct core_out holds");
 
 static void emit(struct core *c, struct core_out *out, enum proto_frame f, const void *msg)
 {
@@ -103,6 +114,8 @@ int core_init(struct core *c, const struct core_cfg *cfg, double t)
 	c->t = t;
 	c->next_hb = c->next_sp = c->next_status = t;
 	c->bus_up = true;
+	c->rej_tokens = fmax(1.0, cfg->reject_rate_hz);
+	c->t_rej = t;
 	return 0;
 }
 
@@ -145,7 +158,16 @@ static void sync(struct core *c)
 	c->control = mode_control_word(&c->mm);
 }
 
+/* Set points, status and heartbeat are only marked due here; flush() puts
+ * them out once at the end of the call, with the values of that moment. */
 static void send_setpoints(struct core *c, struct core_out *out)
+{
+	(void)out;
+	sync(c);
+	c->due_sp = true;
+}
+
+static void put_setpoints(struct core *c, struct core_out *out)
 {
 	sync(c);
 	for (int r = 0; r < 2; r++) {
@@ -154,6 +176,7 @@ static void send_setpoints(struct core *c, struct core_out *out)
 		emit(c, out, (enum proto_frame)(PROTO_F_REG1_SETPOINT + r), &sp);
 	}
 	c->next_sp = c->t + c->cfg.setpoint_period_s;
+	c->sp_sent = true;
 }
 
 static double clamp0(double x, double hi)
@@ -163,6 +186,33 @@ static double clamp0(double x, double hi)
 
 static void send_status(struct core *c, struct core_out *out)
 {
+	(void)out;
+	c->due_status = true;
+}
+
+static struct proto_status_track track_frame(const struct core *c)
+{
+	struct proto_status_track st = { .reply_seq = c->reply_seq,
+					 .reply_result = c->reply_result,
+					 .reject_count = c->reject_count };
+	if (c->tgt_kind != CORE_TGT_NONE) {
+		st.track_flags = c->tgt_kind == CORE_TGT_FREQ ? PROTO_TRACK_FREQ : PROTO_TRACK_AMP;
+		if (c->hold.have_t) {
+			if (c->tgt_kind == CORE_TGT_FREQ)
+				st.freq_err_hz = c->hold.err;
+			else
+				st.amp_err_m = c->hold.err;
+			if (c->hold.saturated)
+				st.track_flags |= PROTO_TRACK_SATURATED;
+			if (c->hold.settled)
+				st.track_flags |= PROTO_TRACK_SETTLED;
+		}
+	}
+	return st;
+}
+
+static void put_status(struct core *c, struct core_out *out)
+{
 	sync(c);
 	const struct mode_measures *ms = &c->meas;
 	bool mv = c->meas_seen && ms->valid;
@@ -170,14 +220,12 @@ static void send_status(struct core *c, struct core_out *out)
 					.target_mode = c->mm.target,
 					.law = c->mm.law,
 					.state = c->mm.pstate,
-					.last_seq = c->last_seq,
+					.last_seq = c->rx_seq,
 					.faults = c->faults,
 					.regime = mv ? c->meas.regime : PROTO_RG_UNKNOWN };
 	struct proto_status_pressure sp = { .p1_set_pa = c->sp_pa[0], .p2_set_pa = c->sp_pa[1] };
 	struct proto_status_motion sm2 = { 0 };
-	struct proto_status_track st = { .reply_seq = c->reply_seq,
-					 .reply_result = c->reply_result,
-					 .reject_count = c->reject_count };
+	struct proto_status_track st = track_frame(c);
 	double pk[2];
 	if (est_pk(&c->est, pk)) {
 		/* The estimate of this very moment, not of the last measures. */
@@ -193,19 +241,6 @@ static void send_status(struct core *c, struct core_out *out)
 		sm2.a1_m = clamp0(ms->a_m[0], 0.03);
 		sm2.a2_m = clamp0(ms->a_m[1], 0.03);
 	}
-	if (c->tgt_kind != CORE_TGT_NONE) {
-		st.track_flags = c->tgt_kind == CORE_TGT_FREQ ? PROTO_TRACK_FREQ : PROTO_TRACK_AMP;
-		if (c->hold.have_t) {
-			if (c->tgt_kind == CORE_TGT_FREQ)
-				st.freq_err_hz = c->hold.err;
-			else
-				st.amp_err_m = c->hold.err;
-			if (c->hold.saturated)
-				st.track_flags |= PROTO_TRACK_SATURATED;
-			if (c->hold.settled)
-				st.track_flags |= PROTO_TRACK_SETTLED;
-		}
-	}
 	emit(c, out, PROTO_F_STATUS_MODE, &sm);
 	emit(c, out, PROTO_F_STATUS_PRESSURE, &sp);
 	emit(c, out, PROTO_F_STATUS_MOTION, &sm2);
@@ -213,13 +248,49 @@ static void send_status(struct core *c, struct core_out *out)
 	c->next_status = c->t + c->cfg.status_period_s;
 }
 
-static void send_heartbeat(struct core *c, struct core_out *out)
+static void put_heartbeat(struct core *c, struct core_out *out)
 {
 	struct proto_heartbeat hb = { .state = c->phase == CORE_PH_STARTING
 						   ? PROTO_HB_PREOP
 						   : PROTO_HB_OPERATIONAL };
 	emit(c, out, PROTO_F_DAEMON_HB, &hb);
 	c->next_hb = c->t + c->cfg.hb_period_s;
+}
+
+/* Everything a call decided, once, in this order: set points first (a
+ * regulator that resumes its last set point when the master's heartbeat
+ * returns, or when it is started, must already hold 0/vent from us; so the
+ * very first heartbeat or NMT start never goes out before a set point),
+ * then heartbeat, NMT starts, the status burst (or, for a refusal above
+ * the rate limit, STATUS_TRACK alone), and one EMCY with every fault bit. */
+static void flush(struct core *c, struct core_out *out)
+{
+	if ((c->due_hb || c->due_nmt) && !c->sp_sent)
+		c->due_sp = true;
+	if (c->due_sp)
+		put_setpoints(c, out);
+	if (c->due_hb)
+		put_heartbeat(c, out);
+	for (unsigned i = 0; i < c->sup.n; i++) {
+		if (!(c->due_nmt & (1u << i)))
+			continue;
+		struct proto_nmt m = { .cs = PROTO_NMT_START, .node = c->sup.node[i].cfg.id };
+		emit(c, out, PROTO_F_NMT, &m);
+	}
+	if (c->due_status) {
+		put_status(c, out);
+	} else if (c->due_track) {
+		struct proto_status_track st = track_frame(c);
+		emit(c, out, PROTO_F_STATUS_TRACK, &st);
+	}
+	if (c->due_emcy) {
+		struct proto_emcy e = { .code = PROTO_EMCY_DAEMON_FAULT,
+					.reg = 0x01,
+					.data = c->faults };
+		emit(c, out, PROTO_F_DAEMON_EMCY, &e);
+	}
+	c->due_sp = c->due_hb = c->due_status = c->due_track = c->due_emcy = false;
+	c->due_nmt = 0;
 }
 
 static void fault_names(uint32_t bits, char *buf, size_t len)
@@ -274,8 +345,7 @@ static void enter_fault(struct core *c, uint32_t bits, struct core_out *out, con
 	prog_log(out, &pa);
 	send_setpoints(c, out);
 	send_status(c, out);
-	struct proto_emcy e = { .code = PROTO_EMCY_DAEMON_FAULT, .reg = 0x01, .data = c->faults };
-	emit(c, out, PROTO_F_DAEMON_EMCY, &e);
+	c->due_emcy = true;
 	out->status_changed = true;
 }
 
@@ -332,10 +402,8 @@ static void on_heartbeat(struct core *c, const struct proto_event *ev, struct co
 	if (a.booted_node >= 0)
 		logf_(out, CORE_INFO, "node 0x%02X (%s) booted", c->sup.node[i].cfg.id,
 		      proto_node_name(ev->node));
-	if (a.nmt_start) {
-		struct proto_nmt m = { .cs = PROTO_NMT_START, .node = a.nmt_start };
-		emit(c, out, PROTO_F_NMT, &m);
-	}
+	if (a.nmt_start)
+		c->due_nmt |= (uint8_t)(1u << i);
 }
 
 static void on_emcy(struct core *c, const struct proto_event *ev, struct core_out *out)
@@ -359,28 +427,106 @@ static void on_emcy(struct core *c, const struct proto_event *ev, struct core_ou
 		enter_fault(c, emcy_fault[i], out, why);
 }
 
+/* An accepted command: STATUS_TRACK answers it inside a full status burst. */
 static void reply(struct core *c, uint8_t seq, enum proto_reply r, struct core_out *out)
 {
 	c->reply_seq = seq;
 	c->reply_result = (uint8_t)r;
-	if (r != PROTO_REPLY_ACCEPTED)
-		c->reject_count++;
 	send_status(c, out);
 	out->status_changed = true;
 }
 
-/* A repeated or older counter (modulo 256, half the range back) is a
- * retransmission or a stale sender: ignored, counted, answered.  MODE_CMD
- * and TARGET_CMD share the counter (vibroctl sends mode seq N, target N+1). */
-static bool stale(struct core *c, uint8_t seq, struct core_out *out)
+/* The refusal budget: a bucket of max(1, rate) refusals refilled at rate
+ * per second (times from frames may step back a little: never refill on
+ * that). */
+static bool rej_take(struct core *c)
+{
+	double cap = fmax(1.0, c->cfg.reject_rate_hz);
+	if (c->t > c->t_rej) {
+		c->rej_tokens =
+		    fmin(cap, c->rej_tokens + (c->t - c->t_rej) * c->cfg.reject_rate_hz);
+		c->t_rej = c->t;
+	}
+	if (c->rej_tokens < 1.0)
+		return false;
+	c->rej_tokens -= 1.0;
+	return true;
+}
+
+/* A refused command is always answered, so its sender learns why; but only
+ * within [limits] reject_rate_hz with the full status burst and a log line.
+ * Above it the answer is STATUS_TRACK alone and the refusal is counted; the
+ * next line logged, or the summary once the rate is back (rej_summary),
+ * says how many were not. */
+static void refuse(struct core *c, uint8_t seq, enum proto_reply r, struct core_out *out,
+		   const char *fmt, ...) __attribute__((format(printf, 5, 6)));
+static void refuse(struct core *c, uint8_t seq, enum proto_reply r, struct core_out *out,
+		   const char *fmt, ...)
+{
+	c->reply_seq = seq;
+	c->reply_result = (uint8_t)r;
+	c->reject_count++;
+	if (!rej_take(c)) {
+		c->rej_quiet++;
+		c->due_track = true;
+		return;
+	}
+	char text[CORE_LOG_LEN];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(text, sizeof(text), fmt, ap);
+	va_end(ap);
+	if (c->rej_quiet)
+		logf_(out, CORE_WARNING,
+		      "%s (and %lu refusals before it not logged: more than "
+		      "[limits] reject_rate_hz %g per second)",
+		      text, c->rej_quiet, c->cfg.reject_rate_hz);
+	else
+		logf_(out, CORE_WARNING, "%s", text);
+	c->rej_quiet = 0;
+	send_status(c, out);
+	out->status_changed = true;
+}
+
+/* Refusals counted but not logged, once the rate has been quiet for a
+ * second (the bucket is full again): one line says how many. */
+static void rej_summary(struct core *c, struct core_out *out)
+{
+	if (!c->rej_quiet)
+		return;
+	double cap = fmax(1.0, c->cfg.reject_rate_hz);
+	if (c->t > c->t_rej) {
+		c->rej_tokens =
+		    fmin(cap, c->rej_tokens + (c->t - c->t_rej) * c->cfg.reject_rate_hz);
+		c->t_rej = c->t;
+	}
+	if (c->rej_tokens < cap)
+		return;
+	logf_(out, CORE_WARNING,
+	      "%lu refused commands not logged (more than [limits] reject_rate_hz %g per "
+	      "second; each was answered with STATUS_TRACK); %u refused so far (mod 256)",
+	      c->rej_quiet, c->cfg.reject_rate_hz, c->reject_count);
+	c->rej_quiet = 0;
+}
+
+/* The sequence counter (docs/protocol.md): a repeated or older counter
+ * (modulo 256, half the range back) than the last command counted is a
+ * retransmission or a stale sender: ignored, counted, answered.  Only a
+ * command that decoded moves the reference, so a malformed frame cannot
+ * push it anywhere; and going to rest is never refused for its counter
+ * (idle is idempotent and always safe).  MODE_CMD and TARGET_CMD share the
+ * counter (vibroctl sends mode seq N, target N+1). */
+static bool stale(struct core *c, uint8_t seq, bool to_rest, struct core_out *out)
 {
 	uint8_t d = (uint8_t)(seq - c->rx_seq);
-	if (c->rx_seq_valid && (d == 0 || d >= 128)) {
-		logf_(out, CORE_WARNING,
-		      "command seq %u ignored: repeated or older than the last one (%u); "
-		      "the sender must increment its counter",
-		      seq, c->rx_seq);
-		reply(c, seq, PROTO_REPLY_STALE_SEQ, out);
+	bool old = c->rx_seq_valid && (d == 0 || d >= 128);
+	if (old && to_rest)
+		return false; /* obeyed, but the reference stays where it was */
+	if (old) {
+		refuse(c, seq, PROTO_REPLY_STALE_SEQ, out,
+		       "command seq %u ignored: repeated or older than the last one counted (%u); "
+		       "the sender must send STATUS_MODE.last_seq + 1",
+		       seq, c->rx_seq);
 		return true;
 	}
 	c->rx_seq = seq;
@@ -391,19 +537,18 @@ static bool stale(struct core *c, uint8_t seq, struct core_out *out)
 static void start_program(struct core *c, uint8_t seq, struct core_out *out)
 {
 	if (c->mm.st == MODE_S_FAULT || c->mm.st == MODE_S_STOPPING) {
-		reply(c, seq, c->mm.st == MODE_S_FAULT ? PROTO_REPLY_IN_FAULT : PROTO_REPLY_BUSY,
-		      out);
+		refuse(c, seq, c->mm.st == MODE_S_FAULT ? PROTO_REPLY_IN_FAULT : PROTO_REPLY_BUSY,
+		       out, "program start (seq %u) refused: %s", seq,
+		       c->mm.st == MODE_S_FAULT ? "in FAULT: reset first" : "stopping");
 		return;
 	}
 	if (prog_start(&c->prog) != 0) {
-		logf_(out, CORE_WARNING,
-		      "program start (seq %u) refused: [program] has no step; add step = lines "
-		      "to the config",
-		      seq);
-		reply(c, seq, PROTO_REPLY_UNKNOWN_CMD, out);
+		refuse(c, seq, PROTO_REPLY_UNKNOWN_CMD, out,
+		       "program start (seq %u) refused: [program] has no step; add step = lines "
+		       "to the config",
+		       seq);
 		return;
 	}
-	c->last_seq = seq;
 	logf_(out, CORE_NOTICE, "program started by command (seq %u): %u steps%s", seq,
 	      c->prog.cfg.n, c->prog.cfg.loop ? ", looping" : "");
 	reply(c, seq, PROTO_REPLY_ACCEPTED, out);
@@ -411,7 +556,9 @@ static void start_program(struct core *c, uint8_t seq, struct core_out *out)
 
 static void on_mode_cmd(struct core *c, const struct proto_mode_cmd *m, struct core_out *out)
 {
-	if (stale(c, m->seq, out))
+	bool to_rest = m->cmd == PROTO_CMD_SET_MODE && m->mode == PROTO_MODE_IDLE &&
+		       m->law == PROTO_LAW_DEFAULT;
+	if (stale(c, m->seq, to_rest, out))
 		return;
 	bool in_fault = c->mm.st == MODE_S_FAULT;
 	if (m->cmd == CORE_CMD_PROGRAM ||
@@ -425,15 +572,15 @@ static void on_mode_cmd(struct core *c, const struct proto_mode_cmd *m, struct c
 		/* sup_clear only in FAULT: it clears latched node faults. */
 		bool ok = in_fault && sup_clear(&c->sup) == 0 && c->bus_up;
 		mode_event(&c->mm, MODE_EV_RESET, NULL, ok, c->t, &r);
-		if (r.reply == PROTO_REPLY_ACCEPTED) {
-			c->faults = 0;
-			c->last_seq = m->seq;
-			logf_(out, CORE_NOTICE, "fault reset by command (seq %u): IDLE", m->seq);
-		} else {
-			logf_(out, CORE_WARNING, "reset (seq %u): %s", m->seq, r.why);
-		}
 		sync(c);
-		reply(c, m->seq, (enum proto_reply)r.reply, out);
+		if (r.reply != PROTO_REPLY_ACCEPTED) {
+			refuse(c, m->seq, (enum proto_reply)r.reply, out, "reset (seq %u): %s",
+			       m->seq, r.why);
+			return;
+		}
+		c->faults = 0;
+		logf_(out, CORE_NOTICE, "fault reset by command (seq %u): IDLE", m->seq);
+		reply(c, m->seq, PROTO_REPLY_ACCEPTED, out);
 		return;
 	}
 	struct mode_cmd mc = { .mode = m->mode,
@@ -442,12 +589,11 @@ static void on_mode_cmd(struct core *c, const struct proto_mode_cmd *m, struct c
 			       .p_pa = { m->p1_pa, m->p2_pa } };
 	mode_event(&c->mm, MODE_EV_SET, &mc, false, c->t, &r);
 	if (r.reply != PROTO_REPLY_ACCEPTED) {
-		logf_(out, CORE_WARNING, "mode command %s (seq %u) refused: %s",
-		      core_mode_name(m->mode), m->seq, r.why);
-		reply(c, m->seq, (enum proto_reply)r.reply, out);
+		refuse(c, m->seq, (enum proto_reply)r.reply, out,
+		       "mode command %s (seq %u) refused: %s", core_mode_name(m->mode), m->seq,
+		       r.why);
 		return;
 	}
-	c->last_seq = m->seq;
 	release_target(c);
 	struct prog_action pa = { 0 };
 	prog_stop(&c->prog, "a mode command came from the bus (it wins)", &pa);
@@ -511,7 +657,7 @@ static enum proto_reply set_target(struct core *c, uint8_t kind, uint8_t chamber
 
 static void on_target_cmd(struct core *c, const struct proto_target_cmd *tc, struct core_out *out)
 {
-	if (stale(c, tc->seq, out))
+	if (stale(c, tc->seq, false, out))
 		return;
 	char why[MODE_WHY_LEN];
 	enum proto_reply r;
@@ -527,50 +673,47 @@ static void on_target_cmd(struct core *c, const struct proto_target_cmd *tc, str
 		r = set_target(c, kind, tc->chamber,
 			       kind == CORE_TGT_FREQ ? tc->freq_hz : tc->amp_m, why, sizeof(why));
 	}
-	if (r == PROTO_REPLY_ACCEPTED) {
-		c->last_seq = tc->seq;
-		logf_(out, CORE_NOTICE, "target command (seq %u): %s", tc->seq, why);
-	} else {
-		logf_(out, CORE_WARNING, "target command (seq %u) refused: %s", tc->seq,
-		      r == PROTO_REPLY_IN_FAULT ? "in FAULT: reset first"
-		      : r == PROTO_REPLY_BUSY	? "stopping"
-						: why);
+	if (r != PROTO_REPLY_ACCEPTED) {
+		refuse(c, tc->seq, r, out, "target command (seq %u) refused: %s", tc->seq,
+		       r == PROTO_REPLY_IN_FAULT ? "in FAULT: reset first"
+		       : r == PROTO_REPLY_BUSY	 ? "stopping"
+						 : why);
+		return;
 	}
+	logf_(out, CORE_NOTICE, "target command (seq %u): %s", tc->seq, why);
 	reply(c, tc->seq, r, out);
 }
 
 /* A command frame that did not decode: answered with the sender's counter
- * (byte 0) so vibroctl sees the reply; an override above the regulator's
- * limit is a PRESSURE_LIMIT, everything else a BAD_FRAME. */
+ * (byte 0) so its sender sees the reply, but the counter's reference
+ * (rx_seq) does not move: a malformed frame cannot lock the operator out.
+ * An override above the regulator's limit is a PRESSURE_LIMIT, everything
+ * else a BAD_FRAME. */
 static void bad_command(struct core *c, const struct canfd_frame *f, const struct proto_event *ev,
 			int rc, struct core_out *out)
 {
 	uint8_t seq = f->len >= 1 ? f->data[0] : 0;
-	enum proto_reply r = PROTO_REPLY_BAD_FRAME;
 	const char *sig = NULL;
 	if (rc == PROTO_E_RANGE && ev->frame == PROTO_F_MODE_CMD && ev->bad_signal >= 0 &&
 	    (unsigned)ev->bad_signal < proto_frames[ev->frame].layout->n_sig)
 		sig = proto_frames[ev->frame].layout->sig[ev->bad_signal].name;
 	if (sig && (strcmp(sig, "p1") == 0 || strcmp(sig, "p2") == 0)) {
-		r = PROTO_REPLY_PRESSURE_LIMIT;
 		int k = sig[1] - '1';
-		logf_(out, CORE_WARNING,
-		      "mode command (seq %u) refused: override %s above %.1f kPa ([limits] "
-		      "reg%d_max_pa); command a lower pressure",
-		      seq, sig, c->cfg.proto.sp_max[k] / 1e3, k + 1);
-	} else {
-		char d[160];
-		proto_describe_error(&c->cfg.proto, ev, rc, d, sizeof(d));
-		logf_(out, CORE_WARNING, "command frame rejected: %s", d);
+		refuse(c, seq, PROTO_REPLY_PRESSURE_LIMIT, out,
+		       "mode command (seq %u) refused: override %s above %.1f kPa ([limits] "
+		       "reg%d_max_pa); command a lower pressure",
+		       seq, sig, c->cfg.proto.sp_max[k] / 1e3, k + 1);
+		return;
 	}
-	reply(c, seq, r, out);
+	char d[160];
+	proto_describe_error(&c->cfg.proto, ev, rc, d, sizeof(d));
+	refuse(c, seq, PROTO_REPLY_BAD_FRAME, out, "command frame rejected: %s", d);
 }
 
-void core_on_frame(struct core *c, const struct canfd_frame *f, bool fd, double t,
-		   struct core_out *out)
+static void on_frame(struct core *c, const struct canfd_frame *f, bool fd, double t,
+		     struct core_out *out)
 {
 	struct proto_event ev;
-	c->t = t;
 	int rc = proto_decode(&c->cfg.proto, f, fd, &ev);
 	if (rc < 0) {
 		unsigned k = (unsigned)-rc;
@@ -613,6 +756,14 @@ void core_on_frame(struct core *c, const struct canfd_frame *f, bool fd, double 
 		c->rx_foreign++;
 		break;
 	}
+}
+
+void core_on_frame(struct core *c, const struct canfd_frame *f, bool fd, double t,
+		   struct core_out *out)
+{
+	c->t = t;
+	on_frame(c, f, fd, t, out);
+	flush(c, out);
 }
 
 static void check_nodes(struct core *c, struct core_out *out)
@@ -720,12 +871,42 @@ static void run_modes(struct core *c, struct core_out *out)
 		run_program(c, out);
 }
 
-void core_on_tick(struct core *c, double t, struct core_out *out)
+/* The tick clock jumped further than the shortest heartbeat timeout: the
+ * daemon was not running (SIGSTOP, a debugger, a starved or suspended
+ * machine).  That is the cause, so it is reported first, and the nodes'
+ * silence over the gap is ours, not theirs: their timeouts count afresh
+ * from now (a node that is really gone is lost one timeout later). */
+static void check_stall(struct core *c, struct core_out *out)
 {
-	c->t = t;
+	double gap = c->ticked ? c->t - c->t_tick : 0.0;
+	c->t_tick = c->t;
+	c->ticked = true;
+	double lim = c->cfg.consumer_timeout_s[0];
+	for (int i = 1; i < N_NODES; i++)
+		lim = fmin(lim, c->cfg.consumer_timeout_s[i]);
+	if (!(gap > lim))
+		return;
+	c->stalls++;
+	sup_rebase(&c->sup, c->t);
+	char why[240];
+	snprintf(why, sizeof(why),
+		 "vibrod was not scheduled for %.0f ms (its tick clock jumped; its shortest "
+		 "heartbeat timeout is %.0f ms): node timeouts restart from now; check for "
+		 "SIGSTOP, a debugger or CPU starvation ([realtime] priority)",
+		 gap * 1e3, lim * 1e3);
+	enter_fault(c, PROTO_FAULT_STALL, out, why);
+}
+
+static void measures(struct core *c, const struct mode_measures *ms, double t,
+		     struct core_out *out);
+
+static void on_tick(struct core *c, double t, struct core_out *out)
+{
 	if (c->phase == CORE_PH_STOPPED)
 		return;
+	check_stall(c, out);
 	check_nodes(c, out);
+	rej_summary(c, out);
 	if (c->phase == CORE_PH_STARTING && c->bus_up && sup_all_running(&c->sup)) {
 		c->phase = CORE_PH_RUNNING;
 		if (!c->ready_sent) {
@@ -740,7 +921,7 @@ void core_on_tick(struct core *c, double t, struct core_out *out)
 	}
 	struct mode_measures ms;
 	if (est_due(&c->est, t, &ms))
-		core_on_measures(c, &ms, t, out);
+		measures(c, &ms, t, out);
 	if (c->phase == CORE_PH_STOPPING)
 		progress_stop(c, out);
 	else if (c->phase != CORE_PH_STOPPED)
@@ -748,11 +929,18 @@ void core_on_tick(struct core *c, double t, struct core_out *out)
 	if (!c->bus_up)
 		return;
 	if (t >= c->next_hb)
-		send_heartbeat(c, out);
+		c->due_hb = true;
 	if (t >= c->next_sp)
-		send_setpoints(c, out);
+		c->due_sp = true;
 	if (t >= c->next_status)
-		send_status(c, out);
+		c->due_status = true;
+}
+
+void core_on_tick(struct core *c, double t, struct core_out *out)
+{
+	c->t = t;
+	on_tick(c, t, out);
+	flush(c, out);
 }
 
 static double measured(const struct core *c, const struct mode_measures *ms)
@@ -761,8 +949,7 @@ static double measured(const struct core *c, const struct mode_measures *ms)
 	return c->tgt_chamber == 1 ? v[0] : c->tgt_chamber == 2 ? v[1] : 0.5 * (v[0] + v[1]);
 }
 
-void core_on_measures(struct core *c, const struct mode_measures *ms, double t,
-		      struct core_out *out)
+static void measures(struct core *c, const struct mode_measures *ms, double t, struct core_out *out)
 {
 	c->t = t;
 	c->meas = *ms;
@@ -803,6 +990,13 @@ void core_on_measures(struct core *c, const struct mode_measures *ms, double t,
 		send_setpoints(c, out);
 }
 
+void core_on_measures(struct core *c, const struct mode_measures *ms, double t,
+		      struct core_out *out)
+{
+	measures(c, ms, t, out);
+	flush(c, out);
+}
+
 void core_on_bus(struct core *c, enum core_bus_event ev, double t, struct core_out *out)
 {
 	c->t = t;
@@ -830,6 +1024,7 @@ void core_on_bus(struct core *c, enum core_bus_event ev, double t, struct core_o
 		logf_(out, CORE_WARNING, "CAN receive queue overflowed: frames were dropped");
 		break;
 	}
+	flush(c, out);
 }
 
 void core_request_stop(struct core *c, double t, struct core_out *out)
@@ -850,6 +1045,7 @@ void core_request_stop(struct core *c, double t, struct core_out *out)
 	send_setpoints(c, out);
 	send_status(c, out);
 	out->status_changed = true;
+	flush(c, out);
 }
 
 const char *core_mode_name(uint8_t mode)

@@ -24,8 +24,15 @@
 #include "daemon/core/supervise.h"
 #include "protocol/proto.h"
 
+/* The most frames one call can put out.  The core coalesces what a call
+ * decides: set points and the status burst go out at most once per call
+ * (however many faults, replies and mode changes it saw), one EMCY carries
+ * every fault bit the call raised, and NMT start at most once per
+ * supervised node.  So the worst case is fixed by the frame table, and
+ * core.c asserts at compile time that it fits:
+ *   2 set points + 3 NMT + 1 heartbeat + 4 status + 1 EMCY = 11. */
 #define CORE_MAX_FRAMES 16
-#define CORE_MAX_LOGS	6
+#define CORE_MAX_LOGS	8
 #define CORE_LOG_LEN	320
 
 /* Log levels are syslog's (sd-daemon's <N> prefixes). */
@@ -36,6 +43,7 @@ struct core_out {
 	bool fd[CORE_MAX_FRAMES];
 	unsigned n_frames;
 	unsigned dropped_frames; /* more than CORE_MAX_FRAMES in one call: a bug */
+	unsigned dropped_logs;	 /* log lines that did not fit: the shell says so */
 	struct {
 		enum core_level level;
 		char text[CORE_LOG_LEN];
@@ -91,6 +99,12 @@ struct core_cfg {
 	double adc_loss_max;
 	/* The observer (estimate.h): rig, ADC rate and channels. */
 	struct est_cfg est;
+	/* Refused commands answered with the full status burst and logged, per
+	 * second (a bucket of this many, refilled at this rate); above it only
+	 * STATUS_TRACK answers and the log counts what it did not print
+	 * ([limits] reject_rate_hz).  A hostile or broken sender cannot make
+	 * the daemon flood the bus or the journal. */
+	double reject_rate_hz;
 };
 
 /* Starting the [program]: MODE_CMD cmd=PROGRAM (`vibroctl program`).  The
@@ -136,11 +150,28 @@ struct core {
 	double t, t_stop;
 	double next_hb, next_sp, next_status;
 	bool ready_sent, bus_up;
-	uint8_t last_seq; /* last accepted command */
-	uint8_t rx_seq;	  /* last command received, accepted or not */
+	/* The command counter (docs/protocol.md, "Sequence counter"): rx_seq
+	 * is the last command that decoded and was not stale, accepted or
+	 * refused; STATUS_MODE.last_seq carries it, and the next command must
+	 * be ahead of it.  Frames that do not decode never move it. */
+	uint8_t rx_seq;
 	bool rx_seq_valid;
 	uint8_t reply_seq, reply_result, reject_count;
 	unsigned long rx_frames, rx_bad[10], rx_foreign;
+	/* What this call must still put on the bus (coalesced, see
+	 * CORE_MAX_FRAMES); flushed in a fixed order, set points first. */
+	bool due_sp, due_status, due_track, due_emcy, due_hb;
+	uint8_t due_nmt; /* bit per supervised node */
+	bool sp_sent;	 /* a set point went out since start: heartbeats may follow */
+	/* Refusal rate limit (cfg.reject_rate_hz). */
+	double rej_tokens, t_rej;
+	unsigned long rej_quiet; /* refusals not logged since the last summary */
+	/* The tick clock: a gap longer than the shortest heartbeat timeout
+	 * means the daemon itself was not scheduled (SIGSTOP, a stalled VM):
+	 * PROTO_FAULT_STALL, and node timeouts are judged afresh. */
+	double t_tick;
+	bool ticked;
+	unsigned long stalls;
 };
 
 void core_cfg_default(struct core_cfg *cfg);

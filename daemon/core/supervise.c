@@ -57,7 +57,10 @@ struct sup_action sup_heartbeat(struct sup *s, int i, uint8_t state, double t)
 	if (i < 0 || (unsigned)i >= s->n)
 		return a;
 	struct sup_node *nd = &s->node[i];
-	nd->last_seen = t;
+	/* Never backwards: after a stall (sup_rebase) the frames queued during
+	 * it arrive with their old receive times. */
+	if (t > nd->last_seen)
+		nd->last_seen = t;
 	nd->last_hb = state;
 	switch (state) {
 	case HB_BOOTUP:
@@ -120,6 +123,13 @@ struct sup_action sup_tick(struct sup *s, double t)
 		return a;
 	}
 	return a;
+}
+
+void sup_rebase(struct sup *s, double t)
+{
+	for (unsigned i = 0; i < s->n; i++)
+		if (s->node[i].last_seen < t)
+			s->node[i].last_seen = t;
 }
 
 bool sup_all_running(const struct sup *s)

@@ -72,6 +72,11 @@ struct sup_action sup_emcy(struct sup *s, int i, uint16_t code, double t);
 /* Time passes: reports at most one node that timed out per call (call again
  * while lost_node >= 0 to collect them all). */
 struct sup_action sup_tick(struct sup *s, double t);
+/* The master itself was not running until t (it noticed its own clock
+ * jump): every node's silence so far is ours, so its consumer timeout
+ * counts from t.  A node that is really gone is still lost one timeout
+ * later. */
+void sup_rebase(struct sup *s, double t);
 /* True when every required node is RUNNING. */
 bool sup_all_running(const struct sup *s);
 /* True when any node has a latched fault. */

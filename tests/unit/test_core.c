@@ -6,6 +6,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <string.h>
 
 #include <cmocka.h>
@@ -152,7 +153,8 @@ static void test_reset_leaves_fault_only_when_node_back(void **state)
 	feed(r, PROTO_F_MODE_CMD, &m);
 	assert_true(find(r, PROTO_F_STATUS_TRACK, 0, &ev));
 	assert_int_equal(ev.u.status_track.reply_result, PROTO_REPLY_NOT_IN_FAULT);
-	tick(r, 1.0); /* everyone lost */
+	for (int i = 0; i < 100; i++) /* everyone lost */
+		tick(r, 0.01);
 	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
 	m.seq = 2;
 	clear_out(r);
@@ -171,20 +173,23 @@ static void test_stale_and_repeated_sequence_ignored(void **state)
 {
 	struct rig *r = *state;
 	struct proto_event ev;
-	struct proto_mode_cmd m = { .seq = 10, .cmd = PROTO_CMD_SET_MODE, .mode = PROTO_MODE_IDLE };
+	/* A reset (not in FAULT: refused, but counted) is no idle command,
+	 * which is never stale (test_malformed_frame_cannot_lock_out). */
+	struct proto_mode_cmd m = { .seq = 10, .cmd = PROTO_CMD_RESET, .mode = PROTO_MODE_IDLE };
 	feed(r, PROTO_F_MODE_CMD, &m);
-	assert_int_equal(r->c.reject_count, 0);
+	unsigned n0 = r->c.reject_count;
 	clear_out(r);
 	feed(r, PROTO_F_MODE_CMD, &m); /* repeat */
 	assert_true(find(r, PROTO_F_STATUS_TRACK, 0, &ev));
 	assert_int_equal(ev.u.status_track.reply_result, PROTO_REPLY_STALE_SEQ);
 	m.seq = 9; /* older */
 	feed(r, PROTO_F_MODE_CMD, &m);
-	assert_int_equal(r->c.reject_count, 2);
+	assert_int_equal(r->c.reject_count, n0 + 2);
+	assert_int_equal(r->c.reply_result, PROTO_REPLY_STALE_SEQ);
 	m.seq = 11;
 	feed(r, PROTO_F_MODE_CMD, &m);
-	assert_int_equal(r->c.reject_count, 2);
-	assert_int_equal(r->c.last_seq, 11);
+	assert_int_not_equal(r->c.reply_result, PROTO_REPLY_STALE_SEQ);
+	assert_int_equal(r->c.rx_seq, 11);
 }
 
 static void test_bad_command_frame_rejected_state_kept(void **state)
@@ -304,6 +309,210 @@ static bool log_has(const struct rig *r, const char *s)
 		if (strstr(r->out.log[i].text, s))
 			return true;
 	return false;
+}
+
+/* The last STATUS_MODE.last_seq in the output: the operator's tool sends
+ * that + 1 (daemon/vibroctl.c, learn_seq). */
+static uint8_t status_last_seq(const struct rig *r)
+{
+	struct proto_event ev;
+	if (!find(r, PROTO_F_STATUS_MODE, 0, &ev))
+		fail_msg("no STATUS_MODE in the output");
+	return ev.u.status_mode.last_seq;
+}
+
+/* Issue 12, 2: `cansend 201#6401000000000000; cansend 201#0A` used to
+ * leave reply_seq at 0x0A, under the counter's reference 0x64: the next
+ * `vibroctl mode idle` (reply_seq + 1) was STALE_SEQ.  Now a frame that
+ * does not decode cannot move the reference, STATUS_MODE.last_seq carries
+ * the reference itself, and idle is never stale. */
+static void test_malformed_frame_cannot_lock_out(void **state)
+{
+	struct rig *r = *state;
+	struct proto_event ev;
+	struct canfd_frame fr = { .can_id = 0x201, .len = 8, .data = { 0x64, 0x01 } };
+	core_on_frame(&r->c, &fr, false, r->t, &r->out); /* SET_MODE IDLE, seq 0x64 */
+	clear_out(r);
+	fr = (struct canfd_frame){ .can_id = 0x201, .len = 1, .data = { 0x0A } };
+	core_on_frame(&r->c, &fr, false, r->t, &r->out);
+	assert_true(find(r, PROTO_F_STATUS_TRACK, 0, &ev));
+	assert_int_equal(ev.u.status_track.reply_seq, 0x0A); /* its sender sees the reply */
+	assert_int_equal(ev.u.status_track.reply_result, PROTO_REPLY_BAD_FRAME);
+	uint8_t next = (uint8_t)(status_last_seq(r) + 1);
+	assert_int_equal(next, 0x65);
+	/* The old rule's choice, reply_seq + 1, still rests the rig. */
+	mode_cmd(r, (uint8_t)(ev.u.status_track.reply_seq + 1), PROTO_MODE_IDLE, 0);
+	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
+	assert_int_equal(r->c.rx_seq, 0x64); /* an old idle does not move the reference */
+	/* A reset with last_seq + 1 is counted (NOT_IN_FAULT here), not stale. */
+	struct proto_mode_cmd m = { .seq = next, .cmd = PROTO_CMD_RESET };
+	clear_out(r);
+	feed(r, PROTO_F_MODE_CMD, &m);
+	assert_int_equal(last_reply(r), PROTO_REPLY_NOT_IN_FAULT);
+	/* A flood of frames that do not decode changes none of it. */
+	for (unsigned i = 0; i < 300; i++) {
+		fr = (struct canfd_frame){ .can_id = 0x201, .len = 1, .data = { (uint8_t)i } };
+		core_on_frame(&r->c, &fr, false, r->t, &r->out);
+		clear_out(r);
+	}
+	assert_int_equal(r->c.rx_seq, next);
+}
+
+static int frame_index(const struct rig *r, enum proto_frame f)
+{
+	struct proto_event ev;
+	for (unsigned i = 0; i < r->out.n_frames; i++)
+		if (proto_decode(&r->cfg.proto, &r->out.frame[i], r->out.fd[i], &ev) == 0 &&
+		    ev.frame == f)
+			return (int)i;
+	return -1;
+}
+
+/* Issue 12, 3: a regulator that resumes its last set point when the
+ * master's heartbeat returns, or when it is started, must hold 0/vent from
+ * us first: the very first heartbeat and NMT start come after a set point. */
+static void test_setpoints_before_first_heartbeat_and_nmt(void **state)
+{
+	struct rig *r = *state;
+	hb(r, PROTO_F_REG1_HB, PROTO_HB_BOOTUP); /* before the first tick */
+	int nmt = frame_index(r, PROTO_F_NMT), sp = frame_index(r, PROTO_F_REG1_SETPOINT);
+	assert_true(nmt >= 0);
+	assert_true(sp >= 0 && sp < nmt);
+	assert_true(frame_index(r, PROTO_F_REG2_SETPOINT) < nmt);
+	struct proto_event ev;
+	assert_true(find(r, PROTO_F_REG1_SETPOINT, 0, &ev));
+	assert_true(ev.u.setpoint.setpoint_pa == 0);
+	assert_true(ev.u.setpoint.control & PROTO_CW_VENT);
+	/* A fresh core's first tick: set points, then the heartbeat. */
+	assert_int_equal(core_init(&r->c, &r->cfg, r->t), 0);
+	clear_out(r);
+	tick(r, 0.001);
+	int hbi = frame_index(r, PROTO_F_DAEMON_HB);
+	sp = frame_index(r, PROTO_F_REG1_SETPOINT);
+	assert_true(hbi >= 0);
+	assert_true(sp >= 0 && sp < hbi);
+}
+
+/* Issue 12, 4: three heartbeats lost in one tick took 21 frames, the core
+ * output holds 16: the third fault's status and the EMCY were dropped.
+ * Now a call's set points and status go out once and one EMCY carries
+ * every fault bit. */
+static void test_three_faults_in_one_tick_lose_nothing(void **state)
+{
+	struct rig *r = *state;
+	struct proto_event ev;
+	for (int i = 0; i < 100; i++) {
+		clear_out(r);
+		all_operational(r);
+		tick(r, 0.001);
+	}
+	for (int i = 0; i < 600 && !r->c.faults; i++) { /* all three fall silent at once */
+		clear_out(r);
+		tick(r, 0.001);
+	}
+	uint32_t hb3 = PROTO_FAULT_HB_REG1 | PROTO_FAULT_HB_REG2 | PROTO_FAULT_HB_ADC;
+	assert_int_equal(r->c.faults, hb3);
+	assert_int_equal(r->out.dropped_frames, 0);
+	assert_int_equal(r->out.dropped_logs, 0);
+	assert_true(find(r, PROTO_F_DAEMON_EMCY, 0, &ev));
+	assert_int_equal(ev.u.emcy.code, PROTO_EMCY_DAEMON_FAULT);
+	assert_int_equal(ev.u.emcy.data & hb3, hb3);
+	assert_true(find(r, PROTO_F_STATUS_MODE, 0, &ev));
+	assert_int_equal(ev.u.status_mode.faults, hb3);
+	assert_true(find(r, PROTO_F_STATUS_TRACK, 0, &ev));
+	assert_true(find(r, PROTO_F_REG2_SETPOINT, 0, &ev));
+	assert_true(ev.u.setpoint.setpoint_pa == 0);
+	assert_false(find(r, PROTO_F_STATUS_MODE, 1, &ev)); /* one burst */
+	assert_true(log_has(r, "0x10") && log_has(r, "0x11") && log_has(r, "0x20"));
+}
+
+/* Issue 12, 7: after SIGSTOP the fault list named the nodes although
+ * they were alive: the daemon's own stall is the cause. */
+static void test_stall_is_the_cause_not_the_nodes(void **state)
+{
+	struct rig *r = *state;
+	run_for(r, 0.5, true);
+	clear_out(r);
+	tick(r, 2.0); /* not scheduled for 2 s; the nodes kept talking */
+	assert_true(r->c.faults & PROTO_FAULT_STALL);
+	assert_int_equal(
+	    r->c.faults & (PROTO_FAULT_HB_REG1 | PROTO_FAULT_HB_REG2 | PROTO_FAULT_HB_ADC), 0);
+	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_true(r->out.n_logs >= 1);
+	assert_non_null(strstr(r->out.log[0].text, "not scheduled for 2000 ms"));
+	assert_non_null(strstr(r->out.log[0].text, "stall"));
+	char line[256];
+	core_status_line(&r->c, line, sizeof(line));
+	assert_non_null(strstr(line, "fault=stall"));
+	/* The queued heartbeats, stamped before the gap, then fresh ones: no
+	 * node is lost. */
+	double t_now = r->t;
+	r->t = t_now - 1.5;
+	all_operational(r);
+	r->t = t_now;
+	run_for(r, 1.0, true);
+	assert_int_equal(r->c.faults, PROTO_FAULT_STALL);
+	/* A node that is really gone after a stall is still lost. */
+	clear_out(r);
+	tick(r, 2.0);
+	for (int i = 0; i < 60; i++) {
+		clear_out(r);
+		hb(r, PROTO_F_REG1_HB, PROTO_HB_OPERATIONAL);
+		hb(r, PROTO_F_ADC_HB, PROTO_HB_OPERATIONAL);
+		tick(r, 0.01);
+	}
+	assert_true(r->c.faults & PROTO_FAULT_HB_REG2);
+	assert_false(r->c.faults & PROTO_FAULT_HB_REG1);
+}
+
+static unsigned count_frames(const struct rig *r, enum proto_frame f)
+{
+	struct proto_event ev;
+	unsigned n = 0;
+	while (find(r, f, n, &ev))
+		n++;
+	return n;
+}
+
+/* Issue 12, 5: every refusal was logged and answered with a full status
+ * burst.  Above [limits] reject_rate_hz, STATUS_TRACK alone answers and
+ * the log counts what it left out. */
+static void test_refusals_rate_limited(void **state)
+{
+	struct rig *r = *state;
+	unsigned bursts = 0, tracks = 0, logs = 0;
+	unsigned long told = 0, k;
+	for (unsigned i = 0; i < 400; i++) { /* 400 malformed commands in 0.4 s */
+		clear_out(r);
+		r->t += 0.001;
+		struct canfd_frame fr = { .can_id = 0x201, .len = 1, .data = { (uint8_t)i } };
+		core_on_frame(&r->c, &fr, false, r->t, &r->out);
+		bursts += count_frames(r, PROTO_F_STATUS_MODE);
+		tracks += count_frames(r, PROTO_F_STATUS_TRACK);
+		logs += r->out.n_logs;
+		for (unsigned j = 0; j < r->out.n_logs; j++) {
+			const char *p = strstr(r->out.log[j].text, "(and ");
+			if (p && sscanf(p, "(and %lu refusals", &k) == 1)
+				told += k;
+		}
+		struct proto_event ev;
+		assert_true(find(r, PROTO_F_STATUS_TRACK, 0, &ev)); /* always answered */
+		assert_int_equal(ev.u.status_track.reply_seq, (uint8_t)i);
+	}
+	double cap = r->cfg.reject_rate_hz;
+	assert_in_range(bursts, 1, (unsigned)(cap + 0.4 * cap + 1));
+	assert_int_equal(tracks, 400);
+	assert_in_range(logs, 1, (unsigned)(cap + 0.4 * cap + 1));
+	/* A quiet second later one line says how many were not logged. */
+	bool said = false;
+	for (int i = 0; i < 150 && !said; i++) {
+		clear_out(r);
+		tick(r, 0.01);
+		said = log_has(r, "refused commands not logged");
+	}
+	assert_true(said);
+	assert_int_equal(sscanf(r->out.log[0].text, "%lu refused", &k), 1);
+	assert_int_equal(told + k, 400 - logs); /* every refusal logged or counted */
 }
 
 static void test_mode_command_ramps_and_reports(void **state)
@@ -695,6 +904,11 @@ int main(void)
 				       setup_program),
 		cmocka_unit_test_setup(test_program_start_refused_without_steps, setup_running),
 		cmocka_unit_test_setup(test_reconfigure_only_at_rest, setup_running),
+		cmocka_unit_test_setup(test_malformed_frame_cannot_lock_out, setup_running),
+		cmocka_unit_test_setup(test_setpoints_before_first_heartbeat_and_nmt, setup),
+		cmocka_unit_test_setup(test_three_faults_in_one_tick_lose_nothing, setup),
+		cmocka_unit_test_setup(test_stall_is_the_cause_not_the_nodes, setup_running),
+		cmocka_unit_test_setup(test_refusals_rate_limited, setup_running),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
