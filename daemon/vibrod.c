@@ -20,6 +20,7 @@
  */
 #include <errno.h>
 #include <getopt.h>
+#include <math.h>
 #include <signal.h>
 #include <stdbool.h>
 #include <stdint.h>
@@ -103,6 +104,7 @@ static void core_cfg_from(const struct vibro_config *vc, struct core_cfg *cc)
 	cc->mode.track_tol_pa = vc->limits.track_tol_pa;
 	cc->mode.track_time_s = vc->limits.track_time_s;
 	cc->adc_loss_max = vc->limits.adc_loss_max;
+	cc->reject_rate_hz = vc->limits.reject_rate_hz;
 	cc->mode.band_frac = vc->hold.band_frac;
 	cc->mode.lost_s = vc->modes.regime_lost_s;
 	cc->hold.freq_gain_hz_pa = vc->hold.freq_gain_hz_pa;
@@ -336,6 +338,10 @@ static void apply(struct daemon *d, struct core_out *out)
 		log_msg(LOG_L_ERR,
 			"internal: %u frames did not fit one core output (please report)",
 			out->dropped_frames);
+	if (out->dropped_logs)
+		log_msg(LOG_L_ERR,
+			"internal: %u log lines did not fit one core output (please report)",
+			out->dropped_logs);
 	if (out->ready)
 		notify_ready(&d->nt);
 	if (out->status_changed) {
@@ -577,6 +583,14 @@ static int start(struct daemon *d)
 
 /* ---- --replay: the same core fed from a candump log ------------------------------ */
 
+/* Timestamps are integer nanoseconds: a double of epoch seconds cannot
+ * tell 1 ms apart at large magnitudes, so ticks stopped advancing (issue
+ * 12, 6).  The core runs on the log's own time from its first frame, shifted
+ * back over gaps longer than --max-gap. */
+#define REPLAY_NS	     1000000000LL
+#define REPLAY_MAX_SEC	     10000000000LL /* year 2286: beyond is no kernel timestamp */
+#define REPLAY_MAX_GAP_S_DEF 5.0
+
 /* What the core put on the bus, kept per status frame for the CSV row. */
 struct replay {
 	FILE *in, *out;
@@ -584,8 +598,8 @@ struct replay {
 	struct proto_status_mode sm;
 	struct proto_status_pressure sp;
 	struct proto_status_motion mo;
-	double t0;
-	unsigned long lines, frames, bad, rows, sent;
+	int64_t t0_ns, last_ns, shift_ns, next_tick_ns, period_ns, max_gap_ns;
+	unsigned long lines, frames, bad, rows, sent, gaps;
 	struct log_limit bad_ll;
 };
 
@@ -599,54 +613,114 @@ static const char *replay_regime(const struct mode_measures *ms, int el)
 	return mode_regime_name(el < 0 ? ms->regime : ms->regime_el[el]);
 }
 
-static void replay_row(const struct core *c, struct replay *r, double t)
+static double replay_s(int64_t ns)
+{
+	return (double)(ns / REPLAY_NS) + (double)(ns % REPLAY_NS) * 1e-9;
+}
+
+static void replay_row(const struct core *c, struct replay *r, int64_t t_ns)
 {
 	if (!r->out)
 		return;
 	/* Absolute pressures, as in vibro-plant's --trace, so the two files
 	 * compare column by column. */
 	fprintf(r->out, "%.6f,%s,%u,%u,0x%08X,%.1f,%.1f,%.1f,%.1f,%.3f,%.3f,%.6g,%.6g,%s,%s,%s\n",
-		t - r->t0, core_mode_name(r->sm.mode), r->sm.law, r->sm.state, r->sm.faults,
+		replay_s(t_ns), core_mode_name(r->sm.mode), r->sm.law, r->sm.state, r->sm.faults,
 		r->sp.pk1_pa + 1e5, r->sp.pk2_pa + 1e5, r->sp.p1_set_pa, r->sp.p2_set_pa,
 		r->mo.f1_hz, r->mo.f2_hz, r->mo.a1_m, r->mo.a2_m, replay_regime(&c->meas, -1),
 		replay_regime(&c->meas, 0), replay_regime(&c->meas, 1));
 	r->rows++;
 }
 
-static void replay_apply(struct daemon *d, struct replay *r, struct core_out *out, double t)
+static void replay_apply(struct daemon *d, struct replay *r, struct core_out *out, int64_t t_ns)
 {
+	bool burst = false;
 	for (unsigned i = 0; i < out->n_frames; i++) {
 		struct proto_event ev;
 		r->sent++;
 		if (proto_decode(&d->cfg.proto, &out->frame[i], out->fd[i], &ev) < 0)
 			continue;
-		if (ev.kind == PROTO_K_STATUS_MODE)
+		if (ev.kind == PROTO_K_STATUS_MODE) {
 			r->sm = ev.u.status_mode;
-		else if (ev.kind == PROTO_K_STATUS_PRESSURE)
+			burst = true;
+		} else if (ev.kind == PROTO_K_STATUS_PRESSURE) {
 			r->sp = ev.u.status_pressure;
-		else if (ev.kind == PROTO_K_STATUS_MOTION)
+		} else if (ev.kind == PROTO_K_STATUS_MOTION) {
 			r->mo = ev.u.status_motion;
-		else if (ev.kind == PROTO_K_STATUS_TRACK)
-			replay_row(&d->core, r, t); /* the last frame of a status burst */
+		} else if (ev.kind == PROTO_K_STATUS_TRACK && burst) {
+			replay_row(&d->core, r, t_ns); /* the last frame of a status burst */
+		}
 	}
+	double t = replay_s(t_ns);
 	for (unsigned i = 0; i < out->n_logs; i++)
-		log_msg((enum log_level)out->log[i].level, "replay t=%.4f s: %s", t - r->t0,
+		log_msg((enum log_level)out->log[i].level, "replay t=%.4f s: %s", t,
 			out->log[i].text);
+	if (out->dropped_frames || out->dropped_logs)
+		log_msg(
+		    LOG_L_ERR,
+		    "replay t=%.4f s: internal: %u frames and %u log lines did not fit one core "
+		    "output (please report)",
+		    t, out->dropped_frames, out->dropped_logs);
 }
 
-/* Ticks up to time t, exactly as the live loop would have had them. */
-static void replay_ticks(struct daemon *d, struct replay *r, double *next_tick, double t)
+/* Ticks up to time t (ns since the log's start), exactly as the live loop
+ * would have had them. */
+static void replay_ticks(struct daemon *d, struct replay *r, int64_t t_ns)
 {
-	double period = 1.0 / d->cfg.control.tick_hz;
-	while (*next_tick <= t) {
+	while (r->next_tick_ns <= t_ns) {
 		struct core_out out = { 0 };
-		core_on_tick(&d->core, *next_tick, &out);
-		replay_apply(d, r, &out, *next_tick);
-		*next_tick += period;
+		core_on_tick(&d->core, replay_s(r->next_tick_ns), &out);
+		replay_apply(d, r, &out, r->next_tick_ns);
+		r->next_tick_ns += r->period_ns;
 	}
 }
 
-static int replay_line(struct daemon *d, struct replay *r, const char *line, double *next_tick)
+/* The line's time in ns since the log's start, on the replay's time base;
+ * <0 with the reason logged (file:line) when it cannot be replayed. */
+static int replay_time(struct replay *r, const struct proto_candump *rec, int64_t *t_ns)
+{
+	if (rec->sec < 0 || rec->sec > REPLAY_MAX_SEC || rec->usec < 0 || rec->usec > 999999) {
+		log_msg(
+		    LOG_L_ERR,
+		    "%s:%lu: timestamp (%lld.%06d) is no kernel time (0..%lld s); fix or remove "
+		    "the line",
+		    r->path, r->lines, (long long)rec->sec, (int)rec->usec,
+		    (long long)REPLAY_MAX_SEC);
+		return -EINVAL;
+	}
+	int64_t abs_ns = rec->sec * REPLAY_NS + rec->usec * 1000LL;
+	if (r->frames == 0) {
+		r->t0_ns = r->last_ns = abs_ns;
+		r->shift_ns = 0;
+	}
+	if (abs_ns < r->last_ns) {
+		log_msg(LOG_L_ERR,
+			"%s:%lu: timestamp %lld.%06d is %.6f s before the previous frame's; a "
+			"replay needs the log in time order (one candump -l recording)",
+			r->path, r->lines, (long long)rec->sec, (int)rec->usec,
+			replay_s(r->last_ns - abs_ns));
+		return -EINVAL;
+	}
+	int64_t gap = abs_ns - r->last_ns;
+	if (gap > r->max_gap_ns) {
+		/* A recording paused or stitched together: the daemon would not
+		 * have seen that silence.  Restart the time base so the frame
+		 * lands one tick after the previous one. */
+		int64_t before = r->last_ns - r->t0_ns - r->shift_ns;
+		r->shift_ns += gap - r->period_ns;
+		r->gaps++;
+		log_msg(
+		    LOG_L_WARNING,
+		    "%s:%lu: %.3f s without frames after t=%.3f s (more than --max-gap %.3f s): "
+		    "the time base restarts here, the gap counts as one tick",
+		    r->path, r->lines, replay_s(gap), replay_s(before), replay_s(r->max_gap_ns));
+	}
+	r->last_ns = abs_ns;
+	*t_ns = abs_ns - r->t0_ns - r->shift_ns;
+	return 0;
+}
+
+static int replay_line(struct daemon *d, struct replay *r, const char *line)
 {
 	struct proto_candump rec;
 	const char *why = NULL;
@@ -660,30 +734,38 @@ static int replay_line(struct daemon *d, struct replay *r, const char *line, dou
 			    r->lines, why ? why : "no timestamp");
 		return 0;
 	}
-	double t = (double)rec.sec + (double)rec.usec * 1e-6;
+	int64_t t_ns;
+	if (replay_time(r, &rec, &t_ns) != 0)
+		return 1;
 	if (r->frames++ == 0) {
-		r->t0 = t;
-		*next_tick = t;
-		if (core_init(&d->core, &d->ccfg, t) != 0)
-			return -EINVAL;
+		r->next_tick_ns = 0;
+		if (core_init(&d->core, &d->ccfg, 0.0) != 0) {
+			log_msg(LOG_L_ERR,
+				"--replay: the [nodes] configuration cannot be supervised");
+			return EX_CONFIG;
+		}
 	}
-	replay_ticks(d, r, next_tick, t);
+	replay_ticks(d, r, t_ns);
 	struct core_out out = { 0 };
 	if (rec.frame.can_id & CAN_ERR_FLAG)
 		on_error_frame(d, &rec.frame, &out);
 	else
-		core_on_frame(&d->core, &rec.frame, rec.fd, t, &out);
-	replay_apply(d, r, &out, t);
+		core_on_frame(&d->core, &rec.frame, rec.fd, replay_s(t_ns), &out);
+	replay_apply(d, r, &out, t_ns);
 	return 0;
 }
 
-static int replay(struct daemon *d, const char *in_path, const char *out_path)
+static int replay(struct daemon *d, const char *in_path, const char *out_path, double max_gap_s)
 {
 	static struct replay r;
 	char line[512];
-	double next_tick = 0, w0 = now();
+	double w0 = now();
 	r.path = in_path;
 	r.bad_ll = (struct log_limit)LOG_LIMIT_INIT;
+	r.period_ns = (int64_t)llround(1e9 / d->cfg.control.tick_hz);
+	r.max_gap_ns = (int64_t)llround(max_gap_s * 1e9);
+	if (r.period_ns < 1)
+		r.period_ns = 1;
 	core_cfg_from(&d->cfg, &d->ccfg);
 	/* One status row per tick: the estimates at full rate for scoring. */
 	d->ccfg.status_period_s = 1.0 / d->cfg.control.tick_hz;
@@ -699,14 +781,11 @@ static int replay(struct daemon *d, const char *in_path, const char *out_path)
 	if (r.out)
 		fprintf(r.out, "t_s,mode,law,state,faults,pk1_pa,pk2_pa,p1_set_pa,p2_set_pa,"
 			       "f1_hz,f2_hz,a1_m,a2_m,regime,regime1,regime2\n");
-	while (fgets(line, sizeof(line), r.in)) {
+	int rc = 0;
+	while (rc == 0 && fgets(line, sizeof(line), r.in)) {
 		r.lines++;
 		line[strcspn(line, "\r\n")] = '\0';
-		if (replay_line(d, &r, line, &next_tick) != 0) {
-			log_msg(LOG_L_ERR,
-				"--replay: the [nodes] configuration cannot be supervised");
-			return EX_CONFIG;
-		}
+		rc = replay_line(d, &r, line);
 	}
 	if (r.in != stdin)
 		fclose(r.in);
@@ -714,10 +793,13 @@ static int replay(struct daemon *d, const char *in_path, const char *out_path)
 		log_msg(LOG_L_ERR, "--out %s: %s", out_path, strerror(errno));
 		return 1;
 	}
-	double span = r.frames ? next_tick - r.t0 : 0;
+	if (rc != 0)
+		return rc;
+	double span = r.frames ? replay_s(r.next_tick_ns) : 0;
 	log_msg(LOG_L_INFO,
-		"replay: %lu frames over %.3f s in %.3f s wall, %lu bad lines, %lu rows%s%s",
-		r.frames, span, now() - w0, r.bad, r.rows, out_path ? " to " : "",
+		"replay: %lu frames over %.3f s in %.3f s wall, %lu bad lines, %lu gaps, %lu "
+		"rows%s%s",
+		r.frames, span, now() - w0, r.bad, r.gaps, r.rows, out_path ? " to " : "",
 		out_path ? out_path : "");
 	return r.frames ? 0 : 1;
 }
@@ -733,8 +815,12 @@ static void usage(FILE *to)
 		"  -c, --config FILE     configuration (default %s if it exists,\n"
 		"                        else built-in defaults; see vibrod.conf(5))\n"
 		"  -i, --interface IFACE CAN interface, overrides [can] interface\n"
-		"  --check-config FILE   validate FILE, exit 0 or 78\n",
-		CONFIG_DEFAULT_PATH);
+		"  --check-config FILE   validate FILE, exit 0 or 78\n"
+		"  --replay LOG [--out CSV] [--max-gap S]\n"
+		"                        run the core over a candump -l log (- = stdin);\n"
+		"                        a gap over S seconds (default %.0f) restarts the\n"
+		"                        time base; out-of-order or absurd timestamps: exit 1\n",
+		CONFIG_DEFAULT_PATH, REPLAY_MAX_GAP_S_DEF);
 }
 
 int main(int argc, char **argv)
@@ -745,10 +831,13 @@ int main(int argc, char **argv)
 					      { "check-config", required_argument, NULL, 'C' },
 					      { "replay", required_argument, NULL, 'R' },
 					      { "out", required_argument, NULL, 'O' },
+					      { "max-gap", required_argument, NULL, 'G' },
 					      { "help", no_argument, NULL, 'h' },
 					      { "version", no_argument, NULL, 'V' },
 					      { NULL, 0, NULL, 0 } };
 	const char *check = NULL, *replay_in = NULL, *replay_out = NULL;
+	double max_gap_s = REPLAY_MAX_GAP_S_DEF;
+	char *end;
 	int o;
 	d.overrun_ll = d.tx_ll = d.drop_ll = (struct log_limit)LOG_LIMIT_INIT;
 	while ((o = getopt_long(argc, argv, "c:i:hV", opts, NULL)) != -1) {
@@ -767,6 +856,18 @@ int main(int argc, char **argv)
 			break;
 		case 'O':
 			replay_out = optarg;
+			break;
+		case 'G':
+			errno = 0;
+			max_gap_s = strtod(optarg, &end);
+			if (errno || end == optarg || *end || !(max_gap_s >= 0.001) ||
+			    !(max_gap_s <= 86400)) {
+				fprintf(stderr,
+					"vibrod: --max-gap %s: need seconds, 0.001..86400; try "
+					"'vibrod --help'\n",
+					optarg);
+				return 2;
+			}
 			break;
 		case 'h':
 			usage(stdout);
@@ -790,12 +891,13 @@ int main(int argc, char **argv)
 			printf("%s: ok\n", check);
 		return rc;
 	}
-	if (replay_out && !replay_in) {
-		fprintf(stderr, "vibrod: --out goes with --replay; try 'vibrod --help'\n");
+	if ((replay_out || max_gap_s != REPLAY_MAX_GAP_S_DEF) && !replay_in) {
+		fprintf(stderr,
+			"vibrod: --out and --max-gap go with --replay; try 'vibrod --help'\n");
 		return 2;
 	}
 	int rc = load_config(d.cfg_path, d.iface_override, &d.cfg);
 	if (rc == 0 && replay_in)
-		return replay(&d, replay_in, replay_out);
+		return replay(&d, replay_in, replay_out, max_gap_s);
 	return rc ? rc : start(&d);
 }

@@ -928,11 +928,14 @@ static void on_tick(struct core *c, double t, struct core_out *out)
 		run_modes(c, out);
 	if (!c->bus_up)
 		return;
-	if (t >= c->next_hb)
+	/* Due within a microsecond is due: t + period in floating point can
+	 * land a hair after the next tick of an exact (integer ns) schedule,
+	 * and one period would be skipped. */
+	if (t + 1e-6 >= c->next_hb)
 		c->due_hb = true;
-	if (t >= c->next_sp)
+	if (t + 1e-6 >= c->next_sp)
 		c->due_sp = true;
-	if (t >= c->next_status)
+	if (t + 1e-6 >= c->next_status)
 		c->due_status = true;
 }
 

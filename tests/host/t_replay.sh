@@ -33,3 +33,43 @@ grep -q 'bad.log:1: not a timestamped candump line' "$T/err3" || fail "bad line 
 grep -q ', 1 bad lines' "$T/err3" || fail "bad line not counted"
 "$B/vibrod" --out x.csv 2>/dev/null
 [ $? -eq 2 ] || fail "--out without --replay is a usage error"
+# Bounded time (issue 12, 6).  Timestamps are integer nanoseconds: at
+# 2e13 s a double cannot add 1 ms, and the tick loop never ended; such a
+# time is no kernel timestamp and is refused with file:line.
+printf '(20000000000000.000000) vcan0 710#05\n(20000000000001.000000) vcan0 710#05\n' >"$T/huge.log"
+timeout 20 "$B/vibrod" --replay "$T/huge.log" --out "$T/huge.csv" 2>"$T/err4"
+rc=$?
+[ "$rc" -eq 1 ] || fail "an absurd timestamp: exit $rc, not 1: $(cat "$T/err4")"
+grep -q 'huge.log:1: timestamp (20000000000000.000000) is no kernel time' "$T/err4" ||
+	fail "absurd timestamp not named: $(cat "$T/err4")"
+# A gap longer than --max-gap (default 5 s) restarts the time base with one
+# message, instead of ticking through it (a +3600 s jump wrote 3.6 M rows).
+head -n 1000 "$T/r.log" >"$T/gap.log"
+tail -n +1001 "$T/r.log" | awk '{ t = substr($1, 2, length($1) - 2) + 3600;
+	printf "(%.6f) %s %s\n", t, $2, $3 }' >>"$T/gap.log"
+timeout 60 "$B/vibrod" --replay "$T/gap.log" --out "$T/gap.csv" 2>"$T/err5" ||
+	fail "replay over a gap failed: $(tail -n 3 "$T/err5")"
+[ "$(grep -c 'the time base restarts here' "$T/err5")" -eq 1 ] ||
+	fail "not one gap message: $(grep -c 'time base' "$T/err5")"
+grep -q 'gap.log:1001: 3600.0[0-9]* s without frames after t=' "$T/err5" ||
+	fail "gap message without file:line: $(grep 'time base' "$T/err5")"
+grep -q ', 1 gaps, ' "$T/err5" || fail "gap not counted: $(tail -n 1 "$T/err5")"
+grows=$(($(wc -l <"$T/gap.csv") - 1))
+[ "$grows" -ge 1990 ] && [ "$grows" -le 2010 ] || fail "$grows rows over a 3600 s gap (2 s of frames)"
+# The gap limit is the caller's: 1 s of silence under --max-gap 0.5.
+{ head -n 1000 "$T/r.log"; tail -n +1001 "$T/r.log" | awk '{ t = substr($1, 2, length($1) - 2) + 1;
+	printf "(%.6f) %s %s\n", t, $2, $3 }'; } >"$T/gap1.log"
+"$B/vibrod" --replay "$T/gap1.log" 2>"$T/err6" || fail "replay of a 1 s gap failed"
+! grep -q 'time base restarts' "$T/err6" || fail "a 1 s gap restarted the default (5 s) time base"
+"$B/vibrod" --replay "$T/gap1.log" --max-gap 0.5 2>"$T/err7" || fail "--max-gap 0.5 failed"
+grep -q 'gap1.log:1001: 1.0[0-9]* s without frames .*more than --max-gap 0.500 s' "$T/err7" ||
+	fail "--max-gap 0.5 did not restart the time base: $(grep -c . "$T/err7") lines"
+# A timestamp before the previous line's is refused with file:line.
+{ head -n 1000 "$T/r.log"; sed -n 2p "$T/r.log"; } >"$T/back.log"
+"$B/vibrod" --replay "$T/back.log" 2>"$T/err8"
+[ $? -eq 1 ] || fail "a timestamp going back was not refused"
+grep -q 'back.log:1001: timestamp .* before the previous frame' "$T/err8" ||
+	fail "non-monotonic timestamp not named: $(tail -n 2 "$T/err8")"
+"$B/vibrod" --replay "$T/r.log" --max-gap x 2>/dev/null
+[ $? -eq 2 ] || fail "--max-gap x is a usage error"
+echo "t_replay: ok"
