@@ -101,6 +101,7 @@ struct vibro_config {
 		double track_tol_pa;	   /* regulator actual vs set point tolerance */
 		double track_time_s;	   /* ... exceeded this long: FAULT */
 		double adc_loss_max;	   /* fraction of ADC samples lost: FAULT above */
+		double reject_rate_hz;	   /* refusals per second answered in full and logged */
 	} limits;
 	struct model_params rig; /* [rig]: the model parameters of this rig */
 	struct {

@@ -175,6 +175,10 @@ static const struct config_key config_key_table[] = {
 	  "fraction of the ADC samples lost (frame counter gaps, over the last second) above "
 	  "which the observer is blind: FAULT outside IDLE; 1 = never",
 	  OFF(limits.adc_loss_max), 0 },
+	{ "limits", "reject_rate_hz", CONFIG_T_F64, "1/s", 10, NULL, 0.1, 1000,
+	  "refused commands per second answered with a status burst and logged; above it: "
+	  "STATUS_TRACK alone, counted in the log",
+	  OFF(limits.reject_rate_hz), 0 },
 
 	/* [modes]: defaults from the paper's conditions (Section 4.4, Table 1
 	 * row 1, Figure 15) as gauge Pa.  Checked with `vibro-plant map` on the

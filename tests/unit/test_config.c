@@ -163,6 +163,7 @@ static void test_hold_defaults_agree_with_the_core(void **state)
 	assert_true(c.hold.freq_tol_hz == cc.hold.freq_tol_hz);
 	assert_true(c.hold.amp_tol_m == cc.hold.amp_tol_m);
 	assert_true(c.limits.adc_loss_max == cc.adc_loss_max);
+	assert_true(c.limits.reject_rate_hz == cc.reject_rate_hz);
 	expect_error("[hold]\nfreq_gain_hz_pa = 0\n", CONFIG_E_CONFLICT, NAME ":2",
 		     "freq_gain_hz_pa");
 }
