@@ -336,22 +336,19 @@ struct cmd_opts {
 	unsigned long seq;
 };
 
-/* The daemon ignores a repeated or older counter, so continue from the last
- * command it saw (STATUS_TRACK.reply_seq, rejected ones included); the last
- * accepted one (STATUS_MODE.last_seq) is only a fallback, and without any
- * status the clock is. */
+/* The daemon ignores a counter at or behind its reference, which
+ * STATUS_MODE.last_seq carries (docs/protocol.md, "Sequence counter"), so
+ * continue from there.  Not from STATUS_TRACK.reply_seq: that echoes
+ * whatever frame was answered last, a malformed one included, and would
+ * let one bad frame put us behind.  Without any status, the clock. */
 static uint8_t learn_seq(const struct ctl *c, int s)
 {
 	struct proto_event ev;
 	double deadline = now_s() + fmin(c->timeout_s, 1.5);
-	int fallback = -1;
-	while (next_event(c, s, deadline, &ev) == 1) {
-		if (ev.frame == PROTO_F_STATUS_TRACK)
-			return (uint8_t)(ev.u.status_track.reply_seq + 1);
+	while (next_event(c, s, deadline, &ev) == 1)
 		if (ev.frame == PROTO_F_STATUS_MODE)
-			fallback = ev.u.status_mode.last_seq + 1;
-	}
-	return (uint8_t)(fallback >= 0 ? fallback : time(NULL));
+			return (uint8_t)(ev.u.status_mode.last_seq + 1);
+	return (uint8_t)time(NULL);
 }
 
 static int send_frame(const struct ctl *c, int s, enum proto_frame f, const void *msg)
@@ -373,7 +370,11 @@ static int send_frame(const struct ctl *c, int s, enum proto_frame f, const void
 	return 0;
 }
 
-static int wait_reply(const struct ctl *c, int s, enum proto_frame f, uint8_t seq)
+/* CTL_STALE: the daemon answered STALE_SEQ (another sender moved its
+ * counter between our learning it and sending); the caller learns again. */
+#define CTL_STALE (-1)
+
+static int wait_reply(const struct ctl *c, int s, enum proto_frame f, uint8_t seq, bool last_try)
 {
 	struct proto_event ev;
 	double deadline = now_s() + c->timeout_s;
@@ -388,6 +389,8 @@ static int wait_reply(const struct ctl *c, int s, enum proto_frame f, uint8_t se
 			printf("%s seq %u: ACCEPTED\n", proto_frames[f].name, seq);
 			return 0;
 		}
+		if (t->reply_result == PROTO_REPLY_STALE_SEQ && !last_try)
+			return CTL_STALE;
 		return ctl_fail("vibrod rejected %s seq %u: %s (rejected so far: %u)",
 				proto_frames[f].name, seq, res ? res : "unknown reason",
 				t->reject_count);
@@ -412,7 +415,10 @@ static int run_commands(const struct ctl *c, const struct cmd_opts *o, bool send
 	if (rc)
 		return rc;
 	uint8_t seq = o->seq_set ? (uint8_t)o->seq : learn_seq(c, s);
-	if (send_mode) {
+	/* --seq is the caller's: no second guess.  Otherwise a STALE_SEQ means
+	 * the counter moved under us: learn it again, up to three sends. */
+	int tries = o->seq_set ? 1 : 3;
+	for (int k = 1; send_mode; k++) {
 		struct proto_mode_cmd m = { .seq = seq,
 					    .cmd = o->mode == -2 ? PROTO_CMD_PROGRAM
 						   : o->mode < 0 ? PROTO_CMD_RESET
@@ -425,8 +431,12 @@ static int run_commands(const struct ctl *c, const struct cmd_opts *o, bool send
 					    .p2_pa = o->p2 };
 		rc = send_frame(c, s, PROTO_F_MODE_CMD, &m);
 		if (!rc && !o->no_wait)
-			rc = wait_reply(c, s, PROTO_F_MODE_CMD, seq);
-		seq++;
+			rc = wait_reply(c, s, PROTO_F_MODE_CMD, seq, k >= tries);
+		if (rc != CTL_STALE) {
+			seq++;
+			break;
+		}
+		seq = learn_seq(c, s);
 	}
 	if (!rc && send_target) {
 		struct proto_target_cmd t = { .seq = seq,
@@ -437,7 +447,7 @@ static int run_commands(const struct ctl *c, const struct cmd_opts *o, bool send
 					      .amp_m = o->amp_set ? o->amp : 0 };
 		rc = send_frame(c, s, PROTO_F_TARGET_CMD, &t);
 		if (!rc && !o->no_wait)
-			rc = wait_reply(c, s, PROTO_F_TARGET_CMD, seq);
+			rc = wait_reply(c, s, PROTO_F_TARGET_CMD, seq, true);
 	}
 	canbus_close(s);
 	return rc;

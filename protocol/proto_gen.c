@@ -319,9 +319,30 @@ static void md_tables(const struct sink *o)
 	emit(o, "Commands: MODE_CMD with cmd=SET_MODE selects a mode (law only for "
 		"AUTOVIBRATION; p1/p2 override the mode's supply pressures when their valid bit is "
 		"set); cmd=RESET (mode IDLE) leaves FAULT. TARGET_CMD sets or releases a frequency "
-		"or amplitude target. Each command carries a sequence counter: a repeated or older "
-		"value is ignored. The daemon answers every command with STATUS_TRACK "
+		"or amplitude target. The daemon answers every command with STATUS_TRACK "
 		"(reply_seq, reply_result, reject_count).\n\n");
+	emit(o, "### Sequence counter\n\n");
+	emit(o, "MODE_CMD and TARGET_CMD share one 8-bit counter `seq`, so that a retransmitted "
+		"or stale command is not obeyed twice. The rule, so that no frame can lock the "
+		"operator out:\n\n");
+	emit(o, "1. The daemon keeps one reference R: the `seq` of the last command that decoded "
+		"and was not stale, whether it was then accepted or refused. STATUS_MODE.last_seq "
+		"carries R.\n");
+	emit(o, "2. A command whose `seq` equals R or lies up to 128 behind it (modulo 256) is "
+		"STALE_SEQ: ignored, answered, counted. Any other `seq` is counted and becomes "
+		"R.\n");
+	emit(o, "3. A frame on a command ID that does not decode (wrong length, a value out of "
+		"range) never moves R. It is answered (BAD_FRAME or PRESSURE_LIMIT) with its byte "
+		"0 echoed in STATUS_TRACK.reply_seq, so reply_seq only matches a reply to its "
+		"command and is never a basis for the next `seq`.\n");
+	emit(o, "4. MODE_CMD SET_MODE to IDLE (law default) is never stale: resting the rig is "
+		"always safe and idempotent. An old `seq` on it is obeyed but does not move R.\n");
+	emit(o, "5. A sender sends STATUS_MODE.last_seq + 1 (vibroctl does, and on STALE_SEQ "
+		"learns it afresh and retries). RESET, which clears latched faults, must be "
+		"fresh.\n\n");
+	emit(o, "Refusals are answered with the full status burst and logged up to "
+		"`[limits] reject_rate_hz` per second; above that, STATUS_TRACK alone answers and "
+		"the log counts the refusals it did not print.\n\n");
 }
 
 static void md_config(const struct sink *o)

@@ -82,9 +82,12 @@ sleep 1
 wait $cpid
 grep -q ' 201#0701023258025802$' "$T/cmd.log" || fail "MODE_CMD bytes on the bus: $(cat "$T/cmd.log")"
 
-# 4a. without --seq, continue after the last command the daemon saw
-# (STATUS_TRACK.reply_seq 9 here), not after the last accepted one (7)
-sed 's/481#0000000001070000/481#0000000001090600/' "$T/burst.log" >"$T/burst9.log"
+# 4a. without --seq, continue after the daemon's counter reference
+# (STATUS_MODE.last_seq 9 here), not after STATUS_TRACK.reply_seq, which
+# echoes whatever was answered last (0x40 here, a BAD_FRAME): one malformed
+# frame must not put the operator's tool behind (docs/protocol.md)
+sed -e 's/181#0202310700000000/181#0202310900000000/' \
+	-e 's/481#0000000001070000/481#0000000001400101/' "$T/burst.log" >"$T/burst9.log"
 candump -n 1 -L vcan0,201:7FF >"$T/seq.log" &
 cpid=$!
 sleep 1
@@ -93,7 +96,7 @@ bpid=$!
 "$ctl" -i vcan0 --timeout 5 mode idle --no-wait || fail "mode idle --no-wait failed"
 wait $cpid
 wait $bpid
-grep -q ' 201#0A01000000000000$' "$T/seq.log" || fail "expected seq 10 after reply_seq 9: $(cat "$T/seq.log")"
+grep -q ' 201#0A01000000000000$' "$T/seq.log" || fail "expected seq 10 after last_seq 9: $(cat "$T/seq.log")"
 
 # 4b. send: any frame from signal values
 candump -n 1 -L vcan0,090:7FF >"$T/emcy.log" &
