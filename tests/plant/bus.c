@@ -63,6 +63,8 @@ static void usage(FILE *to)
 	    "  --seed N               noise generator seed (1)\n"
 	    "  --reg-tau S --reg-rate PA_S --reg-max PA   regulator dynamics\n"
 	    "  --master-timeout S     vent when the master's heartbeat stops (1.0; 0 = off)\n"
+	    "  --master-back resume|vent  when it returns: resume the last set point\n"
+	    "                         (default) or stay vented until a new one\n"
 	    "  --autostart            operational without NMT start\n"
 	    "  --fault 'SPEC'         start with a fault: 'silent adc', 'stuck reg1',\n"
 	    "                         'corrupt 0.01', 'drop 0.01', 'noise 5', 'drift c1 100'\n"
@@ -117,7 +119,8 @@ enum {
 	O_CTL,
 	O_TRACE,
 	O_TRATE,
-	O_DUR
+	O_DUR,
+	O_MBACK
 };
 
 static const struct option bus_opts[] = {
@@ -133,6 +136,7 @@ static const struct option bus_opts[] = {
 	{ "reg-rate", required_argument, NULL, O_SLEW },
 	{ "reg-max", required_argument, NULL, O_MAX },
 	{ "master-timeout", required_argument, NULL, O_MTO },
+	{ "master-back", required_argument, NULL, O_MBACK },
 	{ "autostart", no_argument, NULL, O_AUTO },
 	{ "fault", required_argument, NULL, O_FAULT },
 	{ "control", required_argument, NULL, O_CTL },
@@ -193,6 +197,15 @@ static int parse_opt(int o, struct bus *b, struct bus_args *a, struct plant_rig 
 		return parse_num("--reg-max", optarg, 1e3, 1e7, &c->reg_max_pa);
 	case O_MTO:
 		return parse_num("--master-timeout", optarg, 0, 60, &c->master_timeout_s);
+	case O_MBACK:
+		if (strcmp(optarg, "resume") && strcmp(optarg, "vent")) {
+			fprintf(stderr,
+				"vibro-plant bus: --master-back '%s': expected resume or vent\n",
+				optarg);
+			return -EINVAL;
+		}
+		c->resume_on_master = !strcmp(optarg, "resume");
+		return 0;
 	case O_AUTO:
 		c->autostart = true;
 		return 0;

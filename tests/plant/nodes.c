@@ -19,6 +19,7 @@ void plant_cfg_default(struct plant_cfg *cfg)
 	cfg->hb_period_s = 0.1;
 	cfg->actual_period_s = 0.01;
 	cfg->master_timeout_s = 1.0;
+	cfg->resume_on_master = true;
 	cfg->reg_tau_s = 0.05;
 	cfg->reg_rate_pa_s = 2.0e6;
 	cfg->reg_max_pa = 8.0e5;
@@ -116,7 +117,7 @@ static bool master_alive(const struct plant *pl)
 static double reg_target(const struct plant *pl, int r)
 {
 	const struct plant_reg *g = &pl->reg[r];
-	if (pl->nmt[r] != PROTO_HB_OPERATIONAL || !master_alive(pl))
+	if (pl->nmt[r] != PROTO_HB_OPERATIONAL || !master_alive(pl) || g->await_sp)
 		return 0.0;
 	if (!(g->control & PROTO_CW_ENABLE) || (g->control & PROTO_CW_VENT))
 		return 0.0;
@@ -130,7 +131,7 @@ static void reg_step(struct plant *pl, int r, double h)
 	struct plant_reg *g = &pl->reg[r];
 	double target = reg_target(pl, r);
 	g->vented =
-	    target == 0.0 && (!(g->control & PROTO_CW_ENABLE) || !master_alive(pl) ||
+	    target == 0.0 && (!(g->control & PROTO_CW_ENABLE) || !master_alive(pl) || g->await_sp ||
 			      (g->control & PROTO_CW_VENT) || pl->nmt[r] != PROTO_HB_OPERATIONAL);
 	if (pl->cfg.faults.stuck[r])
 		return;
@@ -194,6 +195,8 @@ static void check_master(struct plant *pl, plant_emit_fn emit, void *ctx)
 		return;
 	/* Consumer timeout: vent (reg_target does it) and say so once. */
 	pl->master_lost = true;
+	for (int r = 0; r < 2; r++)
+		pl->reg[r].await_sp = !pl->cfg.resume_on_master;
 	struct proto_emcy e = { .code = PROTO_EMCY_HEARTBEAT,
 				.reg = 0x11,
 				.detail = node_ids(pl)[PROTO_NODE_DAEMON] };
@@ -319,6 +322,7 @@ int plant_rx(struct plant *pl, const struct canfd_frame *f, bool fd)
 		if (r == 0 || r == 1) {
 			pl->reg[r].sp_pa = ev.u.setpoint.setpoint_pa;
 			pl->reg[r].control = ev.u.setpoint.control;
+			pl->reg[r].await_sp = false;
 		}
 		break;
 	}

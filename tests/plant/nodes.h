@@ -13,7 +13,9 @@
  * operational, and only then does it send PDOs.  A regulator follows its set
  * point only while operational, enabled by its control word, and while the
  * master's heartbeat is alive (consumer timeout master_timeout_s); otherwise
- * it vents to 0 gauge, as real devices do.  Pressures on the bus are gauge.
+ * it vents to 0 gauge, as real devices do.  When the master's heartbeat
+ * returns it resumes its last set point, or (resume_on_master false) stays
+ * vented until the master sends a new one.  Pressures on the bus are gauge.
  */
 #ifndef VIBRO_PLANT_NODES_H
 #define VIBRO_PLANT_NODES_H
@@ -46,12 +48,16 @@ struct plant_cfg {
 	double hb_period_s;	 /* heartbeat producer period of every node */
 	double actual_period_s;	 /* regulator actual-value PDO period */
 	double master_timeout_s; /* heartbeat consumer timeout on the master (0: off) */
-	double reg_tau_s;	 /* regulator first-order time constant */
-	double reg_rate_pa_s;	 /* regulator slew-rate limit */
-	double reg_max_pa;	 /* regulator output maximum, gauge */
-	double reg_tol_pa;	 /* in-tolerance band of the status word */
-	bool autostart;		 /* operational without waiting for NMT start */
-	uint64_t seed;		 /* noise and corruption generator */
+	/* After a master timeout, when its heartbeat returns: resume the last
+	 * set point (true; the simulated default, and CiA 408 devices may), or
+	 * stay vented until a new set point arrives. */
+	bool resume_on_master;
+	double reg_tau_s;     /* regulator first-order time constant */
+	double reg_rate_pa_s; /* regulator slew-rate limit */
+	double reg_max_pa;    /* regulator output maximum, gauge */
+	double reg_tol_pa;    /* in-tolerance band of the status word */
+	bool autostart;	      /* operational without waiting for NMT start */
+	uint64_t seed;	      /* noise and corruption generator */
 	struct plant_faults faults;
 };
 
@@ -60,6 +66,7 @@ struct plant_reg {
 	double sp_pa;  /* last set point received, gauge */
 	uint16_t control;
 	bool vented;
+	bool await_sp; /* master lost, !resume_on_master: vented until a set point */
 };
 
 struct plant {

@@ -152,6 +152,38 @@ static void test_vents_when_master_heartbeat_stops(void **state)
 	assert_int_equal(fx->sink.last[PROTO_F_REG1_EMCY].u.emcy.code, PROTO_EMCY_HEARTBEAT);
 }
 
+/* The master comes back after its timeout: by default the regulators
+ * resume their last set point (what made vibrod's restart pulse the rig,
+ * issue 12, 3); with resume_on_master false they stay vented until the
+ * master sends a set point again. */
+static void master_back(struct fixture *fx, bool resume)
+{
+	fx->cfg.resume_on_master = resume;
+	plant_init(&fx->pl, &fx->cfg);
+	start_all(fx);
+	setpoints(fx, 250e3, 250e3);
+	run_with_master(fx, 1.0);
+	assert_true(fx->pl.reg[0].out_pa > 240e3);
+	assert_int_equal(plant_advance(&fx->pl, fx->pl.t + 2.0, collect, &fx->sink), 0);
+	assert_true(fx->pl.reg[0].out_pa < 1e3); /* master lost: vented */
+	run_with_master(fx, 0.5);		 /* its heartbeat alone returns */
+}
+
+static void test_master_back_resumes_or_stays_vented(void **state)
+{
+	struct fixture *fx = *state;
+	master_back(fx, true);
+	assert_true(fx->pl.reg[0].out_pa > 240e3);
+	assert_true(fx->pl.reg[1].out_pa > 240e3);
+	master_back(fx, false);
+	assert_true(fx->pl.reg[0].out_pa < 1e3);
+	assert_true(fx->pl.reg[1].out_pa < 1e3);
+	assert_true(fx->sink.last[PROTO_F_REG1_ACTUAL].u.actual.status & PROTO_SW_VENTED);
+	setpoints(fx, 50e3, 50e3); /* a fresh set point is obeyed */
+	run_with_master(fx, 0.5);
+	assert_true(fx->pl.reg[0].out_pa > 49e3 && fx->pl.reg[0].out_pa < 51e3);
+}
+
 static void test_fault_switches(void **state)
 {
 	struct fixture *fx = *state;
@@ -256,6 +288,7 @@ int main(void)
 		cmocka_unit_test_setup(test_boot_then_preop_until_nmt_start, setup),
 		cmocka_unit_test_setup(test_regulator_needs_master_and_enable, setup),
 		cmocka_unit_test_setup(test_vents_when_master_heartbeat_stops, setup),
+		cmocka_unit_test_setup(test_master_back_resumes_or_stays_vented, setup),
 		cmocka_unit_test_setup(test_fault_switches, setup),
 		cmocka_unit_test_setup(test_autovibration_shows_in_accelerometer, setup),
 		cmocka_unit_test_setup(test_record_run_writes_replayable_log, setup),
