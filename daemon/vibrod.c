@@ -526,14 +526,17 @@ static int run(struct daemon *d)
 			log_msg(LOG_L_ERR, "epoll_wait: %s", strerror(errno));
 			return 1;
 		}
+		/* The tick first: after a stall (SIGSTOP, a starved machine) both
+		 * are ready at once, and the tick is what notices the clock jump
+		 * and says so before the frames queued meanwhile are judged. */
+		for (int i = 0; i < n; i++)
+			if (evs[i].data.u32 == EV_TICK)
+				on_tick(d);
 		for (int i = 0; i < n; i++) {
 			switch (evs[i].data.u32) {
 			case EV_CAN:
 				if (d->sock_open)
 					on_can(d, evs[i].events);
-				break;
-			case EV_TICK:
-				on_tick(d);
 				break;
 			case EV_SIGNAL:
 				on_signal(d);

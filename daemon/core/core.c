@@ -115,6 +115,7 @@ int core_init(struct core *c, const struct core_cfg *cfg, double t)
 	c->next_hb = c->next_sp = c->next_status = t;
 	c->bus_up = true;
 	c->rej_tokens = fmax(1.0, cfg->reject_rate_hz);
+	c->cause = -1;
 	c->t_rej = t;
 	return 0;
 }
@@ -293,11 +294,24 @@ static void flush(struct core *c, struct core_out *out)
 	c->due_nmt = 0;
 }
 
-static void fault_names(uint32_t bits, char *buf, size_t len)
+static int lowest_bit(uint32_t bits)
+{
+	for (int b = 0; b < 32; b++)
+		if (bits & (1u << b))
+			return b;
+	return -1;
+}
+
+/* The fault names, the cause (the fault that came first, -1: none) first:
+ * after a stall the regulators' EMCYs follow, but they are its effect. */
+static void fault_names(uint32_t bits, int cause, char *buf, size_t len)
 {
 	size_t used = 0;
 	buf[0] = '\0';
-	for (unsigned b = 0; b < 32 && used < len; b++) {
+	for (int k = -1; k < 32 && used < len; k++) {
+		unsigned b = k < 0 ? (unsigned)cause : (unsigned)k;
+		if ((k < 0 && cause < 0) || (k >= 0 && k == cause))
+			continue;
 		const char *n = (bits & (1u << b)) ? proto_fault_name(b) : NULL;
 		if (n)
 			used +=
@@ -339,8 +353,10 @@ static void enter_fault(struct core *c, uint32_t bits, struct core_out *out, con
 	sync(c);
 	if (fresh == 0 && was_fault)
 		return;
+	if (!was_fault || c->cause < 0)
+		c->cause = lowest_bit(fresh ? fresh : bits);
 	char names[160];
-	fault_names(c->faults, names, sizeof(names));
+	fault_names(c->faults, c->cause, names, sizeof(names));
 	logf_(out, CORE_ERR, "FAULT: %s (faults: %s); both regulators commanded to 0", why, names);
 	prog_log(out, &pa);
 	send_setpoints(c, out);
@@ -579,6 +595,7 @@ static void on_mode_cmd(struct core *c, const struct proto_mode_cmd *m, struct c
 			return;
 		}
 		c->faults = 0;
+		c->cause = -1;
 		logf_(out, CORE_NOTICE, "fault reset by command (seq %u): IDLE", m->seq);
 		reply(c, m->seq, PROTO_REPLY_ACCEPTED, out);
 		return;
@@ -1062,7 +1079,7 @@ const char *core_mode_name(uint8_t mode)
 void core_status_line(const struct core *c, char *buf, size_t len)
 {
 	char names[160], pk[40] = "pk1=n/a pk2=n/a";
-	fault_names(c->faults, names, sizeof(names));
+	fault_names(c->faults, c->faults ? c->cause : -1, names, sizeof(names));
 	const struct mode_measures *ms = &c->meas;
 	bool mv = c->meas_seen && ms->valid;
 	if (c->meas_seen && ms->pk_valid)

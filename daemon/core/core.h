@@ -144,6 +144,7 @@ struct core {
 	bool meas_seen;
 	double t_meas;
 	uint32_t faults; /* enum proto_fault bits, latched until reset */
+	int cause;	 /* bit index of the fault that came first, -1: none */
 	double sp_pa[2]; /* set points commanded now, gauge */
 	uint16_t control;
 	struct core_reg_view reg[2];

@@ -441,9 +441,15 @@ static void test_stall_is_the_cause_not_the_nodes(void **state)
 	assert_true(r->out.n_logs >= 1);
 	assert_non_null(strstr(r->out.log[0].text, "not scheduled for 2000 ms"));
 	assert_non_null(strstr(r->out.log[0].text, "stall"));
+	/* The regulators' "master heartbeat lost", queued during the stall,
+	 * is its effect: the stall stays named first. */
+	struct proto_emcy e = { .code = PROTO_EMCY_HEARTBEAT, .reg = 0x11, .detail = 0x01 };
+	clear_out(r);
+	feed(r, PROTO_F_REG1_EMCY, &e);
+	assert_true(r->c.faults & PROTO_FAULT_EMCY_REG1);
 	char line[256];
 	core_status_line(&r->c, line, sizeof(line));
-	assert_non_null(strstr(line, "fault=stall"));
+	assert_non_null(strstr(line, "fault=stall,emcy_reg1"));
 	/* The queued heartbeats, stamped before the gap, then fresh ones: no
 	 * node is lost. */
 	double t_now = r->t;
@@ -451,7 +457,7 @@ static void test_stall_is_the_cause_not_the_nodes(void **state)
 	all_operational(r);
 	r->t = t_now;
 	run_for(r, 1.0, true);
-	assert_int_equal(r->c.faults, PROTO_FAULT_STALL);
+	assert_int_equal(r->c.faults, PROTO_FAULT_STALL | PROTO_FAULT_EMCY_REG1);
 	/* A node that is really gone after a stall is still lost. */
 	clear_out(r);
 	tick(r, 2.0);
