@@ -778,6 +778,13 @@ static void on_frame(struct core *c, const struct canfd_frame *f, bool fd, doubl
 void core_on_frame(struct core *c, const struct canfd_frame *f, bool fd, double t,
 		   struct core_out *out)
 {
+	if (c->draining && t >= c->t_resume) {
+		/* The first frame received after the stall: what was queued
+		 * during it has been read, so the nodes' silence is theirs
+		 * again from now. */
+		c->draining = false;
+		sup_rebase(&c->sup, t);
+	}
 	c->t = t;
 	on_frame(c, f, fd, t, out);
 	flush(c, out);
@@ -785,6 +792,9 @@ void core_on_frame(struct core *c, const struct canfd_frame *f, bool fd, double 
 
 static void check_nodes(struct core *c, struct core_out *out)
 {
+	if (c->draining && c->t < c->t_drain_max)
+		return;
+	c->draining = false;
 	for (;;) {
 		struct sup_action a = sup_tick(&c->sup, c->t);
 		if (a.lost_node < 0)
@@ -905,10 +915,14 @@ static void check_stall(struct core *c, struct core_out *out)
 		return;
 	c->stalls++;
 	sup_rebase(&c->sup, c->t);
+	c->draining = true;
+	c->t_resume = c->t;
+	c->t_drain_max = c->t + 4.0 * lim;
 	char why[240];
 	snprintf(why, sizeof(why),
 		 "vibrod was not scheduled for %.0f ms (its tick clock jumped; its shortest "
-		 "heartbeat timeout is %.0f ms): node timeouts restart from now; check for "
+		 "heartbeat timeout is %.0f ms): node timeouts restart once the frames queued "
+		 "meanwhile are read; check for "
 		 "SIGSTOP, a debugger or CPU starvation ([realtime] priority)",
 		 gap * 1e3, lim * 1e3);
 	enter_fault(c, PROTO_FAULT_STALL, out, why);

@@ -173,6 +173,11 @@ struct core {
 	double t_tick;
 	bool ticked;
 	unsigned long stalls;
+	/* After a stall the frames queued meanwhile (stamped before t_resume)
+	 * are read first; node timeouts wait until a frame from after it
+	 * arrives (the backlog is drained), at most until t_drain_max. */
+	bool draining;
+	double t_resume, t_drain_max;
 };
 
 void core_cfg_default(struct core_cfg *cfg);

@@ -445,17 +445,25 @@ static void test_stall_is_the_cause_not_the_nodes(void **state)
 	 * is its effect: the stall stays named first. */
 	struct proto_emcy e = { .code = PROTO_EMCY_HEARTBEAT, .reg = 0x11, .detail = 0x01 };
 	clear_out(r);
+	r->t -= 0.5; /* received during the stall */
 	feed(r, PROTO_F_REG1_EMCY, &e);
+	r->t += 0.5;
 	assert_true(r->c.faults & PROTO_FAULT_EMCY_REG1);
 	char line[256];
 	core_status_line(&r->c, line, sizeof(line));
 	assert_non_null(strstr(line, "fault=stall,emcy_reg1"));
 	/* The queued heartbeats, stamped before the gap, then fresh ones: no
 	 * node is lost. */
-	double t_now = r->t;
-	r->t = t_now - 1.5;
-	all_operational(r);
-	r->t = t_now;
+	for (int i = 0; i < 80; i++) { /* 0.8 s of reading the backlog */
+		double t_now = r->t;
+		r->t = t_now - 1.5;
+		all_operational(r);
+		r->t = t_now;
+		clear_out(r);
+		tick(r, 0.01);
+	}
+	assert_int_equal(
+	    r->c.faults & (PROTO_FAULT_HB_REG1 | PROTO_FAULT_HB_REG2 | PROTO_FAULT_HB_ADC), 0);
 	run_for(r, 1.0, true);
 	assert_int_equal(r->c.faults, PROTO_FAULT_STALL | PROTO_FAULT_EMCY_REG1);
 	/* A node that is really gone after a stall is still lost. */

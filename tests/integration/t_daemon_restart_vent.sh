@@ -1,0 +1,42 @@
+# No pressure pulse when vibrod starts (issue 12, 3).  SIGKILL at pressure:
+# the regulators vent on the lost heartbeat; when vibrod comes back, its
+# 0/vent set points must be on the bus before its first heartbeat and any
+# NMT start, or a regulator that resumes its last set point on the
+# master's return pressurises the rig.  Both regulator behaviours.
+. tests/integration/lib.sh
+for back in resume vent; do
+	start_plant --master-back "$back"
+	start_daemon
+	wait_for "$T/vibrod.err" 'ready' 30 || fail "$back: vibrod not ready"
+	"$B/vibroctl" -i "$IF" --timeout 10 mode air_cushion --p1 250kPa --p2 250kPa \
+		>"$T/cmd.out" 2>&1 || fail "$back: mode command: $(cat "$T/cmd.out")"
+	# Until the plant's supplies (absolute, trace columns 9 and 10) near 250 kPa gauge.
+	up=0
+	for i in $(seq 1 150); do
+		tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 > 340000 && $10 > 340000) }' && { up=1; break; }
+		sleep 0.2
+	done
+	[ "$up" -eq 1 ] || fail "$back: supplies never reached 240 kPa: $(tail -n 1 "$T/trace.csv")"
+	kill -KILL $DAEMON
+	wait $DAEMON 2>/dev/null
+	# The regulators vent themselves after their 1 s master timeout.
+	down=0
+	for i in $(seq 1 100); do
+		tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 < 101000 && $10 < 101000) }' && { down=1; break; }
+		sleep 0.2
+	done
+	[ "$down" -eq 1 ] || fail "$back: regulators did not vent after SIGKILL: $(tail -n 1 "$T/trace.csv")"
+	n0=$(wc -l <"$T/trace.csv")
+	start_daemon
+	wait_for "$T/vibrod.err" 'ready' 30 || fail "$back: restarted vibrod not ready"
+	sleep 1
+	peak=$(tail -n +"$((n0 + 1))" "$T/trace.csv" |
+		awk -F, 'BEGIN { m = 0 } { if ($9 > m) m = $9; if ($10 > m) m = $10 } END { printf "%.0f", m }')
+	echo "$back: peak supply after the restart $peak Pa absolute"
+	# A few kPa at most above atmospheric (1e5 Pa in the model).
+	[ "$peak" -le 103000 ] || fail "$back: pressure pulse on restart: $peak Pa absolute"
+	kill $DAEMON $PLANT
+	wait $DAEMON $PLANT 2>/dev/null
+	mv "$T/trace.csv" "$T/trace-$back.csv"
+	mv "$T/vibrod.err" "$T/vibrod-$back.err"
+done

@@ -1,0 +1,47 @@
+# One malformed frame must not lock out the operator (issue 12, 2), and a
+# flood of refused commands is answered without flooding (issue 12, 5).
+# Reproducer: `cansend 201#6401000000000000; cansend 201#0A` (idle with seq
+# 0x64, then a 1-byte MODE_CMD) used to leave STATUS_TRACK.reply_seq at
+# 0x0A, which vibroctl continued from: STALE_SEQ on every try.
+. tests/integration/lib.sh
+ctl="$B/vibroctl"
+start_plant
+start_dump
+start_daemon
+wait_for "$T/vibrod.err" 'ready' 30 || fail "vibrod not ready"
+cansend "$IF" 201#6401000000000000
+cansend "$IF" 201#0A
+sleep 0.3
+"$ctl" -i "$IF" --timeout 5 mode idle >"$T/idle.out" 2>"$T/idle.err" ||
+	fail "mode idle after one malformed frame: $(cat "$T/idle.err")"
+grep -q 'ACCEPTED' "$T/idle.out" || fail "mode idle not accepted: $(cat "$T/idle.out")"
+"$ctl" -i "$IF" --timeout 5 reset >"$T/reset.out" 2>"$T/reset.err"
+grep -q 'NOT_IN_FAULT' "$T/reset.err" ||
+	fail "reset was not judged on its merits (expected NOT_IN_FAULT): $(cat "$T/reset.err")"
+# A flood: 400 malformed commands, each with another counter in byte 0,
+# within a second or so (canplayer, one burst).
+/usr/bin/python3 -c '
+for i in range(400):
+    print("(%d.%06d) %s 201#%02X" % (i // 1000, (i % 1000) * 1000, "'"$IF"'", i % 256))
+' >"$T/flood.log"
+n0=$(bus_lines)
+l0=$(wc -l <"$T/vibrod.err")
+canplayer -I "$T/flood.log"
+sleep 0.5
+"$ctl" -i "$IF" --timeout 5 mode idle >"$T/idle2.out" 2>"$T/idle2.err" ||
+	fail "mode idle after a flood: $(cat "$T/idle2.err")"
+grep -q 'ACCEPTED' "$T/idle2.out" || fail "mode idle not accepted after a flood"
+# Refusals beyond [limits] reject_rate_hz (10/s) are answered by
+# STATUS_TRACK alone and not logged one by one; a count follows.
+wait_for "$T/vibrod.err" 'refused commands not logged' 10 ||
+	fail "no count of the refusals not logged"
+logged=$(tail -n +"$((l0 + 1))" "$T/vibrod.err" | grep -c 'command frame rejected')
+[ "$logged" -le 40 ] || fail "$logged refusals logged one by one for a flood of 400"
+tracks=$(frames_after "$n0" ' 481#' | wc -l)
+modes=$(frames_after "$n0" ' 181#' | wc -l)
+echo "flood of 400: $logged log lines, $tracks STATUS_TRACK, $modes STATUS_MODE"
+[ "$tracks" -ge 300 ] || fail "only $tracks of 400 refusals answered (candump may lose some, not this many)"
+# The periodic status (10/s over the ~1-2 s here) plus at most a few
+# refusal bursts: not one burst per refusal.
+[ "$modes" -le 100 ] || fail "$modes status bursts for 400 refusals"
+kill -0 $DAEMON || fail "vibrod died"
