@@ -335,7 +335,8 @@ static void md_tables(const struct sink *o)
 		"range) never moves R. It is answered (BAD_FRAME or PRESSURE_LIMIT) with its byte "
 		"0 echoed in STATUS_TRACK.reply_seq, so reply_seq only matches a reply to its "
 		"command and is never a basis for the next `seq`.\n");
-	emit(o, "4. MODE_CMD SET_MODE to IDLE (law default) is never stale: resting the rig is "
+	emit(o, "4. MODE_CMD SET_MODE to IDLE (law default, no override) is never stale: resting "
+		"the rig is "
 		"always safe and idempotent. An old `seq` on it is obeyed but does not move R.\n");
 	emit(o, "5. A sender sends STATUS_MODE.last_seq + 1 (vibroctl does, and on STALE_SEQ "
 		"learns it afresh and retries). RESET, which clears latched faults, must be "

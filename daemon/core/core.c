@@ -573,7 +573,7 @@ static void start_program(struct core *c, uint8_t seq, struct core_out *out)
 static void on_mode_cmd(struct core *c, const struct proto_mode_cmd *m, struct core_out *out)
 {
 	bool to_rest = m->cmd == PROTO_CMD_SET_MODE && m->mode == PROTO_MODE_IDLE &&
-		       m->law == PROTO_LAW_DEFAULT;
+		       m->law == PROTO_LAW_DEFAULT && !m->p1_valid && !m->p2_valid;
 	if (stale(c, m->seq, to_rest, out))
 		return;
 	bool in_fault = c->mm.st == MODE_S_FAULT;
