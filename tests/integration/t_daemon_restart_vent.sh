@@ -8,25 +8,28 @@ for back in resume vent; do
 	start_plant --master-back "$back"
 	start_daemon
 	wait_for "$T/vibrod.err" 'ready' 30 || fail "$back: vibrod not ready"
+	echo "$back: $(date +%T) ready, commanding 250 kPa"
 	"$B/vibroctl" -i "$IF" --timeout 10 mode air_cushion --p1 250kPa --p2 250kPa \
 		>"$T/cmd.out" 2>&1 || fail "$back: mode command: $(cat "$T/cmd.out")"
 	# Until the plant's supplies (absolute, trace columns 9 and 10) near 250 kPa gauge.
 	up=0
-	for i in $(seq 1 150); do
+	for i in $(seq 1 60); do
 		tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 > 340000 && $10 > 340000) }' && { up=1; break; }
-		sleep 0.2
+		sleep 0.5
 	done
 	[ "$up" -eq 1 ] || fail "$back: supplies never reached 240 kPa: $(tail -n 1 "$T/trace.csv")"
+	echo "$back: $(date +%T) at pressure: SIGKILL"
 	kill -KILL $DAEMON
 	wait $DAEMON 2>/dev/null
 	# The regulators vent themselves after their 1 s master timeout.
 	down=0
-	for i in $(seq 1 100); do
+	for i in $(seq 1 60); do
 		tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 < 101000 && $10 < 101000) }' && { down=1; break; }
-		sleep 0.2
+		sleep 0.5
 	done
 	[ "$down" -eq 1 ] || fail "$back: regulators did not vent after SIGKILL: $(tail -n 1 "$T/trace.csv")"
 	n0=$(wc -l <"$T/trace.csv")
+	echo "$back: $(date +%T) vented: restarting vibrod"
 	start_daemon
 	wait_for "$T/vibrod.err" 'ready' 30 || fail "$back: restarted vibrod not ready"
 	sleep 1
