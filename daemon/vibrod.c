@@ -235,9 +235,10 @@ static void try_reopen(struct daemon *d)
 	apply(d, &out);
 }
 
-static void on_error_frame(struct daemon *d, const struct canfd_frame *f, struct core_out *out)
+/* t: the frame's time on the core's clock (the replay's is the log's). */
+static void on_error_frame(struct daemon *d, const struct canfd_frame *f, double t,
+			   struct core_out *out)
 {
-	double t = now();
 	if (f->can_id & CAN_ERR_BUSOFF) {
 		core_on_bus(&d->core, CORE_BUS_OFF, t, out);
 		/* [can] restart_ms > 0: restart (the kernel may already do it with
@@ -302,7 +303,7 @@ static void on_can(struct daemon *d, uint32_t events)
 				    d->cfg.can.interface, d->rx_drops);
 		}
 		if (rx.is_error)
-			on_error_frame(d, &rx.frame, &out);
+			on_error_frame(d, &rx.frame, t, &out);
 		else
 			core_on_frame(&d->core, &rx.frame, rx.is_fd, t, &out);
 		apply(d, &out);
@@ -751,7 +752,7 @@ static int replay_line(struct daemon *d, struct replay *r, const char *line)
 	replay_ticks(d, r, t_ns);
 	struct core_out out = { 0 };
 	if (rec.frame.can_id & CAN_ERR_FLAG)
-		on_error_frame(d, &rec.frame, &out);
+		on_error_frame(d, &rec.frame, replay_s(t_ns), &out);
 	else
 		core_on_frame(&d->core, &rec.frame, rec.fd, replay_s(t_ns), &out);
 	replay_apply(d, r, &out, t_ns);
