@@ -14,14 +14,7 @@
 #                                                  in TEST_LIBS_test_X, default: all)
 
 B        ?= build
-PREFIX   ?= /usr/local
-DESTDIR  ?=
-BINDIR    = $(PREFIX)/bin
-SBINDIR   = $(PREFIX)/sbin
-MANDIR    = $(PREFIX)/share/man
-SYSCONFDIR ?= /etc
 PKG_CONFIG ?= pkg-config
-SYSTEMD_UNITDIR ?= $(shell $(PKG_CONFIG) --variable=systemdsystemunitdir systemd 2>/dev/null || echo /lib/systemd/system)
 VERSION  := $(shell git describe --always --dirty 2>/dev/null || echo 0.1)
 
 CC       ?= cc
@@ -162,15 +155,71 @@ demo: deps
 	@sh tests/demo.sh
 
 # ---- install ------------------------------------------------------------------
-install: all
-	install -d $(DESTDIR)$(SBINDIR) $(DESTDIR)$(BINDIR) $(DESTDIR)$(SYSTEMD_UNITDIR) \
-		$(DESTDIR)$(SYSCONFDIR)/vibrod $(DESTDIR)$(MANDIR)/man5 $(DESTDIR)$(MANDIR)/man8
-	$(if $(wildcard $(B)/vibrod),install -m 0755 $(B)/vibrod $(DESTDIR)$(SBINDIR)/vibrod)
-	$(if $(wildcard $(B)/vibroctl),install -m 0755 $(B)/vibroctl $(DESTDIR)$(BINDIR)/vibroctl)
-	$(if $(wildcard systemd/vibrod.service),sed 's|@SBINDIR@|$(SBINDIR)|g' systemd/vibrod.service > $(DESTDIR)$(SYSTEMD_UNITDIR)/vibrod.service)
-	$(if $(wildcard config/vibrod.conf.example),install -m 0644 config/vibrod.conf.example $(DESTDIR)$(SYSCONFDIR)/vibrod/vibrod.conf.example)
-	$(foreach m,$(wildcard docs/*.5),install -m 0644 $(m) $(DESTDIR)$(MANDIR)/man5/;)
-	$(foreach m,$(wildcard docs/*.8),install -m 0644 $(m) $(DESTDIR)$(MANDIR)/man8/;)
+# make install [PREFIX=/usr/local] [DESTDIR=] [SYSTEMDUNITDIR=...]: one list,
+# INSTALLED (mode:source:destination), drives both install and uninstall, so
+# uninstall removes exactly what install put there.  /etc/vibrod is never
+# written: the tmpfiles.d entry creates the folder, the example config goes to
+# DOCDIR.  Man pages of the programs are generated from their --help by
+# help2man (plus docs/*.h2m), vibrod.conf(5) from the key table
+# (tests/host/t_config_docs.sh checks it).
+PREFIX   ?= /usr/local
+DESTDIR  ?=
+BINDIR   ?= $(PREFIX)/bin
+SBINDIR  ?= $(PREFIX)/sbin
+MANDIR   ?= $(PREFIX)/share/man
+DOCDIR   ?= $(PREFIX)/share/doc/vibrod
+SYSTEMDUNITDIR ?= $(shell $(PKG_CONFIG) --variable=systemdsystemunitdir systemd 2>/dev/null || echo /lib/systemd/system)
+TMPFILESDIR ?= $(shell $(PKG_CONFIG) --variable=tmpfilesdir systemd 2>/dev/null || echo /usr/lib/tmpfiles.d)
+
+INSTALLED = 755:$(B)/vibrod:$(SBINDIR)/vibrod \
+	755:$(B)/vibroctl:$(BINDIR)/vibroctl \
+	755:$(B)/vibro-plant:$(BINDIR)/vibro-plant \
+	644:$(B)/systemd/vibrod@.service:$(SYSTEMDUNITDIR)/vibrod@.service \
+	644:$(B)/systemd/vibrod.service:$(SYSTEMDUNITDIR)/vibrod.service \
+	644:systemd/vibrod.tmpfiles:$(TMPFILESDIR)/vibrod.conf \
+	644:systemd/vibrod@.service.d/realtime.conf.example:$(DOCDIR)/realtime.conf.example \
+	644:systemd/80-vibrod-can.network.example:$(DOCDIR)/80-vibrod-can.network.example \
+	644:config/vibrod.conf.example:$(DOCDIR)/vibrod.conf.example \
+	644:$(B)/man/vibrod.8:$(MANDIR)/man8/vibrod.8 \
+	644:$(B)/man/vibroctl.1:$(MANDIR)/man1/vibroctl.1 \
+	644:$(B)/man/vibro-plant.1:$(MANDIR)/man1/vibro-plant.1 \
+	644:docs/vibrod.conf.5:$(MANDIR)/man5/vibrod.conf.5
+inst_field = $(word $(2),$(subst :, ,$(1)))
+
+.PHONY: uninstall units man
+
+# The template with the sbin path; vibrod.service (one bus, interface from
+# the config) is the same unit without the instance: no device binding, no
+# -i, folders without the /%i.  Fails if an instance specifier is left.
+units: $(B)/systemd/vibrod@.service $(B)/systemd/vibrod.service
+$(B)/systemd/vibrod@.service: systemd/vibrod@.service Makefile
+	@mkdir -p $(@D)
+	sed 's|@SBINDIR@|$(SBINDIR)|g' $< >$@
+$(B)/systemd/vibrod.service: $(B)/systemd/vibrod@.service Makefile
+	sed -e '1i # vibrod.service: vibrod on the bus of /etc/vibrod/vibrod.conf ([can] interface);\n# generated from vibrod@.service by make install, see that file.' -e '1,/^\[Unit\]/{/^#/d;}' \
+		-e '/%i/{/^#/d;}' -e '/sys-subsystem-net-devices-%i/d' -e 's/ on %i$$//' \
+		-e 's|^ExecStart=.*|ExecStart=$(SBINDIR)/vibrod|' \
+		-e 's#^\(Runtime\|State\|Logs\)Directory=vibrod/%i$$#\1Directory=vibrod#' $< >$@.tmp
+	@if grep -n '%i' $@.tmp; then echo "$@: an instance specifier is left (see the sed above)"; rm -f $@.tmp; exit 1; fi
+	mv $@.tmp $@
+
+HELP2MAN = help2man --no-info --version-string=$(VERSION)
+man: $(B)/man/vibrod.8 $(B)/man/vibroctl.1 $(B)/man/vibro-plant.1
+$(B)/man/vibrod.8: $(B)/vibrod docs/vibrod.8.h2m
+$(B)/man/vibroctl.1: $(B)/vibroctl docs/vibroctl.1.h2m
+$(B)/man/vibro-plant.1: $(B)/vibro-plant docs/vibro-plant.1.h2m
+$(B)/man/%:
+	@command -v help2man >/dev/null || { echo "man: help2man is missing (apt-get install help2man, or sh tests/deps.sh)"; exit 1; }
+	@mkdir -p $(@D)
+	$(HELP2MAN) --section=$(subst .,,$(suffix $@)) --include=$(filter %.h2m,$^) -o $@ $(filter-out %.h2m,$^)
+
+install: all units man
+	$(foreach f,$(INSTALLED),install -D -m $(call inst_field,$(f),1) $(call inst_field,$(f),2) $(DESTDIR)$(call inst_field,$(f),3) && \
+	) true
+
+uninstall:
+	rm -f $(foreach f,$(INSTALLED),$(DESTDIR)$(call inst_field,$(f),3))
+	-rmdir $(DESTDIR)$(DOCDIR) 2>/dev/null
 
 clean:
 	rm -rf $(B)
