@@ -456,16 +456,29 @@ static void setup_realtime(const struct vibro_config *c)
 	if (c->realtime.mlock && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
 		log_msg(LOG_L_WARNING,
 			"[realtime] mlock: mlockall failed (%s); running without locked memory "
-			"(needs CAP_IPC_LOCK or LimitMEMLOCK=infinity)",
+			"(needs CAP_IPC_LOCK or LimitMEMLOCK=infinity: the realtime.conf drop-in)",
 			strerror(errno));
 	if (c->realtime.priority > 0) {
 		struct sched_param sp = { .sched_priority = c->realtime.priority };
 		if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
 			log_msg(LOG_L_WARNING,
 				"[realtime] priority %d: SCHED_FIFO refused (%s); running with "
-				"normal scheduling (needs CAP_SYS_NICE or LimitRTPRIO)",
+				"normal scheduling (needs CAP_SYS_NICE or LimitRTPRIO: the "
+				"realtime.conf drop-in)",
 				(int)c->realtime.priority, strerror(errno));
 	}
+}
+
+/* Nothing vibrod does on a plain CAN_RAW socket needs root; say so once, with
+ * the way out, rather than refuse (the tests and a bench may run it so). */
+static void warn_if_root(void)
+{
+	if (geteuid() != 0)
+		return;
+	log_msg(LOG_L_WARNING,
+		"running as root, which vibrod does not need: run it as an unprivileged "
+		"user, e.g. 'systemctl start vibrod@IFACE' (DynamicUser=, no capabilities; "
+		"see vibrod(8))");
 }
 
 static void configure_iface(const struct vibro_config *c)
@@ -476,7 +489,8 @@ static void configure_iface(const struct vibro_config *c)
 	if (rc != 0)
 		log_msg(LOG_L_WARNING,
 			"[can] bitrate %u / restart_ms %u on %s not set: %s; using the interface "
-			"as it is (set them with ip link or systemd-networkd, see README.md)",
+			"as it is (set them outside vibrod with ip link or systemd-networkd and "
+			"leave them 0, see vibrod(8))",
 			c->can.bitrate, c->can.restart_ms, c->can.interface, strerror(-rc));
 }
 
@@ -552,6 +566,7 @@ static int start(struct daemon *d)
 			"(vibrod --check-config names the key)");
 		return EX_CONFIG;
 	}
+	warn_if_root();
 	setup_realtime(&d->cfg);
 	configure_iface(&d->cfg);
 	int rc = setup_loop(d);
