@@ -186,7 +186,11 @@ INSTALLED = 755:$(B)/vibrod:$(SBINDIR)/vibrod \
 	644:docs/vibrod.conf.5:$(MANDIR)/man5/vibrod.conf.5
 inst_field = $(word $(2),$(subst :, ,$(1)))
 
-.PHONY: uninstall units man
+.PHONY: uninstall units man test-systemd
+
+# The tests under real systemd alone (one VM boot; make check runs them too).
+test-systemd: all
+	@B=$(B) ONLY=systemd sh tests/run-tests.sh
 
 # The template with the sbin path; vibrod.service (one bus, interface from
 # the config) is the same unit without the instance: no device binding, no

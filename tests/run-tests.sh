@@ -5,11 +5,13 @@
 #   host         every tests/host/t_*.sh (one case each; exit 0 = pass)
 #   integration  every tests/integration/t_*.sh, all inside ONE vcan session
 #                of tests/vm/run (natively or one VM boot), one case each
+#   systemd      every tests/systemd/t_*.sh, inside ONE boot of
+#                tests/vm/run --systemd (systemd as PID 1), one case each
 # and ends with the summary line "N passed, N failed" alone on its line.
 # It exits non-zero when anything failed or could not run: a binary that
 # crashes, or an integration run that never reported, counts as a failure.
 #
-# Environment: B (build dir, default build), ONLY (unit|host|integration|all).
+# Environment: B (build dir, default build), ONLY (unit|host|integration|systemd|all).
 set -u
 B=${B:-build}
 ONLY=${ONLY:-all}
@@ -84,6 +86,25 @@ if want integration && ls tests/integration/t_*.sh >/dev/null 2>&1; then
 		fi
 	else
 		echo "integration: no results came back (tests/vm/run exit $rc)"
+		fail=$((fail + 1))
+	fi
+fi
+
+if want systemd && ls tests/systemd/t_*.sh >/dev/null 2>&1; then
+	echo "systemd: starting the tests under real systemd (tests/vm/run --systemd; a boot takes ~30 s)"
+	tap=$res/systemd.tap
+	tests/vm/run --systemd -- sh tests/systemd/run-all "$B" "$tap"
+	rc=$?
+	if [ -s "$tap" ]; then
+		count "$tap"
+		planned=$(sed -n 's/^1\.\.\([0-9]*\)$/\1/p' "$tap")
+		seen=$(grep -cE '^(ok|not ok) ' "$tap")
+		if [ -z "$planned" ] || [ "$seen" -lt "$planned" ]; then
+			echo "systemd: the run stopped early (${seen} of ${planned:-?} tests reported)"
+			fail=$((fail + 1))
+		fi
+	else
+		echo "systemd: no results came back (tests/vm/run exit $rc)"
 		fail=$((fail + 1))
 	fi
 fi

@@ -1,0 +1,94 @@
+# tests/systemd/lib.sh — helpers of the tests under real systemd (PID 1 in
+# the VM, tests/vm/run --systemd).  run-all installed vibrod into the VM's
+# RAM overlay (make install PREFIX=/usr), so these tests run the shipped,
+# hardened vibrod@.service, not a copy.  On top of tests/integration/lib.sh
+# (plant, candump, wait_for, fail).
+# They stop every vibrod unit and delete /etc/vibrod/*.conf: never on a
+# real host, only in the VM of tests/vm/run --systemd.
+if [ ! -e /vmrun/cmd.sh ] || [ "$(cat /proc/1/comm)" != systemd ]; then
+	echo "tests/systemd: refusing to run outside the VM of tests/vm/run --systemd"
+	exit 1
+fi
+. tests/integration/lib.sh
+UNIT=vibrod@$IF.service
+# The journal from here on only: earlier tests ran the same units.
+SD_CURSOR=$(journalctl -q -n 1 --show-cursor 2>/dev/null | sed -n 's/^-- cursor: //p')
+
+journal() { # UNIT: its journal since this test began, messages only
+	if [ -n "$SD_CURSOR" ]; then
+		journalctl -q -o cat --no-pager -u "$1" --after-cursor "$SD_CURSOR"
+	else
+		journalctl -q -o cat --no-pager -u "$1"
+	fi
+}
+
+# The tests that do not judge timing run a lighter rig (1 kHz ADC, nodes
+# given 3 s, no master supervision in the plant), so that a VM starved by a
+# busy host does not turn a stall into a FAULT they are not about.
+CALM_PLANT="--adc-rate 1000 --master-timeout 0"
+calm_conf() {
+	printf '[nodes]\nreg1_timeout_ms = 3000\nreg2_timeout_ms = 3000\nadc_timeout_ms = 3000\n'
+	printf '[control]\nadc_rate_hz = 1000\n'
+}
+
+prop() { # UNIT PROPERTY
+	systemctl show -p "$2" --value "$1"
+}
+
+# wait_journal UNIT PATTERN SECONDS: until the unit's journal matches.
+wait_journal() {
+	_end=$(($(date +%s) + $3))
+	while [ "$(date +%s)" -le "$_end" ]; do
+		journal "$1" | grep -Eq "$2" && return 0
+		sleep 0.3
+	done
+	return 1
+}
+
+# wait_prop UNIT PROPERTY VALUE SECONDS
+wait_prop() {
+	_end=$(($(date +%s) + $4))
+	while [ "$(date +%s)" -le "$_end" ]; do
+		[ "$(prop "$1" "$2")" = "$3" ] && return 0
+		sleep 0.3
+	done
+	return 1
+}
+
+# sd_start UNIT: systemctl start, which returns once vibrod said READY=1
+# (every node operational), so the plant must be on the bus first.
+sd_start() {
+	timeout 90 systemctl start "$1" ||
+		fail "systemctl start $1 failed: $(systemctl status "$1" --no-pager 2>&1 | tail -n 15)"
+}
+
+# pressurise: AIR_CUSHION (10/10 kPa) until the plant's true supplies are up
+# (trace columns 9, 10: absolute Pa), so that a vent is visible.
+pressurise() {
+	"$B/vibroctl" -i "$IF" --timeout 10 mode air_cushion >"$T/ctl.log" 2>&1 ||
+		fail "mode air_cushion refused: $(cat "$T/ctl.log")"
+	_end=$(($(date +%s) + 30))
+	while [ "$(date +%s)" -le "$_end" ]; do
+		tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 > 105000 && $10 > 105000) }' && return 0
+		sleep 0.3
+	done
+	fail "the plant's supplies never rose: $(tail -n 1 "$T/trace.csv")"
+}
+
+# Every test leaves no unit running or failed and no config behind; a
+# failing one shows the units' journal.
+sd_cleanup() {
+	_rc=$?
+	if [ "$_rc" -ne 0 ]; then
+		echo "--- journal of vibrod@*, vibrod since the test began (tail)"
+		journalctl -q -o short-monotonic --no-pager -u 'vibrod@*' -u vibrod \
+			${SD_CURSOR:+--after-cursor "$SD_CURSOR"} | grep -v 'overrun\|kernel dropped' | tail -n 40
+	fi
+	systemctl stop 'vibrod@*.service' vibrod.service 2>/dev/null
+	systemctl reset-failed 'vibrod@*.service' vibrod.service 2>/dev/null
+	rm -f /etc/vibrod/*.conf
+	kill $PIDS 2>/dev/null
+	for _p in $PIDS; do wait $_p 2>/dev/null; done
+	exit "$_rc"
+}
+trap sd_cleanup EXIT
