@@ -221,9 +221,13 @@ install: all units man
 	$(foreach f,$(INSTALLED),install -D -m $(call inst_field,$(f),1) $(call inst_field,$(f),2) $(DESTDIR)$(call inst_field,$(f),3) && \
 	) true
 
+# Into a staged tree (DESTDIR), the folders install -D made go too, up to
+# DESTDIR and no further; on the real system only vibrod's own DOCDIR.
 uninstall:
 	rm -f $(foreach f,$(INSTALLED),$(DESTDIR)$(call inst_field,$(f),3))
-	-rmdir $(DESTDIR)$(DOCDIR) 2>/dev/null
+	$(if $(DESTDIR),cd $(DESTDIR) && for d in $(sort $(foreach f,$(INSTALLED),$(patsubst /%,%,$(dir $(call inst_field,$(f),3))))); do \
+		rmdir -p --ignore-fail-on-non-empty $$d 2>/dev/null; done; true)
+	rmdir $(DESTDIR)$(DOCDIR) 2>/dev/null || true
 
 clean:
 	rm -rf $(B)

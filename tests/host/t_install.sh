@@ -1,8 +1,8 @@
 #!/bin/sh
 # t_install.sh — `make install` into a staged tree puts every program, both
 # units, the tmpfiles.d entry, the examples and the four man pages where
-# they belong, writes nothing under /etc, and `make uninstall` leaves no
-# file behind.  The man pages are valid roff, and each program's page lists
+# they belong, writes nothing under /etc, and `make uninstall` leaves the
+# staged tree empty.  The man pages are valid roff, and each program's page lists
 # every option its --help does (they are generated from it by help2man).
 set -u
 B=${B:-build}
@@ -48,12 +48,11 @@ for p in vibrod vibroctl vibro-plant; do
 done
 
 mk uninstall
-left=$(find "$stage" ! -type d)
+left=$(find "$stage" -mindepth 1)
 if [ -n "$left" ]; then
-	echo "$name: make uninstall left these behind:"
+	echo "$name: the staged tree is not empty after make uninstall:"
 	echo "$left"
 	rc=1
 fi
-[ -e "$stage/usr/share/doc/vibrod" ] && { echo "$name: /usr/share/doc/vibrod left behind"; rc=1; }
 [ "$rc" -eq 0 ] && echo "$name: install, man pages and uninstall: ok"
 exit "$rc"
