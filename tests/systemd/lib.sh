@@ -22,12 +22,15 @@ journal() { # UNIT: its journal since this test began, messages only
 	fi
 }
 
-# The tests that do not judge timing run a lighter rig (1 kHz ADC, nodes
-# given 3 s, no master supervision in the plant), so that a VM starved by a
-# busy host does not turn a stall into a FAULT they are not about.
-CALM_PLANT="--adc-rate 1000 --master-timeout 0"
+# The tests run a lighter rig (1 kHz ADC, nodes given 3 s, lost ADC frames
+# not judged), so that a VM starved by a busy host does not turn a stall into
+# a FAULT they are not about; those that do not need the plant's own
+# heartbeat supervision also switch it off (CALM_PLANT).
+CALM_ADC="--adc-rate 1000"
+CALM_PLANT="$CALM_ADC --master-timeout 0"
 calm_conf() {
 	printf '[nodes]\nreg1_timeout_ms = 3000\nreg2_timeout_ms = 3000\nadc_timeout_ms = 3000\n'
+	printf '[limits]\nadc_loss_max = 1\n'
 	printf '[control]\nadc_rate_hz = 1000\n'
 }
 
@@ -69,7 +72,9 @@ pressurise() {
 		fail "mode air_cushion refused: $(cat "$T/ctl.log")"
 	_end=$(($(date +%s) + 30))
 	while [ "$(date +%s)" -le "$_end" ]; do
-		tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 > 105000 && $10 > 105000) }' && return 0
+		# Complete rows only: the trace is written in blocks.
+		tail -n 50 "$T/trace.csv" | awk -F, 'NF >= 12 && $9 > 105000 && $10 > 105000 { ok = 1 }
+			END { exit !ok }' && return 0
 		sleep 0.3
 	done
 	fail "the plant's supplies never rose: $(tail -n 1 "$T/trace.csv")"

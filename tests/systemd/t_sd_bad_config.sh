@@ -11,8 +11,8 @@ cat "$T/status.log"
 [ "$(prop "$UNIT" ActiveState)" = failed ] || fail "$UNIT is $(prop "$UNIT" ActiveState), not failed"
 [ "$(prop "$UNIT" ExecMainStatus)" = 78 ] || fail "exit status $(prop "$UNIT" ExecMainStatus), want 78"
 [ "$(prop "$UNIT" NRestarts)" = 0 ] || fail "$(prop "$UNIT" NRestarts) restarts, want none"
+# Each start of vibrod reports the broken line once: count them.
 journal "$UNIT" >"$T/journal.log"
-n=$(grep -c "^Starting " "$T/journal.log")
-[ "$n" -eq 1 ] || fail "$n starts in the journal, want 1: $(cat "$T/journal.log")"
-journal "$UNIT" | grep -q "$IF.conf:3: unknown section \[bogus\]" || fail "the journal does not name file:line"
+n=$(grep -c "$IF.conf:3: unknown section \[bogus\]" "$T/journal.log")
+[ "$n" -eq 1 ] || fail "vibrod started $n times (file:line reports in the journal), want 1: $(cat "$T/journal.log")"
 echo "ok: failed with 78, started once"

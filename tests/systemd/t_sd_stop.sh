@@ -2,7 +2,10 @@
 # points on the bus to both regulators are 0 with the vent bit, and the
 # plant's true supplies are at atmosphere.
 . tests/systemd/lib.sh
-start_plant
+mkdir -p /etc/vibrod
+calm_conf >/etc/vibrod/$IF.conf
+# shellcheck disable=SC2086
+start_plant $CALM_ADC
 start_dump
 sd_start "$UNIT"
 pressurise
@@ -17,7 +20,7 @@ for id in 210 211; do
 	echo "last set point to $id before inactive: $last"
 	[ "$last" = "$id#02000000" ] || fail "last set point to $id before the unit was inactive: '$last', want 0/vent"
 done
-awk -F, -v b="$t1" 'NR > 1 && $2 <= b { p1 = $9; p2 = $10 } END { print "plant supplies before inactive:", p1, p2;
+awk -F, -v b="$t1" 'NR > 1 && NF >= 12 && $2 <= b { p1 = $9; p2 = $10 } END { print "plant supplies before inactive:", p1, p2;
 	exit !(p1 < 100500 && p2 < 100500) }' "$T/trace.csv" || fail "the plant's supplies were not vented before the unit was inactive"
 journal "$UNIT" | grep -q 'safe stop: both regulators vented' || fail "no vent confirmation in the journal"
 echo "ok: vented before inactive"

@@ -3,7 +3,10 @@
 # atmosphere in the plant's true trace), then systemd's watchdog
 # (WatchdogSec=2) kills vibrod and restarts it, and the new one is READY.
 . tests/systemd/lib.sh
-start_plant
+mkdir -p /etc/vibrod
+calm_conf >/etc/vibrod/$IF.conf
+# shellcheck disable=SC2086
+start_plant $CALM_ADC
 start_dump
 sd_start "$UNIT"
 pressurise
@@ -26,6 +29,6 @@ for id in 090 091; do
 		fail "no heartbeat-lost EMCY from $id between SIGSTOP and the restart"
 done
 sleep 0.5 # the trace is written in blocks
-awk -F, -v a="$t0" -v b="$t1" 'NR > 1 && $2 >= a && $2 <= b && $9 < 100500 && $10 < 100500 { n++ }
+awk -F, -v a="$t0" -v b="$t1" 'NR > 1 && NF >= 12 && $2 >= a && $2 <= b && $9 < 100500 && $10 < 100500 { n++ }
 	END { exit !n }' "$T/trace.csv" || fail "the plant's supplies were never vented between SIGSTOP and the restart"
 echo "ok: vented on the heartbeat timeout, restarted by the watchdog"
