@@ -498,7 +498,10 @@ static void set_rig(struct cfg_parse *p, const char *name, const char *value)
 	config_num_str(d->min, lo, sizeof(lo));
 	config_num_str(d->max, hi, sizeof(hi));
 	config_num_str(d->def, def, sizeof(def));
-	if (!parse_double(value, &v)) {
+	/* The model variant may be given by name (variant = lap). */
+	if (strcmp(name, "variant") == 0 && model_variant_find(value) >= 0)
+		v = model_variant_find(value);
+	else if (!parse_double(value, &v)) {
 		perr(p, CONFIG_E_VALUE,
 		     "[rig] %s = %s: not a number; write a decimal number in %s, e.g. %s", name,
 		     value, d->unit, def);

@@ -3,6 +3,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <string.h>
 
 void model_rest_state(double x[MODEL_NX])
 {
@@ -85,13 +86,91 @@ static double seat_force(const struct model_params *p, double x, double v)
 	return f > 0.0 ? f : 0.0;
 }
 
-static double exhaust_area(const struct model_chamber *c, double x)
+/* What a variant decides for one chamber at lift x: volume, the area whose
+ * motion changes it, and the supply and exhaust areas (before mu, mue). */
+struct chamber_geom {
+	double vol, sa, ain, aout;
+};
+
+static double gap_area(const struct model_chamber *c, double gap)
 {
-	if (x <= 0.0)
+	if (gap <= 0.0)
 		return 0.0;
-	double gap = 2.0 * M_PI * c->rs * x;
+	double a = 2.0 * M_PI * c->rs * gap;
 	double port = M_PI * c->rx * c->rx;
-	return gap < port ? gap : port;
+	return a < port ? a : port;
+}
+
+/* MODEL_V_SEAT: the element is its own valve; the gap area saturates at the
+ * exhaust port, the chamber is lk long on the seat. */
+static void geom_seat(const struct model_chamber *c, double x, struct chamber_geom *g)
+{
+	g->sa = M_PI * c->ra * c->ra;
+	g->vol = M_PI * c->rk * c->rk * c->lk + g->sa * x + c->vd;
+	g->ain = M_PI * c->r * c->r;
+	g->aout = gap_area(c, x);
+}
+
+/* MODEL_V_LAP: the element must travel past an overlap before it vents (one
+ * reading of Eq. (9)'s x - lt: a lift that changes the volume but not yet
+ * the exhaust). */
+static void geom_lap(const struct model_params *p, const struct model_chamber *c, double x,
+		     struct chamber_geom *g)
+{
+	geom_seat(c, x, g);
+	g->aout = gap_area(c, x - p->lap);
+}
+
+/* MODEL_V_COVER: the supply port sits in the wall the element slides along;
+ * lifting by lcov covers it completely, so the inflow falls as the element
+ * rises (a second valve in phase with the exhaust). */
+static void geom_cover(const struct model_params *p, const struct model_chamber *c, double x,
+		       struct chamber_geom *g)
+{
+	geom_seat(c, x, g);
+	double open = 1.0 - (x > 0.0 ? x : 0.0) / p->lcov;
+	g->ain *= open > 0.0 ? open : 0.0;
+}
+
+/* MODEL_V_EQ9: Eq. (9) as printed, V = Sk lk + Sa (x - lt), with Sa the
+ * annulus pi (ra^2 - rk^2) of a stepped element (ra > rk in the row-1 text). */
+static void geom_eq9(const struct model_chamber *c, double x, struct chamber_geom *g)
+{
+	geom_seat(c, x, g);
+	g->sa = M_PI * (c->ra * c->ra - c->rk * c->rk);
+	g->vol = M_PI * c->rk * c->rk * c->lk + g->sa * (x - c->lt) + c->vd;
+}
+
+/* MODEL_V_SERIES: the seat gap and the exhaust port are two orifices in
+ * series; quasi-steady, 1/A^2 = 1/Agap^2 + 1/Aport^2 (no sharp saturation). */
+static void geom_series(const struct model_chamber *c, double x, struct chamber_geom *g)
+{
+	geom_seat(c, x, g);
+	double ag = x > 0.0 ? 2.0 * M_PI * c->rs * x : 0.0;
+	double ap = M_PI * c->rx * c->rx;
+	g->aout = ag > 0.0 ? ag * ap / sqrt(ag * ag + ap * ap) : 0.0;
+}
+
+static void chamber_geom(const struct model_params *p, const struct model_chamber *c, double x,
+			 struct chamber_geom *g)
+{
+	switch (model_variant_of(p)) {
+	case MODEL_V_LAP:
+		geom_lap(p, c, x, g);
+		break;
+	case MODEL_V_COVER:
+		geom_cover(p, c, x, g);
+		break;
+	case MODEL_V_EQ9:
+		geom_eq9(c, x, g);
+		break;
+	case MODEL_V_SERIES:
+		geom_series(c, x, g);
+		break;
+	default:
+		geom_seat(c, x, g);
+		break;
+	}
 }
 
 /* dpk/dt of Eq. (9) for one chamber. */
@@ -99,8 +178,9 @@ static int chamber_dp(const struct model_params *p, const struct model_orifice_k
 		      const struct model_chamber *c, double x, double v, double pk, double ps,
 		      double *dp)
 {
-	double vol = M_PI * (c->rk * c->rk * c->lk + c->ra * c->ra * x) + c->vd;
-	if (!(pk > 0.0) || !(ps > 0.0) || !(vol > 0.0))
+	struct chamber_geom g;
+	chamber_geom(p, c, x, &g);
+	if (!(pk > 0.0) || !(ps > 0.0) || !(g.vol > 0.0) || !(g.sa > 0.0))
 		return -EINVAL;
 	/* Logs once per chamber: the polytropic density and both orifice laws
 	 * need powers of the same pressure ratios. */
@@ -108,10 +188,9 @@ static int chamber_dp(const struct model_params *p, const struct model_orifice_k
 	double rs = ps / (p->rgas * p->ts);
 	double rk = rs * exp((lpk - lps) / p->beta);
 	double ra = MODEL_PA / (p->rgas * p->ts);
-	double win = orifice_flow_k(k, p->mu * M_PI * c->r * c->r, ps, rs, lps, pk, rk, lpk);
-	double wout =
-	    orifice_flow_k(k, p->mue * exhaust_area(c, x), pk, rk, lpk, MODEL_PA, ra, lpa);
-	*dp = ((win - wout) / rk - M_PI * c->ra * c->ra * v) * p->beta * pk / vol;
+	double win = orifice_flow_k(k, p->mu * g.ain, ps, rs, lps, pk, rk, lpk);
+	double wout = orifice_flow_k(k, p->mue * g.aout, pk, rk, lpk, MODEL_PA, ra, lpa);
+	*dp = ((win - wout) / rk - g.sa * v) * p->beta * pk / g.vol;
 	return 0;
 }
 
@@ -151,4 +230,28 @@ double model_mech_energy(const struct model_params *p, const double x[MODEL_NX])
 			e += 0.5 * p->kc * xj * xj;
 	}
 	return e;
+}
+
+static const char *const model_variant_names[MODEL_NVARIANT] = { "seat", "lap", "cover", "eq9",
+								 "series" };
+
+enum model_variant model_variant_of(const struct model_params *p)
+{
+	int v = (int)p->variant;
+	return v >= 0 && v < MODEL_NVARIANT && v == p->variant ? (enum model_variant)v
+							       : MODEL_V_SEAT;
+}
+
+const char *model_variant_name(int v)
+{
+	return v >= 0 && v < MODEL_NVARIANT ? model_variant_names[v] : NULL;
+}
+
+int model_variant_find(const char *name)
+{
+	for (int v = 0; v < MODEL_NVARIANT; v++)
+		if (strcmp(name, model_variant_names[v]) == 0 ||
+		    (name[0] == (char)('0' + v) && name[1] == '\0'))
+			return v;
+	return -ENOENT;
 }

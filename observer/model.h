@@ -39,19 +39,34 @@ struct model_chamber {
 	double vd; /* dead volume (supply channel, port) added to the chamber [m^3] */
 };
 
+/* Model variants: candidate readings of what Eq. (5)-(9) leave open (the
+ * exhaust law Psi_2, the supply law Psi_1 and the volume), one code path
+ * each in model.c, all on the one parameter table (docs/model.md 7.5). */
+enum model_variant {
+	MODEL_V_SEAT = 0,   /* today's: gap 2 pi rs x, saturating at pi rx^2; V = Sk lk + Sa x */
+	MODEL_V_LAP = 1,    /* the exhaust opens only after an overlap: gap 2 pi rs (x - lap) */
+	MODEL_V_COVER = 2,  /* the lifting element covers the supply port over lcov */
+	MODEL_V_EQ9 = 3,    /* Eq. (9) literally: V = Sk lk + Sa (x - lt), Sa the annulus */
+	MODEL_V_SERIES = 4, /* seat gap in series with the exhaust port (quasi-steady) */
+	MODEL_NVARIANT = 5,
+};
+
 struct model_params {
 	struct model_chamber ch[2];
-	double c3;   /* synchronising link spring rate [N/m] (0 = independent) */
-	double k3;   /* synchronising link damping [N s/m] */
-	double mu;   /* discharge coefficient of the supply throttles [-] */
-	double mue;  /* discharge coefficient of the exhaust gaps [-] */
-	double beta; /* polytropic exponent of the chamber gas, Eq. (9) [-] */
-	double kap;  /* isentropic exponent of air in the orifice law [-] */
-	double rgas; /* specific gas constant of air [J/(kg K)] */
-	double ts;   /* supply temperature [K] */
-	double kc;   /* seat contact stiffness [N/m] */
-	double cc;   /* seat contact damping [N s/m] */
-	double sigl; /* pressure ratio above which the orifice law is linear [-] */
+	double variant; /* enum model_variant, a number so that the one table holds it */
+	double lap;	/* exhaust overlap of MODEL_V_LAP, both chambers [m] */
+	double lcov;	/* lift that covers the supply port, MODEL_V_COVER [m] */
+	double c3;	/* synchronising link spring rate [N/m] (0 = independent) */
+	double k3;	/* synchronising link damping [N s/m] */
+	double mu;	/* discharge coefficient of the supply throttles [-] */
+	double mue;	/* discharge coefficient of the exhaust gaps [-] */
+	double beta;	/* polytropic exponent of the chamber gas, Eq. (9) [-] */
+	double kap;	/* isentropic exponent of air in the orifice law [-] */
+	double rgas;	/* specific gas constant of air [J/(kg K)] */
+	double ts;	/* supply temperature [K] */
+	double kc;	/* seat contact stiffness [N/m] */
+	double cc;	/* seat contact damping [N s/m] */
+	double sigl;	/* pressure ratio above which the orifice law is linear [-] */
 	/* Derived constants of the orifice law, filled by model_params_default()
 	 * and model_param_set(); the model recomputes them itself when kap or
 	 * sigl were written directly, so they can never be stale. */
@@ -66,6 +81,13 @@ struct model_params {
 
 /* Refresh p->ok after kap or sigl changed. */
 void model_params_derive(struct model_params *p);
+
+/* The variant of p (MODEL_V_SEAT if p->variant is not a valid index). */
+enum model_variant model_variant_of(const struct model_params *p);
+/* Name of variant v ("seat", "lap", ...), NULL beyond MODEL_NVARIANT. */
+const char *model_variant_name(int v);
+/* Index of the variant called name (or written as its number), -ENOENT if none. */
+int model_variant_find(const char *name);
 
 /* Default parameter set: the calibrated row-1 rig of Table 1 (docs/model.md). */
 struct model_params model_params_default(void);

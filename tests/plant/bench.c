@@ -20,7 +20,10 @@ int plant_bench_main(int argc, char **argv)
 	for (int i = 1; i < argc; i++) {
 		if (strcmp(argv[i], "--seconds") == 0 && i + 1 < argc)
 			seconds = atof(argv[++i]);
-		else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
+		else if (strcmp(argv[i], "--variant") == 0 && i + 1 < argc) {
+			if (plant_rig_variant(&rig, argv[++i]) < 0)
+				return 2;
+		} else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
 			if (plant_rig_set(&rig, argv[++i]) < 0)
 				return 2;
 		} else {

@@ -434,7 +434,10 @@ int plant_fit_main(int argc, char **argv)
 			spread = atof(argv[++i]);
 		else if (strcmp(argv[i], "--piston") == 0)
 			piston = 1;
-		else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
+		else if (strcmp(argv[i], "--variant") == 0 && i + 1 < argc) {
+			if (plant_rig_variant(&rig, argv[++i]) < 0)
+				return 2;
+		} else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
 			if (plant_rig_set(&rig, argv[++i]) < 0)
 				return 2;
 		} else

@@ -131,6 +131,9 @@ static int map_parse(int argc, char **argv, struct map_job *j, const char **csv,
 		} else if (strcmp(a, "--set") == 0) {
 			if (plant_rig_set(&j->rig, v) < 0)
 				return 2;
+		} else if (strcmp(a, "--variant") == 0) {
+			if (plant_rig_variant(&j->rig, v) < 0)
+				return 2;
 		} else if (strcmp(a, "--duration") == 0) {
 			j->duration = atof(v);
 			if (!(j->duration >= 0.05 && j->duration <= 60.0)) {

@@ -38,6 +38,11 @@ void plant_rig_supply(const struct plant_rig *r, double u[MODEL_NU]);
  * to stderr and returns -EINVAL (syntax), -ENOENT (key) or -ERANGE (value). */
 int plant_rig_set(struct plant_rig *r, const char *kv);
 
+/* Select the model variant by name or number ("lap", "1"): 0, or -ENOENT
+ * after one line listing the variants on stderr.  "--set variant=NAME" and
+ * "--variant NAME" both end here. */
+int plant_rig_variant(struct plant_rig *r, const char *name);
+
 /* Simulate from rest at constant supply u for duration and analyse both
  * chambers.  0 or a negative errno (integration failure, no memory). */
 int plant_measure(const struct model_params *p, const double u[MODEL_NU], double duration,

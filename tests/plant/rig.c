@@ -44,6 +44,20 @@ static int set_supply(struct plant_rig *r, const char *key, double v)
 	return 0;
 }
 
+int plant_rig_variant(struct plant_rig *r, const char *name)
+{
+	int v = model_variant_find(name);
+	if (v < 0) {
+		fprintf(stderr, "vibro-plant: variant '%s' unknown; the variants are", name);
+		for (int i = 0; model_variant_name(i); i++)
+			fprintf(stderr, " %s", model_variant_name(i));
+		fprintf(stderr, " (docs/model.md 7.5)\n");
+		return -ENOENT;
+	}
+	r->p.variant = v;
+	return 0;
+}
+
 int plant_rig_set(struct plant_rig *r, const char *kv)
 {
 	const char *eq = strchr(kv, '=');
@@ -57,6 +71,8 @@ int plant_rig_set(struct plant_rig *r, const char *kv)
 	}
 	memcpy(key, kv, (size_t)(eq - kv));
 	key[eq - kv] = '\0';
+	if (strcmp(key, "variant") == 0)
+		return plant_rig_variant(r, eq + 1);
 	if (parse_double(eq + 1, &v) < 0) {
 		fprintf(stderr, "vibro-plant: --set %s: value '%s' is not a number\n", key, eq + 1);
 		return -EINVAL;

@@ -23,7 +23,9 @@ static int run_usage(FILE *out, int rc)
 {
 	fprintf(
 	    out,
-	    "usage: vibro-plant run [--set KEY=VALUE]... [--no-link] [--duration S] [--json]\n"
+	    "usage: vibro-plant run [--variant NAME] [--set KEY=VALUE]... [--no-link] [--duration "
+	    "S]\n"
+	    "                       [--json]\n"
 	    "                       [--trace FILE.csv] [--candump FILE.log] [--schedule FILE.csv]\n"
 	    "                       [--method rk4|dp45] [--noise SIGMA] [--seed N]\n"
 	    "  Simulates the rig from rest (default: Table 1 row 1 with the link) and prints\n"
@@ -61,6 +63,9 @@ static int run_parse(int argc, char **argv, struct run_opts *o)
 		i++;
 		if (strcmp(a, "--set") == 0) {
 			if (plant_rig_set(&o->rig, v) < 0)
+				return -EINVAL;
+		} else if (strcmp(a, "--variant") == 0) {
+			if (plant_rig_variant(&o->rig, v) < 0)
 				return -EINVAL;
 		} else if (strcmp(a, "--duration") == 0) {
 			char *end;
