@@ -499,9 +499,15 @@ static void set_rig(struct cfg_parse *p, const char *name, const char *value)
 	config_num_str(d->max, hi, sizeof(hi));
 	config_num_str(d->def, def, sizeof(def));
 	/* The model variant may be given by name (variant = lap). */
-	if (strcmp(name, "variant") == 0 && model_variant_find(value) >= 0)
+	if (strcmp(name, "variant") == 0 && model_variant_find(value) >= 0) {
 		v = model_variant_find(value);
-	else if (!parse_double(value, &v)) {
+	} else if (strcmp(name, "variant") == 0 && !parse_double(value, &v)) {
+		perr(p, CONFIG_E_VALUE,
+		     "[rig] variant = %s: unknown model variant; write one of seat, lap, cover, "
+		     "eq9, series (docs/model.md 7.5) or its index 0..4",
+		     value);
+		return;
+	} else if (!parse_double(value, &v)) {
 		perr(p, CONFIG_E_VALUE,
 		     "[rig] %s = %s: not a number; write a decimal number in %s, e.g. %s", name,
 		     value, d->unit, def);

@@ -12,7 +12,8 @@
 
 static const struct model_param_desc model_param_table[] = {
 	{ "variant", "1", 0.0, 0.0, MODEL_NVARIANT - 1,
-	  "model variant: 0 seat, 1 lap, 2 cover, 3 eq9, 4 series (docs/model.md 7.5)",
+	  "model variant, index or name: 0 seat, 1 lap, 2 cover, 3 eq9, 4 series (docs/model.md "
+	  "7.5)",
 	  OFF(variant) },
 	{ "m1", "kg", 1.0, 0.01, 100.0, "vibrating mass of element 1", OFF(ch[0].m) },
 	{ "m2", "kg", 1.5, 0.01, 100.0, "vibrating mass of element 2", OFF(ch[1].m) },

@@ -9,6 +9,7 @@
 
 #include "tests/plant/calib.h"
 #include "tests/plant/plant.h"
+#include "tests/plant/targets.h"
 
 struct fit_dim {
 	const char *name;   /* printed name */
@@ -18,13 +19,34 @@ struct fit_dim {
 
 /* One shared value for both chambers: the issue asks for one set unless a
  * difference can be justified, and none is. */
-static const struct fit_dim fit_dims[] = {
+static const struct fit_dim fit_dims_all[] = {
 	{ "c", { "c1", "c2" }, 1000.0, 15000.0 }, { "k", { "k1", "k2" }, 0.0, 40.0 },
 	{ "rs", { "rs1", "rs2" }, 0.001, 0.03 },  { "rx", { "rx1", "rx2" }, 0.001, 0.02 },
 	{ "mu", { "mu", NULL }, 0.3, 1.0 },	  { "mue", { "mue", NULL }, 0.3, 1.0 },
 	{ "beta", { "beta", NULL }, 1.0, 1.4 },	  { "cc", { "cc", NULL }, 100.0, 3000.0 },
+	{ "lap", { "lap", NULL }, 0.0, 0.01 },	  { "lcov", { "lcov", NULL }, 0.002, 0.05 },
 };
-#define NDIM (int)(sizeof(fit_dims) / sizeof(fit_dims[0]))
+#define NDIM_ALL (int)(sizeof(fit_dims_all) / sizeof(fit_dims_all[0]))
+#define NDIM_MAX NDIM_ALL
+#define NDIM	 fit_nd
+
+/* The dimensions searched: the eight shared constants of every variant,
+ * plus the one constant of its own the variant has (lap, lcov). */
+static struct fit_dim fit_dims[NDIM_MAX];
+static int fit_nd;
+
+static void fit_dims_for(const struct model_params *p)
+{
+	enum model_variant v = model_variant_of(p);
+	fit_nd = 0;
+	for (int d = 0; d < NDIM_ALL; d++) {
+		const char *k = fit_dims_all[d].key[0];
+		if ((strcmp(k, "lap") == 0 && v != MODEL_V_LAP) ||
+		    (strcmp(k, "lcov") == 0 && v != MODEL_V_COVER))
+			continue;
+		fit_dims[fit_nd++] = fit_dims_all[d];
+	}
+}
 
 static uint64_t fit_rand(uint64_t *s)
 {
@@ -50,7 +72,8 @@ static void fit_apply(const double *z, struct model_params *p)
 	}
 }
 
-static int fit_laws; /* set once by the command line before any search */
+static int fit_laws;	/* set once by the command line before any search */
+static int fit_targets; /* --targets: the cost of every target of docs/model.md 7.5 */
 
 static double fit_cost(const struct model_params *base, const double *z, int *nok)
 {
@@ -60,6 +83,10 @@ static double fit_cost(const struct model_params *base, const double *z, int *no
 	fit_apply(z, &p);
 	for (int d = 0; d < NDIM; d++)
 		pen += 100.0 * (fmax(0.0, -z[d]) + fmax(0.0, z[d] - 1.0));
+	if (fit_targets) {
+		struct tgt_row rows[TGT_N];
+		return plant_targets_eval(&p, rows, nok) + pen;
+	}
 	if (plant_calib_eval(&p, INTEG_RK4, CALIB_DURATION, &res) < 0) {
 		*nok = 0;
 		return 1e9;
@@ -77,7 +104,7 @@ static double fit_cost(const struct model_params *base, const double *z, int *no
 
 static void fit_print(const char *tag, const double *z, double cost, int nok)
 {
-	printf("%s cost %.3f ok %d/%d:", tag, cost, nok, fit_laws ? 22 : 20);
+	printf("%s cost %.3f ok %d/%d:", tag, cost, nok, fit_targets ? TGT_N : fit_laws ? 22 : 20);
 	for (int d = 0; d < NDIM; d++)
 		printf(" %s=%.6g", fit_dims[d].name,
 		       fit_dims[d].lo +
@@ -89,7 +116,7 @@ static void fit_print(const char *tag, const double *z, double cost, int nok)
 /* Nelder–Mead on the unit cube, iters cost evaluations at most. */
 static void fit_simplex(const struct model_params *base, double *best, double *fbest, int iters)
 {
-	double s[NDIM + 1][NDIM], f[NDIM + 1];
+	double s[NDIM_MAX + 1][NDIM_MAX], f[NDIM_MAX + 1];
 	int nok;
 	for (int i = 0; i <= NDIM; i++) {
 		memcpy(s[i], best, sizeof(s[i]));
@@ -109,7 +136,7 @@ static void fit_simplex(const struct model_params *base, double *best, double *f
 		for (int i = 0; i <= NDIM; i++)
 			if (i != hi && f[i] > f[nh])
 				nh = i;
-		double cen[NDIM], xr[NDIM], xe[NDIM];
+		double cen[NDIM_MAX], xr[NDIM_MAX], xe[NDIM_MAX];
 		for (int d = 0; d < NDIM; d++) {
 			cen[d] = 0.0;
 			for (int i = 0; i <= NDIM; i++)
@@ -164,7 +191,7 @@ static int fit_explore(const struct model_params *base, int n, uint64_t seed)
 	int osc = 0, nh = 0, pu = 0, best_nok = -1, best_law_nok = -1, scored = 0;
 	double best_ratio = 0.0;
 	for (int s = 0; s < n; s++) {
-		double z[NDIM];
+		double z[NDIM_MAX];
 		struct model_params p = *base;
 		for (int d = 0; d < NDIM; d++)
 			z[d] = fit_uniform(&seed);
@@ -239,7 +266,7 @@ static int fit_preload_grid(const struct model_params *base, int n, uint64_t see
 	int kept = 0, with_nh = 0, with_pu = 0;
 	for (int s = 0; s < n; s++) {
 		struct model_params p = *base;
-		double v[NDIM];
+		double v[NDIM_MAX];
 		for (int d = 0; d < NDIM; d++) {
 			model_param_get(base, fit_dims[d].key[0], &v[d]);
 			double g = fit_gauss(&seed);
@@ -392,7 +419,7 @@ static int fit_usage(void)
 	fprintf(
 	    stderr,
 	    "usage: vibro-plant fit [--samples N] [--iter N] [--seed S] "
-	    "[--laws] [--gauge] [--explore N]\n"
+	    "[--laws] [--targets] [--gauge] [--explore N]\n"
 	    "                       [--preload-grid N [--sigma S] [--min-ok K]]\n"
 	    "                       [--build-scan N [--mtot KG] [--spread S] [--piston]] [--set "
 	    "KEY=VALUE]...\n"
@@ -416,6 +443,8 @@ int plant_fit_main(int argc, char **argv)
 			seed = (uint64_t)strtoull(argv[++i], NULL, 10) | 1u;
 		else if (strcmp(argv[i], "--laws") == 0)
 			fit_laws = 1;
+		else if (strcmp(argv[i], "--targets") == 0)
+			fit_targets = 1;
 		else if (strcmp(argv[i], "--gauge") == 0)
 			plant_calib_set_gauge(1);
 		else if (strcmp(argv[i], "--explore") == 0 && i + 1 < argc)
@@ -443,13 +472,14 @@ int plant_fit_main(int argc, char **argv)
 		} else
 			return fit_usage();
 	}
+	fit_dims_for(&rig.p);
 	if (explore > 0)
 		return fit_explore(&rig.p, explore, seed);
 	if (pgrid > 0)
 		return fit_preload_grid(&rig.p, pgrid, seed, sigma, min_ok);
 	if (bscan > 0)
 		return fit_build_scan(&rig, bscan, seed, mtot, spread, piston);
-	double best[NDIM], z[NDIM], fbest;
+	double best[NDIM_MAX], z[NDIM_MAX], fbest;
 	int nok;
 	/* Start from the current defaults, mapped into the cube. */
 	for (int d = 0; d < NDIM; d++) {

@@ -17,6 +17,7 @@ static void plant_usage(FILE *out)
 		     "  params  the parameter table (--markdown for docs/model.md)\n"
 		     "  calib   the model against Table 1 rows 1-4 of the paper\n"
 		     "  fit     reproducible calibration search\n"
+		     "  targets a model variant against every target of issue 18\n"
 		     "  bench   speed of the real-time integrator\n"
 		     "  analyse law of each element over a window of a --trace file\n"
 		     "  --help, --version\n");
@@ -49,6 +50,8 @@ int main(int argc, char **argv)
 		return plant_calib_main(argc - 1, argv + 1);
 	if (strcmp(cmd, "fit") == 0)
 		return plant_fit_main(argc - 1, argv + 1);
+	if (strcmp(cmd, "targets") == 0)
+		return plant_targets_main(argc - 1, argv + 1);
 	if (strcmp(cmd, "analyse") == 0)
 		return plant_analyse_main(argc - 1, argv + 1);
 	if (strcmp(cmd, "bench") == 0)

@@ -361,6 +361,8 @@ static void test_rig_keys_from_model_table(void **state)
 	for (size_t i = 0; i < model_param_count(); i++) {
 		const struct model_param_desc *d = model_param_at(i);
 		double want = d->min + (d->max - d->min) / 3;
+		if (strcmp(d->key, "variant") == 0)
+			want = floor(want); /* an index: only whole numbers */
 		config_num_str(want, num, sizeof(num));
 		snprintf(text, sizeof(text), "[rig]\n%s = %s\n", d->key, num);
 		if (load(text, &c) != CONFIG_OK)
@@ -375,6 +377,13 @@ static void test_rig_keys_from_model_table(void **state)
 	expect_error("[rig]\nmass1 = 1\n", CONFIG_E_KEY, NAME ":2:", "mass1");
 	expect_error("[rig]\nm1 = heavy\n", CONFIG_E_VALUE, NAME ":2:", "m1");
 	expect_error("[rig]\nm1 = 1\nm1 = 2\n", CONFIG_E_KEY, NAME ":3:", "first on line 2");
+	/* The model variant by name or index (docs/model.md 7.5). */
+	assert_int_equal(load("[rig]\nvariant = eq9\n", &c), CONFIG_OK);
+	assert_int_equal(model_variant_of(&c.rig), MODEL_V_EQ9);
+	assert_int_equal(load("[rig]\nvariant = 1\n", &c), CONFIG_OK);
+	assert_int_equal(model_variant_of(&c.rig), MODEL_V_LAP);
+	expect_error("[rig]\nvariant = nosuch\n", CONFIG_E_VALUE, NAME ":2:", "variant");
+	expect_error("[rig]\nvariant = 1.5\n", CONFIG_E_RANGE, NAME ":2:", "variant");
 }
 
 /* ---- errors ---------------------------------------------------------------------- */

@@ -424,6 +424,84 @@ static void test_regime_sequence_figure15(void **st)
 	assert_int_equal(seq[3], SEQ_CUSHION);
 }
 
+/* ---- model variants (docs/model.md 7.5) ---------------------------------- */
+static void test_variant_names_and_key(void **st)
+{
+	(void)st;
+	struct model_params p = model_params_default();
+	assert_int_equal(model_variant_of(&p), MODEL_V_SEAT);
+	for (int v = 0; v < MODEL_NVARIANT; v++) {
+		assert_non_null(model_variant_name(v));
+		assert_int_equal(model_variant_find(model_variant_name(v)), v);
+	}
+	assert_int_equal(model_variant_find("lap"), MODEL_V_LAP);
+	assert_int_equal(model_variant_find("3"), MODEL_V_EQ9);
+	assert_int_equal(model_variant_find("nosuch"), -ENOENT);
+	assert_null(model_variant_name(MODEL_NVARIANT));
+	assert_int_equal(model_param_set(&p, "variant", 1.5), -ERANGE);
+	assert_int_equal(model_param_set(&p, "variant", MODEL_NVARIANT), -ERANGE);
+	assert_int_equal(model_param_set(&p, "variant", MODEL_V_COVER), 0);
+	assert_int_equal(model_variant_of(&p), MODEL_V_COVER);
+}
+
+/* dp/dt of chamber 1 of variant v at lift x, velocity v1, chamber pressure
+ * pk and supply ps (element 2 seated at rest). */
+static double variant_dp(struct model_params p, int v, double x, double v1, double pk, double ps)
+{
+	double s[MODEL_NX] = { x, v1, 0.0, 0.0, pk, MODEL_PA }, dx[MODEL_NX];
+	double u[MODEL_NU] = { ps, MODEL_PA };
+	p.variant = v;
+	assert_int_equal(model_deriv(&p, 0.0, s, u, dx), 0);
+	return dx[MODEL_PK1];
+}
+
+/* Each variant changes what it says it changes, and only that: the volume
+ * term alone (exhaust shut on the seat, supply at the chamber pressure)
+ * gives -Sa v beta pk / V with each variant's Sa and V; the flows at a lift
+ * differ in the expected direction. */
+static void test_variant_code_paths(void **st)
+{
+	(void)st;
+	struct model_params p = model_params_default();
+	const struct model_chamber *c = &p.ch[0];
+	double pk = 1.4e5, v = 0.1;
+	double sk = M_PI * c->rk * c->rk, sa = M_PI * c->ra * c->ra;
+	double an = M_PI * (c->ra * c->ra - c->rk * c->rk);
+	double want_seat = -sa * v * p.beta * pk / (sk * c->lk);
+	double want_eq9 = -an * v * p.beta * pk / (sk * c->lk - an * c->lt);
+	for (int var = 0; var < MODEL_NVARIANT; var++) {
+		double got = variant_dp(p, var, 0.0, v, pk, pk);
+		double want = var == MODEL_V_EQ9 ? want_eq9 : want_seat;
+		assert_near(got, want, 1e-9 * fabs(want));
+	}
+	/* Inside the overlap the lap variant does not vent; seat does. */
+	p.lap = 0.002;
+	double seat = variant_dp(p, MODEL_V_SEAT, 0.001, 0.0, pk, 2e5);
+	double lap = variant_dp(p, MODEL_V_LAP, 0.001, 0.0, pk, 2e5);
+	double supply_only = variant_dp(p, MODEL_V_SEAT, 0.0, 0.0, pk, 2e5);
+	assert_true(lap > seat);
+	assert_near(lap, supply_only * (sk * c->lk) / (sk * c->lk + sa * 0.001), 1e-9 * lap);
+	/* With lap = 0 the lap variant is the seat variant. */
+	p.lap = 0.0;
+	assert_near(variant_dp(p, MODEL_V_LAP, 0.001, 0.0, pk, 2e5), seat, 1e-12 * fabs(seat));
+	/* Half-way to lcov the cover variant feeds half the seat's inflow
+	 * (exhaust off, mue = 0, so dp/dt is the inflow alone). */
+	struct model_params q = p;
+	q.lcov = 0.004;
+	q.mue = 0.0;
+	double in_seat = variant_dp(q, MODEL_V_SEAT, 0.002, 0.0, pk, 2e5);
+	double in_cover = variant_dp(q, MODEL_V_COVER, 0.002, 0.0, pk, 2e5);
+	assert_true(in_seat > 0.0);
+	assert_near(in_cover, 0.5 * in_seat, 1e-9 * fabs(in_seat));
+	assert_near(variant_dp(q, MODEL_V_COVER, 0.005, 0.0, pk, 2e5), 0.0, 1e-9);
+	/* Where the gap area equals the port area, gap and port in series pass
+	 * 1/sqrt(2) of what the saturated seat passes. */
+	double xs = c->rx * c->rx / (2.0 * c->rs);
+	double out_seat = variant_dp(p, MODEL_V_SEAT, xs, 0.0, pk, pk);
+	double out_series = variant_dp(p, MODEL_V_SERIES, xs, 0.0, pk, pk);
+	assert_near(out_series, out_seat / sqrt(2.0), 1e-9 * fabs(out_seat));
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -440,6 +518,8 @@ int main(void)
 		cmocka_unit_test(test_non_harmonic_and_pulsating_laws),
 		cmocka_unit_test(test_pulsating_over_section_4_4_range),
 		cmocka_unit_test(test_regime_sequence_figure15),
+		cmocka_unit_test(test_variant_names_and_key),
+		cmocka_unit_test(test_variant_code_paths),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
