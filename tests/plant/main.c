@@ -18,6 +18,7 @@ static void plant_usage(FILE *out)
 		     "  calib   the model against Table 1 rows 1-4 of the paper\n"
 		     "  fit     reproducible calibration search\n"
 		     "  targets a model variant against every target of issue 18\n"
+		     "  onset   linearised self-excitation test of one chamber\n"
 		     "  bench   speed of the real-time integrator\n"
 		     "  analyse law of each element over a window of a --trace file\n"
 		     "  --help, --version\n");
@@ -50,6 +51,8 @@ int main(int argc, char **argv)
 		return plant_calib_main(argc - 1, argv + 1);
 	if (strcmp(cmd, "fit") == 0)
 		return plant_fit_main(argc - 1, argv + 1);
+	if (strcmp(cmd, "onset") == 0)
+		return plant_onset_main(argc - 1, argv + 1);
 	if (strcmp(cmd, "targets") == 0)
 		return plant_targets_main(argc - 1, argv + 1);
 	if (strcmp(cmd, "analyse") == 0)

@@ -18,6 +18,7 @@ int plant_params_main(int argc, char **argv);
 int plant_bench_main(int argc, char **argv);
 int plant_analyse_main(int argc, char **argv);
 int plant_targets_main(int argc, char **argv);
+int plant_onset_main(int argc, char **argv);
 
 /* A rig: model parameters plus the supply pressures as ratios P/Pa. */
 struct plant_rig {

@@ -12,16 +12,16 @@
 #include "tests/plant/calib.h"
 #include "tests/plant/plant.h"
 
-#define TGT_DUR	    2.0 /* simulated seconds of a regime run [s] */
-#define TGT_DUR_LAW 4.0 /* of a law run: beats and quasi-periodic motion need longer [s] */
+#define TGT_DUR	    2.0	  /* simulated seconds of a regime run [s] */
+#define TGT_DUR_LAW 4.0	  /* of a law run: beats and quasi-periodic motion need longer [s] */
 #define TGT_M1	    0.083 /* the stand's element 1 (Section 3) [kg] */
 
 static const char *const tgt_names[TGT_N] = {
-	"Table 1 rows 1-4",	  "Figure 15 sequence",	      "harmonic law",
-	"10 mm chamber alone",	  "non-harmonic law",	      "pulsating law, absolute",
-	"pulsating law, gauge",	  "stand Tests 3-4, absolute", "stand Tests 3-4, gauge",
-	"Tests 1-2, absolute",	  "Tests 1-2, gauge",	      "Tests 5-7, absolute",
-	"Tests 5-7, gauge",	  "Tests 6 vs 10, absolute",   "Tests 6 vs 10, gauge",
+	"Table 1 rows 1-4",	"Figure 15 sequence",	     "harmonic law",
+	"10 mm chamber alone",	"non-harmonic law",	     "pulsating law, absolute",
+	"pulsating law, gauge", "stand Tests 3-4, absolute", "stand Tests 3-4, gauge",
+	"Tests 1-2, absolute",	"Tests 1-2, gauge",	     "Tests 5-7, absolute",
+	"Tests 5-7, gauge",	"Tests 6 vs 10, absolute",   "Tests 6 vs 10, gauge",
 };
 
 static const char *const tgt_paper[TGT_N] = {
@@ -64,14 +64,14 @@ struct tgt_spec {
 
 /* Run indices, grouped by target. */
 enum {
-	R_FIG15 = 0,		 /* 4 runs */
-	R_HARM = R_FIG15 + 4,	 /* 9 */
-	R_NH = R_HARM + 9,	 /* link, no link */
-	R_PULS = R_NH + 2,	 /* absolute, gauge */
-	R_STAND = R_PULS + 2,	 /* [reading][T3, T4] */
-	R_T12 = R_STAND + 4,	 /* [reading][T1, T2] */
-	R_T57 = R_T12 + 4,	 /* [reading][T5, T6, T7] */
-	R_T10 = R_T57 + 6,	 /* [reading] */
+	R_FIG15 = 0,	      /* 4 runs */
+	R_HARM = R_FIG15 + 4, /* 9 */
+	R_NH = R_HARM + 9,    /* link, no link */
+	R_PULS = R_NH + 2,    /* absolute, gauge */
+	R_STAND = R_PULS + 2, /* [reading][T3, T4] */
+	R_T12 = R_STAND + 4,  /* [reading][T1, T2] */
+	R_T57 = R_T12 + 4,    /* [reading][T5, T6, T7] */
+	R_T10 = R_T57 + 6,    /* [reading] */
 	R_N = R_T10 + 2,
 };
 
@@ -216,7 +216,7 @@ static void score_nh(struct wave_result (*w)[2], struct tgt_row *alone, struct t
 	cell_run(c1, sizeof(c1), &a[0]);
 	snprintf(alone->cell, sizeof(alone->cell), "ch 1 %s, f1/f2 %.2f", c1, ratio);
 	law->ok = l[1].law == WAVE_NON_HARMONIC;
-	law->cost = law->ok ? 0.0
+	law->cost = law->ok	     ? 0.0
 		    : l[1].sustained ? 25.0 * fmax(0.0, 1.1 - l[1].thd / lim.thd_max)
 				     : 30.0;
 	cell_run(c2, sizeof(c2), &l[1]);
