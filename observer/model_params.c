@@ -47,7 +47,7 @@ static const struct model_param_desc model_param_table[] = {
 	  OFF(ch[0].vd) },
 	{ "vd2", "m^3", 0.0, 0.0, 1e-3, "dead volume of chamber 2 (channel, port) at the seat",
 	  OFF(ch[1].vd) },
-	{ "lap", "m", 0.002, 0.0, 0.02, "exhaust overlap: variant lap vents at x > lap", OFF(lap) },
+	{ "lap", "m", 0.002, 0.0, 0.05, "exhaust overlap: variant lap vents at x > lap", OFF(lap) },
 	{ "lcov", "m", 0.01, 1e-4, 0.1, "variant cover: a lift of lcov covers the supply port",
 	  OFF(lcov) },
 	{ "mu", "1", 0.996206, 0.05, 1.0, "discharge coefficient of the supply throttles",

@@ -24,7 +24,7 @@ static const struct fit_dim fit_dims_all[] = {
 	{ "rs", { "rs1", "rs2" }, 0.001, 0.03 },  { "rx", { "rx1", "rx2" }, 0.001, 0.02 },
 	{ "mu", { "mu", NULL }, 0.3, 1.0 },	  { "mue", { "mue", NULL }, 0.3, 1.0 },
 	{ "beta", { "beta", NULL }, 1.0, 1.4 },	  { "cc", { "cc", NULL }, 100.0, 3000.0 },
-	{ "lap", { "lap", NULL }, 0.0, 0.01 },	  { "lcov", { "lcov", NULL }, 0.002, 0.05 },
+	{ "lap", { "lap", NULL }, 0.0, 0.03 },	  { "lcov", { "lcov", NULL }, 0.002, 0.05 },
 };
 #define NDIM_ALL (int)(sizeof(fit_dims_all) / sizeof(fit_dims_all[0]))
 #define NDIM_MAX NDIM_ALL
@@ -419,7 +419,7 @@ static int fit_usage(void)
 	fprintf(
 	    stderr,
 	    "usage: vibro-plant fit [--samples N] [--iter N] [--seed S] "
-	    "[--laws] [--targets] [--gauge] [--explore N]\n"
+	    "[--laws] [--targets [--local SD]] [--gauge] [--explore N]\n"
 	    "                       [--preload-grid N [--sigma S] [--min-ok K]]\n"
 	    "                       [--build-scan N [--mtot KG] [--spread S] [--piston]] [--set "
 	    "KEY=VALUE]...\n"
@@ -431,7 +431,7 @@ int plant_fit_main(int argc, char **argv)
 {
 	struct plant_rig rig;
 	int samples = 200, iters = 150, explore = 0, pgrid = 0, min_ok = 14, bscan = 0, piston = 0;
-	double sigma = 0.25, mtot = 0.0, spread = 0.0;
+	double sigma = 0.25, mtot = 0.0, spread = 0.0, local = 0.0;
 	uint64_t seed = 7;
 	plant_rig_default(&rig);
 	for (int i = 1; i < argc; i++) {
@@ -445,6 +445,8 @@ int plant_fit_main(int argc, char **argv)
 			fit_laws = 1;
 		else if (strcmp(argv[i], "--targets") == 0)
 			fit_targets = 1;
+		else if (strcmp(argv[i], "--local") == 0 && i + 1 < argc)
+			local = atof(argv[++i]);
 		else if (strcmp(argv[i], "--gauge") == 0)
 			plant_calib_set_gauge(1);
 		else if (strcmp(argv[i], "--explore") == 0 && i + 1 < argc)
@@ -489,9 +491,14 @@ int plant_fit_main(int argc, char **argv)
 	}
 	fbest = fit_cost(&rig.p, best, &nok);
 	fit_print("start", best, fbest, nok);
+	double start[NDIM_MAX];
+	memcpy(start, best, sizeof(start));
 	for (int s = 0; s < samples; s++) {
+		/* --local SD: around the start (normal, SD of each range), where
+		 * Table 1 still holds; else uniform over the whole box. */
 		for (int d = 0; d < NDIM; d++)
-			z[d] = fit_uniform(&seed);
+			z[d] =
+			    local > 0.0 ? start[d] + local * fit_gauss(&seed) : fit_uniform(&seed);
 		double f = fit_cost(&rig.p, z, &nok);
 		if (f < fbest) {
 			fbest = f;

@@ -18,15 +18,14 @@
 #include "tests/plant/plant.h"
 
 struct onset {
-	double x0, p0;		  /* lift [m], pressure [Pa] */
-	double a, b, e;		  /* linearised pneumatics, see above */
-	double r, margin;	  /* b/(a e); RH margin (< 0: self-excites) */
-	int lifted;		  /* 0: the supply cannot lift the element off its seat */
+	double x0, p0;	  /* lift [m], pressure [Pa] */
+	double a, b, e;	  /* linearised pneumatics, see above */
+	double r, margin; /* b/(a e); RH margin (< 0: self-excites) */
+	int lifted;	  /* 0: the supply cannot lift the element off its seat */
 };
 
 /* dpk/dt of chamber j at (x, v, pk), the other element parked on its seat. */
-static double onset_f(const struct model_params *p, int j, double x, double v, double pk,
-		      double ps)
+static double onset_f(const struct model_params *p, int j, double x, double v, double pk, double ps)
 {
 	double s[MODEL_NX], dx[MODEL_NX], u[MODEL_NU] = { MODEL_PA, MODEL_PA };
 	model_rest_state(s);
@@ -68,16 +67,28 @@ static int onset_solve(const struct model_params *p, int j, double ps, struct on
 	o->x0 = 0.5 * (lo + hi);
 	o->p0 = onset_p0(c, o->x0);
 	double hx = 1e-7, hp = 1.0, hv = 1e-4;
-	o->a = -(onset_f(p, j, o->x0, 0, o->p0 + hp, ps) - onset_f(p, j, o->x0, 0, o->p0 - hp, ps)) /
-	       (2 * hp);
-	o->b = -(onset_f(p, j, o->x0 + hx, 0, o->p0, ps) - onset_f(p, j, o->x0 - hx, 0, o->p0, ps)) /
-	       (2 * hx);
+	o->a =
+	    -(onset_f(p, j, o->x0, 0, o->p0 + hp, ps) - onset_f(p, j, o->x0, 0, o->p0 - hp, ps)) /
+	    (2 * hp);
+	o->b =
+	    -(onset_f(p, j, o->x0 + hx, 0, o->p0, ps) - onset_f(p, j, o->x0 - hx, 0, o->p0, ps)) /
+	    (2 * hx);
 	o->e = -(onset_f(p, j, o->x0, hv, o->p0, ps) - onset_f(p, j, o->x0, -hv, o->p0, ps)) /
 	       (2 * hv);
 	double sk = M_PI * c->rk * c->rk, m = c->m, k = c->k, cs = c->c;
 	o->r = o->b / (o->a * o->e);
 	o->margin = (k + m * o->a) * (cs + k * o->a + sk * o->e) - m * (cs * o->a + sk * o->b);
 	return 1;
+}
+
+int plant_onset_r(const struct model_params *p, int j, double ps, double *r, double *margin)
+{
+	struct onset o;
+	if (!onset_solve(p, j, ps, &o))
+		return -ERANGE;
+	*r = o.r;
+	*margin = o.margin;
+	return 0;
 }
 
 int plant_onset_main(int argc, char **argv)
@@ -95,9 +106,10 @@ int plant_onset_main(int argc, char **argv)
 			if (plant_rig_set(&rig, argv[++i]) < 0)
 				return 2;
 		} else {
-			fprintf(stderr, "usage: vibro-plant onset [--variant NAME] [--set KEY=VALUE]...\n"
-					"  chamber 1 alone at --set p1=P (default 1.5), over lk1 10..60 "
-					"mm: the linearised self-excitation test (docs/model.md 7.1)\n");
+			fprintf(stderr,
+				"usage: vibro-plant onset [--variant NAME] [--set KEY=VALUE]...\n"
+				"  chamber 1 alone at --set p1=P (default 1.5), over lk1 10..60 "
+				"mm: the linearised self-excitation test (docs/model.md 7.1)\n");
 			return 2;
 		}
 	}

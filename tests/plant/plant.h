@@ -50,6 +50,12 @@ int plant_rig_variant(struct plant_rig *r, const char *name);
 int plant_measure(const struct model_params *p, const double u[MODEL_NU], double duration,
 		  enum integ_method method, struct wave_result out[2]);
 
+/* Linearised self-excitation test of chamber j alone at supply ps [Pa]
+ * (vibro-plant onset, docs/model.md 7.1): *r = b/(a e) (> 1: self-excites
+ * for small damping), *margin the Routh-Hurwitz margin (< 0: self-excites).
+ * -ERANGE if the supply cannot lift the element off its seat. */
+int plant_onset_r(const struct model_params *p, int j, double ps, double *r, double *margin);
+
 /* Parse "A:B:N" into a grid; 0 or -EINVAL. */
 int plant_parse_grid(const char *s, double *a, double *b, int *n);
 

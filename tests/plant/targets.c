@@ -205,16 +205,29 @@ static void score_harm(struct wave_result (*w)[2], struct tgt_row *r)
 	snprintf(r->cell, sizeof(r->cell), "%d/9 harmonic", good);
 }
 
-static void score_nh(struct wave_result (*w)[2], struct tgt_row *alone, struct tgt_row *law)
+/* The linearised test of the 10 mm chamber alone grades a miss: a
+ * search can climb towards self-excitation long before a run shows it. */
+static double nh_onset_r(const struct model_params *base)
+{
+	struct model_params p = *base;
+	double u[MODEL_NU], r, margin;
+	model_case_apply(&model_cases[0], 0, &p, u);
+	p.ch[0].lk = 0.010;
+	return plant_onset_r(&p, 0, 1.5 * MODEL_PA, &r, &margin) == 0 ? r : 0.0;
+}
+
+static void score_nh(struct wave_result (*w)[2], double r_lin, struct tgt_row *alone,
+		     struct tgt_row *law)
 {
 	const struct wave_result *a = w[R_NH + 1], *l = w[R_NH];
 	struct wave_limits lim = wave_limits_default();
 	double ratio = a[1].f_raw > 0.0 ? a[0].f_raw / a[1].f_raw : 0.0;
 	alone->ok = a[0].sustained && ratio >= 1.5;
-	alone->cost = (a[0].sustained ? 0.0 : 15.0) + 10.0 * fmin(1.0, fmax(0.0, 1.5 - ratio));
+	alone->cost = (a[0].sustained ? 0.0 : 5.0 + 10.0 * fmin(1.0, fmax(0.0, 1.2 - r_lin))) +
+		      10.0 * fmin(1.0, fmax(0.0, 1.5 - ratio));
 	char c1[64], c2[64];
 	cell_run(c1, sizeof(c1), &a[0]);
-	snprintf(alone->cell, sizeof(alone->cell), "ch 1 %s, f1/f2 %.2f", c1, ratio);
+	snprintf(alone->cell, sizeof(alone->cell), "ch 1 %s, f1/f2 %.2f, R %.2f", c1, ratio, r_lin);
 	law->ok = l[1].law == WAVE_NON_HARMONIC;
 	law->cost = law->ok	     ? 0.0
 		    : l[1].sustained ? 25.0 * fmax(0.0, 1.1 - l[1].thd / lim.thd_max)
@@ -304,7 +317,7 @@ double plant_targets_eval(const struct model_params *p, struct tgt_row rows[TGT_
 	score_table1(p, &rows[TGT_TABLE1]);
 	score_fig15(w, &rows[TGT_FIG15]);
 	score_harm(w, &rows[TGT_HARMONIC]);
-	score_nh(w, &rows[TGT_NH_ALONE], &rows[TGT_NH_LAW]);
+	score_nh(w, nh_onset_r(p), &rows[TGT_NH_ALONE], &rows[TGT_NH_LAW]);
 	for (int g = 0; g < 2; g++) {
 		score_puls(w, g, &rows[TGT_PULS_ABS + g]);
 		score_stand(w, g, &rows[TGT_STAND_ABS + g]);
@@ -324,7 +337,8 @@ double plant_targets_eval(const struct model_params *p, struct tgt_row rows[TGT_
 static int targets_usage(void)
 {
 	fprintf(stderr,
-		"usage: vibro-plant targets [--variant NAME] [--set KEY=VALUE]... [--row LABEL]\n"
+		"usage: vibro-plant targets [--variant NAME] [--set KEY=VALUE]... [--row LABEL | "
+		"--header]\n"
 		"  every target of docs/model.md 7.5 on the rig's variant and shared constants;\n"
 		"  --row prints one markdown row (LABEL, then a verdict cell per target)\n");
 	return 2;
@@ -344,6 +358,15 @@ int plant_targets_main(int argc, char **argv)
 				return 2;
 		} else if (strcmp(argv[i], "--row") == 0 && i + 1 < argc) {
 			row = argv[++i];
+		} else if (strcmp(argv[i], "--header") == 0) {
+			printf("| variant |");
+			for (int t = 0; t < TGT_N; t++)
+				printf(" %s |", tgt_names[t]);
+			printf(" met |\n|---|");
+			for (int t = 0; t <= TGT_N; t++)
+				printf("---|");
+			printf("\n");
+			return 0;
 		} else {
 			return targets_usage();
 		}
