@@ -87,9 +87,12 @@ static double seat_force(const struct model_params *p, double x, double v)
 }
 
 /* What a variant decides for one chamber at lift x: volume, the area whose
- * motion changes it, and the supply and exhaust areas (before mu, mue). */
+ * motion changes it, the open fraction of the supply throttle and the
+ * exhaust area (before mue).  The seat variant's arithmetic is exactly the
+ * one the model had before variants existed, so its results are unchanged
+ * to the last bit. */
 struct chamber_geom {
-	double vol, sa, ain, aout;
+	double vol, sa, in_open, aout;
 };
 
 static double gap_area(const struct model_chamber *c, double gap)
@@ -106,8 +109,8 @@ static double gap_area(const struct model_chamber *c, double gap)
 static void geom_seat(const struct model_chamber *c, double x, struct chamber_geom *g)
 {
 	g->sa = M_PI * c->ra * c->ra;
-	g->vol = M_PI * c->rk * c->rk * c->lk + g->sa * x + c->vd;
-	g->ain = M_PI * c->r * c->r;
+	g->vol = M_PI * (c->rk * c->rk * c->lk + c->ra * c->ra * x) + c->vd;
+	g->in_open = 1.0;
 	g->aout = gap_area(c, x);
 }
 
@@ -129,7 +132,7 @@ static void geom_cover(const struct model_params *p, const struct model_chamber 
 {
 	geom_seat(c, x, g);
 	double open = 1.0 - (x > 0.0 ? x : 0.0) / p->lcov;
-	g->ain *= open > 0.0 ? open : 0.0;
+	g->in_open = open > 0.0 ? open : 0.0;
 }
 
 /* MODEL_V_EQ9: Eq. (9) as printed, V = Sk lk + Sa (x - lt), with Sa the
@@ -188,7 +191,8 @@ static int chamber_dp(const struct model_params *p, const struct model_orifice_k
 	double rs = ps / (p->rgas * p->ts);
 	double rk = rs * exp((lpk - lps) / p->beta);
 	double ra = MODEL_PA / (p->rgas * p->ts);
-	double win = orifice_flow_k(k, p->mu * g.ain, ps, rs, lps, pk, rk, lpk);
+	double win =
+	    orifice_flow_k(k, p->mu * M_PI * c->r * c->r * g.in_open, ps, rs, lps, pk, rk, lpk);
 	double wout = orifice_flow_k(k, p->mue * g.aout, pk, rk, lpk, MODEL_PA, ra, lpa);
 	*dp = ((win - wout) / rk - g.sa * v) * p->beta * pk / g.vol;
 	return 0;
