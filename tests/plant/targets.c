@@ -213,7 +213,8 @@ static double nh_onset_r(const struct model_params *base)
 	double u[MODEL_NU], r, margin;
 	model_case_apply(&model_cases[0], 0, &p, u);
 	p.ch[0].lk = 0.010;
-	return plant_onset_r(&p, 0, 1.5 * MODEL_PA, &r, &margin) == 0 ? r : 0.0;
+	/* No equilibrium off the seat (the supply cannot float it): NAN. */
+	return plant_onset_r(&p, 0, 1.5 * MODEL_PA, &r, &margin) == 0 ? r : NAN;
 }
 
 static void score_nh(struct wave_result (*w)[2], double r_lin, struct tgt_row *alone,
@@ -223,11 +224,16 @@ static void score_nh(struct wave_result (*w)[2], double r_lin, struct tgt_row *a
 	struct wave_limits lim = wave_limits_default();
 	double ratio = a[1].f_raw > 0.0 ? a[0].f_raw / a[1].f_raw : 0.0;
 	alone->ok = a[0].sustained && ratio >= 1.5;
-	alone->cost = (a[0].sustained ? 0.0 : 5.0 + 10.0 * fmin(1.0, fmax(0.0, 1.2 - r_lin))) +
-		      10.0 * fmin(1.0, fmax(0.0, 1.5 - ratio));
+	double r_cost = isnan(r_lin) ? 1.0 : fmin(1.0, fmax(0.0, 1.2 - r_lin));
+	alone->cost =
+	    (a[0].sustained ? 0.0 : 5.0 + 10.0 * r_cost) + 10.0 * fmin(1.0, fmax(0.0, 1.5 - ratio));
 	char c1[64], c2[64];
 	cell_run(c1, sizeof(c1), &a[0]);
-	snprintf(alone->cell, sizeof(alone->cell), "ch 1 %s, f1/f2 %.2f, R %.2f", c1, ratio, r_lin);
+	if (isnan(r_lin))
+		snprintf(alone->cell, sizeof(alone->cell), "ch 1 %s, f1/f2 %.2f, R -", c1, ratio);
+	else
+		snprintf(alone->cell, sizeof(alone->cell), "ch 1 %s, f1/f2 %.2f, R %.2f", c1, ratio,
+			 r_lin);
 	law->ok = l[1].law == WAVE_NON_HARMONIC;
 	law->cost = law->ok	     ? 0.0
 		    : l[1].sustained ? 25.0 * fmax(0.0, 1.1 - l[1].thd / lim.thd_max)
