@@ -12,6 +12,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 "$PLANT" params --markdown > "$tmp/params"
 "$PLANT" calib > "$tmp/calib"
+B=$B sh tests/bench/variants.sh > "$tmp/variants"
 # Replace the lines between "<!-- BEGIN name -->" and "<!-- END name -->".
 fill() { # name file
 	awk -v name="$1" -v file="$2" '
@@ -20,7 +21,8 @@ fill() { # name file
 		!skip { print }' "$3"
 }
 fill "vibro-plant params --markdown" "$tmp/params" "$DOC" > "$tmp/a"
-fill "vibro-plant calib" "$tmp/calib" "$tmp/a" > "$tmp/b"
+fill "vibro-plant calib" "$tmp/calib" "$tmp/a" > "$tmp/c"
+fill "tests/bench/variants.sh" "$tmp/variants" "$tmp/c" > "$tmp/b"
 if [ "${1:-}" = "--check" ]; then
 	cmp -s "$tmp/b" "$DOC" || { echo "gen-model-doc: $DOC is stale; run sh tests/plant/gen-model-doc.sh" >&2; exit 1; }
 	echo "gen-model-doc: $DOC up to date"

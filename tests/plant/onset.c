@@ -115,7 +115,7 @@ int plant_onset_main(int argc, char **argv)
 	}
 	double u[MODEL_NU];
 	plant_rig_supply(&rig, u);
-	printf("variant %s, chamber 1 alone, P1/Pa %.2f (absolute), m1 %.3g kg:\n",
+	printf("variant %s, chamber 1 alone, P1/Pa %.2f (absolute), m1 %.3g kg:\n\n",
 	       model_variant_name(model_variant_of(&rig.p)), u[0] / MODEL_PA, rig.p.ch[j].m);
 	printf("| lk1 mm | x0 mm | p0/Pa | R = b/(a e) | RH margin | verdict |\n");
 	printf("|---|---|---|---|---|---|\n");
