@@ -62,5 +62,16 @@ fi
 expect_rc 2 "analyse a window the trace does not cover" "$P" analyse "$T/a.csv" --from 3 --to 8
 grep -q "must cover" "$T/err" && ok "uncovered window explained" || bad "window message: $(cat "$T/err")"
 expect_rc 2 "analyse without a window" "$P" analyse "$T/a.csv"
+# Model variants (docs/model.md 7.5): selectable by name, the same as by index,
+# each with its own code path; the onset test and the targets from outside.
+expect_rc 2 "unknown variant" "$P" run --variant nosuch
+grep -q "seat lap cover eq9 series" "$T/err" && [ "$(wc -l <"$T/err")" -eq 1 ] && ok "unknown variant: one line listing them" || bad "variant message: $(cat "$T/err")"
+"$P" run --json --duration 1 --variant eq9 >"$T/v1" && "$P" run --json --duration 1 --set variant=3 >"$T/v2" && cmp -s "$T/v1" "$T/v2" && ok "--variant eq9 = --set variant=3" || bad "variant by name and index differ"
+"$P" run --json --duration 1 >"$T/v0"
+cmp -s "$T/v0" "$T/v1" && bad "eq9 runs exactly as seat" || ok "eq9 and seat differ"
+expect_rc 0 "onset" "$P" onset
+grep -q '^| 10 | 3.777 | .* air cushion (stable) |$' "$T/out" && grep -q '^| 60 | .* self-excites |$' "$T/out" && ok "onset: seat's 10 mm chamber stable, 60 mm self-excites (7.1)" || bad "onset output: $(cat "$T/out")"
+expect_rc 0 "targets" "$P" targets
+grep -q '^Table 1 rows 1-4 *ok *16/16' "$T/out" && ok "targets: default keeps Table 1 16/16" || bad "targets output: $(head -n 3 "$T/out")"
 echo "cli-test: $fails failed"
 [ "$fails" -eq 0 ]
