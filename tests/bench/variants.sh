@@ -29,20 +29,36 @@ to_sets() {
 }
 
 if [ "${1:-}" = "--fit" ]; then
-	for v in seat lap cover eq9 series; do
-		best=$(nice -n 10 "$P" fit --variant "$v" $FIT | grep '^best')
-		echo "$v: $best"
+	# Two rounds of the same fit, the second from the first's best.
+	fit2() { # name variant [start --set args]
+		name=$1 v=$2
+		shift 2
+		s1=$(nice -n 10 "$P" fit --variant "$v" "$@" $FIT | grep '^best' | to_sets)
+		# shellcheck disable=SC2086 # s1 is a word list on purpose
+		best=$(nice -n 10 "$P" fit --variant "$v" $s1 $FIT | grep '^best')
+		echo "$name: $best"
 		echo "  $(echo "$best" | to_sets)"
-	done
+	}
+	fit2 seat seat
+	fit2 lap lap
+	fit2 cover cover
+	fit2 eq9 eq9
+	fit2 series series
+	# Second starts: the values the linearised argument of docs/model.md
+	# 7.5 asks of the variant's own constant.
+	fit2 lap-start2 lap --set lap=0.014
+	fit2 cover-start2 cover --set lcov=0.005
 	exit 0
 fi
 
-# The fitted sets (output of --fit, budget $FIT).
-SEAT_FIT="--set c1=4440.16 --set c2=4440.16 --set k1=11.5692 --set k2=11.5692 --set rs1=0.00279632 --set rs2=0.00279632 --set rx1=0.00749539 --set rx2=0.00749539 --set mu=0.995066 --set mue=0.323885 --set beta=1.24226 --set cc=1665.79"
-LAP_FIT="--set c1=5397.63 --set c2=5397.63 --set k1=13.3717 --set k2=13.3717 --set rs1=0.00220593 --set rs2=0.00220593 --set rx1=0.00680638 --set rx2=0.00680638 --set mu=0.996626 --set mue=0.379372 --set beta=1.30399 --set cc=1259.08 --set lap=0.00527428"
-COVER_FIT="--set c1=4002.72 --set c2=4002.72 --set k1=5.68029 --set k2=5.68029 --set rs1=0.002618 --set rs2=0.002618 --set rx1=0.00870675 --set rx2=0.00870675 --set mu=0.927331 --set mue=0.358233 --set beta=1.21288 --set cc=2186.13 --set lcov=0.0128216"
-EQ9_FIT="--set c1=4606.48 --set c2=4606.48 --set k1=14.8437 --set k2=14.8437 --set rs1=0.00296958 --set rs2=0.00296958 --set rx1=0.00742905 --set rx2=0.00742905 --set mu=0.902265 --set mue=0.335203 --set beta=1.25398 --set cc=1507.19"
-SERIES_FIT="--set c1=5899.5 --set c2=5899.5 --set k1=0.427602 --set k2=0.427602 --set rs1=0.00161558 --set rs2=0.00161558 --set rx1=0.00606568 --set rx2=0.00606568 --set mu=0.924909 --set mue=0.3 --set beta=1.13922 --set cc=1846.19"
+# The fitted sets (output of --fit, budget $FIT, two rounds).
+SEAT_FIT="--set c1=4445.71 --set c2=4445.71 --set k1=11.5593 --set k2=11.5593 --set rs1=0.00279395 --set rs2=0.00279395 --set rx1=0.00750405 --set rx2=0.00750405 --set mu=0.992538 --set mue=0.321825 --set beta=1.24227 --set cc=1660.58"
+LAP_FIT="--set c1=5317.38 --set c2=5317.38 --set k1=14.8908 --set k2=14.8908 --set rs1=0.00282026 --set rs2=0.00282026 --set rx1=0.00701792 --set rx2=0.00701792 --set mu=1 --set mue=0.353789 --set beta=1.32442 --set cc=1394.33 --set lap=0.00626381"
+COVER_FIT="--set c1=4029.55 --set c2=4029.55 --set k1=3.01736 --set k2=3.01736 --set rs1=0.00274417 --set rs2=0.00274417 --set rx1=0.00920731 --set rx2=0.00920731 --set mu=0.911159 --set mue=0.371694 --set beta=1.20208 --set cc=2169.2 --set lcov=0.0134191"
+EQ9_FIT="--set c1=4606.48 --set c2=4606.48 --set k1=14.8446 --set k2=14.8446 --set rs1=0.00296845 --set rs2=0.00296845 --set rx1=0.00742884 --set rx2=0.00742884 --set mu=0.902214 --set mue=0.335208 --set beta=1.238 --set cc=1623.17"
+SERIES_FIT="--set c1=5883.74 --set c2=5883.74 --set k1=0.414446 --set k2=0.414446 --set rs1=0.00161509 --set rs2=0.00161509 --set rx1=0.00607083 --set rx2=0.00607083 --set mu=0.92275 --set mue=0.3 --set beta=1.14028 --set cc=1830.56"
+LAP2_FIT="--set c1=4549.47 --set c2=4549.47 --set k1=18.2272 --set k2=18.2272 --set rs1=0.00325792 --set rs2=0.00325792 --set rx1=0.00670623 --set rx2=0.00670623 --set mu=0.863745 --set mue=0.403925 --set beta=1.39347 --set cc=1887.71 --set lap=0.00523004"
+COVER2_FIT="--set c1=3947.31 --set c2=3947.31 --set k1=14.5176 --set k2=14.5176 --set rs1=0.00163146 --set rs2=0.00163146 --set rx1=0.00947783 --set rx2=0.00947783 --set mu=0.916373 --set mue=0.310464 --set beta=1.17064 --set cc=1564.5 --set lcov=0.00441471"
 
 "$P" targets --header
 "$P" targets --variant seat --row "seat, defaults (today)"
@@ -53,12 +69,14 @@ SERIES_FIT="--set c1=5899.5 --set c2=5899.5 --set k1=0.427602 --set k2=0.427602 
 	"$P" targets --variant cover $COVER_FIT --row "cover, fitted"
 	"$P" targets --variant eq9 $EQ9_FIT --row "eq9, fitted"
 	"$P" targets --variant series $SERIES_FIT --row "series, fitted"
+	"$P" targets --variant lap $LAP2_FIT --row "lap, fitted from lap 14 mm"
+	"$P" targets --variant cover $COVER2_FIT --row "cover, fitted from lcov 5 mm"
 }
 echo
 echo "Linearised onset of chamber 1 alone (vibro-plant onset; defaults, then the fitted sets):"
 # shellcheck disable=SC2086
 for v in "seat" "seat $SEAT_FIT" "lap $LAP_FIT" "cover $COVER_FIT" "eq9 $EQ9_FIT" \
-	"series $SERIES_FIT"; do
+	"series $SERIES_FIT" "lap $LAP2_FIT" "cover $COVER2_FIT"; do
 	echo
 	"$P" onset --variant $v
 done
