@@ -94,7 +94,10 @@ static void envelope(struct meas_elem *e)
 	if (nq > MEAS_NCYC / 2)
 		nq = MEAS_NCYC / 2;
 	unsigned n = e->nring < 2 * nq ? e->nring : 2 * nq;
-	double w[MEAS_NCYC], older = 0.0, newer = 0.0, pmin = INFINITY, pmax = 0.0, psum = 0.0;
+	/* w zeroed: with fewer than two cycles nothing is written and GCC
+	 * (-O1, ASan) cannot see that wave_envelope_depth then reads nothing. */
+	double w[MEAS_NCYC] = { 0 };
+	double older = 0.0, newer = 0.0, pmin = INFINITY, pmax = 0.0, psum = 0.0;
 	unsigned nw = 0;
 	for (unsigned i = 0; i < n; i++) {
 		/* i = 0 is the oldest cycle of the span */

@@ -392,7 +392,12 @@ int plant_fault(struct plant *pl, const char *line, const char **why)
 			    "drift takes a model parameter key (vibro-plant run --help lists them)";
 			return -EINVAL;
 		}
-		snprintf(fl->drift_key, sizeof(fl->drift_key), "%s", arg);
+		int len = snprintf(fl->drift_key, sizeof(fl->drift_key), "%s", arg);
+		if (len < 0 || (size_t)len >= sizeof(fl->drift_key)) {
+			fl->drift_key[0] = '\0';
+			*why = "drift: the model parameter key is longer than the plant keeps";
+			return -EINVAL;
+		}
 		fl->drift_rate = v;
 		return 0;
 	}
