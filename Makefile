@@ -161,6 +161,62 @@ demo: deps
 	@$(MAKE) --no-print-directory all
 	@sh tests/demo.sh
 
+# ---- reliability: fuzzing, sanitizers, coverage (docs/reliability.md) -----------
+# make fuzz [FUZZ_SECONDS=N]  libFuzzer (clang) on each tests/fuzz/fuzz_*.c, N s each
+# make sanitize               ASan+UBSan build in $(SAN_B): unit, host and vcan tests,
+#                             then valgrind memcheck of vibrod (replay and on vcan)
+# make coverage               gcov build in $(COV_B): line/branch report (gcovr)
+# make mutate                 mutation check of the mode machine's guards and clamps
+# Every build of the tree also links each harness with tests/fuzz/driver.c
+# ($(B)/fuzz/replay_X), so the seed corpora and regression inputs replay as a
+# host test (tests/host/t_fuzz_corpus.sh) without clang.
+FUZZ_TARGETS := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c))
+FUZZ_B       ?= build-fuzz
+FUZZ_SECONDS ?= 10
+SAN_B        ?= build-san
+COV_B        ?= build-cov
+SAN_FLAGS     = -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all \
+                -fno-omit-frame-pointer
+FUZZ_A       := $(CONFIG_A) $(CORE_A) $(OBS_A) $(PROTO_A)
+
+all: $(patsubst %,$(B)/fuzz/replay_%,$(FUZZ_TARGETS))
+$(B)/fuzz/replay_%: $(B)/obj/tests/fuzz/fuzz_%.o $(B)/obj/tests/fuzz/driver.o $(FUZZ_A) $(SHELL_A)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) -o $@ $(filter %.o,$^) $(filter %.a,$^) $(LDLIBS)
+$(B)/fuzz/fuzz_%: $(B)/obj/tests/fuzz/fuzz_%.o $(FUZZ_A) $(SHELL_A)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) -fsanitize=fuzzer -o $@ $(filter %.o,$^) $(filter %.a,$^) $(LDLIBS)
+fuzz-bins: $(patsubst %,$(B)/fuzz/fuzz_%,$(FUZZ_TARGETS))
+
+.PHONY: fuzz fuzz-bins sanitize sanitize-quick coverage mutate
+fuzz:
+	@$(MAKE) --no-print-directory B=$(FUZZ_B) CC=clang \
+		OPT='-O1 -g $(SAN_FLAGS) -fsanitize=fuzzer-no-link' LDFLAGS='$(SAN_FLAGS)' fuzz-bins
+	@B=$(FUZZ_B) FUZZ_SECONDS=$(FUZZ_SECONDS) sh tests/fuzz/run.sh $(FUZZ_TARGETS)
+
+SAN_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:verify_asan_link_order=0 \
+          UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+san-build:
+	@$(MAKE) --no-print-directory B=$(SAN_B) OPT='-O1 -g $(SAN_FLAGS)' LDFLAGS='$(SAN_FLAGS)' all
+# Unit and host tests under the sanitizers (part of make check).
+sanitize-quick: san-build
+	@$(SAN_ENV) B=$(SAN_B) ONLY=unit sh tests/run-tests.sh
+	@$(SAN_ENV) B=$(SAN_B) ONLY=host sh tests/run-tests.sh
+sanitize: sanitize-quick
+	@$(SAN_ENV) B=$(SAN_B) ONLY=integration sh tests/run-tests.sh
+	@$(MAKE) --no-print-directory all
+	@B=$(B) sh tests/sanitize/valgrind.sh
+
+coverage:
+	@$(MAKE) --no-print-directory B=$(COV_B) OPT='-O0 -g --coverage' LDFLAGS='--coverage' all
+	@find $(COV_B) -name '*.gcda' -delete
+	@B=$(COV_B) ONLY=unit sh tests/run-tests.sh >/dev/null || true
+	@B=$(COV_B) ONLY=host sh tests/run-tests.sh >/dev/null || true
+	@COV_B=$(COV_B) sh tests/sanitize/coverage.sh
+
+mutate:
+	@sh tests/sanitize/mutate.sh
+
 # ---- install ------------------------------------------------------------------
 install: all
 	install -d $(DESTDIR)$(SBINDIR) $(DESTDIR)$(BINDIR) $(DESTDIR)$(SYSTEMD_UNITDIR) \

@@ -44,8 +44,8 @@ static const char *const section_doc[] = {
 	"real-time settings (need CAP_IPC_LOCK / CAP_SYS_NICE; degraded with one warning)",
 	"safety limits: any of them exceeded is a FAULT (both supplies to 0)",
 	"the rig: model parameters (paper Eq. 1-9), SI units, the keys of vibro-plant --set",
-	"supply pressures of each mode (gauge Pa; idle is always 0) and transitions; "
-	"defaults from the paper: check them with vibro-plant map for your rig",
+	("supply pressures of each mode (gauge Pa; idle is always 0) and transitions; "
+	 "defaults from the paper: check them with vibro-plant map for your rig"),
 	"holding a frequency or amplitude target in autovibration (one offset on both supplies)",
 	"a program of mode steps, run at start (autostart) or on command",
 };

@@ -5,6 +5,8 @@
 #include <stdio.h>
 
 static void vlog(enum log_level lv, const char *suffix, const char *fmt, va_list ap)
+    __attribute__((format(printf, 3, 0)));
+static void vlog(enum log_level lv, const char *suffix, const char *fmt, va_list ap)
 {
 	char line[512];
 	vsnprintf(line, sizeof(line), fmt, ap);
