@@ -187,6 +187,8 @@ $(B)/fuzz/fuzz_%: $(B)/obj/tests/fuzz/fuzz_%.o $(FUZZ_A) $(SHELL_A)
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS) -fsanitize=fuzzer -o $@ $(filter %.o,$^) $(filter %.a,$^) $(LDLIBS)
 fuzz-bins: $(patsubst %,$(B)/fuzz/fuzz_%,$(FUZZ_TARGETS))
+# Objects only pattern rules need would be deleted as intermediates.
+.SECONDARY: $(call obj,$(wildcard tests/fuzz/*.c))
 
 .PHONY: fuzz fuzz-bins sanitize sanitize-quick coverage mutate
 fuzz:

@@ -48,8 +48,8 @@ static void check_out(const struct run *r, const struct core_out *out, uint8_t s
 	const struct core *c = &r->c;
 	uint8_t st1 = c->mm.st;
 	bool last_vented[2] = { false, false }, any_sp[2] = { false, false };
-	FUZZ_CHECK(out->dropped_frames == 0 || !fuzz_strict(), "%u frames dropped inside the core (t=%.3f)",
-		   out->dropped_frames, r->t);
+	FUZZ_CHECK(out->dropped_frames == 0 || !fuzz_strict(),
+		   "%u frames dropped inside the core (t=%.3f)", out->dropped_frames, r->t);
 	FUZZ_CHECK(out->n_frames <= CORE_MAX_FRAMES && out->n_logs <= CORE_MAX_LOGS,
 		   "output counts %u frames, %u logs", out->n_frames, out->n_logs);
 	for (unsigned i = 0; i < out->n_logs; i++)
@@ -63,7 +63,7 @@ static void check_out(const struct run *r, const struct core_out *out, uint8_t s
 		if (ev.kind == PROTO_K_STATUS_PRESSURE) {
 			const struct proto_status_pressure *p = &ev.u.status_pressure;
 			FUZZ_CHECK(p->p1_set_pa >= 0 && p->p1_set_pa <= LIMIT_PA &&
-					   p->p2_set_pa >= 0 && p->p2_set_pa <= LIMIT_PA,
+				       p->p2_set_pa >= 0 && p->p2_set_pa <= LIMIT_PA,
 				   "status reports set points %.0f / %.0f Pa", p->p1_set_pa,
 				   p->p2_set_pa);
 		}
@@ -72,10 +72,11 @@ static void check_out(const struct run *r, const struct core_out *out, uint8_t s
 		int k = ev.frame == PROTO_F_REG2_SETPOINT;
 		const struct proto_reg_setpoint *sp = &ev.u.setpoint;
 		FUZZ_CHECK(isfinite(sp->setpoint_pa) && sp->setpoint_pa >= 0.0 &&
-				   sp->setpoint_pa <= LIMIT_PA,
+			       sp->setpoint_pa <= LIMIT_PA,
 			   "set point %d = %.1f Pa outside 0..%.0f", k + 1, sp->setpoint_pa,
 			   LIMIT_PA);
-		if ((safe_state(st0) && safe_state(st1)) || (st0 == MODE_S_IDLE && st1 == MODE_S_IDLE))
+		if ((safe_state(st0) && safe_state(st1)) ||
+		    (st0 == MODE_S_IDLE && st1 == MODE_S_IDLE))
 			FUZZ_CHECK(vented(sp), "%s -> %s: set point %d = %.1f Pa, control 0x%04X",
 				   mode_state_name(st0), mode_state_name(st1), k + 1,
 				   sp->setpoint_pa, sp->control);
@@ -89,7 +90,7 @@ static void check_out(const struct run *r, const struct core_out *out, uint8_t s
 				   mode_state_name(st0), k + 1);
 	for (int k = 0; k < 2; k++) {
 		FUZZ_CHECK(isfinite(c->sp_pa[k]) && isfinite(c->mm.sp_pa[k]) &&
-				   isfinite(c->mm.goal_pa[k]) && isfinite(c->mm.offset_pa),
+			       isfinite(c->mm.goal_pa[k]) && isfinite(c->mm.offset_pa),
 			   "NaN or infinity in the core's set points");
 		FUZZ_CHECK(c->sp_pa[k] >= 0.0 && c->sp_pa[k] <= LIMIT_PA,
 			   "core set point %d = %.1f Pa", k + 1, c->sp_pa[k]);
@@ -120,7 +121,8 @@ static void heartbeat(struct run *r, int node, uint8_t how)
 {
 	static const uint8_t states[4] = { PROTO_HB_OPERATIONAL, PROTO_HB_BOOTUP, PROTO_HB_PREOP,
 					   PROTO_HB_STOPPED };
-	struct proto_heartbeat hb = { .state = how < 0xF0 ? PROTO_HB_OPERATIONAL : states[how & 3] };
+	struct proto_heartbeat hb = { .state =
+					  how < 0xF0 ? PROTO_HB_OPERATIONAL : states[how & 3] };
 	encode_in(r, (enum proto_frame)(PROTO_F_REG1_HB + node), &hb);
 }
 

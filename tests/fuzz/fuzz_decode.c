@@ -72,7 +72,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	}
 	int erc = proto_encode(&cfg, ev.frame, &ev.u, &back);
 	FUZZ_CHECK(erc == PROTO_OK && back.can_id == f.can_id && back.len == f.len &&
-			   memcmp(back.data, f.data, f.len) == 0,
+		       memcmp(back.data, f.data, f.len) == 0,
 		   "%s: encode(decode(f)) != f (encode %d)", proto_frames[ev.frame].name, erc);
 	return 0;
 }

@@ -1,0 +1,33 @@
+#!/bin/sh
+# tests/sanitize/coverage.sh — the report of `make coverage`: line and
+# branch coverage (gcovr) of the pure parts, protocol/, observer/, config/
+# and daemon/core/, from the unit and host tests run in the gcov build
+# $COV_B.  Prints the per-file table with the uncovered lines, writes
+# $COV_B/coverage.txt (same), coverage-branches.txt (per file, by branch)
+# and $COV_B/coverage.html, and checks the goal
+# (COV_LINES, COV_BRANCHES: default 90 and 80 percent) unless COV_NOCHECK=1.
+set -u
+COV_B=${COV_B:-build-cov}
+lines=${COV_LINES:-90}
+branches=${COV_BRANCHES:-80}
+command -v gcovr >/dev/null || { echo "coverage: gcovr is missing (apt-get install gcovr)"; exit 1; }
+set -- -r . --object-directory "$COV_B/obj" \
+	--filter 'protocol/' --filter 'observer/' --filter 'config/' --filter 'daemon/core/' \
+	--exclude-unreachable-branches --exclude-throw-branches
+gcovr "$@" --txt "$COV_B/coverage.txt" --html-details "$COV_B/coverage.html" \
+	--json-summary "$COV_B/coverage.json" >/dev/null || exit 1
+gcovr "$@" --branches --txt "$COV_B/coverage-branches.txt" >/dev/null || exit 1
+cat "$COV_B/coverage.txt"
+echo "branches (missing: the lines with a branch never taken):"
+cat "$COV_B/coverage-branches.txt"
+/usr/bin/python3 - "$COV_B/coverage.json" "$lines" "$branches" "${COV_NOCHECK:-0}" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+lp, bp = s["line_percent"], s["branch_percent"]
+print("coverage: lines %.1f %% (%d of %d), branches %.1f %% (%d of %d); goal %s / %s %%"
+      % (lp, s["line_covered"], s["line_total"], bp, s["branch_covered"], s["branch_total"],
+         sys.argv[2], sys.argv[3]))
+if sys.argv[4] != "1" and (lp < float(sys.argv[2]) or bp < float(sys.argv[3])):
+    print("coverage: below the goal")
+    sys.exit(1)
+PY
