@@ -33,7 +33,7 @@ TARGETS = {
         "clamp0", "vented", "progress_stop", "core_request_stop", "enter_fault",
     ],
 }
-TESTS = ["test_mode", "test_core", "test_core_model", "test_hold", "test_hold_model",
+TESTS = ["test_mode", "test_core", "test_core_edges", "test_core_model", "test_hold", "test_hold_model",
          "test_estimate", "test_config"]
 
 # Survivors that are not bugs in the tests, with the reason (id -> why).
