@@ -100,6 +100,7 @@ TEST_LIBS_test_core := $(CORE_A) $(OBS_A) $(PROTO_A)
 TEST_LIBS_test_core_edges := $(CORE_A) $(OBS_A) $(PROTO_A)
 TEST_LIBS_test_estimate := $(CORE_A) $(PLANT_A) $(OBS_A) $(PROTO_A)
 TEST_LIBS_test_mode := $(CORE_A) $(PROTO_A)
+TEST_LIBS_test_mode_edges := $(CORE_A) $(PROTO_A)
 TEST_LIBS_test_hold := $(CORE_A)
 TEST_LIBS_test_plant_nodes := $(PLANT_A) $(OBS_A) $(PROTO_A)
 TEST_LIBS_test_model := $(OBS_A)
@@ -126,11 +127,14 @@ $(B)/tests/malloc_count.so: tests/integration/malloc_count.c
 deps:
 	@sh tests/deps.sh
 
-# `make check` = deps, build, format, unit tests, integration tests on vcan
-# (natively or in the VM), then one summary line "N passed, N failed".
+# `make check` = deps, build, format, the unit and host tests under ASan+UBSan,
+# each fuzz target for CHECK_FUZZ_SECONDS, unit tests, integration tests on
+# vcan (natively or in the VM), then one summary line "N passed, N failed".
 check: deps
 	@$(MAKE) --no-print-directory all
 	@$(MAKE) --no-print-directory format-check
+	@$(MAKE) --no-print-directory sanitize-quick
+	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(CHECK_FUZZ_SECONDS)
 	@B=$(B) sh tests/run-tests.sh
 
 unit: all
@@ -174,6 +178,7 @@ demo: deps
 FUZZ_TARGETS := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c))
 FUZZ_B       ?= build-fuzz
 FUZZ_SECONDS ?= 10
+CHECK_FUZZ_SECONDS ?= 5
 SAN_B        ?= build-san
 COV_B        ?= build-cov
 SAN_FLAGS     = -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all \
@@ -191,7 +196,7 @@ fuzz-bins: $(patsubst %,$(B)/fuzz/fuzz_%,$(FUZZ_TARGETS))
 # Objects only pattern rules need would be deleted as intermediates.
 .SECONDARY: $(call obj,$(wildcard tests/fuzz/*.c))
 
-.PHONY: fuzz fuzz-bins sanitize sanitize-quick coverage mutate
+.PHONY: fuzz fuzz-bins san-build sanitize sanitize-quick coverage mutate
 fuzz:
 	@$(MAKE) --no-print-directory B=$(FUZZ_B) CC=clang \
 		OPT='-O1 -g $(SAN_FLAGS) -fsanitize=fuzzer-no-link' LDFLAGS='$(SAN_FLAGS)' fuzz-bins
@@ -203,6 +208,7 @@ san-build:
 	@$(MAKE) --no-print-directory B=$(SAN_B) OPT='-O1 -g $(SAN_FLAGS)' LDFLAGS='$(SAN_FLAGS)' all
 # Unit and host tests under the sanitizers (part of make check).
 sanitize-quick: san-build
+	@echo "sanitize: unit and host tests under ASan+UBSan ($(SAN_B))"
 	@$(SAN_ENV) B=$(SAN_B) ONLY=unit sh tests/run-tests.sh
 	@$(SAN_ENV) B=$(SAN_B) ONLY=host sh tests/run-tests.sh
 sanitize: sanitize-quick
@@ -218,7 +224,7 @@ coverage:
 	@COV_B=$(COV_B) sh tests/sanitize/coverage.sh
 
 mutate:
-	@sh tests/sanitize/mutate.sh
+	@/usr/bin/python3 tests/sanitize/mutate.py
 
 # ---- install ------------------------------------------------------------------
 install: all

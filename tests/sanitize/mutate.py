@@ -33,7 +33,7 @@ TARGETS = {
         "clamp0", "vented", "progress_stop", "core_request_stop", "enter_fault",
     ],
 }
-TESTS = ["test_mode", "test_core", "test_core_edges", "test_core_model", "test_hold", "test_hold_model",
+TESTS = ["test_mode", "test_mode_edges", "test_core", "test_core_edges", "test_core_model", "test_hold", "test_hold_model",
          "test_estimate", "test_config"]
 
 # Survivors that are not bugs in the tests, with the reason (id -> why).
@@ -170,7 +170,9 @@ def main():
                 os.makedirs(os.path.join(tmp, os.path.dirname(f)), exist_ok=True)
                 shutil.copy2(f, os.path.join(tmp, f))
         bins = ["build/tests/" + t for t in TESTS]
-        make = ["make", "-s", "B=build", "OPT=-O1 -g"] + bins
+        # Mutants are built without warnings: a flipped && inside || would
+        # stop -Werror (-Wparentheses) and the mutant would never be judged.
+        make = ["make", "-s", "B=build", "OPT=-O1 -g", "WARN=-w"] + bins
         if run(make, tmp).returncode != 0:
             sys.exit("mutate: the unmutated tree does not build")
         for t in TESTS:

@@ -5,7 +5,7 @@
 #   2. vibrod live through the vcan scenario tests/integration/
 #      t_daemon_sigterm.sh (start, nodes, ready, SIGTERM, safe stop, exit),
 #      in tests/vm/run: the test's own B points at a copy of the build tree
-#      whose vibrod runs under valgrind.
+#      whose vibrod runs under valgrind (with a lighter load, see below).
 # Each must end with 0 errors and nothing definitely lost; the summaries are
 # printed.  VG_SKIP_VCAN=1 skips part 2 (no vcan and no VM).
 set -u
@@ -42,23 +42,45 @@ judge "vibroctl decode" "$T/decode.vg"
 
 if [ "${VG_SKIP_VCAN:-0}" != 1 ]; then
 	# A build tree whose vibrod is valgrind running the real one; the rest
-	# are links.  The scenario's bounds (30 s to ready) hold under valgrind
-	# in the VM; the test's own checks must pass too.
+	# are links.  Under memcheck in the VM vibrod runs a few hundred times
+	# slower than native, so the scenario gets a lighter load (a small
+	# config): a 100 Hz tick, 1 kHz ADC rate, 5 s heartbeat timeouts, a
+	# larger receive buffer, and the plant's regulators wait 10 s for the
+	# master's heartbeat.  The scenario's own checks must pass.
 	W=$B/valgrind-tree
 	rm -rf "$W"
 	mkdir -p "$W/vg"
 	for f in "$B"/*; do
 		case $(basename "$f") in
-		vibrod | valgrind-tree) ;;
+		vibrod | vibro-plant | valgrind-tree) ;;
 		*) ln -s "$(cd "$(dirname "$f")" && pwd)/$(basename "$f")" "$W/" ;;
 		esac
 	done
-	real=$(cd "$B" && pwd)/vibrod
+	w=$(cd "$W" && pwd)
+	cat >"$W/valgrind.conf" <<EOC
+[can]
+rcvbuf = 4194304
+[nodes]
+reg1_timeout_ms = 5000
+reg2_timeout_ms = 5000
+adc_timeout_ms = 5000
+[control]
+tick_hz = 100
+adc_rate_hz = 1000
+safe_stop_timeout_s = 20
+EOC
 	cat >"$W/vibrod" <<EOW
 #!/bin/sh
-exec $VG --log-file=$(cd "$W" && pwd)/vg/vibrod.%p.vg "$real" "\$@"
+exec $VG --log-file=$w/vg/vibrod.%p.vg $(cd "$B" && pwd)/vibrod -c $w/valgrind.conf "\$@"
 EOW
-	chmod +x "$W/vibrod"
+	cat >"$W/vibro-plant" <<EOW
+#!/bin/sh
+[ "\$1" = bus ] && { shift; exec $(cd "$B" && pwd)/vibro-plant bus --adc-rate 1000 --master-timeout 10 "\$@"; }
+exec $(cd "$B" && pwd)/vibro-plant "\$@"
+EOW
+	chmod +x "$W/vibrod" "$W/vibro-plant"
+	"$B/vibrod" --check-config "$W/valgrind.conf" >"$T/check.out" 2>&1 ||
+		{ echo "valgrind: $W/valgrind.conf refused: $(cat "$T/check.out")"; exit 1; }
 	tests/vm/run -- sh -c "T=\$(mktemp -d) B=$W sh tests/integration/t_daemon_sigterm.sh" >"$T/vcan.log" 2>&1
 	rc=$?
 	if [ "$rc" -ne 0 ]; then

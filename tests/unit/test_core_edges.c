@@ -105,7 +105,8 @@ static int setup(void **state)
  * without measures it waits for confirmation (reported RAMPING). */
 static void to_air_cushion(struct rig *r)
 {
-	struct proto_mode_cmd m = { .seq = 1, .cmd = PROTO_CMD_SET_MODE,
+	struct proto_mode_cmd m = { .seq = 1,
+				    .cmd = PROTO_CMD_SET_MODE,
 				    .mode = PROTO_MODE_AIR_CUSHION };
 	feed(r, PROTO_F_MODE_CMD, &m);
 	for (int i = 0; i < 200; i++) {
@@ -225,24 +226,70 @@ static void test_safe_stop_times_out(void **state)
 	struct rig *r = *state;
 	to_air_cushion(r);
 	clear_out(r);
+	r->t = 1.0; /* exact binary times from here: the timeout is met exactly */
 	core_request_stop(&r->c, r->t, &r->out);
 	double t0 = r->t;
 	while (!r->out.stopped && r->t - t0 < 10.0) {
 		clear_out(r);
 		actual(r, 0, 50e3);
 		actual(r, 1, 50e3);
-		tick(r, 0.01);
+		tick(r, 0.25);
 	}
 	assert_true(r->out.stopped);
 	assert_true(logged(r, "did not confirm venting"));
-	/* Not before safe_stop_timeout_s, and not much after. */
-	assert_true(r->t - t0 >= r->cfg.safe_stop_timeout_s);
-	assert_true(r->t - t0 < r->cfg.safe_stop_timeout_s + 0.02);
-	/* A stop during a stop is ignored; FAULT during it keeps 0. */
+	/* At safe_stop_timeout_s exactly, not one tick later. */
+	assert_true(r->t - t0 == r->cfg.safe_stop_timeout_s);
+	/* A fault after the stop is latched, and nothing more is said. */
 	clear_out(r);
 	core_on_bus(&r->c, CORE_BUS_OFF, r->t, &r->out);
-	assert_int_equal(r->c.sp_pa[0], 0);
-	assert_int_equal(r->c.sp_pa[1], 0);
+	assert_true(r->c.faults & PROTO_FAULT_BUS_OFF);
+	assert_true(r->c.sp_pa[0] == 0.0 && r->c.sp_pa[1] == 0.0);
+	assert_int_equal(r->out.n_frames, 0);
+	assert_int_equal(r->out.n_logs, 0);
+}
+
+/* A fault raised again while in FAULT with nothing new says nothing more;
+ * a new cause is logged and sent (with its EMCY) at once. */
+static void test_repeated_fault_is_quiet(void **state)
+{
+	struct rig *r = *state;
+	to_air_cushion(r);
+	clear_out(r);
+	core_on_bus(&r->c, CORE_BUS_OFF, r->t, &r->out);
+	assert_int_equal(r->out.n_logs, 1);
+	clear_out(r);
+	core_on_bus(&r->c, CORE_BUS_OFF, r->t, &r->out);
+	assert_int_equal(r->out.n_logs, 0);
+	assert_int_equal(r->out.n_frames, 0);
+	clear_out(r);
+	core_on_bus(&r->c, CORE_BUS_DOWN, r->t, &r->out);
+	assert_true(logged(r, "faults: bus_off,can_error"));
+	struct proto_event ev;
+	assert_true(find(r, PROTO_F_DAEMON_EMCY, 0, &ev));
+	assert_int_equal(ev.u.emcy.data, PROTO_FAULT_BUS_OFF | PROTO_FAULT_CAN_ERROR);
+}
+
+/* The measured motion goes into STATUS_MOTION as measured (millimetres
+ * stay millimetres), clamped to what the frame can carry. */
+static void test_status_motion_reports_measures(void **state)
+{
+	struct rig *r = *state;
+	struct mode_measures ms = { .valid = true,
+				    .regime = MODE_RG_HARMONIC,
+				    .f_hz = { 16.25, 700.0 },
+				    .a_m = { 2.5e-3, 0.5 } };
+	clear_out(r);
+	core_on_measures(&r->c, &ms, r->t, &r->out);
+	r->t += 0.2;
+	alive(r);
+	tick(r, 0.001);
+	struct proto_event ev;
+	assert_true(find(r, PROTO_F_STATUS_MOTION, 0, &ev));
+	assert_true(fabs(ev.u.status_motion.f1_hz - 16.25) < 0.01);
+	assert_true(fabs(ev.u.status_motion.a1_m - 2.5e-3) < 1e-5);
+	assert_true(ev.u.status_motion.f2_hz > 654.0 && ev.u.status_motion.f2_hz <= 655.0);
+	/* 0.5 m: more than the frame holds (65535 x 0.2 um), saturated */
+	assert_true(ev.u.status_motion.a2_m > 0.0131 && ev.u.status_motion.a2_m < 0.01311);
 }
 
 static void test_status_line_and_names(void **state)
@@ -272,6 +319,8 @@ int main(void)
 		cmocka_unit_test_setup(test_safe_stop_waits_for_both_vented, setup),
 		cmocka_unit_test_setup(test_safe_stop_times_out, setup),
 		cmocka_unit_test_setup(test_status_line_and_names, setup),
+		cmocka_unit_test_setup(test_repeated_fault_is_quiet, setup),
+		cmocka_unit_test_setup(test_status_motion_reports_measures, setup),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
