@@ -30,15 +30,22 @@ static void put(void *ctx, const char *s)
 	t->used += n;
 }
 
+static char scratch[256];
+
+static void scratch_remove(void)
+{
+	unlink(scratch);
+}
+
 static const char *scratch_path(void)
 {
-	static char path[256];
-	if (!path[0]) {
+	if (!scratch[0]) {
 		const char *dir = getenv("TMPDIR");
-		snprintf(path, sizeof(path), "%s/vibro-fuzz-config.%ld.conf",
+		snprintf(scratch, sizeof(scratch), "%s/vibro-fuzz-config.%ld.conf",
 			 dir && dir[0] ? dir : "/tmp", (long)getpid());
+		atexit(scratch_remove);
 	}
-	return path;
+	return scratch;
 }
 
 static int load_bytes(const void *data, size_t size, struct vibro_config *cfg, char *err,
