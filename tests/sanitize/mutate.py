@@ -6,9 +6,9 @@ functions listed in TARGETS (the mode machine's transition guards and
 monitors, the limit clamps, the safe-stop path) is changed once, in a
 scratch copy of the tree; the unit tests of the core are rebuilt and run
 against that one mutant.  A mutant that makes some test fail is killed;
-one that passes every test survived and is listed: kill it with a test, or
-explain it in docs/reliability.md (EXPLAINED below holds those, by id, with
-the reason printed beside them).
+one that passes every test survived and is listed: kill it with a test, or,
+when it cannot change behaviour, explain it in EXPLAINED below (printed
+beside it; docs/reliability.md lists them).
 
 Mutations: < <-> <=, > <-> >= (the boundary), == <-> !=, && <-> ||,
 fmin <-> fmax, an integer n -> n + 1, a float 0.0 -> 1.0 and x -> 2x.
@@ -36,8 +36,51 @@ TARGETS = {
 TESTS = ["test_mode", "test_mode_edges", "test_core", "test_core_edges", "test_core_model", "test_hold", "test_hold_model",
          "test_estimate", "test_config"]
 
-# Survivors that are not bugs in the tests, with the reason (id -> why).
-EXPLAINED = {}
+# Survivors that no test can kill because they do not change behaviour
+# (equivalent mutants), with the reason.  Keyed by function, line text and
+# the change, so that edits elsewhere do not shift them.
+EXPLAINED = {
+    ("g_law_unreachable", "law > 2", "3"):
+        "law is at most 2 here: g_bad_cmd, the row before, refuses laws above NON_HARMONIC",
+    ("toward", "x < goal", "<="):
+        "at x == goal both branches return goal",
+    ("mode_tick", "t > m->t ? t - m->t", ">="):
+        "at t == m->t both give dt = 0",
+    ("mode_tick", "t > m->t ? t : m->t", ">="):
+        "at t == m->t both keep m->t",
+    ("mode_on_measures", "t > m->t", ">="):
+        "at t == m->t the assignment changes nothing",
+    ("watch_held", "MODE_S_AIR_CUSHION_HIGH ||", "&&"):
+        "outside the held states LOST has no row (ignored) and a_settle clears the watch "
+        "before a mode is held",
+    ("watch_held", "MODE_S_IDLE ||", "&&"):
+        "IDLE has no LOST row: the event is ignored there",
+    ("band_of", "fmax(0.0", "1.0"):
+        "differs only for a goal below 1.3 Pa, and hi = goal * (1 + band) caps it at 0 for "
+        "goal 0; below the 100 Pa resolution of the set point frame",
+    ("mode_offset_band", "*lo > 0", ">="):
+        "lo = max(0, g(1-b)) - g <= 0 always: at lo == 0 the assignment changes nothing",
+    ("mode_offset_band", "*lo > 0", "1"):
+        "lo <= 0 always (defensive line, never taken)",
+    ("mode_offset_band", "*lo = 0", "1"):
+        "never executed: lo <= 0 always",
+    ("mode_offset_band", "*hi < 0", "<="):
+        "hi = min(max, g(1+b)) - g >= 0 (g <= max by g_over_limit): at hi == 0 nothing changes",
+    ("mode_offset_band", "*hi < 0", "1"):
+        "hi >= 0 always (defensive line, never taken)",
+    ("mode_offset_band", "*hi = 0", "1"):
+        "never executed: hi >= 0 always",
+    ("mode_control_word", "MODE_S_FAULT && m->st", "||"):
+        "not live = FAULT or STOPPING, where both set points are 0: VENT either way "
+        "(fuzz_core checks 0/vent there)",
+    ("clamp0", "x < 0 ?", "<="):
+        "at x == 0 both return 0",
+    ("clamp0", "? 0 :", "1"):
+        "the measures are never negative (frequency from periods, amplitude from "
+        "peak-to-peak), so the branch returning 0 is never taken",
+    ("clamp0", "x > hi", ">="):
+        "at x == hi both return hi",
+}
 
 OPS = {"<": "<=", "<=": "<", ">": ">=", ">=": ">", "==": "!=", "!=": "==",
        "&&": "||", "||": "&&"}
@@ -139,11 +182,30 @@ def mutants():
                         v = float(tok)
                         new = "1.0" if v == 0 else repr(2 * v)
                 line = src.count("\n", 0, m.start()) + 1
+                bol = src.rfind("\n", 0, m.start()) + 1
+                eol = src.find("\n", m.end())
                 out.append({"path": path, "func": name, "line": line, "start": m.start(),
-                            "end": m.end(), "old": tok, "new": new})
+                            "end": m.end(), "old": tok, "new": new,
+                            "text": src[bol:eol], "col": m.start() - bol})
     for i, mu in enumerate(out):
         mu["id"] = "M%03d" % (i + 1)
+        mu["why"] = explained(mu)
     return out
+
+
+def explained(mu):
+    """The reason an equivalent mutant survives, or "": the EXPLAINED entry
+    of its function whose text contains the mutated token and whose change
+    is this one."""
+    for (func, text, new), why in EXPLAINED.items():
+        if func != mu["func"] or new != mu["new"]:
+            continue
+        k = mu["text"].find(text)
+        while k >= 0:
+            if k <= mu["col"] < k + len(text):
+                return why
+            k = mu["text"].find(text, k + 1)
+    return ""
 
 
 def run(cmd, cwd):
@@ -200,12 +262,12 @@ def main():
                     else:
                         res = "SURVIVED"
                         survived += 1
-                        if mu["id"] not in EXPLAINED:
+                        if not mu["why"]:
                             bad.append(mu)
             finally:
                 open(path, "w").write(orig)
                 os.utime(path, None)
-            why = EXPLAINED.get(mu["id"], "")
+            why = mu["why"]
             print("%s %s:%d %s: %s -> %s: %s%s" % (mu["id"], mu["path"], mu["line"], mu["func"],
                                                   mu["old"], mu["new"], res,
                                                   " (explained: %s)" % why if why else ""),

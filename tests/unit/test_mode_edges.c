@@ -280,6 +280,16 @@ static void test_control_word_enables_on_any_supply(void **state)
 		tick_at(&m, t += 0.25, NULL, &r);
 	assert_true(m.sp_pa[0] == 0.0 && m.sp_pa[1] == c.supply_pa[MODE_SUP_PULSATING][1]);
 	assert_int_equal(mode_control_word(&m), PROTO_CW_ENABLE);
+	/* The other way round: chamber 1 only, its first sub-pascal step. */
+	struct mode n;
+	assert_int_equal(mode_init(&n, &c, 0.0), 0);
+	struct mode_cmd one = { .mode = PROTO_MODE_AIR_CUSHION,
+				.p_valid = { false, true },
+				.p_pa = { 0.0, 0.0 } };
+	assert_int_equal(set(&n, &one), PROTO_REPLY_ACCEPTED);
+	tick_at(&n, 1.0 / 262144, NULL, &r);
+	assert_true(n.sp_pa[0] > 0.0 && n.sp_pa[0] < 1.0 && n.sp_pa[1] == 0.0);
+	assert_int_equal(mode_control_word(&n), PROTO_CW_ENABLE);
 }
 
 int main(void)
