@@ -1,7 +1,9 @@
 #!/bin/sh
-# tests/fuzz/make-seeds.sh — (re)writes the seed corpora tests/fuzz/corpus/*
+# tests/fuzz/make-seeds.sh — (re)writes the named seeds of tests/fuzz/corpus/*
 # from a short simulated run (vibro-plant run --candump) and the example
 # configs; the core's seeds are operation lists (tests/fuzz/fuzz_core.c).
+# The files named by a SHA-1 beside them are inputs libFuzzer found new
+# coverage with, kept by 'fuzz_X -merge=1' (docs/reliability.md).
 # Usage: B=build sh tests/fuzz/make-seeds.sh   (after make)
 set -eu
 B=${B:-build}
