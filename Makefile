@@ -196,7 +196,7 @@ fuzz-bins: $(patsubst %,$(B)/fuzz/fuzz_%,$(FUZZ_TARGETS))
 # Objects only pattern rules need would be deleted as intermediates.
 .SECONDARY: $(call obj,$(wildcard tests/fuzz/*.c))
 
-.PHONY: fuzz fuzz-bins san-build sanitize sanitize-quick coverage mutate
+.PHONY: fuzz fuzz-bins san-build sanitize sanitize-quick coverage mutate clean-reliability
 fuzz:
 	@$(MAKE) --no-print-directory B=$(FUZZ_B) CC=clang \
 		OPT='-O1 -g $(SAN_FLAGS) -fsanitize=fuzzer-no-link' LDFLAGS='$(SAN_FLAGS)' fuzz-bins
@@ -225,6 +225,10 @@ coverage:
 
 mutate:
 	@/usr/bin/python3 tests/sanitize/mutate.py
+
+clean: clean-reliability
+clean-reliability:
+	rm -rf $(SAN_B) $(FUZZ_B) $(COV_B)
 
 # ---- install ------------------------------------------------------------------
 install: all
