@@ -65,8 +65,9 @@ static void usage(FILE *to)
 	    "  --master-timeout S     vent when the master's heartbeat stops (1.0; 0 = off)\n"
 	    "  --autostart            operational without NMT start\n"
 	    "  --fault 'SPEC'         start with a fault: 'silent adc', 'stuck reg1',\n"
-	    "                         'corrupt 0.01', 'drop 0.01', 'noise 5', 'drift c1 100'\n"
-	    "                         (repeatable)\n"
+	    "                         'stuck reg1 200000' (Pa), 'late reg2 4' (x slower),\n"
+	    "                         'clip adc2 20' (m/s^2), 'corrupt 0.01', 'drop 0.01',\n"
+	    "                         'noise 5', 'drift c1 100' (repeatable)\n"
 	    "  --control FIFO         read the same fault lines at run time ('clear' ends them)\n"
 	    "  --trace FILE.csv       true state every --trace-rate HZ (1000)\n"
 	    "  --duration S           stop after S seconds (default: until SIGTERM)\n");

@@ -123,6 +123,22 @@ static double reg_target(const struct plant *pl, int r)
 	return fmin(fmax(g->sp_pa, 0.0), pl->cfg.reg_max_pa);
 }
 
+/* 'late REG F': a sluggish valve, its time constant F times longer and its
+ * slew rate F times lower. */
+static double reg_slowdown(const struct plant *pl, int r)
+{
+	double f = pl->cfg.faults.late[r];
+	return f > 1.0 ? f : 1.0;
+}
+
+/* 'stuck REG PA': a valve jammed at a pressure, whatever it is told. */
+static void reg_stuck(struct plant *pl, int r)
+{
+	double p = pl->cfg.faults.stuck_pa[r];
+	if (p >= 0)
+		pl->reg[r].out_pa = p;
+}
+
 /* First-order lag with a slew-rate limit: what a proportional valve with a
  * pilot stage does to a step of its set point. */
 static void reg_step(struct plant *pl, int r, double h)
@@ -132,10 +148,13 @@ static void reg_step(struct plant *pl, int r, double h)
 	g->vented =
 	    target == 0.0 && (!(g->control & PROTO_CW_ENABLE) || !master_alive(pl) ||
 			      (g->control & PROTO_CW_VENT) || pl->nmt[r] != PROTO_HB_OPERATIONAL);
-	if (pl->cfg.faults.stuck[r])
+	if (pl->cfg.faults.stuck[r]) {
+		reg_stuck(pl, r);
 		return;
-	double d = (target - g->out_pa) * (h / pl->cfg.reg_tau_s);
-	double lim = pl->cfg.reg_rate_pa_s * h;
+	}
+	double slow = reg_slowdown(pl, r);
+	double d = (target - g->out_pa) * (h / (pl->cfg.reg_tau_s * slow));
+	double lim = pl->cfg.reg_rate_pa_s / slow * h;
 	g->out_pa += fmax(-lim, fmin(lim, d));
 	if (g->out_pa < 0)
 		g->out_pa = 0;
@@ -167,6 +186,15 @@ static void send_actuals(struct plant *pl, plant_emit_fn emit, void *ctx)
 	}
 }
 
+/* 'clip adcN A': an accelerometer (or its amplifier) saturating. */
+static double adc_clip(const struct plant *pl, unsigned c, double a)
+{
+	double lim = pl->cfg.faults.clip[c];
+	if (lim <= 0)
+		return a;
+	return fmax(-lim, fmin(lim, a));
+}
+
 static void sample_adc(struct plant *pl, plant_emit_fn emit, void *ctx)
 {
 	if (pl->nmt[PLANT_ADC] != PROTO_HB_OPERATIONAL)
@@ -175,7 +203,7 @@ static void sample_adc(struct plant *pl, plant_emit_fn emit, void *ctx)
 	for (unsigned c = 0; c < 2; c++) {
 		if (!(pl->cfg.adc_chan_mask & (1u << c)))
 			continue;
-		double a = pl->acc[c] + pl->cfg.faults.noise * rng_gauss(pl);
+		double a = adc_clip(pl, c, pl->acc[c] + pl->cfg.faults.noise * rng_gauss(pl));
 		pl->adc.chan[pl->adc.n] = (uint8_t)c;
 		pl->adc.accel[pl->adc.n] = a;
 		if (++pl->adc.n == per) {
@@ -339,6 +367,29 @@ static int parse_node(const char *s)
 	return -1;
 }
 
+/* 'late REG F' (F >= 1) and 'clip adc1|adc2 A' (A > 0). */
+static int fault_suite_switch(struct plant *pl, const char *verb, const char *arg, double v,
+			      const char **why)
+{
+	struct plant_faults *fl = &pl->cfg.faults;
+	if (verb[0] == 'l') {
+		int nd = parse_node(arg);
+		if ((nd != PLANT_REG1 && nd != PLANT_REG2) || !(v >= 1 && v <= 1000)) {
+			*why = "late takes reg1 or reg2 and a slow-down factor 1..1000";
+			return -EINVAL;
+		}
+		fl->late[nd] = v;
+		return 0;
+	}
+	unsigned c = !strcmp(arg, "adc1") ? 0u : !strcmp(arg, "adc2") ? 1u : 2u;
+	if (c > 1 || !(v > 0)) {
+		*why = "clip takes adc1 or adc2 and a saturation level > 0 in m/s^2";
+		return -EINVAL;
+	}
+	fl->clip[c] = v;
+	return 0;
+}
+
 int plant_fault(struct plant *pl, const char *line, const char **why)
 {
 	char verb[16] = "", arg[32] = "";
@@ -367,9 +418,16 @@ int plant_fault(struct plant *pl, const char *line, const char **why)
 			*why = "stuck takes reg1 or reg2";
 			return -EINVAL;
 		}
+		if (n == 3 && !(v >= 0 && v <= pl->cfg.reg_max_pa)) {
+			*why = "stuck REG PA: PA is a gauge pressure within the regulator's range";
+			return -EINVAL;
+		}
 		fl->stuck[nd] = true;
+		fl->stuck_pa[nd] = n == 3 ? v : -1.0;
 		return 0;
 	}
+	if (n >= 2 && (!strcmp(verb, "late") || !strcmp(verb, "clip")))
+		return fault_suite_switch(pl, verb, arg, n == 3 ? v : -1.0, why);
 	if (n >= 2 &&
 	    (!strcmp(verb, "corrupt") || !strcmp(verb, "drop") || !strcmp(verb, "noise"))) {
 		char *end;
@@ -396,7 +454,7 @@ int plant_fault(struct plant *pl, const char *line, const char **why)
 		fl->drift_rate = v;
 		return 0;
 	}
-	*why = "expected one of: silent NODE, talk NODE, stuck REG, corrupt P, drop P, noise "
-	       "SIGMA, drift KEY RATE, clear";
+	*why = "expected one of: silent NODE, talk NODE, stuck REG [PA], late REG F, clip adcN A, "
+	       "corrupt P, drop P, noise SIGMA, drift KEY RATE, clear";
 	return -EINVAL;
 }

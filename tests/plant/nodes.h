@@ -35,6 +35,10 @@ struct plant_faults {
 	double noise;		   /* accelerometer noise, standard deviation [m/s^2] */
 	char drift_key[16];	   /* model parameter drifting ("" : none) */
 	double drift_rate;	   /* its rate of change [unit/s] */
+	/* The fault suite's switches (tests/faults): */
+	double late[2];	    /* regulator slowed by this factor (tau x, slew /); <= 1: off */
+	double stuck_pa[2]; /* with stuck: output forced to this gauge pressure; < 0: where it is */
+	double clip[2];	    /* accelerometer channel saturates at +-clip m/s^2; 0: off */
 };
 
 struct plant_cfg {
@@ -94,7 +98,9 @@ int plant_advance(struct plant *pl, double t, plant_emit_fn emit, void *ctx);
 /* Supply pressures [Pa absolute] the regulators apply now. */
 void plant_supply(const struct plant *pl, double u[MODEL_NU]);
 /* Run-time fault switch, one line of text, e.g. "silent adc", "stuck reg1",
- * "corrupt 0.01", "noise 2.5", "drift c1 100", "clear".  0 or -EINVAL, with
+ * "stuck reg1 200000" (at that gauge pressure), "late reg2 4" (4 times
+ * slower), "clip adc2 20" (channel 2 saturates at +-20 m/s^2), "corrupt
+ * 0.01", "noise 2.5", "drift c1 100", "clear".  0 or -EINVAL, with
  * a reason in *why. */
 int plant_fault(struct plant *pl, const char *line, const char **why);
 

@@ -187,6 +187,38 @@ static void test_fault_switches(void **state)
 	assert_int_equal(fx->sink.bad, bad); /* lost, not malformed */
 }
 
+/* The fault suite's switches: a sluggish regulator, one jammed at a
+ * pressure, a saturating accelerometer channel. */
+static void test_fault_suite_switches(void **state)
+{
+	struct fixture *fx = *state;
+	const char *why;
+	start_all(fx);
+	assert_int_not_equal(plant_fault(&fx->pl, "late reg1 0.5", &why), 0);
+	assert_int_not_equal(plant_fault(&fx->pl, "late adc 4", &why), 0);
+	assert_int_not_equal(plant_fault(&fx->pl, "stuck reg1 9e9", &why), 0);
+	assert_int_not_equal(plant_fault(&fx->pl, "clip adc3 1", &why), 0);
+	assert_int_equal(plant_fault(&fx->pl, "late reg1 4", &why), 0);
+	setpoints(fx, 60e3, 60e3);
+	/* 3 time constants of the healthy one, 0.75 of the late one. */
+	run_with_master(fx, 0.15);
+	assert_true(fx->pl.reg[1].out_pa > 56e3);
+	assert_true(fx->pl.reg[0].out_pa > 25e3 && fx->pl.reg[0].out_pa < 40e3);
+	assert_int_equal(plant_fault(&fx->pl, "stuck reg2 200000", &why), 0);
+	assert_int_equal(plant_fault(&fx->pl, "clip adc1 0.1", &why), 0);
+	setpoints(fx, 60e3, 0);
+	run_with_master(fx, 0.3);
+	assert_true(fx->pl.reg[1].out_pa == 200e3);
+	const struct proto_adc *a = &fx->sink.last[PROTO_F_ADC_SAMPLES].u.adc;
+	assert_true(a->n > 0);
+	for (unsigned i = 0; i < a->n; i++)
+		if (a->chan[i] == 0)
+			assert_true(fabs(a->accel[i]) <= 0.1 + 0.02);
+	assert_int_equal(plant_fault(&fx->pl, "clear", &why), 0);
+	run_with_master(fx, 0.3);
+	assert_true(fx->pl.reg[1].out_pa < 1e3); /* unstuck: follows its 0 again */
+}
+
 static void test_autovibration_shows_in_accelerometer(void **state)
 {
 	struct fixture *fx = *state;
@@ -257,6 +289,7 @@ int main(void)
 		cmocka_unit_test_setup(test_regulator_needs_master_and_enable, setup),
 		cmocka_unit_test_setup(test_vents_when_master_heartbeat_stops, setup),
 		cmocka_unit_test_setup(test_fault_switches, setup),
+		cmocka_unit_test_setup(test_fault_suite_switches, setup),
 		cmocka_unit_test_setup(test_autovibration_shows_in_accelerometer, setup),
 		cmocka_unit_test_setup(test_record_run_writes_replayable_log, setup),
 	};
