@@ -73,7 +73,7 @@ struct vibro_config {
 		uint32_t bitrate;      /* bit/s; 0 = leave the interface as it is */
 		uint32_t data_bitrate; /* CAN FD data phase bit/s; 0 = leave as it is */
 		uint32_t restart_ms;   /* bus-off automatic restart; 0 = off */
-		uint32_t rcvbuf;       /* SO_RCVBUF bytes; 0 = system default */
+		uint32_t rcvbuf;       /* SO_RCVBUF(FORCE) bytes; 0 = system default */
 	} can;
 	/* Node IDs, scalings and set point limits of the protocol. */
 	struct proto_config proto;

@@ -80,6 +80,22 @@ int canbus_set_err_filter(int sock, can_err_mask_t mask)
 	return 0;
 }
 
+int canbus_set_rcvbuf(int sock, int bytes)
+{
+	int got = 0;
+	socklen_t len = sizeof(got);
+	/* FORCE needs CAP_NET_ADMIN; without it the plain option still gets
+	 * what rmem_max allows, which the caller compares with what it asked. */
+	int rc = set_int_opt(sock, SOL_SOCKET, SO_RCVBUFFORCE, bytes);
+	if (rc != 0)
+		rc = set_int_opt(sock, SOL_SOCKET, SO_RCVBUF, bytes);
+	if (rc != 0)
+		return rc;
+	if (getsockopt(sock, SOL_SOCKET, SO_RCVBUF, &got, &len) != 0)
+		return -errno;
+	return got;
+}
+
 int canbus_send(int sock, const struct canfd_frame *frame, bool fd)
 {
 	size_t mtu = fd ? CANFD_MTU : CAN_MTU;

@@ -22,6 +22,10 @@ int canbus_open(const char *ifname, unsigned flags);
 int canbus_set_filters(int sock, const struct can_filter *filters, size_t n);
 /* Error frames to deliver (CAN_ERR_* mask, 0 = none). */
 int canbus_set_err_filter(int sock, can_err_mask_t mask);
+/* Receive buffer of at least bytes (SO_RCVBUFFORCE when allowed, else
+ * SO_RCVBUF, which net.core.rmem_max caps).  Returns the size the kernel
+ * granted (its accounting, about twice what it stores) or -errno. */
+int canbus_set_rcvbuf(int sock, int bytes);
 /* Send one frame; fd selects CANFD_MTU instead of CAN_MTU. */
 int canbus_send(int sock, const struct canfd_frame *frame, bool fd);
 /* Wait up to timeout_ms (-1 = forever, 0 = poll) for one frame.  Returns 1

@@ -166,6 +166,24 @@ static unsigned build_filters(const struct proto_config *pc, struct can_filter *
 	return n;
 }
 
+/* The kernel drops what arrives while the queue is full: a daemon delayed
+ * for a while (a loaded host, a VM) would lose heartbeats it has in fact
+ * received and call a live node dead.  Failing to get the size is a warning,
+ * not a reason to stop. */
+static void set_rcvbuf(struct daemon *d)
+{
+	int want = (int)d->cfg.can.rcvbuf;
+	if (want == 0)
+		return;
+	int got = canbus_set_rcvbuf(d->sock.fd, want);
+	if (got < want)
+		log_msg(LOG_L_WARNING,
+			"[can] rcvbuf %d on %s: the kernel granted %d bytes%s%s; frames may be "
+			"dropped under load (run with CAP_NET_ADMIN or raise net.core.rmem_max)",
+			want, d->cfg.can.interface, got < 0 ? 0 : got, got < 0 ? ": " : "",
+			got < 0 ? strerror(-got) : "");
+}
+
 static int open_bus(struct daemon *d)
 {
 	struct can_filter f[CANSOCK_MAX_FILTERS];
@@ -175,6 +193,7 @@ static int open_bus(struct daemon *d)
 	int rc = cansock_open(&d->sock, d->cfg.can.interface, d->cfg.can.fd, f, n, errs);
 	if (rc != 0)
 		return rc;
+	set_rcvbuf(d);
 	struct epoll_event ev = { .events = EPOLLIN, .data.u32 = EV_CAN };
 	if (epoll_ctl(d->ep, EPOLL_CTL_ADD, d->sock.fd, &ev) != 0) {
 		rc = -errno;
@@ -270,19 +289,11 @@ static double rx_time(const struct daemon *d, const struct cansock_rx *rx)
 	return t > t_now ? t_now : t;
 }
 
-/* Reads until the socket is empty (bounded, so one busy bus cannot starve
- * the tick). */
-static void on_can(struct daemon *d, uint32_t events)
+/* Reads up to max frames, fewer when the socket is empty. */
+static void read_frames(struct daemon *d, int max)
 {
 	struct cansock_rx rx;
-	if (events & EPOLLERR) {
-		int err = 0;
-		socklen_t len = sizeof(err);
-		getsockopt(d->sock.fd, SOL_SOCKET, SO_ERROR, &err, &len);
-		bus_lost(d, err ? -err : -EIO);
-		return;
-	}
-	for (int i = 0; i < 256; i++) {
+	for (int i = 0; i < max && d->sock_open; i++) {
 		int rc = cansock_recv(&d->sock, &rx);
 		if (rc == 0)
 			return;
@@ -305,6 +316,19 @@ static void on_can(struct daemon *d, uint32_t events)
 			core_on_frame(&d->core, &rx.frame, rx.is_fd, t, &out);
 		apply(d, &out);
 	}
+}
+
+/* Bounded per event, so one busy bus cannot starve the tick. */
+static void on_can(struct daemon *d, uint32_t events)
+{
+	if (events & EPOLLERR) {
+		int err = 0;
+		socklen_t len = sizeof(err);
+		getsockopt(d->sock.fd, SOL_SOCKET, SO_ERROR, &err, &len);
+		bus_lost(d, err ? -err : -EIO);
+		return;
+	}
+	read_frames(d, 256);
 }
 
 /* ---- carrying out the core's decisions ---------------------------------------- */
@@ -378,6 +402,13 @@ static void on_tick(struct daemon *d)
 		log_limited(&d->overrun_ll, t, 1.0, LOG_L_WARNING,
 			    "control loop overrun: %lu tick periods skipped so far", d->overruns);
 	}
+	/* Frames the kernel already stamped go to the core before the tick
+	 * judges the nodes' timeouts: after a stall of this process (a loaded
+	 * host), a heartbeat waiting in the queue proves its node alive.  The
+	 * bound (a few seconds of the rig's traffic) keeps a flood from holding
+	 * the tick forever. */
+	if (d->sock_open)
+		read_frames(d, 8192);
 	struct core_out out = { 0 };
 	core_on_tick(&d->core, t, &out);
 	apply(d, &out);
