@@ -24,7 +24,11 @@
 #include "daemon/core/supervise.h"
 #include "protocol/proto.h"
 
-#define CORE_MAX_FRAMES 16
+/* Worst case in one call: after a stall, all three nodes lost and both
+ * regulators' EMCYs in the same tick, each fault with its set points,
+ * status and EMCY (7 frames), plus the periodic frames: 16 was too few
+ * (seen under load). */
+#define CORE_MAX_FRAMES 48
 #define CORE_MAX_LOGS	6
 #define CORE_LOG_LEN	320
 
