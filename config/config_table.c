@@ -77,9 +77,9 @@ static const struct config_key config_key_table[] = {
 	  "bus-off automatic restart delay set at start (needs CAP_NET_ADMIN); 0 = off",
 	  OFF(can.restart_ms), 0 },
 	{ "can", "rcvbuf", CONFIG_T_U32, "bytes", 2097152, NULL, 0, 67108864,
-	  "socket receive buffer (SO_RCVBUFFORCE, else SO_RCVBUF up to net.core.rmem_max): "
-	  "the default holds about 3 s of the rig's frames, so a stalled daemon catches up "
-	  "instead of losing them; 0 = system default; raise it if RX drops grow",
+	  "socket receive buffer, about 3 s of the rig's frames so a delayed vibrod catches up "
+	  "instead of losing them (SO_RCVBUFFORCE, else up to net.core.rmem_max); 0 = system "
+	  "default",
 	  OFF(can.rcvbuf), 0 },
 
 	/* [nodes] */

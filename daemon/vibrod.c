@@ -58,8 +58,8 @@ struct daemon {
 	int ep, tick_fd, sig_fd, house_fd;
 	struct notify nt;
 	double rt_offset; /* CLOCK_REALTIME - CLOCK_MONOTONIC, for kernel timestamps */
-	unsigned long overruns, rx_drops, tx_errors;
-	struct log_limit overrun_ll, tx_ll, drop_ll;
+	unsigned long overruns, rx_drops, tx_errors, impostors;
+	struct log_limit overrun_ll, tx_ll, drop_ll, imp_ll;
 	bool stopping;
 	bool has_ctrl; /* a real controller with a state (not vcan) */
 };
@@ -151,14 +151,14 @@ static int load_config(const char *path, const char *iface, struct vibro_config 
 
 /* ---- CAN ------------------------------------------------------------------------ */
 
-/* Kernel filters: every identifier the protocol defines that someone other
- * than us sends.  Everything else never reaches user space. */
+/* Kernel filters: every identifier the protocol defines.  Those we send
+ * ourselves come back only from another node (a socket does not receive its
+ * own frames): an impostor, counted and reported, never fed to the core.
+ * Everything else never reaches user space. */
 static unsigned build_filters(const struct proto_config *pc, struct can_filter *f)
 {
 	unsigned n = 0;
 	for (int i = 0; i < PROTO_F_COUNT && n < CANSOCK_MAX_FILTERS; i++) {
-		if (proto_frames[i].sender == PROTO_NODE_DAEMON)
-			continue;
 		f[n].can_id = proto_cob_id(pc, (enum proto_frame)i);
 		f[n].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
 		n++;
@@ -289,6 +289,29 @@ static double rx_time(const struct daemon *d, const struct cansock_rx *rx)
 	return t > t_now ? t_now : t;
 }
 
+/* A frame on an identifier only vibrod sends, from someone else: a second
+ * vibrod or a misconfigured node, which could keep the regulators fed
+ * with a heartbeat after we stop.  Counted and logged (once a second). */
+static bool impostor(struct daemon *d, const struct canfd_frame *f)
+{
+	canid_t id = f->can_id & CAN_SFF_MASK;
+	if (f->can_id & CAN_EFF_FLAG)
+		return false;
+	for (int i = 0; i < PROTO_F_COUNT; i++) {
+		if (proto_frames[i].sender != PROTO_NODE_DAEMON ||
+		    proto_cob_id(&d->cfg.proto, (enum proto_frame)i) != id)
+			continue;
+		d->impostors++;
+		log_limited(&d->imp_ll, now(), 1.0, LOG_L_ERR,
+			    "CAN %s: another node sends on 0x%03X (%s), which only this vibrod "
+			    "should send (%lu such frames so far): stop the second vibrod or fix "
+			    "that node's ID",
+			    d->cfg.can.interface, id, proto_frames[i].name, d->impostors);
+		return true;
+	}
+	return false;
+}
+
 /* Reads up to max frames, fewer when the socket is empty. */
 static void read_frames(struct daemon *d, int max)
 {
@@ -301,6 +324,8 @@ static void read_frames(struct daemon *d, int max)
 			bus_lost(d, rc);
 			return;
 		}
+		if (!rx.is_error && impostor(d, &rx.frame))
+			continue;
 		struct core_out out = { 0 };
 		double t = rx_time(d, &rx);
 		if (rx.new_drops) {
@@ -542,6 +567,25 @@ static int setup_loop(struct daemon *d)
 	return rc;
 }
 
+/* What came in and what was refused or lost, once at the end: the fault
+ * suite (tests/faults) accounts for every frame it injected with this. */
+static void log_counters(const struct daemon *d)
+{
+	const struct core *c = &d->core;
+	unsigned long bad = 0;
+	for (unsigned k = 0; k < 10; k++)
+		bad += c->rx_bad[k];
+	log_msg(
+	    LOG_L_INFO,
+	    "counters: %lu frames accepted, %lu refused (length %lu, range %lu, reserved "
+	    "bits %lu, format %lu, node %lu), %lu not for us, %u commands rejected (mod 256), %lu "
+	    "dropped by the kernel, %lu on our own IDs from another node, %lu send errors, %lu "
+	    "tick periods skipped",
+	    c->rx_frames, bad, c->rx_bad[-PROTO_E_LEN], c->rx_bad[-PROTO_E_RANGE],
+	    c->rx_bad[-PROTO_E_RESERVED], c->rx_bad[-PROTO_E_FORMAT], c->rx_bad[-PROTO_E_NODE],
+	    c->rx_foreign, c->reject_count, d->rx_drops, d->impostors, d->tx_errors, d->overruns);
+}
+
 static int run(struct daemon *d)
 {
 	struct epoll_event evs[8];
@@ -569,6 +613,7 @@ static int run(struct daemon *d)
 			}
 		}
 	}
+	log_counters(d);
 	log_msg(LOG_L_INFO, "stopped");
 	return 0;
 }
@@ -781,7 +826,7 @@ int main(int argc, char **argv)
 					      { NULL, 0, NULL, 0 } };
 	const char *check = NULL, *replay_in = NULL, *replay_out = NULL;
 	int o;
-	d.overrun_ll = d.tx_ll = d.drop_ll = (struct log_limit)LOG_LIMIT_INIT;
+	d.overrun_ll = d.tx_ll = d.drop_ll = d.imp_ll = (struct log_limit)LOG_LIMIT_INIT;
 	while ((o = getopt_long(argc, argv, "c:i:hV", opts, NULL)) != -1) {
 		switch (o) {
 		case 'c':
