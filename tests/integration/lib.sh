@@ -44,8 +44,10 @@ start_plant() {
 	wait_for "$T/plant.log" 'vibro-plant bus: on' 20 || fail "the plant did not start"
 }
 
+# A large receive buffer (-r), as vibrod has: a candump the loaded host
+# delays must not lose the frames the test then judges.
 start_dump() {
-	candump -L "$IF" >"$T/bus.log" 2>&1 &
+	candump -L -r 4194304 "$IF" >"$T/bus.log" 2>&1 &
 	DUMP=$!
 	PIDS="$PIDS $DUMP"
 }
