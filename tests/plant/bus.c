@@ -299,31 +299,12 @@ static void write_trace(struct bus *b)
 	b->next_trace += b->trace_period;
 }
 
-static void read_bus(struct bus *b)
+/* Advance in 1 ms slices so the trace keeps its rate when a late tick
+ * makes us catch up several milliseconds at once.  The plant moves in
+ * whole integration steps: stop when less than half a step is left, or
+ * this loop would wait for a step that never comes. */
+static int advance_to(struct bus *b, double t)
 {
-	struct canfd_frame f;
-	bool fd;
-	for (int i = 0; i < 256; i++) {
-		int rc = canbus_recv(b->sock, &f, &fd, NULL, 0);
-		if (rc <= 0)
-			return;
-		plant_rx(&b->pl, &f, fd);
-	}
-}
-
-static int tick(struct bus *b)
-{
-	uint64_t exp;
-	if (read(b->tick, &exp, sizeof(exp)) != (ssize_t)sizeof(exp))
-		return 0;
-	double t = clock_s(CLOCK_MONOTONIC) - b->t0_mono;
-	if (b->duration > 0 && t > b->duration)
-		t = b->duration;
-	read_bus(b);
-	/* Advance in 1 ms slices so the trace keeps its rate when a late tick
-	 * makes us catch up several milliseconds at once. */
-	/* The plant moves in whole integration steps: stop when less than half
-	 * a step is left, or this loop would wait for a step that never comes. */
 	while (t - b->pl.t >= 0.5 * INTEG_RT_STEP) {
 		double step_to = b->pl.t + 0.001 < t ? b->pl.t + 0.001 : t;
 		int rc = plant_advance(&b->pl, step_to, emit, b);
@@ -335,6 +316,45 @@ static int tick(struct bus *b)
 			return rc;
 		}
 	}
+	return 0;
+}
+
+/* Each frame reaches the nodes at the time the kernel received it: after
+ * a stall of this process (a loaded host), the catch-up replays the
+ * master's heartbeats where they came, instead of all at the start, which
+ * made the regulators time the master out on a heartbeat they had. */
+static int read_bus(struct bus *b, double until)
+{
+	struct canfd_frame f;
+	struct timespec ts;
+	bool fd;
+	for (int i = 0; i < 4096; i++) {
+		int rc = canbus_recv(b->sock, &f, &fd, &ts, 0);
+		if (rc <= 0)
+			return 0;
+		double at = (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9 - b->t0_real;
+		if (at > until)
+			at = until;
+		if (until >= 0 && (rc = advance_to(b, at)) != 0)
+			return rc;
+		plant_rx(&b->pl, &f, fd);
+	}
+	return 0;
+}
+
+static int tick(struct bus *b)
+{
+	uint64_t exp;
+	if (read(b->tick, &exp, sizeof(exp)) != (ssize_t)sizeof(exp))
+		return 0;
+	double t = clock_s(CLOCK_MONOTONIC) - b->t0_mono;
+	if (b->duration > 0 && t > b->duration)
+		t = b->duration;
+	int rc = read_bus(b, t);
+	if (rc == 0)
+		rc = advance_to(b, t);
+	if (rc != 0)
+		return rc;
 	return b->duration > 0 && t >= b->duration ? 1 : 0;
 }
 
@@ -349,13 +369,14 @@ static int loop(struct bus *b)
 			return -errno;
 		if (b->ctl >= 0 && (p[2].revents & POLLIN))
 			read_control(b);
-		if (p[1].revents & POLLIN)
-			read_bus(b);
+		/* The tick first: it feeds the frames waiting at their times. */
 		if (p[0].revents & POLLIN) {
 			int rc = tick(b);
 			if (rc != 0)
 				return rc > 0 ? 0 : rc;
 		}
+		if ((p[1].revents & POLLIN) && read_bus(b, -1.0) != 0)
+			return -EIO;
 	}
 	return 0;
 }
@@ -363,7 +384,8 @@ static int loop(struct bus *b)
 static int setup(struct bus *b, struct bus_args *a)
 {
 	char why[256];
-	b->sock = canbus_open(b->iface, CANBUS_NONBLOCK | (a->cfg.adc_fd ? CANBUS_FD : 0));
+	b->sock = canbus_open(b->iface, CANBUS_NONBLOCK | CANBUS_TIMESTAMPS |
+					    (a->cfg.adc_fd ? CANBUS_FD : 0));
 	if (b->sock < 0) {
 		fprintf(stderr, "vibro-plant bus: %s\n",
 			canbus_strerror(b->sock, b->iface, why, sizeof(why)));
