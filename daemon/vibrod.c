@@ -312,11 +312,15 @@ static bool impostor(struct daemon *d, const struct canfd_frame *f)
 	return false;
 }
 
-/* Reads up to max frames, fewer when the socket is empty. */
-static void read_frames(struct daemon *d, int max)
+/* Reads up to max frames, fewer when the socket is empty or, with
+ * budget_s > 0, once that much time has gone by. */
+static void read_frames(struct daemon *d, int max, double budget_s)
 {
 	struct cansock_rx rx;
+	double end = budget_s > 0 ? now() + budget_s : 0;
 	for (int i = 0; i < max && d->sock_open; i++) {
+		if (end > 0 && (i & 31) == 31 && now() > end)
+			return;
 		int rc = cansock_recv(&d->sock, &rx);
 		if (rc == 0)
 			return;
@@ -353,7 +357,7 @@ static void on_can(struct daemon *d, uint32_t events)
 		bus_lost(d, err ? -err : -EIO);
 		return;
 	}
-	read_frames(d, 256);
+	read_frames(d, 256, 0);
 }
 
 /* ---- carrying out the core's decisions ---------------------------------------- */
@@ -430,10 +434,10 @@ static void on_tick(struct daemon *d)
 	/* Frames the kernel already stamped go to the core before the tick
 	 * judges the nodes' timeouts: after a stall of this process (a loaded
 	 * host), a heartbeat waiting in the queue proves its node alive.  The
-	 * bound (a few seconds of the rig's traffic) keeps a flood from holding
-	 * the tick forever. */
+	 * time budget (20 ticks) keeps a daemon that is behind from holding
+	 * back its own heartbeat, which the regulators time out after 1 s. */
 	if (d->sock_open)
-		read_frames(d, 8192);
+		read_frames(d, 8192, 0.02);
 	struct core_out out = { 0 };
 	core_on_tick(&d->core, t, &out);
 	apply(d, &out);
