@@ -63,7 +63,7 @@ PROGS += $(if $(wildcard tests/host/config_gen.c),$(B)/config-gen)
 PROGS += $(if $(wildcard tests/bench/obs_score.c),$(B)/obs-score)
 TESTS := $(patsubst tests/unit/%.c,$(B)/tests/%,$(TEST_SRC)) $(B)/tests/malloc_count.so
 
-.PHONY: all check unit integration demo install clean format format-check deps bench
+.PHONY: all check unit integration faults demo install clean format format-check deps bench
 .DEFAULT_GOAL := all
 
 all: $(PROGS) $(TESTS)
@@ -137,6 +137,10 @@ unit: all
 
 integration: all
 	@B=$(B) ONLY=integration sh tests/run-tests.sh
+
+# The whole fault suite on vcan (one VM boot); its table: docs/reliability.md.
+faults: all
+	@B=$(B) ONLY=faults FAULTS=all sh tests/run-tests.sh
 
 FORMAT_FILES = $(shell git ls-files '*.c' '*.h' 2>/dev/null)
 format-check:

@@ -5,11 +5,14 @@
 #   host         every tests/host/t_*.sh (one case each; exit 0 = pass)
 #   integration  every tests/integration/t_*.sh, all inside ONE vcan session
 #                of tests/vm/run (natively or one VM boot), one case each
+#   faults       tests/faults/suite.sh in a second vcan session, one case per
+#                scenario: FAULTS=fast (default) or all
 # and ends with the summary line "N passed, N failed" alone on its line.
 # It exits non-zero when anything failed or could not run: a binary that
 # crashes, or an integration run that never reported, counts as a failure.
 #
-# Environment: B (build dir, default build), ONLY (unit|host|integration|all).
+# Environment: B (build dir, default build), ONLY (unit|host|integration|faults|all),
+# FAULTS (fast|all).
 set -u
 B=${B:-build}
 ONLY=${ONLY:-all}
@@ -84,6 +87,29 @@ if want integration && ls tests/integration/t_*.sh >/dev/null 2>&1; then
 		fi
 	else
 		echo "integration: no results came back (tests/vm/run exit $rc)"
+		fail=$((fail + 1))
+	fi
+fi
+
+# The fault suite (tests/faults/suite.sh): its fast half in `make check`,
+# all of it in `make faults` (FAULTS=all), in a vcan session of its own.
+if want faults; then
+	echo "faults: starting the vcan session for the fault suite (${FAULTS:-fast})"
+	out=$res/faults
+	mkdir -p "$out"
+	tests/vm/run -- sh tests/faults/suite.sh "$B" "$out" "${FAULTS:-fast}"
+	rc=$?
+	tap=$out/faults.tap
+	if [ -s "$tap" ]; then
+		count "$tap"
+		planned=$(sed -n 's/^1\.\.\([0-9]*\)$/\1/p' "$tap")
+		seen=$(grep -cE '^(ok|not ok) ' "$tap")
+		if [ -z "$planned" ] || [ "$seen" -lt "$planned" ]; then
+			echo "faults: the run stopped early (${seen} of ${planned:-?} scenarios reported)"
+			fail=$((fail + 1))
+		fi
+	else
+		echo "faults: no results came back (tests/vm/run exit $rc)"
 		fail=$((fail + 1))
 	fi
 fi

@@ -1,0 +1,404 @@
+# tests/faults/scenario.sh NAME — one scenario of the fault suite (see
+# tests/faults/suite.sh), on the vcan0 bus it is given.  Sourced helpers
+# come from tests/integration/lib.sh (B, T, IF, start_plant, ...).  The
+# scenario injects its fault at $t0 (CLOCK_REALTIME, the clock candump
+# stamps frames with), lets judge.py measure on the bus, asserts, and writes
+# its row "name|detection ms|safe ms|end state|frames refused" to $T/row.
+. tests/integration/lib.sh
+NAME=$1
+# The VM runs code ~8x slower and its timers are late: a detection is
+# accepted up to this much after the configured timeout (the figure printed
+# is the measured one).
+SLACK_MS=${VIBRO_FAULT_SLACK_MS:-500}
+HB_TIMEOUT_MS=500 # [nodes] *_timeout_ms default
+MASTER_TIMEOUT_MS=1000 # vibro-plant --master-timeout default
+TRACK_MS=1000 # [limits] track_time_s default
+: >"$T/inject.log"
+printf '[modes]\nconfirm_timeout_s = 30\n' >"$T/vibrod.conf"
+
+now_s() { date +%s.%N; }
+
+base() {
+	start_dump
+	start_plant "$@"
+	start_daemon -c "$T/vibrod.conf"
+	wait_for "$T/vibrod.err" 'ready' 60 || fail "vibrod not ready"
+}
+
+ctl() {
+	"$B/vibroctl" -i "$IF" --timeout 10 "$@" >"$T/ctl.log" 2>&1 || fail "vibroctl $*: $(cat "$T/ctl.log")"
+}
+
+# Both supplies at 400 kPa (air cushion at high pressure, confirmed): a rig
+# with something to vent.
+pressurize() {
+	ctl mode air_cushion_high
+	wait_for "$T/vibrod.err" 'mode: AIR_CUSHION_HIGH confirmed' 90 || fail "air cushion high never confirmed"
+}
+
+status() {
+	"$B/vibroctl" -i "$IF" --timeout 10 status --json >"$T/status.log" 2>&1 || fail "vibroctl status failed"
+	MODE=$(sed -n 's/.*"mode":"\([A-Z_]*\)".*/\1/p' "$T/status.log")
+	FAULTS=$(sed -n 's/.*"faults":\[\([^]]*\)\].*/\1/p' "$T/status.log" | tr -d '"')
+}
+
+# judge [ARGS]: judge.py over the bus so far; sets J (its JSON), DET, SAFE,
+# REG_EMCY, VENTED (ms or null) and fails on any bad frame of ours.
+judge() {
+	/usr/bin/python3 tests/faults/judge.py "$B/vibroctl" "$T/bus.log" "$t0" \
+		--injected "$T/inject.log" "$@" >"$T/judge.json" || fail "judge.py failed"
+	J=$(cat "$T/judge.json")
+	echo "judge: $J"
+	DET=$(jval detect_ms)
+	SAFE=$(jval safe_ms)
+	REG_EMCY=$(jval reg_emcy_ms)
+	VENTED=$(jval vented_ms)
+	[ "$(jval bad_n)" = 0 ] || fail "frames of ours that fail the decoder or [limits]: $J"
+	[ "$(jval ours)" -gt 0 ] || fail "no frame of ours on the bus"
+}
+
+jval() {
+	/usr/bin/python3 -c 'import json,sys; v=json.load(open(sys.argv[1]))[sys.argv[2]]; print("null" if v is None else v)' \
+		"$T/judge.json" "$1"
+}
+
+# le A B: A (ms, not null) <= B.
+le() {
+	[ "$1" != null ] && awk -v a="$1" -v b="$2" 'BEGIN { exit !(a <= b) }'
+}
+
+# A FAULT detected within LIMIT ms of the fault and the safe state (both
+# set points 0 with vent) on the bus within one control tick of it (1 ms;
+# same burst of frames).
+expect_detect_safe() {
+	le "$DET" "$1" || fail "detection $DET ms, want <= $1 ms"
+	le "$SAFE" "$(awk -v d="$DET" 'BEGIN { print d + 1.5 }')" ||
+		fail "safe state at $SAFE ms, detection at $DET ms: want within a tick"
+}
+
+expect_fault() {
+	status
+	[ "$MODE" = FAULT ] || fail "mode $MODE, want FAULT: $(cat "$T/status.log")"
+	for _f in "$@"; do
+		echo ",$FAULTS," | grep -q ",$_f," || fail "fault $_f missing from [$FAULTS]"
+	done
+}
+
+# The fault has cleared: a reset brings the rig back to IDLE.
+expect_recovery() {
+	sleep 1
+	ctl reset
+	_end=$(($(date +%s) + 20))
+	while status && [ "$MODE" != IDLE ]; do
+		[ "$(date +%s)" -le "$_end" ] || fail "mode $MODE 20 s after the reset, want IDLE"
+		sleep 0.5
+	done
+}
+
+# Stops vibrod (SIGTERM, must exit 0) and sets REFUSED from its counters.
+stop_daemon() {
+	kill -TERM "$DAEMON"
+	wait "$DAEMON" || fail "vibrod exited with $? on SIGTERM"
+	C=$(sed -n 's/^<[0-9]>counters: //p' "$T/vibrod.err")
+	echo "vibrod counters: $C"
+	REFUSED=$(echo "$C" | sed -n 's/.* accepted, \([0-9]*\) refused.*/\1/p')
+	DROPS=$(echo "$C" | sed -n 's/.*rejected (mod 256), \([0-9]*\) dropped.*/\1/p')
+	IMPOST=$(echo "$C" | sed -n 's/.* \([0-9]*\) on our own IDs.*/\1/p')
+	[ -n "$REFUSED" ] || fail "no counters line from vibrod"
+}
+
+row() { # detect safe endstate ("null": none on the bus)
+	echo "$NAME|$1|$2|$3|$REFUSED" | sed 's/null/-/g' >"$T/row"
+}
+
+# ---- scenarios -------------------------------------------------------------
+
+node_silent() { # NODE HEXID FAULT
+	base
+	pressurize
+	t0=$(now_s)
+	plant_cmd "silent $1"
+	wait_for "$T/vibrod.err" "FAULT: heartbeat of node $2" 20 || fail "no fault for the silent $1"
+	sleep 1
+	judge
+	expect_detect_safe $((HB_TIMEOUT_MS + SLACK_MS))
+	expect_fault "$3"
+	plant_cmd "talk $1"
+	expect_recovery
+	stop_daemon
+	row "$DET" "$SAFE" "FAULT [$FAULTS]"
+}
+
+sc_adc_silent() { node_silent adc 0x20 hb_adc; }
+sc_reg1_silent() { node_silent reg1 0x10 hb_reg1; }
+
+sc_reg_stuck() {
+	base
+	pressurize
+	t0=$(now_s)
+	plant_cmd "stuck reg2 150000"
+	wait_for "$T/vibrod.err" 'FAULT: ' 20 || fail "no fault for the stuck regulator"
+	sleep 1
+	judge
+	expect_detect_safe $((TRACK_MS + SLACK_MS))
+	expect_fault track_reg2
+	plant_cmd clear
+	expect_recovery
+	stop_daemon
+	row "$DET" "$SAFE" "FAULT [$FAULTS]"
+}
+
+# A regulator 20 times slower reaches 400 kPa after about 4 s, twice the
+# 2 s ramp: it does not follow its set point, FAULT.
+sc_reg_late() {
+	base --fault 'late reg1 20'
+	t0=$(now_s)
+	ctl mode air_cushion_high
+	wait_for "$T/vibrod.err" 'FAULT: ' 30 || fail "no fault for the late regulator"
+	sleep 1
+	judge
+	expect_detect_safe $((2000 + TRACK_MS + SLACK_MS))
+	expect_fault track_reg1
+	plant_cmd clear
+	expect_recovery
+	stop_daemon
+	row "$DET" "$SAFE" "FAULT [$FAULTS]"
+}
+
+# Accelerometer noise x10 (0.5 -> 5 m/s^2) or a clipped channel while
+# vibrating: whatever the observer makes of it, nothing we send leaves the
+# limits, and the rig either holds its regime or is safe.
+degraded_signal() { # FAULT-SWITCH
+	start_dump
+	start_autovibration
+	t0=$(now_s)
+	plant_cmd "$1"
+	sleep 8
+	judge
+	status
+	case "$MODE" in
+	AUTOVIBRATION) end="AUTOVIBRATION kept" ;;
+	FAULT)
+		le "$SAFE" "$(awk -v d="$DET" 'BEGIN { print d + 1.5 }')" || fail "FAULT but not safe: $J"
+		end="FAULT [$FAULTS]"
+		;;
+	*) fail "mode $MODE after '$1'" ;;
+	esac
+	plant_cmd clear
+	[ "$MODE" = FAULT ] && expect_recovery
+	stop_daemon
+	row "$DET" "$SAFE" "$end"
+}
+
+sc_noise_x10() { degraded_signal 'noise 5'; }
+sc_clip_adc2() { degraded_signal 'clip adc2 5'; }
+
+# Every identifier of the protocol, every DLC 0..8, random payloads: every
+# frame the decoder refuses is counted, vibrod survives, and nothing it
+# sends leaves the limits.
+sc_dlc_random() {
+	base
+	t0=$(now_s)
+	/usr/bin/python3 tests/faults/inject.py "$IF" "$T/inject.log" dlc 10 || fail "injector failed"
+	sleep 2
+	judge
+	kill -0 "$DAEMON" || fail "vibrod died"
+	status
+	end="$MODE${FAULTS:+ [$FAULTS]}"
+	# What vibrod should have refused: the injected frames on identifiers it
+	# receives that the decoder rejects (the plant sends only valid ones).
+	bad_in=$("$B/vibroctl" decode "$T/inject.log" --json |
+		grep -vE '"id":(0|128|1793|129|528|529|385|641|897|1153),' | grep -c '"error"')
+	ours_in=$(grep -cE ' (000|080|701|081|210|211|181|281|381|481)#' "$T/inject.log")
+	stop_daemon
+	echo "injected: $(wc -l <"$T/inject.log") frames, $bad_in invalid on our receive IDs, $ours_in on our own IDs"
+	[ "$DROPS" = 0 ] || fail "the kernel dropped $DROPS frames: the accounting below would not be exact"
+	[ "$REFUSED" = "$bad_in" ] || fail "vibrod refused $REFUSED frames, $bad_in were invalid"
+	[ "$IMPOST" = "$ours_in" ] || fail "vibrod counted $IMPOST frames on its own IDs, $ours_in were sent"
+	row "${DET}" "${SAFE}" "$end" # no recovery step: see the table note
+}
+
+# Random identifiers, lengths and payloads as fast as vcan takes them, 10 s.
+sc_flood() {
+	base
+	pressurize
+	t0=$(now_s)
+	timeout 10 cangen "$IF" -g 0 -I r -L r -D r -v >"$T/cangen.out" 2>&1
+	# cangen -v prints "  vcan0  5A1#11.22.33": as candump -L lines for the judge.
+	sed -n 's/^ *\([a-z0-9]*\)  *\([0-9A-F]*#[0-9A-FR.]*\) *$/(0.0) \1 \2/p' "$T/cangen.out" |
+		tr -d . | sed 's/^(00) /(0.0) /' >"$T/inject.log"
+	echo "cangen sent $(wc -l <"$T/inject.log") frames in 10 s"
+	sleep 2
+	kill -0 "$DAEMON" || fail "vibrod died in the flood"
+	judge
+	status
+	end="$MODE${FAULTS:+ [$FAULTS]}"
+	if [ "$MODE" = FAULT ]; then
+		le "$SAFE" "$(awk -v d="$DET" 'BEGIN { print d + 1.5 }')" || fail "FAULT but not safe: $J"
+		expect_recovery
+	fi
+	stop_daemon
+	row "$DET" "$SAFE" "$end"
+}
+
+# A foreign node sends our heartbeat and status: counted and logged, and it
+# changes nothing in vibrod.
+sc_impostor() {
+	base
+	pressurize
+	t0=$(now_s)
+	/usr/bin/python3 tests/faults/inject.py "$IF" "$T/inject.log" impostor 3 || fail "injector failed"
+	judge
+	grep -q 'another node sends on 0x701' "$T/vibrod.err" || fail "impostor not reported"
+	status
+	[ "$MODE" = AIR_CUSHION_HIGH ] || fail "mode $MODE after the impostor"
+	n_in=$(wc -l <"$T/inject.log")
+	stop_daemon
+	[ "$IMPOST" = "$n_in" ] || fail "vibrod counted $IMPOST impostor frames, $n_in were sent"
+	row "log" "-" "AIR_CUSHION_HIGH kept, $IMPOST counted"
+}
+
+# MODE_CMD seq 200 accepted; seq 200 again and seq 199 (to IDLE) ignored.
+sc_stale_seq() {
+	base
+	t0=$(now_s)
+	/usr/bin/python3 tests/faults/inject.py "$IF" "$T/inject.log" seq || fail "injector failed"
+	status
+	grep -q '"last_seq":200' "$T/status.log" || fail "seq 200 not the last accepted: $(cat "$T/status.log")"
+	grep -q '"target_mode":"AIR_CUSHION"' "$T/status.log" || fail "a stale command was obeyed: $(cat "$T/status.log")"
+	rej=$(sed -n 's/.*"reject_count":\([0-9]*\).*/\1/p' "$T/status.log")
+	[ "$rej" -ge 2 ] || fail "stale and duplicate commands not counted: reject_count $rej"
+	judge
+	stop_daemon
+	row "-" "-" "AIR_CUSHION, $rej ignored"
+}
+
+sc_ifdown() {
+	base
+	pressurize
+	t0=$(now_s)
+	ip link set "$IF" down
+	wait_for "$T/vibrod.err" "CAN interface $IF: .*reopening" 20 || fail "loss of $IF not noticed"
+	sleep 1
+	t_up=$(now_s)
+	ip link set "$IF" up
+	wait_for "$T/vibrod.err" "CAN interface $IF is up again: reopened" 20 || fail "no reopen"
+	sleep 2
+	judge --after "$t_up"
+	for id in 0x210 0x211; do
+		jval first_sp_after | grep -q "'$id': '${id#0x}#02000000'" ||
+			fail "first set point $id after the interface came back is not 0/vent: $J"
+	done
+	expect_fault can_error
+	expect_recovery
+	stop_daemon
+	row "log" "$SAFE" "FAULT [$FAULTS], 0/vent first"
+}
+
+sc_busoff() {
+	base
+	pressurize
+	t0=$(now_s)
+	/usr/bin/python3 tests/faults/inject.py "$IF" "$T/inject.log" busoff || fail "injector failed"
+	wait_for "$T/vibrod.err" 'FAULT: CAN controller bus-off' 20 || fail "bus-off not turned into a fault"
+	sleep 1
+	judge
+	expect_detect_safe $((SLACK_MS))
+	expect_fault bus_off
+	expect_recovery
+	stop_daemon
+	row "$DET" "$SAFE" "FAULT [$FAULTS]"
+}
+
+# vibrod killed: the regulators vent on their own heartbeat consumer.
+sc_sigkill() {
+	base
+	pressurize
+	t0=$(now_s)
+	kill -KILL "$DAEMON"
+	wait "$DAEMON" 2>/dev/null
+	sleep $((MASTER_TIMEOUT_MS / 1000 + 2))
+	judge
+	le "$REG_EMCY" $((MASTER_TIMEOUT_MS + SLACK_MS)) || fail "regulators' EMCY at $REG_EMCY ms"
+	le "$VENTED" $((MASTER_TIMEOUT_MS + SLACK_MS + 100)) || fail "regulators vented at $VENTED ms"
+	start_daemon -c "$T/vibrod.conf"
+	wait_for "$T/vibrod.err" 'ready' 60 || fail "a new vibrod not ready"
+	status
+	stop_daemon
+	row "$REG_EMCY (regulators)" "$VENTED (vented)" "vented; restart: $MODE"
+}
+
+# SIGSTOP for 3 s: the regulators vent on their own; on SIGCONT vibrod's
+# first set points are 0/vent and it is in FAULT.
+sc_sigstop() {
+	base
+	pressurize
+	t0=$(now_s)
+	kill -STOP "$DAEMON"
+	sleep 3
+	t_cont=$(now_s)
+	kill -CONT "$DAEMON"
+	sleep 2
+	judge --after "$t_cont"
+	le "$REG_EMCY" $((MASTER_TIMEOUT_MS + SLACK_MS)) || fail "regulators' EMCY at $REG_EMCY ms"
+	for id in 0x210 0x211; do
+		jval first_sp_after | grep -q "'$id': '${id#0x}#02000000'" ||
+			fail "first set point $id after SIGCONT is not 0/vent: $J"
+	done
+	expect_fault
+	expect_recovery
+	stop_daemon
+	row "$REG_EMCY (regulators)" "$VENTED (vented)" "FAULT [$FAULTS], 0/vent first"
+}
+
+# The configuration replaced by garbage, then SIGHUP: refused, the running
+# configuration kept, nothing else changes.
+sc_garbage_config() {
+	base
+	pressurize
+	t0=$(now_s)
+	head -c 4096 /dev/urandom >"$T/vibrod.conf"
+	kill -HUP "$DAEMON"
+	wait_for "$T/vibrod.err" 'reload: keeping the running configuration' 20 || fail "garbage not refused"
+	sleep 1
+	judge
+	status
+	[ "$MODE" = AIR_CUSHION_HIGH ] || fail "mode $MODE after the garbage reload"
+	stop_daemon
+	row "log" "-" "AIR_CUSHION_HIGH kept"
+}
+
+# No space left where vibrod's log goes: it keeps controlling (a node
+# silenced on top of that still gives FAULT and the safe state on the bus).
+sc_disk_full() {
+	mkdir -p "$T/full"
+	mount -t tmpfs -o size=16k tmpfs "$T/full" || fail "cannot mount a small tmpfs"
+	dd if=/dev/zero of="$T/full/fill" bs=1k count=64 2>/dev/null
+	start_dump
+	start_plant
+	"$B/vibrod" -i "$IF" -c "$T/vibrod.conf" >"$T/full/vibrod.out" 2>"$T/full/vibrod.err" &
+	DAEMON=$!
+	PIDS="$PIDS $DAEMON"
+	_i=0
+	until "$B/vibroctl" -i "$IF" --timeout 2 status --json >"$T/status.log" 2>&1 && grep -q '"mode":"IDLE"' "$T/status.log"; do
+		_i=$((_i + 1))
+		[ "$_i" -lt 30 ] || fail "vibrod with a full disk never reached IDLE"
+		sleep 1
+	done
+	t0=$(now_s)
+	plant_cmd "silent reg1"
+	sleep 2
+	judge
+	expect_detect_safe $((HB_TIMEOUT_MS + SLACK_MS))
+	expect_fault hb_reg1
+	plant_cmd "talk reg1"
+	sleep 1
+	expect_recovery
+	kill -TERM "$DAEMON"
+	wait "$DAEMON" || fail "vibrod exited with $? on SIGTERM"
+	umount "$T/full"
+	REFUSED="-"
+	row "$DET" "$SAFE" "FAULT [hb_reg1], reset: IDLE"
+}
+
+"sc_$NAME"
