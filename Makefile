@@ -130,7 +130,10 @@ deps:
 check: deps
 	@$(MAKE) --no-print-directory all
 	@$(MAKE) --no-print-directory format-check
-	@B=$(B) sh tests/run-tests.sh
+	@B=$(B) FAULTS=$(CHECK_FAULTS) sh tests/run-tests.sh
+
+# The fault suite's part of `make check`: fast, all or none.
+CHECK_FAULTS ?= fast
 
 unit: all
 	@B=$(B) ONLY=unit sh tests/run-tests.sh

@@ -6,13 +6,13 @@
 #   integration  every tests/integration/t_*.sh, all inside ONE vcan session
 #                of tests/vm/run (natively or one VM boot), one case each
 #   faults       tests/faults/suite.sh in a second vcan session, one case per
-#                scenario: FAULTS=fast (default) or all
+#                scenario: FAULTS=fast (default), all, or none
 # and ends with the summary line "N passed, N failed" alone on its line.
 # It exits non-zero when anything failed or could not run: a binary that
 # crashes, or an integration run that never reported, counts as a failure.
 #
 # Environment: B (build dir, default build), ONLY (unit|host|integration|faults|all),
-# FAULTS (fast|all).
+# FAULTS (fast|all|none).
 set -u
 B=${B:-build}
 ONLY=${ONLY:-all}
@@ -93,7 +93,7 @@ fi
 
 # The fault suite (tests/faults/suite.sh): its fast half in `make check`,
 # all of it in `make faults` (FAULTS=all), in a vcan session of its own.
-if want faults; then
+if want faults && [ "${FAULTS:-fast}" != none ]; then
 	echo "faults: starting the vcan session for the fault suite (${FAULTS:-fast})"
 	out=$res/faults
 	mkdir -p "$out"
