@@ -141,6 +141,24 @@ static void test_lost_node_faults_within_one_tick(void **state)
 	assert_non_null(strstr(r->out.log[0].text, "0x11"));
 }
 
+/* After a stall every node is overdue in the same tick: each fault's set
+ * points, status and EMCY all fit one output (16 frames did not). */
+static void test_all_nodes_lost_in_one_tick_fit_one_output(void **state)
+{
+	struct rig *r = *state;
+	struct proto_event ev;
+	all_operational(r);
+	tick(r, 0.001);
+	clear_out(r);
+	tick(r, 2.0);
+	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(r->out.dropped_frames, 0);
+	assert_true(find(r, PROTO_F_DAEMON_EMCY, 2, &ev)); /* one per node */
+	assert_int_equal(ev.u.emcy.data & 0x7u, 0x7u);
+	assert_true(find(r, PROTO_F_REG2_SETPOINT, 0, &ev));
+	assert_true(ev.u.setpoint.setpoint_pa == 0.0);
+}
+
 static void test_reset_leaves_fault_only_when_node_back(void **state)
 {
 	struct rig *r = *state;
@@ -675,6 +693,7 @@ int main(void)
 		cmocka_unit_test_setup(test_bootup_starts_node_and_ready_waits, setup),
 		cmocka_unit_test_setup(test_heartbeat_and_setpoints_are_periodic, setup),
 		cmocka_unit_test_setup(test_lost_node_faults_within_one_tick, setup),
+		cmocka_unit_test_setup(test_all_nodes_lost_in_one_tick_fit_one_output, setup),
 		cmocka_unit_test_setup(test_reset_leaves_fault_only_when_node_back, setup),
 		cmocka_unit_test_setup(test_stale_and_repeated_sequence_ignored, setup),
 		cmocka_unit_test_setup(test_bad_command_frame_rejected_state_kept, setup),
