@@ -18,6 +18,11 @@ tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 < 101000 && $10 < 101000) }' ||
 "$B/vibroctl" -i "$IF" --timeout 5 reset >"$T/reset1.log" 2>&1 && fail "reset accepted with the node still silent"
 grep -q 'IN_FAULT' "$T/reset1.log" || fail "reset refusal: $(cat "$T/reset1.log")"
 plant_cmd "talk reg1"
-sleep 1.5
-"$B/vibroctl" -i "$IF" --timeout 5 reset >"$T/reset2.log" 2>&1 || fail "reset refused with the node back: $(cat "$T/reset2.log")"
+# Accepted once vibrod has the node's heartbeat again: on a loaded host that
+# can take a while, so ask until it is (bounded), instead of once after a sleep.
+_end=$(($(date +%s) + 20))
+until "$B/vibroctl" -i "$IF" --timeout 5 reset >"$T/reset2.log" 2>&1; do
+	[ "$(date +%s)" -le "$_end" ] || fail "reset refused 20 s after the node came back: $(cat "$T/reset2.log")"
+	sleep 0.5
+done
 wait_for "$T/vibrod.err" 'IDLE' 10 || fail "not back in IDLE"
