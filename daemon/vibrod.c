@@ -59,8 +59,8 @@ struct daemon {
 	int ep, tick_fd, sig_fd, house_fd;
 	struct notify nt;
 	double rt_offset; /* CLOCK_REALTIME - CLOCK_MONOTONIC, for kernel timestamps */
-	unsigned long overruns, rx_drops, tx_errors;
-	struct log_limit overrun_ll, tx_ll, drop_ll;
+	unsigned long overruns, rx_drops, tx_errors, impostors;
+	struct log_limit overrun_ll, tx_ll, drop_ll, imp_ll;
 	bool stopping;
 	bool has_ctrl; /* a real controller with a state (not vcan) */
 };
@@ -153,19 +153,37 @@ static int load_config(const char *path, const char *iface, struct vibro_config 
 
 /* ---- CAN ------------------------------------------------------------------------ */
 
-/* Kernel filters: every identifier the protocol defines that someone other
- * than us sends.  Everything else never reaches user space. */
+/* Kernel filters: every identifier the protocol defines.  Those we send
+ * ourselves come back only from another node (a socket does not receive its
+ * own frames): an impostor, counted and reported, never fed to the core.
+ * Everything else never reaches user space. */
 static unsigned build_filters(const struct proto_config *pc, struct can_filter *f)
 {
 	unsigned n = 0;
 	for (int i = 0; i < PROTO_F_COUNT && n < CANSOCK_MAX_FILTERS; i++) {
-		if (proto_frames[i].sender == PROTO_NODE_DAEMON)
-			continue;
 		f[n].can_id = proto_cob_id(pc, (enum proto_frame)i);
 		f[n].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
 		n++;
 	}
 	return n;
+}
+
+/* The kernel drops what arrives while the queue is full: a daemon delayed
+ * for a while (a loaded host, a VM) would lose heartbeats it has in fact
+ * received and call a live node dead.  Failing to get the size is a warning,
+ * not a reason to stop. */
+static void set_rcvbuf(struct daemon *d)
+{
+	int want = (int)d->cfg.can.rcvbuf;
+	if (want == 0)
+		return;
+	int got = canbus_set_rcvbuf(d->sock.fd, want);
+	if (got < want)
+		log_msg(LOG_L_WARNING,
+			"[can] rcvbuf %d on %s: the kernel granted %d bytes%s%s; frames may be "
+			"dropped under load (run with CAP_NET_ADMIN or raise net.core.rmem_max)",
+			want, d->cfg.can.interface, got < 0 ? 0 : got, got < 0 ? ": " : "",
+			got < 0 ? strerror(-got) : "");
 }
 
 static int open_bus(struct daemon *d)
@@ -177,6 +195,7 @@ static int open_bus(struct daemon *d)
 	int rc = cansock_open(&d->sock, d->cfg.can.interface, d->cfg.can.fd, f, n, errs);
 	if (rc != 0)
 		return rc;
+	set_rcvbuf(d);
 	struct epoll_event ev = { .events = EPOLLIN, .data.u32 = EV_CAN };
 	if (epoll_ctl(d->ep, EPOLL_CTL_ADD, d->sock.fd, &ev) != 0) {
 		rc = -errno;
@@ -273,19 +292,38 @@ static double rx_time(const struct daemon *d, const struct cansock_rx *rx)
 	return t > t_now ? t_now : t;
 }
 
-/* Reads until the socket is empty (bounded, so one busy bus cannot starve
- * the tick). */
-static void on_can(struct daemon *d, uint32_t events)
+/* A frame on an identifier only vibrod sends, from someone else: a second
+ * vibrod or a misconfigured node, which could keep the regulators fed
+ * with a heartbeat after we stop.  Counted and logged (once a second). */
+static bool impostor(struct daemon *d, const struct canfd_frame *f)
+{
+	canid_t id = f->can_id & CAN_SFF_MASK;
+	if (f->can_id & CAN_EFF_FLAG)
+		return false;
+	for (int i = 0; i < PROTO_F_COUNT; i++) {
+		if (proto_frames[i].sender != PROTO_NODE_DAEMON ||
+		    proto_cob_id(&d->cfg.proto, (enum proto_frame)i) != id)
+			continue;
+		d->impostors++;
+		log_limited(&d->imp_ll, now(), 1.0, LOG_L_ERR,
+			    "CAN %s: another node sends on 0x%03X (%s), which only this vibrod "
+			    "should send (%lu such frames so far): stop the second vibrod or fix "
+			    "that node's ID",
+			    d->cfg.can.interface, id, proto_frames[i].name, d->impostors);
+		return true;
+	}
+	return false;
+}
+
+/* Reads up to max frames, fewer when the socket is empty or, with
+ * budget_s > 0, once that much time has gone by. */
+static void read_frames(struct daemon *d, int max, double budget_s)
 {
 	struct cansock_rx rx;
-	if (events & EPOLLERR) {
-		int err = 0;
-		socklen_t len = sizeof(err);
-		getsockopt(d->sock.fd, SOL_SOCKET, SO_ERROR, &err, &len);
-		bus_lost(d, err ? -err : -EIO);
-		return;
-	}
-	for (int i = 0; i < 256; i++) {
+	double end = budget_s > 0 ? now() + budget_s : 0;
+	for (int i = 0; i < max && d->sock_open; i++) {
+		if (end > 0 && (i & 31) == 31 && now() > end)
+			return;
 		int rc = cansock_recv(&d->sock, &rx);
 		if (rc == 0)
 			return;
@@ -293,6 +331,8 @@ static void on_can(struct daemon *d, uint32_t events)
 			bus_lost(d, rc);
 			return;
 		}
+		if (!rx.is_error && impostor(d, &rx.frame))
+			continue;
 		struct core_out out = { 0 };
 		double t = rx_time(d, &rx);
 		if (rx.new_drops) {
@@ -308,6 +348,19 @@ static void on_can(struct daemon *d, uint32_t events)
 			core_on_frame(&d->core, &rx.frame, rx.is_fd, t, &out);
 		apply(d, &out);
 	}
+}
+
+/* Bounded per event, so one busy bus cannot starve the tick. */
+static void on_can(struct daemon *d, uint32_t events)
+{
+	if (events & EPOLLERR) {
+		int err = 0;
+		socklen_t len = sizeof(err);
+		getsockopt(d->sock.fd, SOL_SOCKET, SO_ERROR, &err, &len);
+		bus_lost(d, err ? -err : -EIO);
+		return;
+	}
+	read_frames(d, 256, 0);
 }
 
 /* ---- carrying out the core's decisions ---------------------------------------- */
@@ -385,6 +438,13 @@ static void on_tick(struct daemon *d)
 		log_limited(&d->overrun_ll, t, 1.0, LOG_L_WARNING,
 			    "control loop overrun: %lu tick periods skipped so far", d->overruns);
 	}
+	/* Frames the kernel already stamped go to the core before the tick
+	 * judges the nodes' timeouts: after a stall of this process (a loaded
+	 * host), a heartbeat waiting in the queue proves its node alive.  The
+	 * time budget (20 ticks) keeps a daemon that is behind from holding
+	 * back its own heartbeat, which the regulators time out after 1 s. */
+	if (d->sock_open)
+		read_frames(d, 8192, 0.02);
 	struct core_out out = { 0 };
 	core_on_tick(&d->core, t, &out);
 	apply(d, &out);
@@ -532,6 +592,25 @@ static int setup_loop(struct daemon *d)
 	return rc;
 }
 
+/* What came in and what was refused or lost, once at the end: the fault
+ * suite (tests/faults) accounts for every frame it injected with this. */
+static void log_counters(const struct daemon *d)
+{
+	const struct core *c = &d->core;
+	unsigned long bad = 0;
+	for (unsigned k = 0; k < 10; k++)
+		bad += c->rx_bad[k];
+	log_msg(
+	    LOG_L_INFO,
+	    "counters: %lu frames accepted, %lu refused (length %lu, range %lu, reserved "
+	    "bits %lu, format %lu, node %lu), %lu not for us, %u commands rejected (mod 256), %lu "
+	    "dropped by the kernel, %lu on our own IDs from another node, %lu send errors, %lu "
+	    "tick periods skipped",
+	    c->rx_frames, bad, c->rx_bad[-PROTO_E_LEN], c->rx_bad[-PROTO_E_RANGE],
+	    c->rx_bad[-PROTO_E_RESERVED], c->rx_bad[-PROTO_E_FORMAT], c->rx_bad[-PROTO_E_NODE],
+	    c->rx_foreign, c->reject_count, d->rx_drops, d->impostors, d->tx_errors, d->overruns);
+}
+
 static int run(struct daemon *d)
 {
 	struct epoll_event evs[8];
@@ -562,6 +641,7 @@ static int run(struct daemon *d)
 			}
 		}
 	}
+	log_counters(d);
 	log_msg(LOG_L_INFO, "stopped");
 	return 0;
 }
@@ -858,7 +938,7 @@ int main(int argc, char **argv)
 	double max_gap_s = REPLAY_MAX_GAP_S_DEF;
 	char *end;
 	int o;
-	d.overrun_ll = d.tx_ll = d.drop_ll = (struct log_limit)LOG_LIMIT_INIT;
+	d.overrun_ll = d.tx_ll = d.drop_ll = d.imp_ll = (struct log_limit)LOG_LIMIT_INIT;
 	while ((o = getopt_long(argc, argv, "c:i:hV", opts, NULL)) != -1) {
 		switch (o) {
 		case 'c':

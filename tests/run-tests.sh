@@ -7,11 +7,14 @@
 #                of tests/vm/run (natively or one VM boot), one case each
 #   systemd      every tests/systemd/t_*.sh, inside ONE boot of
 #                tests/vm/run --systemd (systemd as PID 1), one case each
+#   faults       tests/faults/suite.sh in a second vcan session, one case per
+#                scenario: FAULTS=fast (default), all, or none
 # and ends with the summary line "N passed, N failed" alone on its line.
 # It exits non-zero when anything failed or could not run: a binary that
 # crashes, or an integration run that never reported, counts as a failure.
 #
-# Environment: B (build dir, default build), ONLY (unit|host|integration|systemd|all).
+# Environment: B (build dir, default build),
+# ONLY (unit|host|integration|systemd|faults|all), FAULTS (fast|all|none).
 set -u
 B=${B:-build}
 ONLY=${ONLY:-all}
@@ -69,44 +72,47 @@ if want host; then
 	[ -e "$res/host.tap" ] && count "$res/host.tap"
 fi
 
+# vm_tap GROUP TAP RC: counts the TAP file a VM session wrote; a session
+# that reported fewer cases than it planned, or none, is a failure too.
+vm_tap() {
+	if [ -s "$2" ]; then
+		count "$2"
+		planned=$(sed -n 's/^1\.\.\([0-9]*\)$/\1/p' "$2")
+		seen=$(grep -cE '^(ok|not ok) ' "$2")
+		if [ -z "$planned" ] || [ "$seen" -lt "$planned" ]; then
+			echo "$1: the run stopped early (${seen} of ${planned:-?} cases reported)"
+			fail=$((fail + 1))
+		fi
+	else
+		echo "$1: no results came back (tests/vm/run exit $3)"
+		fail=$((fail + 1))
+	fi
+}
+
 if want integration && ls tests/integration/t_*.sh >/dev/null 2>&1; then
 	echo "integration: starting the vcan session (tests/vm/run; a VM boot takes ~10 s)"
 	tap=$res/integration.tap
 	# The guest writes the TAP file into the build tree, which tests/vm/run
 	# shares writable with the VM.
 	tests/vm/run -- sh tests/integration/run-all "$B" "$tap"
-	rc=$?
-	if [ -s "$tap" ]; then
-		count "$tap"
-		planned=$(sed -n 's/^1\.\.\([0-9]*\)$/\1/p' "$tap")
-		seen=$(grep -cE '^(ok|not ok) ' "$tap")
-		if [ -z "$planned" ] || [ "$seen" -lt "$planned" ]; then
-			echo "integration: the run stopped early (${seen} of ${planned:-?} tests reported)"
-			fail=$((fail + 1))
-		fi
-	else
-		echo "integration: no results came back (tests/vm/run exit $rc)"
-		fail=$((fail + 1))
-	fi
+	vm_tap integration "$tap" $?
 fi
 
 if want systemd && ls tests/systemd/t_*.sh >/dev/null 2>&1; then
 	echo "systemd: starting the tests under real systemd (tests/vm/run --systemd; a boot takes ~30 s)"
 	tap=$res/systemd.tap
 	tests/vm/run --systemd -- sh tests/systemd/run-all "$B" "$tap"
-	rc=$?
-	if [ -s "$tap" ]; then
-		count "$tap"
-		planned=$(sed -n 's/^1\.\.\([0-9]*\)$/\1/p' "$tap")
-		seen=$(grep -cE '^(ok|not ok) ' "$tap")
-		if [ -z "$planned" ] || [ "$seen" -lt "$planned" ]; then
-			echo "systemd: the run stopped early (${seen} of ${planned:-?} tests reported)"
-			fail=$((fail + 1))
-		fi
-	else
-		echo "systemd: no results came back (tests/vm/run exit $rc)"
-		fail=$((fail + 1))
-	fi
+	vm_tap systemd "$tap" $?
+fi
+
+# The fault suite (tests/faults/suite.sh): its fast half in `make check`,
+# all of it in `make faults` (FAULTS=all), in a vcan session of its own.
+if want faults && [ "${FAULTS:-fast}" != none ]; then
+	echo "faults: starting the vcan session for the fault suite (${FAULTS:-fast})"
+	out=$res/faults
+	mkdir -p "$out"
+	tests/vm/run -- sh tests/faults/suite.sh "$B" "$out" "${FAULTS:-fast}"
+	vm_tap faults "$out/faults.tap" $?
 fi
 
 echo "$pass passed, $fail failed"
