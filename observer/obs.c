@@ -196,9 +196,9 @@ static void clamp_state(const struct obs *o, double *s)
 /* The mechanical rows of the Jacobian, analytic: linear in every state
  * except through the seat force, whose active branch is taken from the
  * state (the branch the estimate is on). */
-static void mech_rows(const struct obs *o, const double *s, double A[N][N])
+static void mech_rows(const struct obs *o, const struct model_params *p, const double *s,
+		      double A[N][N])
 {
-	const struct model_params *p = &o->pm;
 	for (int j = 0; j < 2; j++) {
 		const struct model_chamber *c = &p->ch[j];
 		int ix = 2 * j, iv = 2 * j + 1, io = 2 * (1 - j), iov = io + 1;
@@ -233,7 +233,7 @@ static int jacobian(struct obs *o, const double *s, double A[N][N], double f[MOD
 	if (rc < 0)
 		return rc;
 	memset(A, 0, sizeof(double) * N * N);
-	mech_rows(o, s, A);
+	mech_rows(o, p, s, A);
 	static const double dl[3] = { 1e-7, 1e-5, 1.0 }; /* x [m], v [m/s], pk [Pa] */
 	for (int k = 0; k < 3; k++) {
 		memcpy(sp, s, sizeof(sp));
@@ -276,16 +276,16 @@ static void matmul(double C[N][N], double A[N][N], double B[N][N])
  * its ceiling scales its row and column (stays positive semi-definite), one
  * below its floor is raised on the diagonal only (adds information-free
  * uncertainty).  Returns OBS_FAULT_* bits for the health check. */
-static uint32_t condition(struct obs *o)
+static uint32_t condition_p(const struct obs *o, double P[N][N])
 {
 	uint32_t bad = 0;
 	for (int i = 0; i < N; i++)
 		for (int j = i + 1; j < N; j++) {
-			double m = 0.5 * (o->P[i][j] + o->P[j][i]);
-			o->P[i][j] = o->P[j][i] = m;
+			double m = 0.5 * (P[i][j] + P[j][i]);
+			P[i][j] = P[j][i] = m;
 		}
 	for (int i = 0; i < N; i++) {
-		double d = o->P[i][i], fl = o->cfg.floor_sd[i], ce = o->cfg.ceil_sd[i];
+		double d = P[i][i], fl = o->cfg.floor_sd[i], ce = o->cfg.ceil_sd[i];
 		if (!isfinite(d))
 			return OBS_FAULT_NAN;
 		if (d > o->cfg.blow_sd[i] * o->cfg.blow_sd[i])
@@ -293,70 +293,57 @@ static uint32_t condition(struct obs *o)
 		if (d > ce * ce) {
 			double k = ce / sqrt(d);
 			for (int j = 0; j < N; j++) {
-				o->P[i][j] *= k;
-				o->P[j][i] *= k;
+				P[i][j] *= k;
+				P[j][i] *= k;
 			}
 		} else if (d < fl * fl) {
-			o->P[i][i] = fl * fl;
+			P[i][i] = fl * fl;
 		}
 	}
 	return bad;
 }
 
-/* Predict over one sample period: RK4 for the state (d held), and
- * P = F P F' + Q with F = I + A T + (A T)^2 / 2 from the Jacobian at the
- * start of the period. */
-static double model_var(const struct obs *o, int j);
+static uint32_t condition(struct obs *o)
+{
+	return condition_p(o, o->P);
+}
 
-static int predict(struct obs *o, double A[N][N], double f[MODEL_NX])
+static double model_var(const struct obs *o, const double *s, int j);
+
+/* P = F P F' + Q over dt, F = I + A dt + (A dt)^2 / 2; the process noise
+ * is taken at state s (the end of the step).  Shared by the filter's own
+ * prediction and the forward prediction to a control tick (obs_pred). */
+static void propagate_cov(const struct obs *o, const double *s, double P[N][N], double A[N][N],
+			  double dt)
 {
 	double F[N][N], AT[N][N], FP[N][N];
-	int rc = 0;
-	/* The pressure rows of the last correction's Jacobian were taken at
-	 * the predicted state of the previous instant, a correction away from
-	 * where this period starts: reused for F, they save five model
-	 * evaluations.  The mechanical rows are redone here, at no cost,
-	 * because the seat contact switches within a sample. */
-	if (o->a_valid) {
-		memcpy(A, o->A, sizeof(o->A));
-		mech_rows(o, o->s, A); /* the seat branch of this state */
-	} else if ((rc = jacobian(o, o->s, A, f)) < 0)
-		return rc;
-	set_scales(o, o->s);
-	o->a_valid = 0;
-	for (unsigned k = 0; k < o->nsub; k++) {
-		if ((rc = integ_rk4_step(rhs, o, o->t, o->s, MODEL_NX, o->h)) < 0)
-			return rc;
-		o->t += o->h;
-	}
-	clamp_state(o, o->s);
 	for (int i = 0; i < N; i++)
 		for (int j = 0; j < N; j++)
-			AT[i][j] = A[i][j] * o->T;
+			AT[i][j] = A[i][j] * dt;
 	matmul(F, AT, AT);
 	for (int i = 0; i < N; i++)
 		for (int j = 0; j < N; j++)
 			F[i][j] = 0.5 * F[i][j] + AT[i][j] + (i == j ? 1.0 : 0.0);
-	matmul(FP, F, o->P);
+	matmul(FP, F, P);
 	for (int i = 0; i < N; i++)
 		for (int j = i; j < N; j++) {
 			double acc = 0.0;
 			for (int k = 0; k < N; k++)
 				acc += FP[i][k] * F[j][k];
-			o->P[i][j] = o->P[j][i] = acc;
+			P[i][j] = P[j][i] = acc;
 		}
 	const struct obs_cfg *g = &o->cfg;
 	if (spring_mode(o)) {
-		o->P[OBS_TH1][OBS_TH1] += g->q_c * g->q_c * o->T;
+		P[OBS_TH1][OBS_TH1] += g->q_c * g->q_c * dt;
 		/* A measured element's force error (model_var) widens its
 		 * measurement; an unmeasured one has no measurement, and the
 		 * error went into pk1.  It goes into its velocity instead, as a
 		 * force error correlated over tau_f. */
-		o->P[MODEL_V1][MODEL_V1] += model_var(o, 0) * o->T * g->tau_f;
+		P[MODEL_V1][MODEL_V1] += model_var(o, s, 0) * dt * g->tau_f;
 	}
 	for (int j = 0; j < 2; j++) {
-		o->P[2 * j + 1][2 * j + 1] += g->q_v * g->q_v * o->T;
-		o->P[MODEL_PK1 + j][MODEL_PK1 + j] += g->q_p * g->q_p * o->T;
+		P[2 * j + 1][2 * j + 1] += g->q_v * g->q_v * dt;
+		P[MODEL_PK1 + j][MODEL_PK1 + j] += g->q_p * g->q_p * dt;
 		/* An exhaust scale wanders only where its element is measured
 		 * (unmeasured, it would soak up the link's error) and air flows
 		 * (a shut chamber says nothing about its exhaust; the scale ran
@@ -366,12 +353,40 @@ static int predict(struct obs *o, double A[N][N], double f[MODEL_NX])
 			 * the gap flow then changes over the cycle and tells the
 			 * scale.  Still (an air cushion) or seated, the scale is
 			 * not observable, it would wander along x, pk, th. */
-			double x = o->s[2 * j], v = o->s[2 * j + 1];
+			double x = s[2 * j], v = s[2 * j + 1];
 			double w = x > 0.0 ? v * v / (v * v + g->v0_th * g->v0_th + 1e-12) : 0.0;
-			o->P[OBS_TH1 + j][OBS_TH1 + j] +=
-			    (g->q_th * g->q_th + w * g->q_thm * g->q_thm) * o->T;
+			P[OBS_TH1 + j][OBS_TH1 + j] +=
+			    (g->q_th * g->q_th + w * g->q_thm * g->q_thm) * dt;
 		}
 	}
+}
+
+/* Predict over one sample period: RK4 for the state (d held), and the
+ * covariance with the Jacobian at the start of the period. */
+static int predict(struct obs *o, double A[N][N], double f[MODEL_NX])
+{
+	int rc = 0;
+	/* The pressure rows of the last correction's Jacobian were taken at
+	 * the predicted state of the previous instant, a correction away from
+	 * where this period starts: reused for F, they save five model
+	 * evaluations.  The mechanical rows are redone here, at no cost,
+	 * because the seat contact switches within a sample. */
+	if (o->a_valid) {
+		memcpy(A, o->A, sizeof(o->A));
+		mech_rows(o, &o->pm, o->s, A); /* the seat branch of this state */
+	} else if ((rc = jacobian(o, o->s, A, f)) < 0)
+		return rc;
+	/* Kept for the forward prediction to a tick (obs_pred_advance). */
+	memcpy(o->Ap, A, sizeof(o->Ap));
+	set_scales(o, o->s);
+	o->a_valid = 0;
+	for (unsigned k = 0; k < o->nsub; k++) {
+		if ((rc = integ_rk4_step(rhs, o, o->t, o->s, MODEL_NX, o->h)) < 0)
+			return rc;
+		o->t += o->h;
+	}
+	clamp_state(o, o->s);
+	propagate_cov(o, o->s, o->P, A, o->T);
 	return 0;
 }
 
@@ -424,11 +439,10 @@ static int correct(struct obs *o, const double *H, double nu, double r)
  * rig that was calibrated, not measured), so where they are large (a seat
  * impact: kc x is tens of times the pressure force) the accelerometer says
  * little about the pressure and is weighted down. */
-static double model_var(const struct obs *o, int j)
+static double model_var(const struct obs *o, const double *s, int j)
 {
 	const struct model_params *p = &o->cfg.model;
 	const struct model_chamber *c = &p->ch[j];
-	const double *s = o->s;
 	double x = s[2 * j], v = s[2 * j + 1];
 	double fs = x < 0.0 ? fmax(0.0, -p->kc * x - p->cc * v) : 0.0;
 	double fl = p->c3 * (s[MODEL_X1] - s[MODEL_X2]) + p->k3 * (s[MODEL_V1] - s[MODEL_V2]);
@@ -501,7 +515,7 @@ int obs_update(struct obs *o, const double acc[OBS_NCH], unsigned valid)
 			double zp = f[2 * j + 1];
 			for (int k = 0; k < N; k++)
 				zp += H[k] * (o->s[k] - s0[k]);
-			if (correct(o, H, acc[j] - zp, r + model_var(o, j))) {
+			if (correct(o, H, acc[j] - zp, r + model_var(o, o->s, j))) {
 				ngated++;
 				o->gated++;
 			}
@@ -585,17 +599,16 @@ long obs_gap(struct obs *o, unsigned long n)
 	return (long)(n / nch);
 }
 
-int obs_get(const struct obs *o, struct obs_estimate *e)
+/* An estimate from state s and covariance P at filter time t. */
+static void fill_estimate(const struct obs *o, const double *s, const double P[N][N], double t,
+			  struct obs_estimate *e)
 {
 	double f[MODEL_NX];
-	if (!o || !e)
-		return -EINVAL;
 	memset(e, 0, sizeof(*e));
-	const double *s = healthy_state(o) ? o->s : o->good;
 	memcpy(e->x, s, sizeof(e->x));
 	for (int j = 0; j < 2; j++) {
 		e->pk_gauge[j] = s[MODEL_PK1 + j] - MODEL_PA;
-		double v = o->P[MODEL_PK1 + j][MODEL_PK1 + j];
+		double v = P[MODEL_PK1 + j][MODEL_PK1 + j];
 		e->pk_sd[j] = isfinite(v) && v > 0.0 ? sqrt(v) : 0.0;
 		e->th[j] = s[OBS_TH1 + j];
 	}
@@ -603,16 +616,77 @@ int obs_get(const struct obs *o, struct obs_estimate *e)
 	scaled_params(o, s, &pm);
 	if (spring_mode(o))
 		e->th[0] = 1.0; /* s[OBS_TH1] is g1, chamber 1's exhaust is unscaled */
-	if (model_deriv(&pm, o->t, s, o->u, f) == 0) {
+	if (model_deriv(&pm, t, s, o->u, f) == 0) {
 		e->acc[0] = f[MODEL_V1];
 		e->acc[1] = f[MODEL_V2];
 	}
 	e->nis = isfinite(o->nis) ? o->nis : 0.0;
-	e->t = o->t;
+	e->t = t;
 	e->faults = o->faults;
 	e->reinits = o->reinits;
 	e->samples = o->samples;
 	e->gated = o->gated;
+}
+
+int obs_get(const struct obs *o, struct obs_estimate *e)
+{
+	if (!o || !e)
+		return -EINVAL;
+	fill_estimate(o, healthy_state(o) ? o->s : o->good, o->P, o->t, e);
+	return 0;
+}
+
+/* ---- forward prediction to a control tick ------------------------------- */
+
+void obs_pred_start(const struct obs *o, struct obs_pred *p)
+{
+	memcpy(p->s, healthy_state(o) ? o->s : o->good, sizeof(p->s));
+	if (!healthy_state(o))
+		p->s[OBS_TH1] = p->s[OBS_TH2] = 1.0;
+	memcpy(p->P, o->P, sizeof(p->P));
+	p->dt = 0.0;
+	p->samples = o->samples;
+	p->reinits = o->reinits;
+}
+
+int obs_pred_advance(const struct obs *o, struct obs_pred *p, double dt)
+{
+	double A[N][N];
+	struct model_params pm = o->pm;
+	struct integ_model_ctx mc = { .p = &pm, .u = { o->u[0], o->u[1] } };
+	if (!(dt >= 0.0) || !isfinite(dt))
+		return -EINVAL;
+	scaled_params(o, p->s, &pm);
+	/* In pieces of at most one sample period, each with the filter's own
+	 * sub-step and a covariance step from the last Jacobian (its pressure
+	 * rows; the mechanical rows at the piece's state, as predict does). */
+	while (dt > 1e-9) {
+		double step = fmin(dt, o->T);
+		unsigned nsub = (unsigned)ceil(step / o->h - 1e-9);
+		double hh = step / (nsub ? nsub : 1u), t = o->t + p->dt;
+		memcpy(A, o->Ap, sizeof(A));
+		mech_rows(o, &pm, p->s, A);
+		for (unsigned k = 0; k < (nsub ? nsub : 1u); k++, t += hh)
+			if (integ_rk4_step(integ_model_rhs, &mc, t, p->s, MODEL_NX, hh) < 0)
+				return -EDOM;
+		clamp_state(o, p->s);
+		propagate_cov(o, p->s, p->P, A, step);
+		if (condition_p(o, p->P) & OBS_FAULT_NAN)
+			return -EDOM;
+		dt -= step;
+		p->dt += step;
+	}
+	return 0;
+}
+
+int obs_pred_get(const struct obs *o, const struct obs_pred *p, struct obs_estimate *e)
+{
+	if (!o || !p || !e)
+		return -EINVAL;
+	for (int i = 0; i < N; i++)
+		if (!isfinite(p->s[i]))
+			return obs_get(o, e);
+	fill_estimate(o, p->s, p->P, o->t + p->dt, e);
 	return 0;
 }
 

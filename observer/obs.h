@@ -25,6 +25,7 @@
  *   on each ADC sample (frame order):        obs_push(&o, chan, accel);
  *     (or once per sample instant:           obs_update(&o, acc, valid_mask))
  *   on each control tick:                    obs_get(&o, &est);
+ *     (or the estimate carried to the tick:  obs_pred_start/_advance/_get)
  *
  * Health: non-finite numbers, a covariance diagonal beyond its blow-up
  * limit, a windowed normalised innovation (chi^2) mean above its limit, or
@@ -103,10 +104,11 @@ struct obs {
 	struct model_params pm;	  /* cfg.model with the exhaust scales applied */
 	double A[OBS_NX][OBS_NX]; /* Jacobian of the last correction */
 	int a_valid;
-	double P[OBS_NX][OBS_NX]; /* its covariance */
-	double u[MODEL_NU];	  /* absolute supply pressures [Pa] */
-	double T, h;		  /* sample period, RK4 sub-step */
-	unsigned nsub;		  /* RK4 sub-steps per sample */
+	double Ap[OBS_NX][OBS_NX]; /* Jacobian of the last prediction (obs_pred_advance) */
+	double P[OBS_NX][OBS_NX];  /* its covariance */
+	double u[MODEL_NU];	   /* absolute supply pressures [Pa] */
+	double T, h;		   /* sample period, RK4 sub-step */
+	unsigned nsub;		   /* RK4 sub-steps per sample */
 	double t;
 	double nis;	      /* windowed mean of nu^2/S */
 	double nis_alpha;     /* its smoothing factor per measurement */
@@ -116,6 +118,21 @@ struct obs {
 	uint32_t faults, reinits;
 	uint64_t samples, gated;
 	double good[MODEL_NX]; /* last finite state, what obs_get falls back to */
+};
+
+/* The filter's estimate carried forward in time without measurements: what
+ * a control tick between sample instants reads (issue 14).  The model is
+ * integrated from the newest instant with the filter's own sub-step and the
+ * covariance grows with the process noise, so pk_sd says how far to trust
+ * it.  The filter itself is not changed; a caller keeps one obs_pred and
+ * advances it tick by tick while no new instant arrives (samples and
+ * reinits tell when one did). */
+struct obs_pred {
+	double s[OBS_NX];
+	double P[OBS_NX][OBS_NX];
+	double dt;	  /* how far past the filter's newest instant [s] */
+	uint64_t samples; /* obs.samples it was started from */
+	uint32_t reinits; /* obs.reinits it was started from */
 };
 
 /* Defaults for a rig: noise and tuning as documented in docs/observer.md. */
@@ -155,6 +172,17 @@ long obs_gap(struct obs *o, unsigned long n);
 /* The current estimate; never NaN.  0 or -EINVAL. */
 int obs_get(const struct obs *o, struct obs_estimate *e);
 void obs_clear_faults(struct obs *o);
+/* Start a prediction at the filter's newest instant (dt = 0). */
+void obs_pred_start(const struct obs *o, struct obs_pred *p);
+/* Carry p forward by dt >= 0 seconds: RK4 at the filter's sub-step, the
+ * covariance once per sample period.  Cost: about one filter prediction
+ * (obs_update without measurement) per sample period of dt, no
+ * allocation.  0, -EINVAL for a bad dt, -EDOM when the model failed (p is
+ * then unusable: start again). */
+int obs_pred_advance(const struct obs *o, struct obs_pred *p, double dt);
+/* The prediction as an estimate (t = the filter's time + p->dt); falls back
+ * to obs_get when p is not finite.  0 or -EINVAL. */
+int obs_pred_get(const struct obs *o, const struct obs_pred *p, struct obs_estimate *e);
 /* Model re-init state for supply u: seated, still, pk half-way to supply. */
 void obs_reinit_state(const double u[MODEL_NU], double x[MODEL_NX]);
 
