@@ -105,6 +105,7 @@ TEST_LIBS_test_model := $(OBS_A)
 TEST_LIBS_test_waveform := $(OBS_A)
 TEST_LIBS_test_obs := $(PLANT_A) $(OBS_A) $(PROTO_A)
 TEST_LIBS_test_measure := $(OBS_A)
+TEST_LIBS_test_sclock := $(OBS_A)
 TEST_LIBS_test_config := $(CONFIG_A) $(CORE_A) $(OBS_A) $(PROTO_A)
 $(B)/vibro-plant: LDLIBS += -pthread
 define test_rule

@@ -1,0 +1,80 @@
+/* sclock.h — the ADC node's sample clock mapped to host time (issue 14).
+ *
+ * An ADC frame carries no time stamp, only a counter: its samples were
+ * taken at node instants n = (samples so far) / channels, one sample period
+ * apart on the node's own oscillator, which drifts 20-100 ppm against the
+ * host's.  The host sees when each frame arrived, and arrivals are only
+ * ever late (a USB adapter's latency timer, a serial adapter's bursts, a
+ * busy scheduler), never early.  So the servo tracks the lower edge of
+ * d(n) = arrival - n T (T the nominal period): the minimum of d over each
+ * block of block_s seconds, and a least-squares line through the last
+ * SCLOCK_NBLK block minima (offset and drift).  host(n) = n T + line(n T).
+ * When frames and the adapter's bursts are commensurate (0.75 ms frames,
+ * 10 ms bursts), the minimum of a block can only say where the instants lie
+ * to within a fraction of the frame spacing: that is the mapping's floor.
+ *
+ * A step of the node's clock (a restart, a counter that jumped) shows as
+ * arrivals earlier than the line (early_n in a row by more than step_s) or
+ * later than it for a whole hold_s (by more than step_s each): the servo
+ * then starts again from the arrival (the drift kept) and counts a step.
+ * Pure C11: no I/O, no globals, fixed size, no allocation.
+ */
+#ifndef VIBRO_SCLOCK_H
+#define VIBRO_SCLOCK_H
+
+#include <stdint.h>
+
+#define SCLOCK_NBLK 16 /* block minima the line is fitted through */
+
+struct sclock_cfg {
+	double period;	/* nominal node sample period T [s] */
+	double block_s; /* one minimum of d per block this long [s] */
+	double step_s;	/* a residual beyond this is a step candidate [s] */
+	double hold_s;	/* late by more than step_s for this long: a step [s] */
+	unsigned early_n; /* early by more than step_s this many times in a row: a step */
+	double max_ppm;	  /* drift estimates are clamped to +- this */
+};
+
+struct sclock_state {
+	int locked;	  /* 1 once two block minima give a drift */
+	double offset_s;  /* host(n) - (first arrival + (n - n_first) T) at the newest n */
+	double drift_ppm; /* node clock rate against the host's, +: node fast */
+	double late_s;	  /* newest arrival - host(n) of its instant (delivery delay) */
+	double resid_s;	  /* RMS of the block minima about the line */
+	uint32_t steps;	  /* steps detected (restarts of the mapping) */
+	uint64_t frames;  /* arrivals seen */
+};
+
+struct sclock {
+	struct sclock_cfg cfg;
+	int have;		     /* any arrival yet */
+	double x0, y0;		     /* origin of the fit: n T and d of the anchor arrival */
+	double bx[SCLOCK_NBLK], by[SCLOCK_NBLK]; /* block minima (x = n T - x0, y = d - y0) */
+	unsigned nb, ib;	     /* minima stored, next slot */
+	double cur_x0, cur_mx, cur_my; /* the block being collected: start, its minimum */
+	int cur_have;
+	double a, b;	 /* line: y = a + b x */
+	double resid;	 /* RMS of the minima about it */
+	double last_x, last_late;
+	int late_run;	   /* every arrival since late_since was late by > step_s */
+	double late_since;
+	unsigned early_run;
+	double first_t, first_x; /* the first arrival ever, for offset_s */
+	uint32_t steps;
+	uint64_t frames;
+};
+
+/* Defaults for a node of nominal period T: 0.5 s blocks (an 8 s line), 5 ms steps held
+ * 0.5 s, 3 early arrivals, +-1000 ppm. */
+void sclock_cfg_default(struct sclock_cfg *cfg, double period);
+/* 0, or -EINVAL for a bad configuration. */
+int sclock_init(struct sclock *c, const struct sclock_cfg *cfg);
+/* The frame whose newest sample is node instant n arrived at host time t.
+ * Returns 1 when this arrival was taken as a step (the mapping restarted
+ * from it), 0 otherwise, -EINVAL for a non-finite input. */
+int sclock_arrival(struct sclock *c, double n, double t);
+/* Host time of node instant n (extrapolated past the newest). */
+double sclock_host(const struct sclock *c, double n);
+void sclock_get(const struct sclock *c, struct sclock_state *s);
+
+#endif

@@ -1,0 +1,171 @@
+/* test_sclock.c — the ADC node's sample clock mapped to host time
+ * (observer/sclock.h): drift and offset under late-only delivery, steps
+ * detected, a long stall of delivery not taken for one. */
+#include <errno.h>
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "observer/sclock.h"
+
+#define T_S  5e-4 /* 2 kHz */
+#define PER  1.5  /* instants per classic frame with two channels */
+#define OFF0 123.456
+
+static uint64_t rng = 88172645463325252ull;
+static double uni(void)
+{
+	rng ^= rng << 13;
+	rng ^= rng >> 7;
+	rng ^= rng << 17;
+	return (double)(rng >> 11) * 0x1.0p-53;
+}
+
+/* True host time of node instant n on a node fast by ppm. */
+static double truth(double n, double ppm)
+{
+	return OFF0 + n * T_S / (1.0 + ppm * 1e-6);
+}
+
+/* Frames every 1.5 instants for dur seconds from instant n0; each arrives
+ * late by delay(): returns the next instant. */
+static double feed(struct sclock *c, double n0, double dur, double ppm, double burst, double jit,
+		   int *steps)
+{
+	double n = n0;
+	for (; (n - n0) * T_S < dur; n += PER) {
+		double t = truth(n, ppm), a = t + 2e-5 + jit * uni();
+		if (burst > 0)
+			a = ceil((t - OFF0) / burst) * burst + OFF0 + 2e-5;
+		if (sclock_arrival(c, n, a) == 1 && steps)
+			(*steps)++;
+	}
+	return n;
+}
+
+static void check_map(const struct sclock *c, double n, double ppm, double tol)
+{
+	double err = sclock_host(c, n) - truth(n, ppm);
+	if (fabs(err) > tol)
+		fail_msg("host(%g) off by %.1f us (tolerance %.1f us)", n, err * 1e6, tol * 1e6);
+}
+
+/* 100 ppm fast, delivered in 10 ms bursts on the host's grid: drift within
+ * 10 ppm, the mapping within a third of the frame spacing (0.25 ms, the
+ * floor when frames and bursts are commensurate, sclock.h), never a step. */
+static void test_drift_under_bursts(void **st)
+{
+	(void)st;
+	struct sclock_cfg cfg;
+	struct sclock c;
+	struct sclock_state s;
+	int steps = 0;
+	sclock_cfg_default(&cfg, T_S);
+	assert_int_equal(sclock_init(&c, &cfg), 0);
+	double n = feed(&c, 1000, 10.0, 100.0, 0.01, 0, &steps);
+	sclock_get(&c, &s);
+	assert_true(s.locked);
+	assert_int_equal(steps, 0);
+	if (fabs(s.drift_ppm - 100.0) > 10.0)
+		fail_msg("drift %.1f ppm, 100 expected", s.drift_ppm);
+	check_map(&c, n - PER, 100.0, 0.27e-3);
+	/* The offset walked by the drift: 10 s at 100 ppm is 1 ms early. */
+	assert_true(fabs(s.offset_s + 10.0 * 100e-6) < 0.3e-3);
+}
+
+/* 2 ms of uniform random delay, 50 ppm slow. */
+static void test_drift_under_jitter(void **st)
+{
+	(void)st;
+	struct sclock_cfg cfg;
+	struct sclock c;
+	struct sclock_state s;
+	int steps = 0;
+	sclock_cfg_default(&cfg, T_S);
+	assert_int_equal(sclock_init(&c, &cfg), 0);
+	double n = feed(&c, 0, 10.0, -50.0, 0, 2e-3, &steps);
+	sclock_get(&c, &s);
+	assert_int_equal(steps, 0);
+	if (fabs(s.drift_ppm + 50.0) > 3.0)
+		fail_msg("drift %.1f ppm, -50 expected", s.drift_ppm);
+	check_map(&c, n - PER, -50.0, 60e-6);
+	assert_true(s.late_s >= -1e-4 && s.late_s < 2.2e-3);
+}
+
+/* The node restarts: its counter jumps back by 10 s of instants.  The step
+ * is seen within the hold time, the drift is kept, and the new mapping is
+ * right again a block later. */
+static void test_step_detected(void **st)
+{
+	(void)st;
+	struct sclock_cfg cfg;
+	struct sclock c;
+	struct sclock_state s;
+	int steps = 0;
+	sclock_cfg_default(&cfg, T_S);
+	assert_int_equal(sclock_init(&c, &cfg), 0);
+	double n = feed(&c, 30000, 3.0, 80.0, 0, 1e-3, &steps);
+	assert_int_equal(steps, 0);
+	/* Arrivals from now on belong to instants 20000 lower. */
+	double n2 = n - 20000;
+	for (double k = 0; k < 2.0 / (PER * T_S); k += 1) {
+		double m = n2 + k * PER, t = truth(m + 20000, 80.0) + 2e-5;
+		if (sclock_arrival(&c, m, t) == 1)
+			steps++;
+	}
+	sclock_get(&c, &s);
+	assert_int_equal(steps, 1);
+	assert_int_equal(s.steps, 1);
+	assert_true(fabs(s.drift_ppm - 80.0) < 5.0);
+	double m = n2 + (2.0 / (PER * T_S) - 1) * PER;
+	double err = sclock_host(&c, m) - (truth(m + 20000, 80.0));
+	assert_true(fabs(err) < 1e-4);
+}
+
+/* Delivery stalls for 0.6 s (a busy host) and the backlog arrives at once:
+ * late, but not for the hold time, so no step. */
+static void test_stall_is_no_step(void **st)
+{
+	(void)st;
+	struct sclock_cfg cfg;
+	struct sclock c;
+	int steps = 0;
+	sclock_cfg_default(&cfg, T_S);
+	assert_int_equal(sclock_init(&c, &cfg), 0);
+	double n = feed(&c, 0, 2.0, 20.0, 0, 5e-4, &steps);
+	double t_release = truth(n, 20.0) + 0.6;
+	for (double k = 0; k * PER * T_S < 0.6; k += 1)
+		if (sclock_arrival(&c, n + k * PER, t_release) == 1)
+			steps++;
+	n += ceil(0.6 / (PER * T_S)) * PER;
+	feed(&c, n, 1.0, 20.0, 0, 5e-4, &steps);
+	assert_int_equal(steps, 0);
+	check_map(&c, n, 20.0, 1e-4);
+}
+
+static void test_bad_input(void **st)
+{
+	(void)st;
+	struct sclock_cfg cfg;
+	struct sclock c;
+	sclock_cfg_default(&cfg, 0.0);
+	assert_int_equal(sclock_init(&c, &cfg), -EINVAL);
+	sclock_cfg_default(&cfg, T_S);
+	assert_int_equal(sclock_init(&c, &cfg), 0);
+	assert_int_equal(sclock_arrival(&c, NAN, 1.0), -EINVAL);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_drift_under_bursts), cmocka_unit_test(test_drift_under_jitter),
+		cmocka_unit_test(test_step_detected),	   cmocka_unit_test(test_stall_is_no_step),
+		cmocka_unit_test(test_bad_input),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
