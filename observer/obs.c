@@ -489,6 +489,7 @@ int obs_update(struct obs *o, const double acc[OBS_NCH], unsigned valid)
 	valid &= o->cfg.chan_mask;
 	if (o->cfg.open_loop)
 		valid = 0;
+
 	if (valid) {
 		/* H and the predicted acceleration at the predicted state. */
 		if (jacobian(o, o->s, A, f) < 0) {

@@ -27,10 +27,10 @@
 #define SCLOCK_NBLK 16 /* block minima the line is fitted through */
 
 struct sclock_cfg {
-	double period;	/* nominal node sample period T [s] */
-	double block_s; /* one minimum of d per block this long [s] */
-	double step_s;	/* a residual beyond this is a step candidate [s] */
-	double hold_s;	/* late by more than step_s for this long: a step [s] */
+	double period;	  /* nominal node sample period T [s] */
+	double block_s;	  /* one minimum of d per block this long [s] */
+	double step_s;	  /* a residual beyond this is a step candidate [s] */
+	double hold_s;	  /* late by more than step_s for this long: a step [s] */
 	unsigned early_n; /* early by more than step_s this many times in a row: a step */
 	double max_ppm;	  /* drift estimates are clamped to +- this */
 };
@@ -47,16 +47,16 @@ struct sclock_state {
 
 struct sclock {
 	struct sclock_cfg cfg;
-	int have;		     /* any arrival yet */
-	double x0, y0;		     /* origin of the fit: n T and d of the anchor arrival */
+	int have;      /* any arrival yet */
+	double x0, y0; /* origin of the fit: n T and d of the anchor arrival */
 	double bx[SCLOCK_NBLK], by[SCLOCK_NBLK]; /* block minima (x = n T - x0, y = d - y0) */
-	unsigned nb, ib;	     /* minima stored, next slot */
-	double cur_x0, cur_mx, cur_my; /* the block being collected: start, its minimum */
+	unsigned nb, ib;			 /* minima stored, next slot */
+	double cur_x0, cur_mx, cur_my;		 /* the block being collected: start, its minimum */
 	int cur_have;
-	double a, b;	 /* line: y = a + b x */
-	double resid;	 /* RMS of the minima about it */
+	double a, b;  /* line: y = a + b x */
+	double resid; /* RMS of the minima about it */
 	double last_x, last_late;
-	int late_run;	   /* every arrival since late_since was late by > step_s */
+	int late_run; /* every arrival since late_since was late by > step_s */
 	double late_since;
 	unsigned early_run;
 	double first_t, first_x; /* the first arrival ever, for offset_s */

@@ -179,7 +179,7 @@ static void send_status(struct core *c, struct core_out *out)
 					 .reply_result = c->reply_result,
 					 .reject_count = c->reject_count };
 	double pk[2];
-	if (est_pk(&c->est, pk)) {
+	if (est_pk(&c->est, c->t, pk)) {
 		/* The estimate of this very moment, not of the last measures. */
 		sp.pk1_pa = pk[0];
 		sp.pk2_pa = pk[1];

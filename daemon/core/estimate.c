@@ -16,12 +16,14 @@ void est_cfg_default(struct est_cfg *cfg)
 	cfg->chan_elem[1] = 1;
 	cfg->meas_period_s = 0.1;
 	cfg->warmup_s = 1.0;
+	cfg->stale_s = EST_STALE_S;
 }
 
 int est_init(struct est *e, const struct est_cfg *cfg)
 {
 	struct obs_cfg oc;
 	struct meas_cfg mc;
+	struct sclock_cfg kc;
 	memset(e, 0, sizeof(*e));
 	e->cfg = *cfg;
 	e->t_first = -1.0;
@@ -31,6 +33,9 @@ int est_init(struct est *e, const struct est_cfg *cfg)
 	if (mask == 0 || obs_cfg_default(&oc, &cfg->rig, cfg->fs, mask) != 0 ||
 	    obs_init(&e->obs, &oc) != 0 || meas_cfg_default(&mc, cfg->fs) != 0 ||
 	    meas_init(&e->meas, &mc) != 0)
+		return -EINVAL;
+	sclock_cfg_default(&kc, 1.0 / cfg->fs);
+	if (!(cfg->stale_s >= 0.0) || sclock_init(&e->clk, &kc) != 0)
 		return -EINVAL;
 	e->on = true;
 	return 0;
@@ -60,6 +65,12 @@ static void to_meas(struct est *e)
 	double x[2] = { est.x[MODEL_X1], est.x[MODEL_X2] };
 	for (; e->seen < e->obs.samples; e->seen++)
 		meas_update(&e->meas, x);
+}
+
+/* Channels the observer uses: the samples of one ADC instant it counts. */
+static uint64_t nchan(const struct est *e)
+{
+	return (uint64_t)((e->cfg.chan_elem[0] >= 0) + (e->cfg.chan_elem[1] >= 0));
 }
 
 /* Weight of one sample in est.loss: a time constant of EST_LOSS_TAU_S at
@@ -102,6 +113,7 @@ void est_adc(struct est *e, const struct proto_adc *a, double t)
 		unsigned lost = (uint8_t)(a->seq - e->seq - 1);
 		e->seq_gaps++;
 		est_lost(e, (unsigned long)lost * a->n);
+		e->node_samples += (uint64_t)lost * a->n;
 	}
 	e->seq = a->seq;
 	e->seq_valid = true;
@@ -112,28 +124,75 @@ void est_adc(struct est *e, const struct proto_adc *a, double t)
 			continue;
 		}
 		obs_push(&e->obs, (unsigned)k, a->accel[i]);
+		e->node_samples++;
 		e->loss *= 1.0 - loss_alpha(e);
 		meas_elem_accel(&e->meas.e[k], a->accel[i]);
 		to_meas(e);
 	}
+	/* The frame left the node at its newest sample's instant. */
+	if (e->node_samples)
+		sclock_arrival(&e->clk, (double)((e->node_samples - 1) / nchan(e)), t);
 }
 
-bool est_pk(const struct est *e, double pk[2])
+/* The filter's newest instant on the host's clock: its instants are the
+ * node's, counted from the first frame's (the first is instant 0). */
+static double newest_t(const struct est *e)
+{
+	return sclock_host(&e->clk, (double)e->obs.samples - 1.0);
+}
+
+/* Carry the newest instant to t, continuing the last tick's prediction while
+ * no instant came in between (a tick costs its own period of model time,
+ * not the whole gap since the newest sample). */
+static void carry(struct est *e, double t)
+{
+	double t0 = newest_t(e), reach = t - t0;
+	if (!e->pred_ok || e->pred.samples != e->obs.samples || e->pred.reinits != e->obs.reinits ||
+	    e->pred.dt > reach + 1e-9) {
+		obs_pred_start(&e->obs, &e->pred);
+		e->pred_ok = true;
+	}
+	e->reach = reach;
+	e->stale = reach > e->cfg.stale_s;
+	double want = fmin(reach, e->cfg.stale_s);
+	if (want > e->pred.dt && obs_pred_advance(&e->obs, &e->pred, want - e->pred.dt) != 0) {
+		/* The model failed on the way: the filter's own state, honestly
+		 * flagged as not carried. */
+		obs_pred_start(&e->obs, &e->pred);
+		e->stale = true;
+	}
+}
+
+bool est_at(struct est *e, double t, struct obs_estimate *out)
+{
+	if (!e->on || e->t_first < 0 || e->obs.samples == 0)
+		return false;
+	carry(e, t);
+	return obs_pred_get(&e->obs, &e->pred, out) == 0;
+}
+
+void est_clock(const struct est *e, struct sclock_state *s)
+{
+	sclock_get(&e->clk, s);
+}
+
+bool est_pk(struct est *e, double t, double pk[2])
 {
 	struct obs_estimate est;
-	if (!e->on || e->t_first < 0 || obs_get(&e->obs, &est) != 0)
+	if (!est_at(e, t, &est))
 		return false;
 	pk[0] = est.pk_gauge[0];
 	pk[1] = est.pk_gauge[1];
 	return true;
 }
 
-static void fill(struct est *e, struct mode_measures *ms)
+static void fill(struct est *e, double t, struct mode_measures *ms)
 {
 	struct obs_estimate est;
 	struct meas_result mr;
 	memset(ms, 0, sizeof(*ms));
-	obs_get(&e->obs, &est);
+	if (!est_at(e, t, &est))
+		obs_get(&e->obs, &est);
 	meas_get(&e->meas, &mr);
 	/* Divergence is the observer's fault; a gated stretch or a refused
 	 * input alone is not (the filter re-initialises and goes on). */
@@ -154,7 +213,8 @@ static void fill(struct est *e, struct mode_measures *ms)
 	}
 	/* The working body's regime: the livelier of the two elements. */
 	ms->regime = ms->regime_el[0] > ms->regime_el[1] ? ms->regime_el[0] : ms->regime_el[1];
-	ms->pk_valid = true;
+	/* A pressure carried too far is no estimate to act on. */
+	ms->pk_valid = !e->stale;
 }
 
 bool est_due(struct est *e, double t, struct mode_measures *ms)
@@ -162,6 +222,6 @@ bool est_due(struct est *e, double t, struct mode_measures *ms)
 	if (!e->on || e->t_first < 0 || t < e->t_next)
 		return false;
 	e->t_next = t + e->cfg.meas_period_s;
-	fill(e, ms);
+	fill(e, t, ms);
 	return true;
 }

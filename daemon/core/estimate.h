@@ -7,7 +7,16 @@
  * The estimated chamber pressures are read every status frame (est_pk), so
  * the bus carries them at the status rate; the regime and its measures go
  * to the mode machine at the slower meas_period_s, after warmup_s (the
- * measures need about a second of cycles before they mean anything). */
+ * measures need about a second of cycles before they mean anything).
+ *
+ * Time (issue 14): every ADC sample sits on the ADC node's own clock, its
+ * instant n (samples of the observer's channels so far, lost ones
+ * included, over the channels), mapped to host time by the servo of
+ * observer/sclock.h from the frames' arrival times.  What a tick at time t
+ * reads (est_at, est_pk, est_due) is the filter's newest instant carried
+ * forward to t by the model (obs_pred), at most stale_s: beyond that the
+ * estimate is held there and flagged stale (est.stale; the mode machine
+ * then gets pk_valid false). */
 #ifndef VIBRO_ESTIMATE_H
 #define VIBRO_ESTIMATE_H
 
@@ -17,6 +26,7 @@
 #include "daemon/core/mode.h"
 #include "observer/measure.h"
 #include "observer/obs.h"
+#include "observer/sclock.h"
 #include "protocol/proto.h"
 
 struct est_cfg {
@@ -26,6 +36,7 @@ struct est_cfg {
 	int chan_elem[2];	 /* ADC channel of element 1 / element 2, -1: none */
 	double meas_period_s;	 /* measures to the mode machine this often */
 	double warmup_s;	 /* ... from this long after the first sample */
+	double stale_s;		 /* farthest an estimate is carried forward [s] */
 };
 
 struct est {
@@ -39,11 +50,20 @@ struct est {
 	bool seq_valid;
 	uint8_t seq; /* last ADC frame counter */
 	unsigned long seq_gaps, samples_ignored;
-	double loss; /* fraction of the samples lost, EMA over EST_LOSS_TAU_S */
+	double loss;	       /* fraction of the samples lost, EMA over EST_LOSS_TAU_S */
+	struct sclock clk;     /* the ADC node's clock on the host's */
+	uint64_t node_samples; /* samples of the observer's channels, lost included */
+	struct obs_pred pred;  /* the newest instant carried to the last tick */
+	bool pred_ok;
+	bool stale;   /* the last tick was beyond stale_s from the newest instant */
+	double reach; /* how far the last tick reached past the newest instant [s] */
 };
 
 /* Time constant of est.loss, the fraction of ADC samples lost [s]. */
 #define EST_LOSS_TAU_S 1.0
+/* Default stale_s: two and a half times the longest delivery burst the
+ * observer is benchmarked with (10 ms, docs/observer.md). */
+#define EST_STALE_S 0.025
 
 void est_cfg_default(struct est_cfg *cfg);
 /* 0, or -EINVAL for a configuration the observer refuses. */
@@ -52,8 +72,14 @@ int est_init(struct est *e, const struct est_cfg *cfg);
 void est_supply(struct est *e, unsigned r, double gauge_pa);
 /* One ADC frame, received at time t. */
 void est_adc(struct est *e, const struct proto_adc *a, double t);
-/* Estimated chamber pressures now, gauge Pa; false before the first sample. */
-bool est_pk(const struct est *e, double pk[2]);
+/* The estimate carried forward to time t (at most stale_s, est.stale says
+ * whether t lies beyond); false before the first sample. */
+bool est_at(struct est *e, double t, struct obs_estimate *out);
+/* Estimated chamber pressures at time t, gauge Pa; false before the first
+ * sample. */
+bool est_pk(struct est *e, double t, double pk[2]);
+/* The sample clock's mapping (offset, drift, delivery delay). */
+void est_clock(const struct est *e, struct sclock_state *s);
 /* When measures are due at time t, fill ms and return true. */
 bool est_due(struct est *e, double t, struct mode_measures *ms);
 

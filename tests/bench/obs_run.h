@@ -17,10 +17,13 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "daemon/core/estimate.h" /* EST_STALE_S only: the bench does not link the core */
 #include "observer/integrate.h"
 #include "observer/measure.h"
 #include "observer/obs.h"
+#include "observer/sclock.h"
 #include "observer/waveform.h"
+#include "tests/plant/deliver.h"
 #include "tests/plant/law_rigs.h"
 #include "tests/plant/nodes.h"
 
@@ -49,6 +52,7 @@ struct osr_scn {
 	double duration;	   /* plant run [s] */
 	double fs;		   /* ADC rate per channel [Hz] */
 	double drop;		   /* probability that a frame is lost on the way */
+	struct plant_deliver_cfg deliver; /* receive times regrouped (tests/plant/deliver.h) */
 };
 
 struct osr_result {
@@ -61,16 +65,25 @@ struct osr_result {
 	unsigned est_agree;   /* the estimate's law equals the online measures' on the truth */
 	uint32_t faults, reinits;
 	double true_law[5]; /* labelled windows per law (of the truth) */
+	/* At the control ticks (OSR_TICK_HZ, from OSR_SETTLE on), against the
+	 * true state at the tick: the estimate carried to the tick from the
+	 * newest instant placed by the sample clock (what vibrod's ticks read),
+	 * and the newest instant's estimate held (what they read before). */
+	double rmse_tick[2], rmse_held[2];
+	unsigned long ticks, stale_ticks;
 	int err;
 };
 
-#define OSR_SETTLE 0.2	/* s after the start excluded from the RMSE */
-#define OSR_BLOCK  0.01 /* s: convergence is judged on blocks this long */
-#define OSR_HOLD   9	/* blocks that must follow within the band */
-#define OSR_WIN	   0.25 /* s between labelled windows */
-#define OSR_MAXFS  5000
-#define OSR_LABEL  (2.0 * MEAS_SPAN) /* s of truth a label is taken from */
-#define OSR_HIST   (3 * OSR_MAXFS)   /* truth lift history: 3 s at most */
+#define OSR_SETTLE  0.2	 /* s after the start excluded from the RMSE */
+#define OSR_BLOCK   0.01 /* s: convergence is judged on blocks this long */
+#define OSR_HOLD    9	 /* blocks that must follow within the band */
+#define OSR_WIN	    0.25 /* s between labelled windows */
+#define OSR_MAXFS   5000
+#define OSR_LABEL   (2.0 * MEAS_SPAN) /* s of truth a label is taken from */
+#define OSR_HIST    (3 * OSR_MAXFS)   /* truth lift history: 3 s at most */
+#define OSR_TICK_HZ 1000	      /* vibrod's default control tick */
+#define OSR_TRUTH   256		      /* true states kept by instant: 128 ms at 2 kHz */
+#define OSR_QLEN    1024	      /* frames in flight between sent and received */
 
 struct osr_ctx {
 	const struct osr_scn *sc;
@@ -85,10 +98,10 @@ struct osr_ctx {
 	uint64_t k0, s0; /* the first instant the filter processed, its sample count then */
 	uint8_t seq;	 /* last ADC frame counter */
 	int seq_valid;
-	double truth[64][MODEL_NX]; /* ring of true states by sample instant */
-	uint64_t instant;	    /* plant sample instants so far */
-	double last_next;	    /* pl->next_sample when the last instant was counted */
-	uint64_t rec_upto;	    /* instants whose truth is recorded */
+	double truth[OSR_TRUTH][MODEL_NX]; /* ring of true states by sample instant */
+	uint64_t instant;		   /* plant sample instants so far */
+	double last_next;		   /* pl->next_sample when the last instant was counted */
+	uint64_t rec_upto;		   /* instants whose truth is recorded */
 	/* scoring */
 	double se[2], se_ol[2], sdsum[2];
 	uint64_t nse;
@@ -98,6 +111,18 @@ struct osr_ctx {
 	uint64_t nh;
 	double next_win;
 	struct osr_result *res;
+	/* delivery and the tick */
+	struct plant_deliver dl;
+	struct {
+		struct canfd_frame f;
+		bool fd;
+		double rx;
+	} q[OSR_QLEN];
+	unsigned qh, qn;
+	struct sclock clk;
+	struct obs_pred pred;
+	int pred_ok;
+	double se_tick[2], se_held[2];
 };
 
 /* Optional hook to change the observer's tuning (obs-score's --set). */
@@ -114,6 +139,25 @@ static inline void osr_apply_row(struct osr_scn *s, int row)
 	s->lt2 = mc->ch[1].lt;
 	s->m1 = mc->ch[0].m;
 	s->m2 = mc->ch[1].m;
+}
+
+/* The delivery table's run (docs/observer.md, issue 14): the default rig at
+ * P1/Pa 1.75, P2/Pa 2.15 (harmonic autovibration), both accelerometers,
+ * matched model (perturb 0) or +-15 % (1), frames received as deliver
+ * says. */
+static inline struct osr_scn osr_deliver_scn(int perturb, double burst_ms, double jitter_ms)
+{
+	struct osr_scn s = { .name = "default rig 1.75/2.15", .p1 = 1.75, .p2 = 2.15, .link = 1 };
+	s.mask = 3;
+	s.perturb = perturb;
+	s.noise = 0.5;
+	s.seed = 1;
+	s.t_start = 1.0;
+	s.duration = 5.0;
+	s.fs = 2000;
+	s.deliver.burst_s = burst_ms * 1e-3;
+	s.deliver.jitter_s = jitter_ms * 1e-3;
+	return s;
 }
 
 static void (*osr_tune)(struct obs_cfg *cfg);
@@ -243,7 +287,7 @@ static void osr_instant(struct osr_ctx *c)
 	const struct osr_scn *sc = c->sc;
 	uint64_t k = c->k0 + (c->ob.samples - c->s0) - 1; /* the instant just completed */
 	obs_update(&c->ol, (const double[OBS_NCH]){ 0.0, 0.0 }, 0);
-	const double *tx = c->truth[k % 64];
+	const double *tx = c->truth[k % OSR_TRUTH];
 	struct obs_estimate e, eo;
 	obs_get(&c->ob, &e);
 	obs_get(&c->ol, &eo);
@@ -295,7 +339,7 @@ static void osr_record(struct osr_ctx *c, uint64_t inst)
 {
 	if (inst < c->rec_upto)
 		return;
-	memcpy(c->truth[inst % 64], c->pl->x, sizeof(c->truth[0]));
+	memcpy(c->truth[inst % OSR_TRUTH], c->pl->x, sizeof(c->truth[0]));
 	c->rec_upto = inst + 1;
 }
 
@@ -325,11 +369,10 @@ static void osr_lost(struct osr_ctx *c, uint64_t n)
 	}
 }
 
-static void osr_emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
+/* A frame as received at rx (after the delivery's regrouping). */
+static void osr_frame(struct osr_ctx *c, const struct canfd_frame *f, bool fd, double rx)
 {
-	struct osr_ctx *c = ctx;
 	struct proto_event ev;
-	(void)t;
 	if (proto_decode(&c->pc, f, fd, &ev) < 0)
 		return;
 	if (ev.frame == PROTO_F_REG1_ACTUAL || ev.frame == PROTO_F_REG2_ACTUAL) {
@@ -340,7 +383,6 @@ static void osr_emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
 	}
 	if (ev.kind != PROTO_K_ADC)
 		return;
-	osr_record(c, c->instant); /* the instant of the frame's last sample */
 	if (c->seq_valid && (uint8_t)(ev.u.adc.seq - c->seq) != 1)
 		osr_lost(c, (uint64_t)(uint8_t)(ev.u.adc.seq - c->seq - 1) * ev.u.adc.n);
 	c->seq = ev.u.adc.seq;
@@ -357,7 +399,7 @@ static void osr_emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
 			double x0[MODEL_NX];
 			/* The filter predicts to the instant before correcting, so
 			 * it starts from the previous instant's state. */
-			const double *tp = c->truth[(inst + 63) % 64];
+			const double *tp = c->truth[(inst + OSR_TRUTH - 1) % OSR_TRUTH];
 			double xp[MODEL_NX];
 			memcpy(xp, tp, sizeof(xp));
 			for (int m = 0; m < 4; m++)
@@ -380,6 +422,68 @@ static void osr_emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
 		if (c->ob.samples != before)
 			osr_instant(c);
 	}
+	/* The frame left the node at its newest sample's instant. */
+	if (c->nsamp)
+		sclock_arrival(&c->clk, (double)((c->nsamp - 1) / c->nch), rx);
+}
+
+/* A frame the nodes send at t: its truth recorded now, itself queued until
+ * its receive time. */
+static void osr_emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
+{
+	struct osr_ctx *c = ctx;
+	if ((f->can_id & CAN_SFF_MASK) == proto_cob_id(&c->pc, PROTO_F_ADC_SAMPLES) ||
+	    (f->can_id & CAN_SFF_MASK) == proto_cob_id(&c->pc, PROTO_F_ADC_SAMPLES_FD))
+		osr_record(c, c->instant); /* the instant of the frame's last sample */
+	if (c->qn == OSR_QLEN) {
+		c->res->err = -3; /* more in flight than the queue holds */
+		return;
+	}
+	unsigned i = (c->qh + c->qn++) % OSR_QLEN;
+	c->q[i].f = *f;
+	c->q[i].fd = fd;
+	c->q[i].rx = plant_deliver_rx(&c->dl, t);
+}
+
+/* Frames received by time t, in order. */
+static void osr_release(struct osr_ctx *c, double t)
+{
+	while (c->qn && c->q[c->qh].rx <= t + 1e-9) {
+		unsigned i = c->qh;
+		c->qh = (c->qh + 1) % OSR_QLEN;
+		c->qn--;
+		osr_frame(c, &c->q[i].f, c->q[i].fd, c->q[i].rx);
+	}
+}
+
+/* A control tick at t: the filter's newest instant carried to t as the
+ * daemon's core does (daemon/core/estimate.c: carry), and held, each
+ * against the true state now. */
+static void osr_tick(struct osr_ctx *c, double t)
+{
+	if (!c->started || c->ob.samples == c->s0 || t - c->sc->t_start < OSR_SETTLE)
+		return;
+	uint64_t k = c->k0 + (c->ob.samples - c->s0) - 1;
+	double reach = t - sclock_host(&c->clk, (double)k);
+	if (!c->pred_ok || c->pred.samples != c->ob.samples || c->pred.reinits != c->ob.reinits ||
+	    c->pred.dt > reach + 1e-9) {
+		obs_pred_start(&c->ob, &c->pred);
+		c->pred_ok = 1;
+	}
+	double want = fmin(reach, EST_STALE_S);
+	if (want > c->pred.dt && obs_pred_advance(&c->ob, &c->pred, want - c->pred.dt) != 0)
+		obs_pred_start(&c->ob, &c->pred);
+	struct obs_estimate ep, eh;
+	obs_pred_get(&c->ob, &c->pred, &ep);
+	obs_get(&c->ob, &eh);
+	for (int j = 0; j < 2; j++) {
+		double tr = c->pl->x[MODEL_PK1 + j];
+		double a = ep.x[MODEL_PK1 + j] - tr, b = eh.x[MODEL_PK1 + j] - tr;
+		c->se_tick[j] += a * a;
+		c->se_held[j] += b * b;
+	}
+	c->res->ticks++;
+	c->res->stale_ticks += reach > EST_STALE_S;
 }
 
 static int osr_run(const struct osr_scn *sc, struct osr_result *res)
@@ -410,6 +514,11 @@ static int osr_run(const struct osr_scn *sc, struct osr_result *res)
 	cfg.reg_max_pa = 1e7;
 	c.pc = cfg.proto;
 	plant_init(&pl, &cfg);
+	plant_deliver_init(&c.dl, &sc->deliver, sc->seed + 2);
+	struct sclock_cfg kc;
+	sclock_cfg_default(&kc, 1.0 / sc->fs);
+	if (sclock_init(&c.clk, &kc) != 0)
+		return res->err = -2;
 	struct obs_cfg oc;
 	obs_cfg_default(&oc, &op, sc->fs, sc->mask);
 	if (osr_tune)
@@ -437,20 +546,30 @@ static int osr_run(const struct osr_scn *sc, struct osr_result *res)
 		pl.reg[j].control = PROTO_CW_ENABLE;
 	pl.next_sample = 1.0 / sc->fs; /* what the first plant_advance sets */
 	long steps = lround(sc->duration / INTEG_RT_STEP);
+	long per_tick = lround(1.0 / (OSR_TICK_HZ * INTEG_RT_STEP));
 	c.last_next = pl.next_sample;
 	for (long k = 0; k < steps; k++) {
 		pl.reg[0].sp_pa = osr_gauge(sc->p1);
 		pl.reg[1].sp_pa = osr_gauge(sc->p2);
-		int rc = plant_advance(&pl, (double)(k + 1) * INTEG_RT_STEP, osr_emit, &c);
+		double t = (double)(k + 1) * INTEG_RT_STEP;
+		int rc = plant_advance(&pl, t, osr_emit, &c);
 		if (rc != 0)
 			return res->err = rc;
 		osr_sync_truth(&c);
+		osr_release(&c, t);
+		if (res->err)
+			return res->err;
+		if ((k + 1) % per_tick == 0)
+			osr_tick(&c, t);
 	}
 	for (int j = 0; j < 2; j++) {
 		double n = c.nse ? (double)c.nse : 1.0;
 		res->rmse[j] = sqrt(c.se[j] / n);
 		res->rmse_ol[j] = sqrt(c.se_ol[j] / n);
 		res->sd[j] = c.sdsum[j] / n;
+		double nt = res->ticks ? (double)res->ticks : 1.0;
+		res->rmse_tick[j] = sqrt(c.se_tick[j] / nt);
+		res->rmse_held[j] = sqrt(c.se_held[j] / nt);
 	}
 	res->t_conv = c.t_conv >= 0.0 ? c.t_conv : INFINITY;
 	struct obs_estimate e;

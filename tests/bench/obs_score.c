@@ -5,7 +5,9 @@
  * body's) and meas_update over N sample instants of a run recorded at FS Hz
  * (default 2000; at most 4000, the plant samples once per RK4 step); run it
  * under valgrind --tool=callgrind for instruction counts; `obs-score --bound`
- * prints the floor no estimator can beat (below, "the bound").  Deterministic:
+ * prints the floor no estimator can beat (below, "the bound"); `obs-score
+ * --deliver` the estimate at the control tick under regrouped delivery
+ * (issue 14).  Deterministic:
  * seeded noise and perturbations.  OBS_TUNE="key=value ..." overrides the
  * observer's tuning for experiments (sigma_acc, q_v, q_p, q_th, q_thm,
  * v0_th, rel_err, p0_th, p0_c, tau_f, q_c); OBS_KNOW="c1 c2 ..." gives the observer the
@@ -429,6 +431,49 @@ static int score(void)
 	return 0;
 }
 
+/* ---- delivery: the estimate at the tick ----------------------------------
+ * The same run with the frames' receive times regrouped (as-sent, 1, 4,
+ * 10 ms bursts, 2 ms jitter), scored at the estimate's own instant, at the
+ * 1 kHz ticks carried there (what vibrod reads now) and at the ticks held
+ * at the newest instant (what it read before); the ratio is the carried
+ * figure against the as-sent one, the larger of the two chambers. */
+static int deliver(void)
+{
+	static const double dl[][2] = { { 0, 0 }, { 1, 0 }, { 4, 0 }, { 10, 0 }, { 0, 2 } };
+	static const char *const model[] = { "matched", "+-15 %" };
+	printf("| model | delivery | pk1 own instant | pk1 at tick | pk1 held | pk2 own instant | "
+	       "pk2 at tick | pk2 held | at tick / as sent | stale ticks |\n");
+	printf("|---|---|---|---|---|---|---|---|---|---|\n");
+	for (int m = 0; m < 2; m++) {
+		double ref[2] = { 0, 0 };
+		for (size_t i = 0; i < sizeof(dl) / sizeof(dl[0]); i++) {
+			struct osr_scn sc = osr_deliver_scn(m, dl[i][0], dl[i][1]);
+			struct osr_result r;
+			char name[48];
+			plant_deliver_name(&sc.deliver, name, sizeof(name));
+			if (osr_run(&sc, &r) != 0) {
+				printf("| %s | %s | error %d |\n", model[m], name, r.err);
+				continue;
+			}
+			double own[2], tick[2], held[2], ratio = 0;
+			for (int j = 0; j < 2; j++) {
+				own[j] = 100.0 * r.rmse[j] / r.gauge[j];
+				tick[j] = 100.0 * r.rmse_tick[j] / r.gauge[j];
+				held[j] = 100.0 * r.rmse_held[j] / r.gauge[j];
+				if (i == 0)
+					ref[j] = tick[j];
+				ratio = fmax(ratio, ref[j] > 0 ? tick[j] / ref[j] : 0);
+			}
+			printf("| %s | %s | %.2f %% | %.2f %% | %.1f %% | %.2f %% | %.2f %% | %.1f "
+			       "%% | "
+			       "%.2fx | %lu |\n",
+			       model[m], name, own[0], tick[0], held[0], own[1], tick[1], held[1],
+			       ratio, r.stale_ticks);
+		}
+	}
+	return 0;
+}
+
 static double now(void)
 {
 	struct timespec ts;
@@ -582,8 +627,10 @@ int main(int argc, char **argv)
 			     argc >= 5 ? atof(argv[4]) : 2000);
 	if (argc >= 2 && !strcmp(argv[1], "--bound"))
 		return bound();
+	if (argc >= 2 && !strcmp(argv[1], "--deliver"))
+		return deliver();
 	if (argc >= 2) {
-		fprintf(stderr, "usage: obs-score [--bench N [MASK [FS]] | --bound]\n");
+		fprintf(stderr, "usage: obs-score [--bench N [MASK [FS]] | --bound | --deliver]\n");
 		return 2;
 	}
 	return score();

@@ -61,7 +61,7 @@ static void run(struct bench *b, double t_end, double t_score)
 	while (b->pl.t < t_end - 1e-9) {
 		assert_int_equal(plant_advance(&b->pl, b->pl.t + 0.001, to_est, b), 0);
 		double pk[2];
-		if (b->pl.t < t_score || !est_pk(&b->est, pk))
+		if (b->pl.t < t_score || !est_pk(&b->est, b->pl.t, pk))
 			continue;
 		for (int k = 0; k < 2; k++) {
 			double e = pk[k] - (b->pl.x[MODEL_PK1 + k] - MODEL_PA);
@@ -98,7 +98,7 @@ static void test_rest_gives_rest_and_no_pressure(void **state)
 	setup_bench(&b, 0, 0, 3u);
 	run(&b, 2.0, 1.0);
 	double pk[2];
-	assert_true(est_pk(&b.est, pk));
+	assert_true(est_pk(&b.est, b.pl.t, pk));
 	assert_true(fabs(pk[0]) < 2e3 && fabs(pk[1]) < 2e3);
 	struct mode_measures ms;
 	assert_true(est_due(&b.est, b.pl.t, &ms));
@@ -141,7 +141,7 @@ static void test_lost_frames_predicted_through(void **state)
 	while (b.pl.t < 4.0 - 1e-9) {
 		assert_int_equal(plant_advance(&b.pl, b.pl.t + 0.001, drop_some, &b), 0);
 		double pk[2];
-		if (b.pl.t < 2.0 || !est_pk(&b.est, pk))
+		if (b.pl.t < 2.0 || !est_pk(&b.est, b.pl.t, pk))
 			continue;
 		for (int k = 0; k < 2; k++) {
 			double e = pk[k] - (b.pl.x[MODEL_PK1 + k] - MODEL_PA);

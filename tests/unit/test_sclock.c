@@ -163,8 +163,10 @@ static void test_bad_input(void **st)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_drift_under_bursts), cmocka_unit_test(test_drift_under_jitter),
-		cmocka_unit_test(test_step_detected),	   cmocka_unit_test(test_stall_is_no_step),
+		cmocka_unit_test(test_drift_under_bursts),
+		cmocka_unit_test(test_drift_under_jitter),
+		cmocka_unit_test(test_step_detected),
+		cmocka_unit_test(test_stall_is_no_step),
 		cmocka_unit_test(test_bad_input),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
