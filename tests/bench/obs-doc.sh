@@ -1,8 +1,9 @@
 #!/bin/sh
-# Regenerate the two obs-score tables of docs/observer.md from the build in
+# Regenerate the three obs-score tables of docs/observer.md from the build in
 # $B (default build): the scenario set (`obs-score`, between the obs-score
-# markers) and the floor (`obs-score --bound`, between the obs-bound
-# markers).  With --check, change nothing and fail if either differs.
+# markers), the floor (`obs-score --bound`, between the obs-bound
+# markers) and the estimate at the tick under regrouped delivery
+# (`obs-score --deliver`, between the obs-deliver markers).  With --check, change nothing and fail if either differs.
 set -u
 B=${B:-build}
 doc=docs/observer.md
@@ -13,6 +14,7 @@ tmp=$(mktemp -d) || exit 1
 trap 'rm -rf "$tmp"' EXIT
 "$B/obs-score" >"$tmp/score" || { echo "obs-doc: '$B/obs-score' failed"; exit 1; }
 "$B/obs-score" --bound >"$tmp/bound" || { echo "obs-doc: '$B/obs-score --bound' failed"; exit 1; }
+"$B/obs-score" --deliver >"$tmp/deliver" || { echo "obs-doc: '$B/obs-score --deliver' failed"; exit 1; }
 # Replace what lies between <!-- BEGIN name --> and <!-- END name --> by a file.
 splice() {
 	awk -v name="$1" -v file="$2" '
@@ -22,7 +24,8 @@ splice() {
 		END { if (!found) exit 3 }'
 }
 splice obs-score "$tmp/score" <"$doc" >"$tmp/a" || { echo "obs-doc: $doc has no obs-score markers"; exit 1; }
-splice obs-bound "$tmp/bound" <"$tmp/a" >"$tmp/b" || { echo "obs-doc: $doc has no obs-bound markers"; exit 1; }
+splice obs-bound "$tmp/bound" <"$tmp/a" >"$tmp/c" || { echo "obs-doc: $doc has no obs-bound markers"; exit 1; }
+splice obs-deliver "$tmp/deliver" <"$tmp/c" >"$tmp/b" || { echo "obs-doc: $doc has no obs-deliver markers"; exit 1; }
 if [ $check = 1 ]; then
 	if ! diff -u "$doc" "$tmp/b" >"$tmp/diff"; then
 		echo "obs-doc: the tables in $doc differ from $B/obs-score's output;" \

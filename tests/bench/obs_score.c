@@ -508,6 +508,33 @@ static void rec_emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
 	}
 }
 
+/* A control tick's forward prediction (issue 14 item 5): after every
+ * second instant (1 kHz ticks at 2 kHz), the newest instant carried one
+ * tick period, as a tick that continues its prediction does in a burst. */
+static void bench_tick(struct obs *o, long n, unsigned mask)
+{
+	static struct obs_pred p;
+	struct obs_estimate e;
+	double sink = 0, t0 = now(), tsum = 0;
+	long ticks = 0;
+	for (long i = 0; i < n; i++) {
+		obs_update(o, bacc[i % BN], mask);
+		if (i % 2)
+			continue;
+		double t1 = now();
+		obs_pred_start(o, &p);
+		obs_pred_advance(o, &p, 1e-3);
+		obs_pred_get(o, &p, &e);
+		tsum += now() - t1;
+		sink += e.pk_gauge[0];
+		ticks++;
+	}
+	(void)t0;
+	printf("obs_pred_advance by 1 ms, %s accelerometer(s): %.0f ns per tick (%ld ticks, "
+	       "pk1 mean %.0f Pa)\n",
+	       mask_name(mask), 1e9 * tsum / (double)ticks, ticks, sink / (double)ticks);
+}
+
 static int bench(long n, unsigned only, double fs)
 {
 	static struct plant pl;
@@ -541,6 +568,7 @@ static int bench(long n, unsigned only, double fs)
 		printf("obs_update at %.0f Hz, %s accelerometer(s): %.0f ns per sample (%ld "
 		       "samples, %u re-inits)\n",
 		       fs, mask_name(mask), 1e9 * dt / (double)n, n, e.reinits);
+		bench_tick(&o, n, mask);
 	}
 	struct meas m;
 	struct meas_cfg mc;

@@ -30,8 +30,7 @@ int plant_deliver_parse(const char *spec, struct plant_deliver_cfg *cfg, const c
 	return 0;
 }
 
-void plant_deliver_init(struct plant_deliver *d, const struct plant_deliver_cfg *cfg,
-			uint64_t seed)
+void plant_deliver_init(struct plant_deliver *d, const struct plant_deliver_cfg *cfg, uint64_t seed)
 {
 	memset(d, 0, sizeof(*d));
 	d->cfg = *cfg;

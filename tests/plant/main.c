@@ -19,6 +19,7 @@ static void plant_usage(FILE *out)
 		     "  fit     reproducible calibration search\n"
 		     "  bench   speed of the real-time integrator\n"
 		     "  analyse law of each element over a window of a --trace file\n"
+		     "  regroup a candump log's receive times as a bursty adapter's\n"
 		     "  --help, --version\n");
 }
 
@@ -51,6 +52,8 @@ int main(int argc, char **argv)
 		return plant_fit_main(argc - 1, argv + 1);
 	if (strcmp(cmd, "analyse") == 0)
 		return plant_analyse_main(argc - 1, argv + 1);
+	if (strcmp(cmd, "regroup") == 0)
+		return plant_regroup_main(argc - 1, argv + 1);
 	if (strcmp(cmd, "bench") == 0)
 		return plant_bench_main(argc - 1, argv + 1);
 	fprintf(stderr, "vibro-plant: unknown command '%s'; try vibro-plant --help\n", cmd);

@@ -188,6 +188,13 @@ static void sample_adc(struct plant *pl, plant_emit_fn emit, void *ctx)
 	}
 }
 
+/* The ADC node's sample period on the plant's (true) clock: its oscillator
+ * runs fast by adc_clock_ppm, so its nominal period is shorter in truth. */
+static double adc_period(const struct plant *pl)
+{
+	return 1.0 / (pl->cfg.adc_rate_hz * (1.0 + 1e-6 * pl->cfg.adc_clock_ppm));
+}
+
 static void check_master(struct plant *pl, plant_emit_fn emit, void *ctx)
 {
 	if (pl->master_seen < 0 || master_alive(pl) || pl->master_lost)
@@ -237,7 +244,7 @@ int plant_advance(struct plant *pl, double t, plant_emit_fn emit, void *ctx)
 	if (!pl->booted) {
 		send_heartbeats(pl, emit, ctx);
 		pl->next_hb = pl->cfg.hb_period_s;
-		pl->next_sample = 1.0 / pl->cfg.adc_rate_hz;
+		pl->next_sample = adc_period(pl);
 		pl->next_actual = pl->cfg.actual_period_s;
 	}
 	while (pl->t + 0.5 * h <= t) {
@@ -250,9 +257,13 @@ int plant_advance(struct plant *pl, double t, plant_emit_fn emit, void *ctx)
 		check_master(pl, emit, ctx);
 		/* Compare with half a step of slack: sample times are not exact
 		 * multiples of h in binary floating point. */
-		if (pl->t + 0.5 * h >= pl->next_sample) {
+		if (pl->t + 0.5 * h >= pl->next_sample + pl->adc_jit) {
 			sample_adc(pl, emit, ctx);
-			pl->next_sample += 1.0 / pl->cfg.adc_rate_hz;
+			pl->next_sample += adc_period(pl);
+			/* Drawn only when asked for: the noise sequence of every
+			 * other run stays what it was. */
+			if (pl->cfg.adc_clock_jitter_s > 0)
+				pl->adc_jit = pl->cfg.adc_clock_jitter_s * rng_gauss(pl);
 		}
 		if (pl->t + 0.5 * h >= pl->next_actual) {
 			send_actuals(pl, emit, ctx);

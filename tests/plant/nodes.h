@@ -40,18 +40,20 @@ struct plant_faults {
 struct plant_cfg {
 	struct proto_config proto;
 	struct model_params model;
-	double adc_rate_hz;	 /* sample rate per channel */
-	bool adc_fd;		 /* send the CAN FD sample frame */
-	unsigned adc_chan_mask;	 /* bit 0: element 1, bit 1: element 2 */
-	double hb_period_s;	 /* heartbeat producer period of every node */
-	double actual_period_s;	 /* regulator actual-value PDO period */
-	double master_timeout_s; /* heartbeat consumer timeout on the master (0: off) */
-	double reg_tau_s;	 /* regulator first-order time constant */
-	double reg_rate_pa_s;	 /* regulator slew-rate limit */
-	double reg_max_pa;	 /* regulator output maximum, gauge */
-	double reg_tol_pa;	 /* in-tolerance band of the status word */
-	bool autostart;		 /* operational without waiting for NMT start */
-	uint64_t seed;		 /* noise and corruption generator */
+	double adc_rate_hz;	   /* sample rate per channel */
+	double adc_clock_ppm;	   /* the ADC node's oscillator: fast by this much (+) */
+	double adc_clock_jitter_s; /* sd of each sample instant about its clock (0: none) */
+	bool adc_fd;		   /* send the CAN FD sample frame */
+	unsigned adc_chan_mask;	   /* bit 0: element 1, bit 1: element 2 */
+	double hb_period_s;	   /* heartbeat producer period of every node */
+	double actual_period_s;	   /* regulator actual-value PDO period */
+	double master_timeout_s;   /* heartbeat consumer timeout on the master (0: off) */
+	double reg_tau_s;	   /* regulator first-order time constant */
+	double reg_rate_pa_s;	   /* regulator slew-rate limit */
+	double reg_max_pa;	   /* regulator output maximum, gauge */
+	double reg_tol_pa;	   /* in-tolerance band of the status word */
+	bool autostart;		   /* operational without waiting for NMT start */
+	uint64_t seed;		   /* noise and corruption generator */
 	struct plant_faults faults;
 };
 
@@ -74,6 +76,7 @@ struct plant {
 	double master_seen;   /* time of the last master heartbeat, <0: never */
 	bool master_lost;     /* consumer timeout fired (EMCY sent) */
 	struct proto_adc adc; /* samples being collected into the next frame */
+	double adc_jit;	      /* the next instant's offset from its clock (--clock-jitter) */
 	uint8_t adc_seq;
 	uint64_t rng;
 	unsigned long sent, corrupted, dropped, rx_bad;

@@ -17,6 +17,7 @@ int plant_calib_main(int argc, char **argv);
 int plant_params_main(int argc, char **argv);
 int plant_bench_main(int argc, char **argv);
 int plant_analyse_main(int argc, char **argv);
+int plant_regroup_main(int argc, char **argv);
 
 /* A rig: model parameters plus the supply pressures as ratios P/Pa. */
 struct plant_rig {

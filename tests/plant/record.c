@@ -8,6 +8,7 @@
 
 struct rec_ctx {
 	struct plant_record *r;
+	struct plant_deliver dl;
 	int err;
 };
 
@@ -20,7 +21,7 @@ static void log_frame(void *ctx, double t, const struct canfd_frame *f, bool fd)
 		return;
 	/* Whole microseconds from an integer base, so the log is the same on
 	 * every machine for the same run. */
-	int64_t us = llround((c->r->t0_unix + t) * 1e6);
+	int64_t us = llround((c->r->t0_unix + plant_deliver_rx(&c->dl, t)) * 1e6);
 	rec.sec = us / 1000000;
 	rec.usec = (int32_t)(us % 1000000);
 	snprintf(rec.iface, sizeof(rec.iface), "%s", c->r->iface ? c->r->iface : "vcan0");
@@ -55,6 +56,7 @@ int plant_record_run(struct plant_record *r, plant_supply_fn supply, void *ctx, 
 {
 	struct rec_ctx c = { .r = r };
 	struct plant_cfg cfg = r->cfg;
+	plant_deliver_init(&c.dl, &r->deliver, cfg.seed + 2);
 	/* Ideal regulators: one integration step of lag, no slew limit, and no
 	 * master to wait for. */
 	cfg.autostart = true;

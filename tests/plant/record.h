@@ -7,18 +7,20 @@
 
 #include <stdio.h>
 
+#include "tests/plant/deliver.h"
 #include "tests/plant/nodes.h"
 
 /* Supply ratios P/Pa at time t (the batch run's schedule or constants). */
 typedef void (*plant_supply_fn)(void *ctx, double t, double *p1, double *p2);
 
 struct plant_record {
-	struct plant_cfg cfg; /* nodes: ADC rate, channels, noise, seed ... */
-	double duration;      /* simulated seconds */
-	double t0_unix;	      /* timestamp of t = 0 in the log */
-	const char *iface;    /* interface name written in the log */
-	FILE *candump;	      /* frames, candump -l format (may be NULL) */
-	FILE *trace;	      /* true state every integration step (may be NULL) */
+	struct plant_cfg cfg;		  /* nodes: ADC rate, channels, noise, seed ... */
+	double duration;		  /* simulated seconds */
+	double t0_unix;			  /* timestamp of t = 0 in the log */
+	const char *iface;		  /* interface name written in the log */
+	FILE *candump;			  /* frames, candump -l format (may be NULL) */
+	FILE *trace;			  /* true state every integration step (may be NULL) */
+	struct plant_deliver_cfg deliver; /* the log's receive times regrouped */
 };
 
 /* Runs the nodes operational from t = 0 with ideal regulators that follow

@@ -15,8 +15,10 @@ struct run_opts {
 	int json;
 	enum integ_method method;
 	const char *trace, *candump, *schedule;
-	double noise; /* --candump: accelerometer noise [m/s^2] */
-	double seed;  /* --candump: noise generator seed */
+	double noise;			  /* --candump: accelerometer noise [m/s^2] */
+	double seed;			  /* --candump: noise generator seed */
+	struct plant_deliver_cfg deliver; /* --candump: receive times regrouped */
+	double clock_ppm, clock_jitter_s; /* --candump: the ADC node's clock */
 };
 
 static int run_usage(FILE *out, int rc)
@@ -26,12 +28,18 @@ static int run_usage(FILE *out, int rc)
 	    "usage: vibro-plant run [--set KEY=VALUE]... [--no-link] [--duration S] [--json]\n"
 	    "                       [--trace FILE.csv] [--candump FILE.log] [--schedule FILE.csv]\n"
 	    "                       [--method rk4|dp45] [--noise SIGMA] [--seed N]\n"
+	    "                       [--deliver burst=MS|jitter=MS]... [--clock-ppm PPM]\n"
+	    "                       [--clock-jitter US]\n"
 	    "  Simulates the rig from rest (default: Table 1 row 1 with the link) and prints\n"
 	    "  amplitude, frequency, character and law of each element.  Keys: vibro-plant "
 	    "params\n"
 	    "  --candump writes the frames the rig's CAN nodes send (regulator actual values,\n"
 	    "  ADC samples with --noise m/s^2 (0.5) from --seed (1), heartbeats); --trace is\n"
-	    "  then the true state of that same run, with the accelerations.\n");
+	    "  then the true state of that same run, with the accelerations.  With --candump,\n"
+	    "  --deliver regroups the log's receive times as an adapter would (bursts on a\n"
+	    "  grid of MS, or up to MS of random delay), --clock-ppm makes the ADC node's\n"
+	    "  clock fast (+) or slow and --clock-jitter moves each sample instant by a\n"
+	    "  random US (sd).\n");
 	return rc;
 }
 
@@ -87,6 +95,25 @@ static int run_parse(int argc, char **argv, struct run_opts *o)
 				return -EINVAL;
 			}
 			*(seed ? &o->seed : &o->noise) = x;
+		} else if (strcmp(a, "--deliver") == 0) {
+			const char *why;
+			if (plant_deliver_parse(v, &o->deliver, &why) != 0) {
+				fprintf(stderr, "vibro-plant run: --deliver %s: %s\n", v, why);
+				return -EINVAL;
+			}
+		} else if (strcmp(a, "--clock-ppm") == 0 || strcmp(a, "--clock-jitter") == 0) {
+			char *end;
+			double x = strtod(v, &end);
+			int jit = a[8] == 'j';
+			if (*end || !(jit ? x >= 0 && x <= 1e5 : x >= -1e4 && x <= 1e4)) {
+				fprintf(stderr, "vibro-plant run: %s %s: allowed %s\n", a, v,
+					jit ? "0 .. 100000 us" : "-10000 .. 10000 ppm");
+				return -EINVAL;
+			}
+			if (jit)
+				o->clock_jitter_s = x * 1e-6;
+			else
+				o->clock_ppm = x;
 		} else if (strcmp(a, "--method") == 0 && strcmp(v, "rk4") == 0) {
 			o->method = INTEG_RK4;
 		} else if (strcmp(a, "--method") == 0 && strcmp(v, "dp45") == 0) {
@@ -215,6 +242,9 @@ static int run_record(const struct run_opts *o, struct run_io *io)
 	r.cfg.model = o->rig.p;
 	r.cfg.faults.noise = o->noise;
 	r.cfg.seed = (uint64_t)o->seed;
+	r.cfg.adc_clock_ppm = o->clock_ppm;
+	r.cfg.adc_clock_jitter_s = o->clock_jitter_s;
+	r.deliver = o->deliver;
 	r.trace = trace;
 	int rc = plant_record_run(&r, run_rec_supply, &c, &pl);
 	if (trace)

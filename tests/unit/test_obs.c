@@ -426,6 +426,85 @@ static void test_health_wrong_sensor_is_gated_then_faults(void **st)
 	assert_int_equal(e.reinits, 1);
 }
 
+/* The 10 ms burst rows of docs/observer.md's delivery table (obs-score
+ * --deliver): the estimate carried to the tick stays near the as-sent
+ * figure with a matched model (within 1.2x or 0.1 % of gauge supply, the
+ * table's rounding) and within 5 % of gauge with +-15 % mismatch, at most a
+ * quarter of the estimate held at the newest instant, never stale; and
+ * as sent, at the tick is within 1.2x of the estimate's own instant. */
+static void test_tick_estimate_under_10ms_bursts(void **st)
+{
+	(void)st;
+	for (int m = 0; m < 2; m++) {
+		struct osr_scn a = osr_deliver_scn(m, 0, 0), b = osr_deliver_scn(m, 10, 0);
+		struct osr_result ra, rb;
+		assert_int_equal(osr_run(&a, &ra), 0);
+		assert_int_equal(osr_run(&b, &rb), 0);
+		for (int j = 0; j < 2; j++) {
+			double g = ra.gauge[j], sent = ra.rmse_tick[j], tick = rb.rmse_tick[j];
+			if (ra.rmse_tick[j] > 1.2 * ra.rmse[j] + 1e-3 * g)
+				fail_msg("as sent, pk%d at tick %.2f %% vs %.2f %% at its instant",
+					 j + 1, 100 * sent / g, 100 * ra.rmse[j] / g);
+			if (m == 0 && tick > 1.2 * sent && tick > sent + 1e-3 * g)
+				fail_msg("matched, 10 ms bursts: pk%d %.2f %% at tick vs %.2f %% "
+					 "as sent",
+					 j + 1, 100 * tick / g, 100 * sent / g);
+			if (m == 1 && tick > 0.05 * g)
+				fail_msg("+-15 %%, 10 ms bursts: pk%d %.2f %% at tick", j + 1,
+					 100 * tick / g);
+			if (tick > 0.25 * rb.rmse_held[j])
+				fail_msg("10 ms bursts: pk%d carried %.2f %%, held %.2f %%", j + 1,
+					 100 * tick / g, 100 * rb.rmse_held[j] / g);
+		}
+		assert_true(rb.ticks > 3000);
+		assert_int_equal(rb.stale_ticks, 0);
+	}
+}
+
+/* The prediction is the filter's own: carried by 0 it is obs_get, carried
+ * in two steps it is carried in one, its pressure sd only grows, and the
+ * filter is left as it was. */
+static void test_pred_consistent(void **st)
+{
+	(void)st;
+	struct obs_cfg oc;
+	struct obs o, before;
+	struct obs_pred p, q;
+	struct obs_estimate e0, e1, e2;
+	struct model_params mp = model_params_default();
+	obs_cfg_default(&oc, &mp, 2000, 3);
+	assert_int_equal(obs_init(&o, &oc), 0);
+	obs_set_supply_gauge(&o, 0, 0.75e5);
+	obs_set_supply_gauge(&o, 1, 1.15e5);
+	for (int i = 0; i < 400; i++)
+		obs_update(&o, (const double[2]){ 0.0, 0.0 }, 0);
+	before = o;
+	obs_get(&o, &e0);
+	obs_pred_start(&o, &p);
+	assert_int_equal(obs_pred_advance(&o, &p, 0.0), 0);
+	obs_pred_get(&o, &p, &e1);
+	assert_memory_equal(e0.x, e1.x, sizeof(e0.x));
+	assert_int_equal(obs_pred_advance(&o, &p, 3e-3), 0);
+	obs_pred_start(&o, &q);
+	assert_int_equal(obs_pred_advance(&o, &q, 1e-3), 0);
+	assert_int_equal(obs_pred_advance(&o, &q, 2e-3), 0);
+	obs_pred_get(&o, &p, &e1);
+	obs_pred_get(&o, &q, &e2);
+	for (int i = 0; i < MODEL_NX; i++)
+		assert_true(fabs(e1.x[i] - e2.x[i]) <= 1e-9 * (fabs(e1.x[i]) + 1e-3));
+	assert_true(fabs(e1.t - e0.t - 3e-3) < 1e-12);
+	assert_true(e1.pk_sd[0] > e0.pk_sd[0] && e1.pk_sd[1] > e0.pk_sd[1]);
+	assert_memory_equal(&o, &before, sizeof(o));
+	/* The prediction is the model's: 3 ms more of obs_update without a
+	 * measurement is the same state. */
+	for (int i = 0; i < 6; i++)
+		obs_update(&o, (const double[2]){ 0.0, 0.0 }, 0);
+	obs_get(&o, &e2);
+	for (int i = 0; i < MODEL_NX; i++)
+		assert_true(fabs(e1.x[i] - e2.x[i]) <= 1e-6 * (fabs(e1.x[i]) + 1e-3));
+	assert_int_equal(obs_pred_advance(&o, &p, -1.0), -EINVAL);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -442,6 +521,8 @@ int main(void)
 		cmocka_unit_test_setup(test_health_nan_state_reinitialises, setup_rec),
 		cmocka_unit_test_setup(test_health_covariance_blow_up, setup_rec),
 		cmocka_unit_test_setup(test_health_wrong_sensor_is_gated_then_faults, setup_rec),
+		cmocka_unit_test(test_tick_estimate_under_10ms_bursts),
+		cmocka_unit_test(test_pred_consistent),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
