@@ -603,6 +603,7 @@ struct status_view {
 	struct proto_status_pressure p;
 	struct proto_status_motion mo;
 	struct proto_status_track t;
+	struct proto_status_clock k;
 };
 
 static const char *vname(enum proto_frame f, const char *sig, int64_t v)
@@ -648,6 +649,11 @@ static void print_status_text(const struct status_view *v)
 		       v->t.amp_err_m * 1e3, v->t.reply_seq,
 		       vname(PROTO_F_STATUS_TRACK, "reply_result", v->t.reply_result),
 		       v->t.reject_count);
+	if (v->have & 16)
+		printf(" adc_clock=%s%s offset=%.3fms drift=%.1fppm late=%.2fms steps=%u",
+		       v->k.clock_flags & PROTO_CLOCK_LOCKED ? "locked" : "locking",
+		       v->k.clock_flags & PROTO_CLOCK_STALE ? " estimate=stale" : "",
+		       v->k.offset_s * 1e3, v->k.drift_ppm, v->k.late_s * 1e3, v->k.steps);
 	printf("\n");
 }
 
@@ -680,6 +686,13 @@ static void print_status_json(const struct status_view *v)
 		       v->t.reply_seq,
 		       vname(PROTO_F_STATUS_TRACK, "reply_result", v->t.reply_result),
 		       v->t.reject_count);
+	if (v->have & 16)
+		printf("%s\"clock_locked\":%s,\"estimate_stale\":%s,\"clock_offset_s\":%.5f,"
+		       "\"clock_drift_ppm\":%.2f,\"clock_late_s\":%.5f,\"clock_steps\":%u",
+		       v->have & 15 ? "," : "",
+		       v->k.clock_flags & PROTO_CLOCK_LOCKED ? "true" : "false",
+		       v->k.clock_flags & PROTO_CLOCK_STALE ? "true" : "false", v->k.offset_s,
+		       v->k.drift_ppm, v->k.late_s, v->k.steps);
 	printf("}\n");
 }
 
@@ -699,13 +712,16 @@ static void status_take(struct status_view *v, const struct proto_event *ev)
 	case PROTO_F_STATUS_MOTION:
 		v->mo = ev->u.status_motion;
 		break;
+	case PROTO_F_STATUS_CLOCK:
+		v->k = ev->u.status_clock;
+		break;
 	default:
 		v->t = ev->u.status_track;
 		break;
 	}
 }
 
-/* One line per update: when all four status frames arrived, or 200 ms after
+/* One line per update: when all five status frames arrived, or 200 ms after
  * the first of a burst (a daemon may send some less often). */
 static int status_loop(const struct ctl *c, int s, bool follow, bool json)
 {
@@ -722,9 +738,9 @@ static int status_loop(const struct ctl *c, int s, bool follow, bool json)
 			char why[300];
 			return ctl_fail("%s", canbus_strerror(rc, c->iface, why, sizeof(why)));
 		}
-		if (rc == 1 && ev.frame >= PROTO_F_STATUS_MODE && ev.frame <= PROTO_F_STATUS_TRACK)
+		if (rc == 1 && ev.frame >= PROTO_F_STATUS_MODE && ev.frame <= PROTO_F_STATUS_CLOCK)
 			status_take(&v, &ev);
-		bool burst_over = v.have && (v.have == 0xF || now_s() >= v.first_t + 0.2);
+		bool burst_over = v.have && (v.have == 0x1F || now_s() >= v.first_t + 0.2);
 		if (burst_over) {
 			json ? print_status_json(&v) : print_status_text(&v);
 			fflush(stdout);
@@ -758,8 +774,9 @@ static int cmd_status(const struct ctl *c, int argc, char **argv)
 					 argv[i]);
 	}
 	static const enum proto_frame rx[] = { PROTO_F_STATUS_MODE, PROTO_F_STATUS_PRESSURE,
-					       PROTO_F_STATUS_MOTION, PROTO_F_STATUS_TRACK };
-	int s, rc = open_bus(c, rx, 4, &s);
+					       PROTO_F_STATUS_MOTION, PROTO_F_STATUS_TRACK,
+					       PROTO_F_STATUS_CLOCK };
+	int s, rc = open_bus(c, rx, 5, &s);
 	if (rc)
 		return rc;
 	rc = status_loop(c, s, follow, json);

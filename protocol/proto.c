@@ -21,6 +21,7 @@ static const size_t kind_size[PROTO_K_COUNT] = {
 	[PROTO_K_STATUS_PRESSURE] = sizeof(struct proto_status_pressure),
 	[PROTO_K_STATUS_MOTION] = sizeof(struct proto_status_motion),
 	[PROTO_K_STATUS_TRACK] = sizeof(struct proto_status_track),
+	[PROTO_K_STATUS_CLOCK] = sizeof(struct proto_status_clock),
 };
 
 const char *proto_strerror(int err)
@@ -341,7 +342,10 @@ static int field_to_raw(const struct proto_config *cfg, const struct proto_frame
 		double v = (*(const double *)p - s->offset) / proto_signal_scale(cfg, s);
 		if (isnan(v))
 			return PROTO_E_RANGE;
-		if (s->lim != PROTO_LIM_NONE && (v < (double)lo || v > (double)hi)) {
+		/* A millionth of a step of slack: a raw limit times a decimal
+		 * scale, divided again, lands a rounding error beyond it (0.65535
+		 * / 1e-5 > 65535), which is the limit, not a clamped value. */
+		if (s->lim != PROTO_LIM_NONE && (v < (double)lo - 1e-6 || v > (double)hi + 1e-6)) {
 			*raw = v < (double)lo ? lo : hi;
 			return PROTO_CLAMPED;
 		}

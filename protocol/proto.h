@@ -78,6 +78,7 @@ enum proto_frame {
 	PROTO_F_STATUS_PRESSURE,
 	PROTO_F_STATUS_MOTION,
 	PROTO_F_STATUS_TRACK,
+	PROTO_F_STATUS_CLOCK,
 	PROTO_F_COUNT,
 	PROTO_F_NONE = -1,
 };
@@ -97,6 +98,7 @@ enum proto_kind {
 	PROTO_K_STATUS_PRESSURE,
 	PROTO_K_STATUS_MOTION,
 	PROTO_K_STATUS_TRACK,
+	PROTO_K_STATUS_CLOCK,
 	PROTO_K_COUNT,
 };
 
@@ -237,6 +239,11 @@ const char *proto_emcy_name(uint16_t code);
 #define PROTO_TRACK_SETTLED   0x08u /* error within tolerance */
 #define PROTO_TRACK_MASK      0x0Fu
 
+/* STATUS_CLOCK.clock_flags */
+#define PROTO_CLOCK_LOCKED 0x01u /* the sample clock's drift is estimated */
+#define PROTO_CLOCK_STALE  0x02u /* the estimate at this tick reached past its bound */
+#define PROTO_CLOCK_MASK   0x03u
+
 #define PROTO_ADC_CLASSIC_N 3  /* samples per classic frame */
 #define PROTO_ADC_FD_N	    28 /* samples per CAN FD frame */
 #define PROTO_ADC_MAX_N	    PROTO_ADC_FD_N
@@ -313,6 +320,15 @@ struct proto_status_track {
 	uint8_t reject_count; /* commands rejected or ignored since start, wraps */
 };
 
+/* The ADC node's sample clock as the daemon maps it (issue 14). */
+struct proto_status_clock {
+	double offset_s;     /* node clock against a nominal one from its first frame */
+	double drift_ppm;    /* node clock rate against the host's, +: node fast */
+	double late_s;	     /* newest ADC frame's arrival after its sample instant */
+	uint8_t clock_flags; /* PROTO_CLOCK_* */
+	uint8_t steps;	     /* clock steps (node restarts) detected, wraps at 64 */
+};
+
 /* A decoded frame: the tagged union the daemon's core consumes. */
 struct proto_event {
 	enum proto_frame frame; /* table entry matched, PROTO_F_NONE if the ID is unknown */
@@ -337,6 +353,7 @@ struct proto_event {
 		struct proto_status_pressure status_pressure;
 		struct proto_status_motion status_motion;
 		struct proto_status_track status_track;
+		struct proto_status_clock status_clock;
 	} u;
 };
 

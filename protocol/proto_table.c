@@ -223,6 +223,24 @@ static const struct proto_signal status_track_sig[] = {
 	   "commands rejected or ignored, wraps"),
 };
 
+static const struct proto_signal status_clock_sig[] = {
+	SIG("offset", 0, 24, true, 1e-5, 0, PROTO_SC_FIXED, "s", -8388608, 8388607, 0,
+	    PROTO_LIM_SATURATE, PROTO_FT_F64, FLD(proto_status_clock, offset_s), 1, 0, NULL,
+	    "ADC node clock minus a nominal clock started at its first frame"),
+	SIG("drift", 24, 16, true, 0.01, 0, PROTO_SC_FIXED, "ppm", -32768, 32767, 0,
+	    PROTO_LIM_SATURATE, PROTO_FT_F64, FLD(proto_status_clock, drift_ppm), 1, 0, NULL,
+	    "ADC node clock rate against the host's (+: node fast)"),
+	SIG("late", 40, 16, false, 1e-5, 0, PROTO_SC_FIXED, "s", 0, 65535, 0, PROTO_LIM_SATURATE,
+	    PROTO_FT_F64, FLD(proto_status_clock, late_s), 1, 0, NULL,
+	    "newest ADC frame received after its sample instant (delivery delay)"),
+	SIG("clock_flags", 56, 2, false, 1, 0, PROTO_SC_FIXED, "", 0, 3, PROTO_CLOCK_MASK,
+	    PROTO_LIM_NONE, PROTO_FT_U8, FLD(proto_status_clock, clock_flags), 1, 0, NULL,
+	    "bit0 drift locked, bit1 estimate stale (carried past its bound)"),
+	SIG("steps", 58, 6, false, 1, 0, PROTO_SC_FIXED, "", 0, 63, 0, PROTO_LIM_NONE, PROTO_FT_U8,
+	    FLD(proto_status_clock, steps), 1, 0, NULL,
+	    "steps of the ADC node's clock detected (restarts), wraps"),
+};
+
 #define LAYOUT(nm, k, ln, isfd, sigs, cm)                                                          \
 	static const struct proto_layout nm = { #nm,  k,    ln,                                    \
 						isfd, sigs, sizeof(sigs) / sizeof(sigs[0]),        \
@@ -253,6 +271,8 @@ LAYOUT(status_motion, PROTO_K_STATUS_MOTION, 8, false, status_motion_sig,
        "daemon TPDO3: measured frequency and amplitude per element");
 LAYOUT(status_track, PROTO_K_STATUS_TRACK, 8, false, status_track_sig,
        "daemon TPDO4: tracking error and the reply to the last command");
+LAYOUT(status_clock, PROTO_K_STATUS_CLOCK, 8, false, status_clock_sig,
+       "daemon TPDO5: the ADC node's sample clock on the host's, and the estimate's staleness");
 
 /* ---- frames ------------------------------------------------------------------ */
 
@@ -293,4 +313,7 @@ const struct proto_frame_def proto_frames[PROTO_F_COUNT] = {
 	[PROTO_F_STATUS_PRESSURE] = { "STATUS_PRESSURE", 0x280, D, D, -1, &status_pressure, "" },
 	[PROTO_F_STATUS_MOTION] = { "STATUS_MOTION", 0x380, D, D, -1, &status_motion, "" },
 	[PROTO_F_STATUS_TRACK] = { "STATUS_TRACK", 0x480, D, D, -1, &status_track, "" },
+	/* A fifth TPDO has no slot in CiA 301's predefined set: 0x680 + node
+	 * lies between the SDO and heartbeat ranges, unused by them. */
+	[PROTO_F_STATUS_CLOCK] = { "STATUS_CLOCK", 0x680, D, D, -1, &status_clock, "" },
 };

@@ -209,7 +209,10 @@ static void send_status(struct core *c, struct core_out *out)
 	emit(c, out, PROTO_F_STATUS_MODE, &sm);
 	emit(c, out, PROTO_F_STATUS_PRESSURE, &sp);
 	emit(c, out, PROTO_F_STATUS_MOTION, &sm2);
-	emit(c, out, PROTO_F_STATUS_TRACK, &st);
+	struct proto_status_clock sc;
+	est_clock_status(&c->est, &sc);
+	emit(c, out, PROTO_F_STATUS_CLOCK, &sc);
+	emit(c, out, PROTO_F_STATUS_TRACK, &st); /* last: it closes a status burst */
 	c->next_status = c->t + c->cfg.status_period_s;
 }
 

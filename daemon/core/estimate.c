@@ -176,6 +176,21 @@ void est_clock(const struct est *e, struct sclock_state *s)
 	sclock_get(&e->clk, s);
 }
 
+void est_clock_status(const struct est *e, struct proto_status_clock *sc)
+{
+	struct sclock_state s;
+	memset(sc, 0, sizeof(*sc));
+	if (!e->on)
+		return;
+	sclock_get(&e->clk, &s);
+	sc->offset_s = s.offset_s;
+	sc->drift_ppm = s.drift_ppm;
+	sc->late_s = s.late_s > 0 ? s.late_s : 0.0;
+	sc->clock_flags =
+	    (uint8_t)((s.locked ? PROTO_CLOCK_LOCKED : 0u) | (e->stale ? PROTO_CLOCK_STALE : 0u));
+	sc->steps = (uint8_t)(s.steps & 63u);
+}
+
 bool est_pk(struct est *e, double t, double pk[2])
 {
 	struct obs_estimate est;

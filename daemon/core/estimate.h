@@ -80,6 +80,9 @@ bool est_at(struct est *e, double t, struct obs_estimate *out);
 bool est_pk(struct est *e, double t, double pk[2]);
 /* The sample clock's mapping (offset, drift, delivery delay). */
 void est_clock(const struct est *e, struct sclock_state *s);
+/* The same, and whether the last tick's estimate was stale, as STATUS_CLOCK
+ * carries them. */
+void est_clock_status(const struct est *e, struct proto_status_clock *sc);
 /* When measures are due at time t, fill ms and return true. */
 bool est_due(struct est *e, double t, struct mode_measures *ms);
 

@@ -16,8 +16,11 @@
 #include <unistd.h>
 
 #include "daemon/canbus.h"
+#include "tests/plant/deliver.h"
 #include "tests/plant/nodes.h"
 #include "tests/plant/plant.h"
+
+#define BUS_QLEN 4096 /* frames held for --deliver: 4 s of ADC frames */
 
 struct bus {
 	struct plant pl;
@@ -30,6 +33,16 @@ struct bus {
 	unsigned long tx_fail;
 	char ctl_buf[256];
 	size_t ctl_len;
+	/* --deliver: frames held until their receive time */
+	bool regroup;
+	struct plant_deliver dl;
+	struct {
+		struct canfd_frame f;
+		bool fd;
+		double rx;
+	} q[BUS_QLEN];
+	unsigned qh, qn;
+	unsigned long q_full;
 };
 
 static volatile sig_atomic_t stop_req;
@@ -64,6 +77,10 @@ static void usage(FILE *to)
 	    "  --reg-tau S --reg-rate PA_S --reg-max PA   regulator dynamics\n"
 	    "  --master-timeout S     vent when the master's heartbeat stops (1.0; 0 = off)\n"
 	    "  --autostart            operational without NMT start\n"
+	    "  --deliver burst=MS|jitter=MS  hand frames to the bus as a bursty adapter\n"
+	    "                         would: on a grid of MS, or up to MS late (repeatable)\n"
+	    "  --clock-ppm PPM        the ADC node's clock fast (+) or slow by PPM\n"
+	    "  --clock-jitter US      each ADC sample instant off its clock by US (sd)\n"
 	    "  --fault 'SPEC'         start with a fault: 'silent adc', 'stuck reg1',\n"
 	    "                         'corrupt 0.01', 'drop 0.01', 'noise 5', 'drift c1 100'\n"
 	    "                         (repeatable)\n"
@@ -117,7 +134,10 @@ enum {
 	O_CTL,
 	O_TRACE,
 	O_TRATE,
-	O_DUR
+	O_DUR,
+	O_DELIVER,
+	O_CPPM,
+	O_CJIT
 };
 
 static const struct option bus_opts[] = {
@@ -139,6 +159,9 @@ static const struct option bus_opts[] = {
 	{ "trace", required_argument, NULL, O_TRACE },
 	{ "trace-rate", required_argument, NULL, O_TRATE },
 	{ "duration", required_argument, NULL, O_DUR },
+	{ "deliver", required_argument, NULL, O_DELIVER },
+	{ "clock-ppm", required_argument, NULL, O_CPPM },
+	{ "clock-jitter", required_argument, NULL, O_CJIT },
 	{ "help", no_argument, NULL, 'h' },
 	{ NULL, 0, NULL, 0 },
 };
@@ -149,6 +172,7 @@ struct bus_args {
 	unsigned n_faults;
 	const char *ctl_path, *trace_path;
 	double trace_rate;
+	struct plant_deliver_cfg deliver;
 };
 
 static int parse_opt(int o, struct bus *b, struct bus_args *a, struct plant_rig *rig)
@@ -211,6 +235,21 @@ static int parse_opt(int o, struct bus *b, struct bus_args *a, struct plant_rig 
 		return parse_num("--trace-rate", optarg, 1, 10000, &a->trace_rate);
 	case O_DUR:
 		return parse_num("--duration", optarg, 0.001, 1e7, &b->duration);
+	case O_DELIVER: {
+		const char *why;
+		if (plant_deliver_parse(optarg, &a->deliver, &why) != 0) {
+			fprintf(stderr, "vibro-plant bus: --deliver '%s': %s\n", optarg, why);
+			return -EINVAL;
+		}
+		return 0;
+	}
+	case O_CPPM:
+		return parse_num("--clock-ppm", optarg, -1e4, 1e4, &c->adc_clock_ppm);
+	case O_CJIT:
+		if (parse_num("--clock-jitter", optarg, 0, 1e5, &v) != 0)
+			return -EINVAL;
+		c->adc_clock_jitter_s = v * 1e-6;
+		return 0;
 	default:
 		return -EINVAL;
 	}
@@ -280,9 +319,30 @@ static void read_control(struct bus *b)
 static void emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
 {
 	struct bus *b = ctx;
-	(void)t;
-	if (canbus_send(b->sock, f, fd) < 0)
-		b->tx_fail++;
+	if (!b->regroup) {
+		if (canbus_send(b->sock, f, fd) < 0)
+			b->tx_fail++;
+		return;
+	}
+	if (b->qn == BUS_QLEN) {
+		b->q_full++;
+		return;
+	}
+	unsigned i = (b->qh + b->qn++) % BUS_QLEN;
+	b->q[i].f = *f;
+	b->q[i].fd = fd;
+	b->q[i].rx = plant_deliver_rx(&b->dl, t);
+}
+
+/* --deliver: the frames whose receive time has come, in order. */
+static void release(struct bus *b, double t)
+{
+	while (b->qn && b->q[b->qh].rx <= t + 1e-9) {
+		if (canbus_send(b->sock, &b->q[b->qh].f, b->q[b->qh].fd) < 0)
+			b->tx_fail++;
+		b->qh = (b->qh + 1) % BUS_QLEN;
+		b->qn--;
+	}
 }
 
 static void write_trace(struct bus *b)
@@ -334,6 +394,7 @@ static int tick(struct bus *b)
 			return rc;
 		}
 	}
+	release(b, t);
 	return b->duration > 0 && t >= b->duration ? 1 : 0;
 }
 
@@ -416,6 +477,8 @@ int plant_bus_main(int argc, char **argv)
 	}
 	a.cfg.model = rig.p;
 	plant_init(&b.pl, &a.cfg);
+	b.regroup = a.deliver.burst_s > 0 || a.deliver.jitter_s > 0;
+	plant_deliver_init(&b.dl, &a.deliver, a.cfg.seed + 2);
 	for (unsigned i = 0; i < a.n_faults; i++) {
 		const char *why;
 		if (plant_fault(&b.pl, a.faults[i], &why) != 0) {
@@ -444,8 +507,9 @@ int plant_bus_main(int argc, char **argv)
 		fclose(b.trace);
 	fprintf(stderr,
 		"vibro-plant bus: stopped at t=%.3f s: %lu frames sent (%lu corrupted on purpose, "
-		"%lu failed), %lu dropped on purpose, %lu bad frames received\n",
-		b.pl.t, b.pl.sent, b.pl.corrupted, b.tx_fail, b.pl.dropped, b.pl.rx_bad);
+		"%lu failed), %lu dropped on purpose, %lu bad frames received%s\n",
+		b.pl.t, b.pl.sent, b.pl.corrupted, b.tx_fail, b.pl.dropped, b.pl.rx_bad,
+		b.q_full ? ", frames lost: the --deliver queue was full" : "");
 	canbus_close(b.sock);
 	return rc == 0 ? 0 : 1;
 }

@@ -73,16 +73,18 @@ int plant_regroup_main(int argc, char **argv)
 			char *end;
 			seed = strtod(v, &end);
 			if (*end || !(seed >= 1 && seed <= 1e15)) {
-				fprintf(stderr, "vibro-plant regroup: --seed %s: allowed 1 .. 1e15\n",
-					v);
+				fprintf(stderr,
+					"vibro-plant regroup: --seed %s: allowed 1 .. 1e15\n", v);
 				return 2;
 			}
 			i++;
 		} else if (a[0] != '-' && !in_path) {
 			in_path = a;
 		} else {
-			fprintf(stderr, "vibro-plant regroup: '%s': unknown option or missing value; "
-					"see vibro-plant regroup --help\n", a);
+			fprintf(stderr,
+				"vibro-plant regroup: '%s': unknown option or missing value; "
+				"see vibro-plant regroup --help\n",
+				a);
 			return 2;
 		}
 	}
@@ -100,7 +102,8 @@ int plant_regroup_main(int argc, char **argv)
 		n++;
 		line[strcspn(line, "\r\n")] = '\0';
 		if (regroup_line(&d, line, stdout, &t0, &moved) != 0) {
-			fprintf(stderr, "vibro-plant regroup: %s:%lu: cannot write the frame back\n",
+			fprintf(stderr,
+				"vibro-plant regroup: %s:%lu: cannot write the frame back\n",
 				in_path ? in_path : "-", n);
 			rc = 1;
 		}

@@ -36,6 +36,7 @@ static void test_default_cob_ids(void **state)
 		[PROTO_F_MODE_CMD] = 0x201,	 [PROTO_F_TARGET_CMD] = 0x301,
 		[PROTO_F_STATUS_MODE] = 0x181,	 [PROTO_F_STATUS_PRESSURE] = 0x281,
 		[PROTO_F_STATUS_MOTION] = 0x381, [PROTO_F_STATUS_TRACK] = 0x481,
+		[PROTO_F_STATUS_CLOCK] = 0x681,
 	};
 	for (unsigned f = 0; f < PROTO_F_COUNT; f++)
 		assert_int_equal(proto_cob_id(&cfg, (enum proto_frame)f), want[f]);
