@@ -11,6 +11,7 @@
 #include <cmocka.h>
 
 #include "daemon/core/estimate.h"
+#include "tests/plant/deliver.h"
 #include "tests/plant/nodes.h"
 
 struct bench {
@@ -167,6 +168,132 @@ static void test_lost_frames_predicted_through(void **state)
 		fail_msg("f2 %.3f Hz with lost frames, %.3f Hz without", r.e[1].f, rr.e[1].f);
 }
 
+/* Frames held as a 10 ms burst adapter would, from a node whose clock runs
+ * 100 ppm fast. */
+struct late_bench {
+	struct bench b;
+	struct plant_deliver dl;
+	struct {
+		struct canfd_frame f;
+		bool fd;
+		double rx;
+	} q[256];
+	unsigned qh, qn;
+	bool silent;
+};
+
+static void to_queue(void *ctx, double t, const struct canfd_frame *f, bool fd)
+{
+	struct late_bench *lb = ctx;
+	if (lb->silent || lb->qn == 256)
+		return;
+	unsigned i = (lb->qh + lb->qn++) % 256;
+	lb->q[i].f = *f;
+	lb->q[i].fd = fd;
+	lb->q[i].rx = plant_deliver_rx(&lb->dl, t);
+}
+
+static void late_step(struct late_bench *lb)
+{
+	assert_int_equal(plant_advance(&lb->b.pl, lb->b.pl.t + 0.001, to_queue, lb), 0);
+	while (lb->qn && lb->q[lb->qh].rx <= lb->b.pl.t + 1e-9) {
+		to_est(&lb->b, lb->q[lb->qh].rx, &lb->q[lb->qh].f, lb->q[lb->qh].fd);
+		lb->qh = (lb->qh + 1) % 256;
+		lb->qn--;
+	}
+}
+
+/* The core's estimate at its ticks under 10 ms bursts from a node 100 ppm
+ * fast: the clock's drift is found, every tick reads the state carried to
+ * it (within 3 % of gauge supply, as test_pressures_tracked_in_autovibration
+ * as sent), not the newest instant's, never stale. */
+static void test_tick_estimate_bursts_and_drift(void **state)
+{
+	(void)state;
+	static struct late_bench lb;
+	memset(&lb, 0, sizeof(lb));
+	setup_bench(&lb.b, 60e3, 100e3, 3u);
+	lb.b.pl.cfg.adc_clock_ppm = 100.0;
+	struct plant_deliver_cfg dc = { .burst_s = 0.01 };
+	plant_deliver_init(&lb.dl, &dc, 3);
+	double se_held = 0;
+	unsigned stale = 0;
+	while (lb.b.pl.t < 6.0 - 1e-9) {
+		late_step(&lb);
+		double pk[2];
+		if (lb.b.pl.t < 3.0 || !est_pk(&lb.b.est, lb.b.pl.t, pk))
+			continue;
+		stale += lb.b.est.stale;
+		struct obs_estimate held;
+		obs_get(&lb.b.est.obs, &held);
+		for (int k = 0; k < 2; k++) {
+			double truth = lb.b.pl.x[MODEL_PK1 + k] - MODEL_PA;
+			lb.b.se[k] += (pk[k] - truth) * (pk[k] - truth);
+			se_held += (held.pk_gauge[k] - truth) * (held.pk_gauge[k] - truth);
+		}
+		lb.b.n++;
+	}
+	struct sclock_state cs;
+	est_clock(&lb.b.est, &cs);
+	assert_true(cs.locked);
+	/* The plant samples on its 0.25 ms steps and the bursts are
+	 * commensurate with the frames: +-250 us of offset noise over the 3 s
+	 * this run's line has, so +-40 ppm (test_sclock pins the clean case). */
+	if (fabs(cs.drift_ppm - 100.0) > 40.0)
+		fail_msg("drift %.1f ppm, 100 expected", cs.drift_ppm);
+	assert_int_equal(cs.steps, 0);
+	assert_int_equal(stale, 0);
+	double rms1 = sqrt(lb.b.se[0] / lb.b.n), rms2 = sqrt(lb.b.se[1] / lb.b.n);
+	double rms_held = sqrt(se_held / (2.0 * lb.b.n));
+	if (!(rms1 < 0.03 * 60e3 && rms2 < 0.03 * 100e3))
+		fail_msg("at the tick: pk1 %.2f kPa, pk2 %.2f kPa", rms1 / 1e3, rms2 / 1e3);
+	assert_true(rms_held > 3.0 * fmax(rms1, rms2));
+	struct proto_status_clock sc;
+	est_clock_status(&lb.b.est, &sc);
+	assert_true(sc.clock_flags & PROTO_CLOCK_LOCKED);
+	assert_false(sc.clock_flags & PROTO_CLOCK_STALE);
+}
+
+/* The ADC goes silent: once a tick lies stale_s past the newest instant
+ * the estimate is flagged stale, held where the prediction stopped, and the
+ * mode machine gets no pressure; data again, and it is fresh. */
+static void test_stale_flag(void **state)
+{
+	(void)state;
+	static struct late_bench lb;
+	memset(&lb, 0, sizeof(lb));
+	setup_bench(&lb.b, 60e3, 100e3, 3u);
+	struct plant_deliver_cfg dc = { 0 };
+	plant_deliver_init(&lb.dl, &dc, 3);
+	while (lb.b.pl.t < 1.5 - 1e-9)
+		late_step(&lb);
+	double pk[2], pk_at[2];
+	assert_true(est_pk(&lb.b.est, lb.b.pl.t, pk));
+	assert_false(lb.b.est.stale);
+	lb.silent = true;
+	double t_quiet = lb.b.pl.t;
+	while (lb.b.pl.t < t_quiet + 0.02 - 1e-9)
+		late_step(&lb);
+	assert_true(est_pk(&lb.b.est, lb.b.pl.t, pk));
+	assert_false(lb.b.est.stale); /* 20 ms: inside the 25 ms bound */
+	while (lb.b.pl.t < t_quiet + 0.05 - 1e-9)
+		late_step(&lb);
+	assert_true(est_pk(&lb.b.est, lb.b.pl.t, pk));
+	assert_true(lb.b.est.stale);
+	assert_true(est_pk(&lb.b.est, lb.b.pl.t + 0.1, pk_at));
+	assert_memory_equal(pk, pk_at, sizeof(pk)); /* held at the bound */
+	struct mode_measures ms;
+	assert_true(est_due(&lb.b.est, lb.b.pl.t, &ms));
+	assert_false(ms.pk_valid);
+	lb.silent = false;
+	for (int i = 0; i < 150; i++)
+		late_step(&lb);
+	assert_true(est_pk(&lb.b.est, lb.b.pl.t, pk));
+	assert_false(lb.b.est.stale);
+	assert_true(est_due(&lb.b.est, lb.b.pl.t, &ms));
+	assert_true(ms.pk_valid);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -174,6 +301,8 @@ int main(void)
 		cmocka_unit_test(test_rest_gives_rest_and_no_pressure),
 		cmocka_unit_test(test_measures_wait_for_warmup_and_period),
 		cmocka_unit_test(test_lost_frames_predicted_through),
+		cmocka_unit_test(test_tick_estimate_bursts_and_drift),
+		cmocka_unit_test(test_stale_flag),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
