@@ -1,0 +1,40 @@
+# The ADC node's sample clock on vcan (issue 14): with the plant's ADC
+# clock 100 ppm fast and its frames handed over in 4 ms bursts, vibrod's
+# STATUS_CLOCK (vibroctl status) says the clock is locked, its drift near
+# +100 ppm, no step, the estimate fresh; with the ADC silent it says the
+# estimate is stale.  VM timers are late by milliseconds: the drift is
+# asked within 60 ppm, and the test waits for conditions, not for times.
+. tests/integration/lib.sh
+start_plant --clock-ppm 100 --deliver burst=4
+start_daemon
+wait_for "$T/vibrod.err" 'ready' 30 || fail "vibrod never ready"
+# status_json KEY: the value of KEY in one status line.
+status_json() {
+	"$B/vibroctl" -i "$IF" --timeout 10 status --json >"$T/status.log" 2>&1 ||
+		fail "vibroctl status failed"
+	sed -n "s/.*\"$1\":\([^,}]*\).*/\1/p" "$T/status.log"
+}
+# Ten seconds of clock (the servo's line spans 8 s); locked well before.
+end=$(($(date +%s) + 60))
+locked=false
+while [ "$(date +%s)" -le "$end" ]; do
+	[ "$(status_json clock_locked)" = true ] && { locked=true; break; }
+	sleep 0.5
+done
+[ $locked = true ] || fail "clock never locked: $(cat "$T/status.log")"
+sleep 10
+drift=$(status_json clock_drift_ppm)
+echo "status after 10 s locked: $(cat "$T/status.log")"
+awk -v d="$drift" 'BEGIN { exit !(d > 40 && d < 160) }' ||
+	fail "drift $drift ppm, +100 expected: $(cat "$T/status.log")"
+[ "$(status_json clock_steps)" = 0 ] || fail "a clock step was seen: $(cat "$T/status.log")"
+[ "$(status_json estimate_stale)" = false ] || fail "estimate stale with data: $(cat "$T/status.log")"
+plant_cmd "silent adc"
+end=$(($(date +%s) + 20))
+stale=false
+while [ "$(date +%s)" -le "$end" ]; do
+	[ "$(status_json estimate_stale)" = true ] && { stale=true; break; }
+	sleep 0.2
+done
+[ $stale = true ] || fail "estimate not stale with the ADC silent: $(cat "$T/status.log")"
+echo "ok: drift $drift ppm, stale flagged with the ADC silent"
