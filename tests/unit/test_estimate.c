@@ -294,6 +294,58 @@ static void test_stale_flag(void **state)
 	assert_true(ms.pk_valid);
 }
 
+/* The plant's ADC node clock (--clock-ppm, --clock-jitter): 1000 ppm fast
+ * sends 0.1 % more frames in the same time; jitter moves the frames' send
+ * times but not their number. */
+struct adc_count {
+	struct proto_config pc;
+	unsigned long n;
+	double t[4096];
+};
+
+static void count_adc(void *ctx, double t, const struct canfd_frame *f, bool fd)
+{
+	struct adc_count *c = ctx;
+	(void)fd;
+	if ((f->can_id & CAN_SFF_MASK) == proto_cob_id(&c->pc, PROTO_F_ADC_SAMPLES)) {
+		if (c->n < 4096)
+			c->t[c->n] = t;
+		c->n++;
+	}
+}
+
+static unsigned long adc_frames(double ppm, double jitter_s, struct adc_count *c)
+{
+	static struct plant pl;
+	struct plant_cfg cfg;
+	plant_cfg_default(&cfg);
+	cfg.autostart = true;
+	cfg.master_timeout_s = 0;
+	cfg.adc_clock_ppm = ppm;
+	cfg.adc_clock_jitter_s = jitter_s;
+	memset(c, 0, sizeof(*c));
+	c->pc = cfg.proto;
+	plant_init(&pl, &cfg);
+	assert_int_equal(plant_advance(&pl, 3.0, count_adc, c), 0);
+	return c->n;
+}
+
+static void test_plant_adc_clock(void **state)
+{
+	(void)state;
+	static struct adc_count a, b, j;
+	unsigned long n0 = adc_frames(0, 0, &a), n1 = adc_frames(1000, 0, &b);
+	unsigned long nj = adc_frames(0, 2e-4, &j);
+	assert_true(n0 >= 3999 && n0 <= 4000); /* 3 s x 2 kHz x 2 channels / 3 */
+	if (!(fabs((double)n1 / (double)n0 - 1.001) < 3e-4))
+		fail_msg("1000 ppm: %lu frames against %lu", n1, n0);
+	assert_true(nj + 1 >= n0 && nj <= n0 + 1);
+	unsigned moved = 0;
+	for (unsigned i = 0; i < 4000 && i < nj; i++)
+		moved += fabs(j.t[i] - a.t[i]) > 1e-9;
+	assert_true(moved > 1000);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -303,6 +355,7 @@ int main(void)
 		cmocka_unit_test(test_lost_frames_predicted_through),
 		cmocka_unit_test(test_tick_estimate_bursts_and_drift),
 		cmocka_unit_test(test_stale_flag),
+		cmocka_unit_test(test_plant_adc_clock),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
