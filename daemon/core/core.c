@@ -228,7 +228,7 @@ static void put_status(struct core *c, struct core_out *out)
 	struct proto_status_motion sm2 = { 0 };
 	struct proto_status_track st = track_frame(c);
 	double pk[2];
-	if (est_pk(&c->est, pk)) {
+	if (est_pk(&c->est, c->t, pk)) {
 		/* The estimate of this very moment, not of the last measures. */
 		sp.pk1_pa = pk[0];
 		sp.pk2_pa = pk[1];
@@ -245,7 +245,10 @@ static void put_status(struct core *c, struct core_out *out)
 	emit(c, out, PROTO_F_STATUS_MODE, &sm);
 	emit(c, out, PROTO_F_STATUS_PRESSURE, &sp);
 	emit(c, out, PROTO_F_STATUS_MOTION, &sm2);
-	emit(c, out, PROTO_F_STATUS_TRACK, &st);
+	struct proto_status_clock sc;
+	est_clock_status(&c->est, &sc);
+	emit(c, out, PROTO_F_STATUS_CLOCK, &sc);
+	emit(c, out, PROTO_F_STATUS_TRACK, &st); /* last: it closes a status burst */
 	c->next_status = c->t + c->cfg.status_period_s;
 }
 

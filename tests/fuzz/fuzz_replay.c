@@ -7,11 +7,12 @@
  * Invariants: no crash, no hang, no sanitizer report (what the core sends
  * is checked frame by frame in fuzz_core.c).
  *
- * Bound: a line whose timestamp is more than FUZZ_REPLAY_SPAN_S after the
- * log's first frame is skipped before it reaches the daemon.  Without it,
- * the known unbounded replay of issue 12 item 6 (a timestamp of 2e13 s
- * loops forever, a jump of an hour writes 3.6 M rows) is the first thing
- * every run finds.  VIBRO_FUZZ_STRICT=1 lifts the bound. */
+ * Bound: a line whose timestamp is more than FUZZ_REPLAY_SPAN_S from the
+ * log's first frame is skipped before it reaches the daemon.  The replay
+ * itself is bounded (absurd or backward timestamps are refused, a gap over
+ * --max-gap restarts the time base), but a legal gap of up to 5 s is 5,000
+ * ticks, and inputs made of such gaps would test throughput, not the code.
+ * VIBRO_FUZZ_STRICT=1 lifts the bound. */
 #include <stdio.h>
 
 int vibrod_main(int argc, char **argv);
@@ -55,17 +56,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	r.path = "fuzz-input";
 	r.bad_ll = (struct log_limit)LOG_LIMIT_INIT;
 	r.out = rows;
+	r.period_ns = (int64_t)llround(1e9 / d.cfg.control.tick_hz);
+	r.max_gap_ns = (int64_t)llround(REPLAY_MAX_GAP_S_DEF * 1e9);
 	FILE *in = fmemopen((void *)(uintptr_t)data, size, "r");
 	FUZZ_CHECK(in != NULL, "fmemopen failed");
 	char line[512];
-	double next_tick = 0, t0 = 0;
+	double t0 = 0;
 	bool have_t0 = false;
 	while (fgets(line, sizeof(line), in)) {
 		r.lines++;
 		line[strcspn(line, "\r\n")] = '\0';
 		if (!within_span(line, &have_t0, &t0))
 			continue;
-		if (replay_line(&d, &r, line, &next_tick) != 0)
+		if (replay_line(&d, &r, line) != 0)
 			break;
 	}
 	fclose(in);

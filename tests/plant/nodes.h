@@ -46,12 +46,14 @@ struct plant_faults {
 struct plant_cfg {
 	struct proto_config proto;
 	struct model_params model;
-	double adc_rate_hz;	 /* sample rate per channel */
-	bool adc_fd;		 /* send the CAN FD sample frame */
-	unsigned adc_chan_mask;	 /* bit 0: element 1, bit 1: element 2 */
-	double hb_period_s;	 /* heartbeat producer period of every node */
-	double actual_period_s;	 /* regulator actual-value PDO period */
-	double master_timeout_s; /* heartbeat consumer timeout on the master (0: off) */
+	double adc_rate_hz;	   /* sample rate per channel */
+	double adc_clock_ppm;	   /* the ADC node's oscillator: fast by this much (+) */
+	double adc_clock_jitter_s; /* sd of each sample instant about its clock (0: none) */
+	bool adc_fd;		   /* send the CAN FD sample frame */
+	unsigned adc_chan_mask;	   /* bit 0: element 1, bit 1: element 2 */
+	double hb_period_s;	   /* heartbeat producer period of every node */
+	double actual_period_s;	   /* regulator actual-value PDO period */
+	double master_timeout_s;   /* heartbeat consumer timeout on the master (0: off) */
 	/* After a master timeout, when its heartbeat returns: resume the last
 	 * set point (true; the simulated default, and CiA 408 devices may), or
 	 * stay vented until a new set point arrives. */
@@ -85,6 +87,7 @@ struct plant {
 	double master_seen;   /* time of the last master heartbeat, <0: never */
 	bool master_lost;     /* consumer timeout fired (EMCY sent) */
 	struct proto_adc adc; /* samples being collected into the next frame */
+	double adc_jit;	      /* the next instant's offset from its clock (--clock-jitter) */
 	uint8_t adc_seq;
 	uint64_t rng;
 	unsigned long sent, corrupted, dropped, rx_bad;
