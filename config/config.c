@@ -56,6 +56,9 @@ static void set_default(struct vibro_config *cfg, const struct config_key *k)
 	case CONFIG_T_IFNAME:
 		snprintf(f, CONFIG_IFNAME_LEN, "%s", k->def_str);
 		break;
+	case CONFIG_T_PATH:
+		snprintf(f, CONFIG_PATH_LEN, "%s", k->def_str);
+		break;
 	case CONFIG_T_LAW:
 		*(uint8_t *)f = strcmp(k->def_str, "non_harmonic") == 0 ? PROTO_LAW_NON_HARMONIC
 									: PROTO_LAW_HARMONIC;
@@ -172,6 +175,7 @@ void config_value_str(const struct vibro_config *cfg, const struct config_key *k
 		config_num_str(*(const double *)f, buf, len);
 		break;
 	case CONFIG_T_IFNAME:
+	case CONFIG_T_PATH:
 		snprintf(buf, len, "%s", (const char *)f);
 		break;
 	case CONFIG_T_LAW:
@@ -223,6 +227,10 @@ void config_range_str(const struct config_key *k, char *buf, size_t len)
 		return;
 	case CONFIG_T_IFNAME:
 		snprintf(buf, len, "an interface name of 1..%d characters", CONFIG_IFNAME_LEN - 1);
+		return;
+	case CONFIG_T_PATH:
+		snprintf(buf, len, "an absolute directory of up to %d characters, or empty",
+			 CONFIG_PATH_LEN - 1);
 		return;
 	case CONFIG_T_LAW:
 		snprintf(buf, len, "harmonic or non_harmonic");
@@ -705,6 +713,15 @@ static void set_value(struct cfg_parse *p, const struct config_key *k, const cha
 			     k->section, k->key, value, CONFIG_IFNAME_LEN - 1);
 		else
 			snprintf(f, CONFIG_IFNAME_LEN, "%s", value);
+		break;
+	case CONFIG_T_PATH:
+		if (value[0] && (value[0] != '/' || strlen(value) >= CONFIG_PATH_LEN))
+			perr(p, CONFIG_E_VALUE,
+			     "[%s] %s = %s: not an absolute directory; write a path starting "
+			     "with '/' of up to %d characters, or nothing for the default",
+			     k->section, k->key, value, CONFIG_PATH_LEN - 1);
+		else
+			snprintf(f, CONFIG_PATH_LEN, "%s", value);
 		break;
 	case CONFIG_T_LAW:
 		if (!parse_law(value, f))

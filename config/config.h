@@ -25,8 +25,9 @@
 #include "protocol/proto.h"
 
 #define CONFIG_DEFAULT_PATH "/etc/vibrod/vibrod.conf"
-#define CONFIG_MAX_STEPS    32 /* [program] step lines */
-#define CONFIG_IFNAME_LEN   16 /* IFNAMSIZ, including the terminating NUL */
+#define CONFIG_MAX_STEPS    32	/* [program] step lines */
+#define CONFIG_IFNAME_LEN   16	/* IFNAMSIZ, including the terminating NUL */
+#define CONFIG_PATH_LEN	    192 /* [record] and [metrics] directories, with the NUL */
 
 /* Status of the loader.  Every error comes with one line of text. */
 enum config_status {
@@ -127,6 +128,16 @@ struct vibro_config {
 		bool loop;	/* start again after the last step */
 		bool autostart; /* run the program when the daemon is ready */
 	} program;
+	/* [record]: the recorder (daemon/record.h); sizes in MiB, times in s. */
+	struct {
+		bool enabled;
+		char dir[CONFIG_PATH_LEN]; /* "": $LOGS_DIRECTORY, else $STATE_DIRECTORY */
+		uint32_t rotate_mb, rotate_s, max_total_mb;
+	} record;
+	/* [metrics]: the Prometheus textfile ("" dir: none). */
+	struct {
+		char textfile_dir[CONFIG_PATH_LEN];
+	} metrics;
 };
 
 /* ---- loading ----------------------------------------------------------------- */
@@ -193,6 +204,7 @@ enum config_type {
 	CONFIG_T_I32,	 /* int32_t, decimal */
 	CONFIG_T_F64,	 /* double, finite */
 	CONFIG_T_IFNAME, /* char[CONFIG_IFNAME_LEN], a network interface name */
+	CONFIG_T_PATH,	 /* char[CONFIG_PATH_LEN], an absolute directory or "" */
 	CONFIG_T_LAW,	 /* uint8_t enum proto_law: harmonic or non_harmonic */
 	CONFIG_T_STEP,	 /* a [program] step, appended to program.step[] */
 };

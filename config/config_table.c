@@ -245,12 +245,33 @@ static const struct config_key config_key_table[] = {
 	{ "program", "autostart", CONFIG_T_BOOL, "", 0, NULL, 0, 1,
 	  "run the program as soon as vibrod is ready (else on command)", OFF(program.autostart),
 	  0 },
+
+	/* [record]: docs/vibrod.md, "Recording". */
+	{ "record", "enabled", CONFIG_T_BOOL, "", 0, NULL, 0, 1,
+	  "record every frame (candump log) and every tick (CSV) to dir", OFF(record.enabled), 0 },
+	{ "record", "dir", CONFIG_T_PATH, "", 0, "", 0, 0,
+	  "directory of the recordings; empty = $LOGS_DIRECTORY, else $STATE_DIRECTORY (the "
+	  "unit's LogsDirectory=/StateDirectory=); vibrod --record-dir overrides it",
+	  OFF(record.dir), 0 },
+	{ "record", "rotate_mb", CONFIG_T_U32, "MiB", 64, NULL, 1, 4096,
+	  "start new files when one reaches this size", OFF(record.rotate_mb), 0 },
+	{ "record", "rotate_s", CONFIG_T_U32, "s", 3600, NULL, 10, 604800,
+	  "start new files after this long", OFF(record.rotate_s), 0 },
+	{ "record", "max_total_mb", CONFIG_T_U32, "MiB", 1024, NULL, 2, 1048576,
+	  "delete the oldest recordings of this interface beyond this total",
+	  OFF(record.max_total_mb), 0 },
+
+	/* [metrics] */
+	{ "metrics", "textfile_dir", CONFIG_T_PATH, "", 0, "", 0, 0,
+	  "write vibrod_IFACE.prom here once a second for node_exporter's textfile collector "
+	  "(--collector.textfile.directory); empty = no metrics",
+	  OFF(metrics.textfile_dir), 0 },
 };
 
 #define NKEYS (sizeof(config_key_table) / sizeof(config_key_table[0]))
 
-const char *const config_sections[] = { "can", "nodes", "control", "realtime", "limits",
-					"rig", "modes", "hold",	   "program",  NULL };
+const char *const config_sections[] = { "can",	 "nodes", "control", "realtime", "limits",  "rig",
+					"modes", "hold",  "program", "record",	 "metrics", NULL };
 
 size_t config_key_count(void)
 {

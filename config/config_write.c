@@ -48,12 +48,14 @@ static const char *const section_doc[] = {
 	"defaults from the paper: check them with vibro-plant map for your rig",
 	"holding a frequency or amplitude target in autovibration (one offset on both supplies)",
 	"a program of mode steps, run at start (autostart) or on command",
+	"recording every frame and every tick to files (off by default; docs/vibrod.md)",
+	"metrics for Prometheus' node_exporter textfile collector (off by default)",
 };
 
 static void ini_key(const struct vibro_config *cfg, const struct vibro_config *def,
 		    const struct config_key *k, bool docs, config_sink put, void *ctx)
 {
-	char val[64], dv[64], range[80];
+	char val[CONFIG_PATH_LEN], dv[CONFIG_PATH_LEN], range[80];
 	if (k->type == CONFIG_T_STEP) {
 		if (docs) {
 			putf(put, ctx, "; %s\n", k->doc);
@@ -72,9 +74,10 @@ static void ini_key(const struct vibro_config *cfg, const struct vibro_config *d
 		config_value_str(def, k, dv, sizeof(dv));
 		config_range_str(k, range, sizeof(range));
 		putf(put, ctx, "; %s\n; %s%s%s, default %s\n", k->doc, range, *k->unit ? " " : "",
-		     k->unit, dv);
+		     k->unit, dv[0] ? dv : "empty");
 	}
-	putf(put, ctx, "%s = %s\n", k->key, val);
+	/* An empty value is the default and the parser refuses "key =". */
+	putf(put, ctx, "%s%s = %s\n", val[0] ? "" : ";", k->key, val);
 }
 
 static void ini_rig(const struct vibro_config *cfg, bool docs, config_sink put, void *ctx)
@@ -165,7 +168,7 @@ static void man_item(config_sink put, void *ctx, const char *key, const char *de
 		roff(put, ctx, unit);
 	}
 	put(ctx, "; default \\fB");
-	roff(put, ctx, def);
+	roff(put, ctx, def[0] ? def : "empty");
 	put(ctx, "\\fR.\n");
 }
 

@@ -42,6 +42,7 @@
 #include "daemon/core/core.h"
 #include "daemon/log.h"
 #include "daemon/notify.h"
+#include "daemon/record.h"
 
 #define EX_CONFIG 78 /* sysexits.h: configuration error */
 
@@ -61,7 +62,10 @@ struct daemon {
 	unsigned long overruns, rx_drops, tx_errors;
 	struct log_limit overrun_ll, tx_ll, drop_ll;
 	bool stopping;
-	bool has_ctrl; /* a real controller with a state (not vcan) */
+	bool has_ctrl;		/* a real controller with a state (not vcan) */
+	struct recorder *rec;	/* [record] / [metrics]; NULL: neither */
+	const char *record_dir; /* --record-dir */
+	double tick_due;	/* when the next tick is due (CLOCK_MONOTONIC) */
 };
 
 static double clock_s(clockid_t id)
@@ -299,6 +303,7 @@ static void on_can(struct daemon *d, uint32_t events)
 				    "(receive queue full; raise [can] rcvbuf)",
 				    d->cfg.can.interface, d->rx_drops);
 		}
+		record_frame(d->rec, &rx.frame, rx.is_fd, false, &rx.ts);
 		if (rx.is_error)
 			on_error_frame(d, &rx.frame, &out);
 		else
@@ -313,8 +318,10 @@ static void send_frames(struct daemon *d, const struct core_out *out)
 {
 	for (unsigned i = 0; i < out->n_frames && d->sock_open; i++) {
 		int rc = cansock_send(&d->sock, &out->frame[i], out->fd[i]);
-		if (rc == 0)
+		if (rc == 0) {
+			record_frame(d->rec, &out->frame[i], out->fd[i], true, NULL);
 			continue;
+		}
 		if (rc == -ENETDOWN || rc == -ENODEV || rc == -ENXIO) {
 			bus_lost(d, rc);
 			return;
@@ -324,6 +331,17 @@ static void send_frames(struct daemon *d, const struct core_out *out)
 			    "CAN %s: sending frame 0x%03X failed: %s (%lu send errors so far)",
 			    d->cfg.can.interface, out->frame[i].can_id & CAN_SFF_MASK,
 			    strerror(-rc), d->tx_errors);
+	}
+}
+
+/* systemd's STATUS=: the core's line, and what the recorder lost. */
+static void status_line(const struct daemon *d, char *line, size_t len)
+{
+	core_status_line(&d->core, line, len);
+	if (d->rec) {
+		size_t n = strlen(line);
+		snprintf(line + n, len - n, " rec_drops=%lu+%lu", record_ring_drops(d->rec),
+			 record_disk_drops(d->rec));
 	}
 }
 
@@ -339,8 +357,8 @@ static void apply(struct daemon *d, struct core_out *out)
 	if (out->ready)
 		notify_ready(&d->nt);
 	if (out->status_changed) {
-		char line[256];
-		core_status_line(&d->core, line, sizeof(line));
+		char line[320];
+		status_line(d, line, sizeof(line));
 		notify_status(&d->nt, line);
 	}
 	if (out->stopped)
@@ -370,7 +388,9 @@ static void on_tick(struct daemon *d)
 	uint64_t exp = 0;
 	if (read(d->tick_fd, &exp, sizeof(exp)) != (ssize_t)sizeof(exp))
 		return;
-	double t = now();
+	double t = now(), period = 1.0 / d->cfg.control.tick_hz;
+	double due = d->tick_due + (double)(exp - 1) * period;
+	d->tick_due = due + period;
 	if (exp > 1) {
 		/* Missed periods are skipped, not replayed in a burst: the core
 		 * works from the time it is given, not from a tick count. */
@@ -381,6 +401,7 @@ static void on_tick(struct daemon *d)
 	struct core_out out = { 0 };
 	core_on_tick(&d->core, t, &out);
 	apply(d, &out);
+	record_tick(d->rec, &d->core, t, t > due ? t - due : 0, d->rt_offset);
 	if (core_healthy(&d->core))
 		notify_watchdog(&d->nt, t);
 }
@@ -422,6 +443,7 @@ static void on_signal(struct daemon *d)
 	if (read(d->sig_fd, &si, sizeof(si)) != (ssize_t)sizeof(si))
 		return;
 	if (si.ssi_signo == SIGHUP) {
+		record_flush(d->rec);
 		reload(d);
 		return;
 	}
@@ -435,12 +457,14 @@ static void on_signal(struct daemon *d)
 static void on_house(struct daemon *d)
 {
 	uint64_t exp;
-	char line[256];
+	char line[320];
 	if (read(d->house_fd, &exp, sizeof(exp)) != (ssize_t)sizeof(exp))
 		return;
 	d->rt_offset = clock_s(CLOCK_REALTIME) - now();
 	try_reopen(d);
-	core_status_line(&d->core, line, sizeof(line));
+	struct record_shell sh = { d->overruns, d->rx_drops, d->tx_errors };
+	record_second(d->rec, &d->core, &sh);
+	status_line(d, line, sizeof(line));
 	notify_status(&d->nt, line);
 	if (d->sock_open && d->has_ctrl && canif_state(d->cfg.can.interface) == CANIF_BUS_OFF) {
 		struct core_out out = { 0 };
@@ -498,6 +522,7 @@ static int setup_loop(struct daemon *d)
 	d->ep = epoll_create1(EPOLL_CLOEXEC);
 	d->sig_fd = signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC);
 	d->tick_fd = make_timer(1.0 / d->cfg.control.tick_hz);
+	d->tick_due = now() + 1.0 / d->cfg.control.tick_hz;
 	d->house_fd = make_timer(1.0);
 	if (d->ep < 0 || d->sig_fd < 0)
 		return -errno;
@@ -542,6 +567,32 @@ static int run(struct daemon *d)
 	return 0;
 }
 
+/* [record] and [metrics] into the recorder (daemon/record.h), before the
+ * loop allocates nothing more.  0, or EX_CONFIG with the reason logged. */
+static int start_recorder(struct daemon *d)
+{
+	const struct vibro_config *c = &d->cfg;
+	struct record_cfg rc = { .enabled = c->record.enabled || d->record_dir,
+				 .rotate_bytes = (uint64_t)c->record.rotate_mb << 20,
+				 .rotate_s = c->record.rotate_s,
+				 .max_total_bytes = (uint64_t)c->record.max_total_mb << 20,
+				 .proto = c->proto };
+	if (!rc.enabled && !c->metrics.textfile_dir[0])
+		return 0;
+	const char *dir = d->record_dir ? d->record_dir : c->record.dir;
+	char env_dir[sizeof(rc.dir)];
+	if (rc.enabled && !dir[0] && !(dir = record_default_dir(env_dir, sizeof(env_dir)))) {
+		log_msg(LOG_L_ERR, "[record] enabled but no directory: set [record] dir, use "
+				   "--record-dir, or run under the unit (LogsDirectory=)");
+		return EX_CONFIG;
+	}
+	snprintf(rc.dir, sizeof(rc.dir), "%s", dir);
+	snprintf(rc.metrics_dir, sizeof(rc.metrics_dir), "%s", c->metrics.textfile_dir);
+	snprintf(rc.iface, sizeof(rc.iface), "%s", c->can.interface);
+	int e = record_open(&d->rec, &rc);
+	return e == 0 ? 0 : e == -ENOMEM ? 1 : EX_CONFIG;
+}
+
 static int start(struct daemon *d)
 {
 	core_cfg_from(&d->cfg, &d->ccfg);
@@ -554,7 +605,10 @@ static int start(struct daemon *d)
 	}
 	setup_realtime(&d->cfg);
 	configure_iface(&d->cfg);
-	int rc = setup_loop(d);
+	int rc = start_recorder(d);
+	if (rc != 0)
+		return rc;
+	rc = setup_loop(d);
 	if (rc != 0) {
 		log_msg(LOG_L_ERR, "event loop setup failed: %s", strerror(-rc));
 		return 1;
@@ -572,7 +626,9 @@ static int start(struct daemon *d)
 	log_msg(LOG_L_INFO, "vibrod %s on %s: waiting for nodes 0x%02X, 0x%02X, 0x%02X",
 		VIBRO_VERSION, d->cfg.can.interface, d->cfg.proto.node[PROTO_NODE_REG1],
 		d->cfg.proto.node[PROTO_NODE_REG2], d->cfg.proto.node[PROTO_NODE_ADC]);
-	return run(d);
+	rc = run(d);
+	record_close(d->rec); /* everything recorded is written and synced */
+	return rc;
 }
 
 /* ---- --replay: the same core fed from a candump log ------------------------------ */
@@ -733,6 +789,7 @@ static void usage(FILE *to)
 		"  -c, --config FILE     configuration (default %s if it exists,\n"
 		"                        else built-in defaults; see vibrod.conf(5))\n"
 		"  -i, --interface IFACE CAN interface, overrides [can] interface\n"
+		"  --record-dir DIR      record frames and ticks into DIR (turns [record] on)\n"
 		"  --check-config FILE   validate FILE, exit 0 or 78\n",
 		CONFIG_DEFAULT_PATH);
 }
@@ -745,6 +802,7 @@ int main(int argc, char **argv)
 					      { "check-config", required_argument, NULL, 'C' },
 					      { "replay", required_argument, NULL, 'R' },
 					      { "out", required_argument, NULL, 'O' },
+					      { "record-dir", required_argument, NULL, 'D' },
 					      { "help", no_argument, NULL, 'h' },
 					      { "version", no_argument, NULL, 'V' },
 					      { NULL, 0, NULL, 0 } };
@@ -767,6 +825,9 @@ int main(int argc, char **argv)
 			break;
 		case 'O':
 			replay_out = optarg;
+			break;
+		case 'D':
+			d.record_dir = optarg;
 			break;
 		case 'h':
 			usage(stdout);

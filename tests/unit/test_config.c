@@ -128,7 +128,8 @@ static void test_table_defaults_match_struct(void **state)
 		if (k->flags & CONFIG_F_PROTO || k->type == CONFIG_T_STEP)
 			continue;
 		config_value_str(&c, k, v, sizeof(v));
-		if (k->type == CONFIG_T_IFNAME || k->type == CONFIG_T_LAW)
+		if (k->type == CONFIG_T_IFNAME || k->type == CONFIG_T_LAW ||
+		    k->type == CONFIG_T_PATH)
 			snprintf(d, sizeof(d), "%s", k->def_str);
 		else if (k->type == CONFIG_T_BOOL)
 			snprintf(d, sizeof(d), "%s", k->def ? "true" : "false");
@@ -138,7 +139,8 @@ static void test_table_defaults_match_struct(void **state)
 			fail_msg("[%s] %s: struct default %s, table default %s", k->section, k->key,
 				 v, d);
 		if (k->type != CONFIG_T_BOOL && k->type != CONFIG_T_IFNAME &&
-		    k->type != CONFIG_T_LAW && !(k->def >= k->min && k->def <= k->max))
+		    k->type != CONFIG_T_LAW && k->type != CONFIG_T_PATH &&
+		    !(k->def >= k->min && k->def <= k->max))
 			fail_msg("[%s] %s: default outside its own range", k->section, k->key);
 	}
 }
@@ -207,6 +209,8 @@ static const char *special_value(const struct config_key *k, const char **extra)
 	}
 	if (k->type == CONFIG_T_IFNAME)
 		return "can1";
+	if (k->type == CONFIG_T_PATH)
+		return "/var/tmp/vibro";
 	/* Gains may have either sign but not be 0, the middle of their range. */
 	if (strcmp(k->key, "freq_gain_hz_pa") == 0 || strcmp(k->key, "amp_gain_m_pa") == 0)
 		return "-2.5e-06";
@@ -612,8 +616,11 @@ static void test_example_text_loads_as_defaults(void **state)
 	assert_same_text(a.buf, b.buf);
 	char want[128];
 	for (size_t i = 0; i < config_key_count(); i++) {
-		snprintf(want, sizeof(want),
-			 "\n%s%s = ", config_key_at(i)->type == CONFIG_T_STEP ? ";" : "",
+		snprintf(want, sizeof(want), "\n%s%s = ",
+			 config_key_at(i)->type == CONFIG_T_STEP ||
+				 config_key_at(i)->type == CONFIG_T_PATH
+			     ? ";"
+			     : "",
 			 config_key_at(i)->key);
 		if (!strstr(ex.buf, want))
 			fail_msg("example lacks %s", want);
