@@ -22,7 +22,7 @@
 #include "daemon/log.h"
 
 const double record_late_le[RECORD_LATE_BUCKETS] = { 25e-6, 50e-6, 100e-6, 250e-6, 500e-6,
-						      1e-3,  2e-3,  5e-3,   10e-3,  50e-3 };
+						     1e-3,  2e-3,  5e-3,   10e-3,  50e-3 };
 
 enum rec_kind { REC_RX, REC_TX, REC_TICK };
 
@@ -275,12 +275,13 @@ static void file_write_out(struct recorder *r, struct rfile *f)
 		if (n <= 0) {
 			int e = n < 0 ? errno : ENOSPC;
 			if (!r->disk_err)
-				log_msg(LOG_L_ERR,
-					"recorder: writing %s failed: %s; dropping records (counted "
-					"in vibrod_record_dropped_total{where=\"disk\"}) until it "
-					"succeeds again (free space in %s or lower [record] "
-					"max_total_mb)",
-					f->path, strerror(e), r->cfg.dir);
+				log_msg(
+				    LOG_L_ERR,
+				    "recorder: writing %s failed: %s; dropping records (counted "
+				    "in vibrod_record_dropped_total{where=\"disk\"}) until it "
+				    "succeeds again (free space in %s or lower [record] "
+				    "max_total_mb)",
+				    f->path, strerror(e), r->cfg.dir);
 			r->disk_err = true;
 			f->cut = off > 0 || f->cut;
 			break;
@@ -413,8 +414,8 @@ static void maybe_rotate(struct recorder *r, double t)
 
 static const char *law_name(uint8_t law)
 {
-	return law == PROTO_LAW_HARMONIC ? "harmonic"
-	     : law == PROTO_LAW_NON_HARMONIC ? "non_harmonic"
+	return law == PROTO_LAW_HARMONIC       ? "harmonic"
+	       : law == PROTO_LAW_NON_HARMONIC ? "non_harmonic"
 					       : "default";
 }
 
@@ -442,15 +443,15 @@ static void put_tick(struct recorder *r, const struct rec_tick *k)
 	/* Chamber pressures absolute, as vibro-plant's --trace and vibrod
 	 * --replay --out write them, so the files compare column by column;
 	 * the supplies gauge, as the status frames carry them. */
-	int n = snprintf(line, sizeof(line),
-			 "%.6f,%s,%s,%s,%s,0x%08" PRIX32
-			 ",%.1f,%.1f,%.1f,%.1f,%.1f,%.1f,%.3f,%.3f,%.6g,%.6g,%.1f,%.6f\n",
-			 k->t_unix, core_mode_name(k->mode), core_mode_name(k->target),
-			 law_name(k->law), mode_regime_name(k->regime), k->faults, k->sp_pa[0],
-			 k->sp_pa[1], k->actual_pa[0], k->actual_pa[1],
-			 k->pk_valid ? k->pk_pa[0] + 1e5 : 0.0,
-			 k->pk_valid ? k->pk_pa[1] + 1e5 : 0.0, k->f_hz[0], k->f_hz[1], k->a_m[0],
-			 k->a_m[1], k->hold_pa, k->late_s);
+	int n =
+	    snprintf(line, sizeof(line),
+		     "%.6f,%s,%s,%s,%s,0x%08" PRIX32
+		     ",%.1f,%.1f,%.1f,%.1f,%.1f,%.1f,%.3f,%.3f,%.6g,%.6g,%.1f,%.6f\n",
+		     k->t_unix, core_mode_name(k->mode), core_mode_name(k->target),
+		     law_name(k->law), mode_regime_name(k->regime), k->faults, k->sp_pa[0],
+		     k->sp_pa[1], k->actual_pa[0], k->actual_pa[1],
+		     k->pk_valid ? k->pk_pa[0] + 1e5 : 0.0, k->pk_valid ? k->pk_pa[1] + 1e5 : 0.0,
+		     k->f_hz[0], k->f_hz[1], k->a_m[0], k->a_m[1], k->hold_pa, k->late_s);
 	if (n > 0 && (size_t)n < sizeof(line))
 		file_put(r, &r->csv, line, (size_t)n);
 }
@@ -483,12 +484,11 @@ static void prom_head(struct prom *p, const char *name, const char *type, const 
 
 static void prom_val(struct prom *p, const char *name, const char *labels, double v)
 {
-	fprintf(p->fp, "%s{iface=\"%s\"%s%s} %.10g\n", name, p->iface, labels[0] ? "," : "",
-		labels, v);
+	fprintf(p->fp, "%s{iface=\"%s\"%s%s} %.10g\n", name, p->iface, labels[0] ? "," : "", labels,
+		v);
 }
 
-static void prom_one(struct prom *p, const char *name, const char *type, const char *help,
-		     double v)
+static void prom_one(struct prom *p, const char *name, const char *type, const char *help, double v)
 {
 	prom_head(p, name, type, help);
 	prom_val(p, name, "", v);
@@ -540,8 +540,8 @@ static void prom_state(struct prom *p, const struct rec_metrics *m)
 		  "regulator", k->actual_pa);
 	prom_pair(p, "vibrod_frequency_hertz", "Fundamental frequency per element (STATUS_MOTION).",
 		  "element", k->f_hz);
-	prom_pair(p, "vibrod_amplitude_meters", "Amplitude per element (STATUS_MOTION).",
-		  "element", k->a_m);
+	prom_pair(p, "vibrod_amplitude_meters", "Amplitude per element (STATUS_MOTION).", "element",
+		  k->a_m);
 	prom_one(p, "vibrod_hold_output_pascals", "gauge",
 		 "Offset the hold loop adds to both supplies.", k->hold_pa);
 }

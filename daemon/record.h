@@ -29,21 +29,21 @@
 #include "daemon/core/core.h"
 #include "protocol/proto.h"
 
-#define RECORD_RING_LEN	   16384 /* entries: seconds of frames and ticks */
-#define RECORD_WRITE_S	   0.2
-#define RECORD_SYNC_S	   1.0
+#define RECORD_RING_LEN	    16384 /* entries: seconds of frames and ticks */
+#define RECORD_WRITE_S	    0.2
+#define RECORD_SYNC_S	    1.0
 #define RECORD_LATE_BUCKETS 10
 
 /* Upper bounds of the tick lateness histogram [s] (Prometheus le=). */
 extern const double record_late_le[RECORD_LATE_BUCKETS];
 
 struct record_cfg {
-	bool enabled;		 /* frames and ticks to files in dir */
-	char dir[192];		 /* recordings ("" with enabled: refused) */
-	char metrics_dir[192];	 /* "": no metrics */
-	char iface[16];		 /* label and file names */
-	uint64_t rotate_bytes;	 /* per file */
-	double rotate_s;	 /* per file */
+	bool enabled;		  /* frames and ticks to files in dir */
+	char dir[192];		  /* recordings ("" with enabled: refused) */
+	char metrics_dir[192];	  /* "": no metrics */
+	char iface[16];		  /* label and file names */
+	uint64_t rotate_bytes;	  /* per file */
+	double rotate_s;	  /* per file */
 	uint64_t max_total_bytes; /* all recordings of iface in dir */
 	struct proto_config proto;
 };

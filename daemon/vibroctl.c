@@ -12,6 +12,7 @@
 #include <time.h>
 
 #include "daemon/canbus.h"
+#include "daemon/plot.h"
 #include "protocol/proto.h"
 
 #ifndef VIBRO_VERSION
@@ -72,6 +73,10 @@ static void ctl_help(void)
 	    "  status [--follow] [--json] decoded status, one line per update\n"
 	    "Offline commands:\n"
 	    "  decode [FILE] [--json]     decode a candump log (default: stdin)\n"
+	    "  plot [-o DIR] [--trace TRACE.csv] [--no-plots] FILE...\n"
+	    "       PNGs (gnuplot) of a recording (vibrod's .log and .csv files): motion,\n"
+	    "       pressures (vs the plant's truth with --trace, RMSE per mode), spectrum,\n"
+	    "       modes, tick lateness\n"
 	    "  dbc                        print the DBC file of the protocol\n"
 	    "  doc [--markdown]           print docs/protocol.md\n"
 	    "  samples [--variants N]     print valid sample frames of every kind (candump)\n"
@@ -1057,6 +1062,11 @@ static int cmd_send(const struct ctl *c, int argc, char **argv)
 
 /* ---- main ------------------------------------------------------------------------- */
 
+static int cmd_plot(const struct ctl *c, int argc, char **argv)
+{
+	return plot_main(&c->cfg, argc, argv);
+}
+
 struct ctl_command {
 	const char *name;
 	int (*run)(const struct ctl *c, int argc, char **argv);
@@ -1067,6 +1077,7 @@ static const struct ctl_command commands[] = {
 	{ "program", cmd_program }, { "status", cmd_status }, { "decode", cmd_decode },
 	{ "dbc", cmd_dbc },	    { "doc", cmd_doc },	      { "samples", cmd_samples },
 	{ "monitor", cmd_monitor }, { "encode", cmd_encode }, { "send", cmd_send },
+	{ "plot", cmd_plot },
 };
 
 int main(int argc, char **argv)

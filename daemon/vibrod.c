@@ -563,7 +563,7 @@ static int run(struct daemon *d)
 			}
 		}
 	}
-	log_msg(LOG_L_INFO, "stopped");
+	log_msg(LOG_L_INFO, "stopped (%lu received frames dropped by the kernel)", d->rx_drops);
 	return 0;
 }
 
@@ -605,14 +605,15 @@ static int start(struct daemon *d)
 	}
 	setup_realtime(&d->cfg);
 	configure_iface(&d->cfg);
-	int rc = start_recorder(d);
-	if (rc != 0)
-		return rc;
-	rc = setup_loop(d);
+	int rc = setup_loop(d);
 	if (rc != 0) {
 		log_msg(LOG_L_ERR, "event loop setup failed: %s", strerror(-rc));
 		return 1;
 	}
+	/* After setup_loop: the writer thread inherits the blocked signals. */
+	rc = start_recorder(d);
+	if (rc != 0)
+		return rc;
 	rc = open_bus(d);
 	if (rc != 0) {
 		char why[256];

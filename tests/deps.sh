@@ -17,6 +17,7 @@ can-utils iproute2 cpio kmod
 qemu-system-x86 linux-image-amd64 busybox-static
 gnuplot-nox python3
 python3-canmatrix
+prometheus-node-exporter python3-prometheus-client
 "
 
 missing=""

@@ -1,0 +1,120 @@
+"""Compares what vibrod's recorder wrote with what an independent candump
+saw on the same bus in the same run.
+
+  record_check.py frames REC.log DUMP.log VIBROD_DROPS
+      Over the recording's span (0.2 s trimmed at each end, where one of
+      the two had not started or had already stopped), every frame candump
+      saw is in the recording and nothing else: received frames with the
+      very same kernel timestamp, vibrod's own within 5 ms of the kernel's
+      loopback stamp.  The only differences allowed are frames the kernel
+      dropped before either read them: at most VIBROD_DROPS (what vibrod
+      counted, SO_RXQ_OVFL) missing from the recording, at most candump's
+      own DROPCOUNT (candump -d) missing from its log.  Prints the counts;
+      exits 1 on any other difference.
+  record_check.py last REC.log REC.csv T_KILL
+      Prints how far before T_KILL (Unix s) the last frame and the last
+      tick row are; exits 1 when either is more than 1 s.
+"""
+import csv
+import sys
+
+
+def frames(path):
+    out = []
+    for line in open(path, errors="replace"):
+        p = line.split()
+        if len(p) != 3 or not p[0].startswith("("):
+            continue
+        try:
+            out.append((float(p[0][1:-1]), p[2].upper()))
+        except ValueError:
+            pass
+    return out
+
+
+def dump_drops(path):
+    n = 0
+    for line in open(path, errors="replace"):
+        if line.startswith("DROPCOUNT"):
+            n = int(line.split("total drops")[1].strip(" )\n"))
+    return n
+
+
+def cmd_frames(rec_path, dump_path, vibrod_drops):
+    rec, dump = frames(rec_path), frames(dump_path)
+    vibrod_drops, candump_drops = int(vibrod_drops), dump_drops(dump_path)
+    if not rec:
+        print("record_check: no frames in", rec_path)
+        return 1
+    t0, t1 = rec[0][0] + 0.2, rec[-1][0] - 0.2
+    rec = [f for f in rec if t0 <= f[0] <= t1]
+    dump = [f for f in dump if t0 - 0.01 <= f[0] <= t1 + 0.01]
+    # Exact stamps first: the frames vibrod received.
+    by_stamp = {}
+    for t, c in dump:
+        by_stamp.setdefault((round(t * 1e6), c), []).append(t)
+    exact, rest = 0, []
+    for t, c in rec:
+        key = (round(t * 1e6), c)
+        if by_stamp.get(key):
+            by_stamp[key].pop()
+            exact += 1
+        else:
+            rest.append((t, c))
+    left = sorted((ts[0], k[1]) for k, ts in by_stamp.items() for _ in ts)
+    # Then vibrod's own frames: the same content within 5 ms.
+    sent, unmatched = 0, []
+    used = [False] * len(left)
+    j0 = 0
+    for t, c in rest:
+        while j0 < len(left) and left[j0][0] < t - 0.005:
+            j0 += 1
+        hit = None
+        j = j0
+        while j < len(left) and left[j][0] <= t + 0.005:
+            if not used[j] and left[j][1] == c:
+                hit = j
+                break
+            j += 1
+        if hit is None:
+            unmatched.append((t, c))
+        else:
+            used[hit] = True
+            sent += 1
+    missing = [left[j] for j in range(len(left))
+               if not used[j] and t0 <= left[j][0] <= t1]
+    print("record_check: %.1f s compared; recorded %d frames = %d received (same "
+          "kernel stamp) + %d sent; candump saw %d; %d recorded not seen (candump's "
+          "kernel drops %d), %d seen not recorded (vibrod's kernel drops %d)" %
+          (t1 - t0, len(rec), exact, sent, exact + sent + len(missing), len(unmatched),
+           candump_drops, len(missing), vibrod_drops))
+    for f in (unmatched[:5] + missing[:5]):
+        print("  differs: %.6f %s" % f)
+    ok = len(unmatched) <= candump_drops and len(missing) <= vibrod_drops
+    return 0 if ok and exact > 0 and sent > 0 else 1
+
+
+def cmd_last(rec_path, csv_path, t_kill):
+    t_kill = float(t_kill)
+    fr = frames(rec_path)
+    rows = []
+    for r in csv.DictReader(open(csv_path, errors="replace")):
+        try:
+            rows.append(float(r["t_unix"]))
+        except (TypeError, ValueError, KeyError):
+            pass
+    if not fr or not rows:
+        print("record_check: nothing recorded")
+        return 1
+    lf, lt = t_kill - fr[-1][0], t_kill - rows[-1]
+    print("record_check: SIGKILL at %.3f; last frame %.3f s before, last tick row "
+          "%.3f s before" % (t_kill, lf, lt))
+    return 0 if lf <= 1.0 and lt <= 1.0 else 1
+
+
+if __name__ == "__main__":
+    if len(sys.argv) == 5 and sys.argv[1] == "frames":
+        sys.exit(cmd_frames(sys.argv[2], sys.argv[3], sys.argv[4]))
+    if len(sys.argv) == 5 and sys.argv[1] == "last":
+        sys.exit(cmd_last(sys.argv[2], sys.argv[3], sys.argv[4]))
+    sys.exit(__doc__)

@@ -1,0 +1,55 @@
+# The recorder (daemon/record.c) against an independent candump in the same
+# run: every frame candump saw while vibrod recorded is in the recording,
+# received ones with the same kernel timestamp, vibrod's own within 5 ms;
+# the log replays (vibrod --replay) and decodes (vibroctl decode); the CSV
+# has one row per tick; SIGHUP writes out what was recorded so far.
+. tests/integration/lib.sh
+mkdir -p "$T/rec"
+# Big receive queues on both sides: a starved VM should not make either
+# drop; what the kernel still drops each of them counts.
+printf '[can]\nrcvbuf = 8388608\n' >"$T/big.conf"
+candump -L -d -r 8388608 "$IF" >"$T/bus.log" 2>&1 &
+DUMP=$!
+PIDS="$PIDS $DUMP"
+start_plant
+start_daemon -c "$T/big.conf" --record-dir "$T/rec"
+wait_for "$T/vibrod.err" 'ready' 30 || fail "vibrod not ready"
+sleep 3
+log=$(ls "$T"/rec/vibrod-"$IF"-*.log 2>/dev/null | head -n 1)
+csv=${log%.log}.csv
+[ -n "$log" ] && [ -e "$csv" ] || fail "no recording in $T/rec: $(ls "$T/rec")"
+case $(basename "$log") in
+vibrod-"$IF"-20[0-9][0-9][01][0-9][0-3][0-9]T[0-9][0-9][0-9][0-9][0-9][0-9].[0-9][0-9][0-9]Z.log) ;;
+*) fail "recording not named after its start time: $log" ;;
+esac
+# SIGHUP: written out at once (the writer's period is 0.2 s; 0.1 s after
+# the signal the file holds frames from after it).
+t_hup=$(date +%s.%N)
+kill -HUP $DAEMON
+sleep 0.15
+tail -n 1 "$log" | awk -v t="$t_hup" '{ s = substr($1, 2, length($1) - 2); exit !(s + 0 > t - 0.25) }' ||
+	fail "after SIGHUP the last recorded frame is old: $(tail -n 1 "$log") (signal at $t_hup)"
+sleep 2
+kill -TERM $DAEMON
+wait $DAEMON || fail "vibrod exited with $?"
+sleep 0.5
+kill $DUMP
+drops=$(sed -n 's/.*stopped (\([0-9]*\) received frames dropped.*/\1/p' "$T/vibrod.err")
+[ -n "$drops" ] || fail "vibrod did not say how many frames the kernel dropped"
+/usr/bin/python3 tests/integration/record_check.py frames "$log" "$T/bus.log" "$drops" \
+	>"$T/check.log" 2>&1
+rc=$?
+cat "$T/check.log"
+[ $rc -eq 0 ] || fail "recording differs from candump: $(cat "$T/check.log")"
+grep -q 'recorder' "$T/vibrod.err" && fail "recorder complained: $(grep recorder "$T/vibrod.err")"
+# One CSV row per tick (1 kHz): the span in rows and in time agree.
+awk -F, 'NR == 1 { if ($1 != "t_unix") exit 1; next }
+	NR == 2 { t0 = $1 } { t1 = $1; n++ }
+	END { span = t1 - t0; printf "csv: %d rows over %.3f s\n", n, span
+	      exit !(span > 3 && n > 0.9 * span * 1000 && n < 1.1 * span * 1000 + 2) }' "$csv" ||
+	fail "CSV rows do not match 1 kHz ticks"
+"$B/vibroctl" decode "$log" >"$T/decoded.txt" 2>"$T/decode.err" || fail "vibroctl decode failed"
+grep -q STATUS_PRESSURE "$T/decoded.txt" || fail "decode shows no STATUS_PRESSURE"
+"$B/vibrod" --replay "$log" --out "$T/replay.csv" 2>"$T/replay.err" || fail "replay failed"
+grep -q ' 0 bad lines' "$T/replay.err" || fail "replay: $(cat "$T/replay.err")"
+exit 0
