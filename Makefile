@@ -168,6 +168,7 @@ install: all
 	$(if $(wildcard $(B)/vibrod),install -m 0755 $(B)/vibrod $(DESTDIR)$(SBINDIR)/vibrod)
 	$(if $(wildcard $(B)/vibroctl),install -m 0755 $(B)/vibroctl $(DESTDIR)$(BINDIR)/vibroctl)
 	$(if $(wildcard systemd/vibrod.service),sed 's|@SBINDIR@|$(SBINDIR)|g' systemd/vibrod.service > $(DESTDIR)$(SYSTEMD_UNITDIR)/vibrod.service)
+	$(if $(wildcard systemd/vibrod@.service),sed 's|@SBINDIR@|$(SBINDIR)|g' systemd/vibrod@.service > $(DESTDIR)$(SYSTEMD_UNITDIR)/vibrod@.service)
 	$(if $(wildcard config/vibrod.conf.example),install -m 0644 config/vibrod.conf.example $(DESTDIR)$(SYSCONFDIR)/vibrod/vibrod.conf.example)
 	$(foreach m,$(wildcard docs/*.5),install -m 0644 $(m) $(DESTDIR)$(MANDIR)/man5/;)
 	$(foreach m,$(wildcard docs/*.8),install -m 0644 $(m) $(DESTDIR)$(MANDIR)/man8/;)

@@ -160,8 +160,7 @@ static int read_log(struct plot *p, const char *path, FILE *fp)
 			p->t0 = t;
 			p->have_t0 = true;
 		}
-		if (proto_decode(p->cfg, &rec.frame, rec.fd, &ev) < 0 ||
-		    ev.kind != PROTO_K_ADC)
+		if (proto_decode(p->cfg, &rec.frame, rec.fd, &ev) < 0 || ev.kind != PROTO_K_ADC)
 			continue;
 		const struct proto_adc *a = &ev.u.adc;
 		/* The frame leaves with its last sample: earlier ones are older. */
@@ -268,7 +267,8 @@ static void score(struct plot *p, const bool *use, double lag, int group, struct
 	memset(s, 0, sizeof(*s));
 	for (size_t i = 0; i < p->ticks.n; i++) {
 		struct truth tr;
-		if (!use[i] || (group >= 0 && k[i].group != group) || !truth_at(p, k[i].t - lag, &tr))
+		if (!use[i] || (group >= 0 && k[i].group != group) ||
+		    !truth_at(p, k[i].t - lag, &tr))
 			continue;
 		for (int c = 0; c < 2; c++) {
 			double d = k[i].pk[c] - tr.pk[c];
@@ -281,8 +281,9 @@ static void score(struct plot *p, const bool *use, double lag, int group, struct
 
 static double pct(const struct score *s, int c)
 {
-	return s->n && s->sup[c] > 0 ? 100.0 * sqrt(s->se[c] / (double)s->n) / (s->sup[c] / (double)s->n)
-				     : NAN;
+	return s->n && s->sup[c] > 0
+		   ? 100.0 * sqrt(s->se[c] / (double)s->n) / (s->sup[c] / (double)s->n)
+		   : NAN;
 }
 
 /* The lag (estimate behind truth, s) with the least squared error over
@@ -349,9 +350,9 @@ static void spectrum(struct plot *p, const bool *use, int g, unsigned chan, FILE
 
 static int mode_level(const char *m)
 {
-	static const char *const names[] = { "IDLE",	 "AIR_CUSHION", "AUTOVIBRATION",
+	static const char *const names[] = { "IDLE",	  "AIR_CUSHION",      "AUTOVIBRATION",
 					     "PULSATING", "AIR_CUSHION_HIGH", "RAMPING",
-					     "FAULT",	 "STOPPING" };
+					     "FAULT",	  "STOPPING" };
 	for (int i = 0; i < 8; i++)
 		if (!strcmp(m, names[i]))
 			return i;
@@ -423,25 +424,29 @@ static int run_gnuplot(struct plot *p, const char *dir, const bool *use, const c
 		return -1;
 	bool truth = p->truth.n > 0;
 	double z = zoom_start(p, use);
-	fprintf(g, "set terminal pngcairo size 1100,550 font \",10\" noenhanced\n"
-		   "set grid\nset xlabel \"t [s] from the first tick\"\ncd \"%s\"\n",
+	fprintf(g,
+		"set terminal pngcairo size 1100,550 font \",10\" noenhanced\n"
+		"set grid\nset xlabel \"t [s] from the first tick\"\ncd \"%s\"\n",
 		dir);
-	fprintf(g, "set output \"motion.png\"\nset multiplot layout %d,1\n"
-		   "set title \"Acceleration as the ADC node sent it\"\nset ylabel \"m/s^2\"\n"
-		   "plot \"plot-accel.dat\" u 1:($2==0?$3:1/0) w l t \"channel 0 (element 1)\", "
-		   "\"\" u 1:($2==1?$3:1/0) w l t \"channel 1 (working body)\"\n",
+	fprintf(g,
+		"set output \"motion.png\"\nset multiplot layout %d,1\n"
+		"set title \"Acceleration as the ADC node sent it\"\nset ylabel \"m/s^2\"\n"
+		"plot \"plot-accel.dat\" u 1:($2==0?$3:1/0) w l t \"channel 0 (element 1)\", "
+		"\"\" u 1:($2==1?$3:1/0) w l t \"channel 1 (working body)\"\n",
 		truth ? 2 : 1);
 	if (truth)
 		fprintf(g, "set title \"Lift, the plant's truth\"\nset ylabel \"mm\"\n"
 			   "plot \"plot-truth.dat\" u 1:2 w l t \"x1\", \"\" u 1:3 w l t \"x2\"\n");
 	fprintf(g, "unset multiplot\n");
-	fprintf(g, "set terminal pngcairo size 1100,900 font \",10\" noenhanced\n"
-		   "set output \"pressures.png\"\nset multiplot layout 2,1\n"
-		   "set title \"Chamber pressures: vibrod's estimate at each tick%s\"\n"
-		   "set ylabel \"gauge pressure [kPa]\"\nset key outside right top\n",
+	fprintf(g,
+		"set terminal pngcairo size 1100,900 font \",10\" noenhanced\n"
+		"set output \"pressures.png\"\nset multiplot layout 2,1\n"
+		"set title \"Chamber pressures: vibrod's estimate at each tick%s\"\n"
+		"set ylabel \"gauge pressure [kPa]\"\nset key outside right top\n",
 		truth ? " vs the plant's truth, aligned on bus time" : "");
 	if (label[0])
-		fprintf(g, "set label 1 \"%s\" at graph 0.01, graph 0.97 front font \",9\"\n", label);
+		fprintf(g, "set label 1 \"%s\" at graph 0.01, graph 0.97 front font \",9\"\n",
+			label);
 	const char *tr = truth ? "\"plot-truth.dat\" u 1:4 w l lc rgb \"#9ecae1\" t \"P_k1 true\", "
 				 "\"plot-truth.dat\" u 1:5 w l lc rgb \"#fdae6b\" t \"P_k2 true\", "
 			       : "";
@@ -451,31 +456,35 @@ static int run_gnuplot(struct plot *p, const char *dir, const bool *use, const c
 		"unset label 1\nset title \"... 0.4 s of it\"\nset xrange [%g:%g]\nreplot\n"
 		"unset multiplot\nset xrange [*:*]\nset key default\n",
 		tr, z, z + 0.4);
-	fprintf(g, "set terminal pngcairo size 1100,550 font \",10\" noenhanced\n"
-		   "set output \"spectrum.png\"\n"
-		   "set title \"Acceleration spectrum of the working body (channel 1) per mode\"\n"
-		   "set xlabel \"f [Hz]\"\nset ylabel \"amplitude [m/s^2]\"\nset logscale y\nplot ");
+	fprintf(g,
+		"set terminal pngcairo size 1100,550 font \",10\" noenhanced\n"
+		"set output \"spectrum.png\"\n"
+		"set title \"Acceleration spectrum of the working body (channel 1) per mode\"\n"
+		"set xlabel \"f [Hz]\"\nset ylabel \"amplitude [m/s^2]\"\nset logscale y\nplot ");
 	for (int i = 0; i < p->n_groups; i++)
-		fprintf(g, "%s\"plot-spectrum.dat\" index %d u 1:($2>1e-4?$2:1e-4) w l lw 1.5 t \"%s\"",
-			i ? ", " : "", i, p->groups[i]);
+		fprintf(
+		    g, "%s\"plot-spectrum.dat\" index %d u 1:($2>1e-4?$2:1e-4) w l lw 1.5 t \"%s\"",
+		    i ? ", " : "", i, p->groups[i]);
 	if (!p->n_groups)
 		fprintf(g, "1/0 t \"no mode to analyse\"");
 	fprintf(g, "\nunset logscale y\n");
-	fprintf(g, "set output \"modes.png\"\nset title \"Mode vibrod ran and regime its "
-		   "observer saw\"\nset xlabel \"t [s] from the first tick\"\nset ylabel \"\"\n"
-		   "set ytics (\"IDLE\" 0, \"AIR_CUSHION\" 1, \"AUTOVIBRATION\" 2, \"PULSATING\" 3, "
-		   "\"AIR_CUSHION_HIGH\" 4, \"RAMPING\" 5, \"FAULT\" 6, \"STOPPING\" 7)\n"
-		   "set y2tics (\"unknown\" 0, \"rest\" 1, \"air_cushion\" 2, \"harmonic\" 3, "
-		   "\"non_harmonic\" 4, \"pulsating\" 5)\nset yrange [-0.5:7.5]\n"
-		   "set y2range [-0.5:7.5]\n"
-		   "plot \"plot-ticks.dat\" u 1:4 w steps lw 2 t \"mode\", "
-		   "\"\" u 1:5 axes x1y2 w steps lw 1 t \"regime seen\"\n"
-		   "unset y2tics\nset ytics auto\nset autoscale y\n");
-	fprintf(g, "set output \"lateness.png\"\nset title \"How late the control ticks ran\"\n"
-		   "set xlabel \"lateness [ms] (0.05 ms bins)\"\nset ylabel \"ticks\"\n"
-		   "set logscale y\nset boxwidth 0.05\nset style fill solid 0.6\n"
-		   "bin(x) = 0.05 * floor(x / 0.05) + 0.025\n"
-		   "plot \"plot-ticks.dat\" u (bin($6)):(1) smooth frequency w boxes t \"ticks\"\n");
+	fprintf(g,
+		"set output \"modes.png\"\nset title \"Mode vibrod ran and regime its "
+		"observer saw\"\nset xlabel \"t [s] from the first tick\"\nset ylabel \"\"\n"
+		"set ytics (\"IDLE\" 0, \"AIR_CUSHION\" 1, \"AUTOVIBRATION\" 2, \"PULSATING\" 3, "
+		"\"AIR_CUSHION_HIGH\" 4, \"RAMPING\" 5, \"FAULT\" 6, \"STOPPING\" 7)\n"
+		"set y2tics (\"unknown\" 0, \"rest\" 1, \"air_cushion\" 2, \"harmonic\" 3, "
+		"\"non_harmonic\" 4, \"pulsating\" 5)\nset yrange [-0.5:7.5]\n"
+		"set y2range [-0.5:7.5]\n"
+		"plot \"plot-ticks.dat\" u 1:4 w steps lw 2 t \"mode\", "
+		"\"\" u 1:5 axes x1y2 w steps lw 1 t \"regime seen\"\n"
+		"unset y2tics\nset ytics auto\nset autoscale y\n");
+	fprintf(g,
+		"set output \"lateness.png\"\nset title \"How late the control ticks ran\"\n"
+		"set xlabel \"lateness [ms] (0.05 ms bins)\"\nset ylabel \"ticks\"\n"
+		"set logscale y\nset boxwidth 0.05\nset style fill solid 0.6\n"
+		"bin(x) = 0.05 * floor(x / 0.05) + 0.025\n"
+		"plot \"plot-ticks.dat\" u (bin($6)):(1) smooth frequency w boxes t \"ticks\"\n");
 	fclose(g);
 	char cmd[600];
 	snprintf(cmd, sizeof(cmd), "gnuplot \"%s\"", path);
@@ -536,11 +545,13 @@ static void report(struct plot *p, const bool *use, char *label, size_t len)
 					p->groups[g], pct(&s, 0), pct(&s, 1));
 	}
 	double l1 = best_lag(p, use, 0), l2 = best_lag(p, use, 1);
-	printf("lag of the estimate behind the truth that fits best: P_k1 %+.1f ms, P_k2 %+.1f ms\n",
-	       l1 * 1e3, l2 * 1e3);
+	printf(
+	    "lag of the estimate behind the truth that fits best: P_k1 %+.1f ms, P_k2 %+.1f ms\n",
+	    l1 * 1e3, l2 * 1e3);
 	if (off < len)
-		snprintf(label + off, len - off, "%sRMSE in %% of gauge supply; best lag %+.1f/%+.1f ms",
-			 off ? "\\n" : "", l1 * 1e3, l2 * 1e3);
+		snprintf(label + off, len - off,
+			 "%sRMSE in %% of gauge supply; best lag %+.1f/%+.1f ms", off ? "\\n" : "",
+			 l1 * 1e3, l2 * 1e3);
 }
 
 int plot_main(const struct proto_config *cfg, int argc, char **argv)

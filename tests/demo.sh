@@ -7,8 +7,12 @@
 # runs, one status line a second: mode, law (of the mode), the regime the
 # observer sees, frequencies, amplitudes, and the estimated against the true
 # chamber pressures.  Afterwards, in one folder
-# (VIBRO_DEMO_OUT, default demo-out/): the recorded frames (candump format),
-# the plant's true state, vibrod's log, and PNG plots made with gnuplot.
+# (VIBRO_DEMO_OUT, default demo-out/): what vibrod's own recorder wrote
+# (frames.log, every frame in candump format; ticks.csv, its estimates and
+# mode at every tick), its metrics textfile, the plant's true state, the
+# batch replay of the same frames, vibrod's log, and the PNGs of
+# `vibroctl plot`.  The summary scores the estimates vibrod computed live
+# against the truth aligned on bus time, per mode, beside the replay's.
 set -eu
 OUT=${VIBRO_DEMO_OUT:-demo-out}
 B=${B:-build}
@@ -16,8 +20,7 @@ B=${B:-build}
 if [ "${1:-}" = --inner ]; then
 	# ---- inside the vcan session ------------------------------------------
 	T=$(mktemp -d)
-	candump -L -r 8388608 vcan0 >"$T/frames.log" 2>/dev/null &
-	dump=$!
+	mkdir -p "$OUT/rec"
 	# The plant plays the rig the daemon is configured for: [rig] as --set.
 	rig=$(awk '/^\[/ { s = $0 } s == "[rig]" && /=/ { gsub(/ /, ""); printf " --set %s", $0 }' \
 		tests/demo.conf)
@@ -26,7 +29,9 @@ if [ "${1:-}" = --inner ]; then
 		>"$OUT/plant.log" 2>&1 &
 	plant=$!
 	sleep 1
-	"$B/vibrod" -c tests/demo.conf -i vcan0 >"$OUT/vibrod.log" 2>&1 &
+	printf '[metrics]\ntextfile_dir = %s\n' "$OUT" >"$T/metrics.conf"
+	cat tests/demo.conf "$T/metrics.conf" >"$T/demo.conf"
+	"$B/vibrod" -c "$T/demo.conf" -i vcan0 --record-dir "$OUT/rec" >"$OUT/vibrod.log" 2>&1 &
 	d=$!
 	"$B/vibroctl" -i vcan0 --timeout 60 status --follow >"$T/status.log" 2>&1 &
 	st=$!
@@ -65,10 +70,8 @@ if [ "${1:-}" = --inner ]; then
 	wait $d || true
 	kill $st $plant 2>/dev/null || true
 	wait $plant 2>/dev/null || true
-	sleep 0.5
-	kill $dump 2>/dev/null || true
-	wait $dump 2>/dev/null || true
-	cp "$T/frames.log" "$OUT/frames.log"
+	cat "$OUT"/rec/vibrod-vcan0-*.log >"$OUT/frames.log"
+	cat "$OUT"/rec/vibrod-vcan0-*.csv | awk 'NR == 1 || !/^t_unix/' >"$OUT/ticks.csv"
 	rm -rf "$T"
 	grep -q 'mode: AUTOVIBRATION confirmed' "$OUT/vibrod.log"
 	exit $?
@@ -83,10 +86,31 @@ VIBRO_DEMO_OUT=$OUT tests/vm/run -- sh tests/demo.sh --inner || {
 	echo "demo: the run failed; logs in $OUT" >&2
 	exit 1
 }
-echo "demo: plotting"
-/usr/bin/python3 tests/demo_plots.py "$OUT" "$B"
+echo "demo: scoring and plotting (vibroctl plot)"
+# The batch replay of the very frames vibrod recorded: the figure the live
+# estimate is held against (issue 14: within 2x per mode).
+"$B/vibrod" --replay "$OUT/frames.log" --out "$OUT/replay.csv" -c tests/demo.conf 2>/dev/null
+"$B/vibroctl" plot -o "$OUT" --trace "$OUT/trace.csv" "$OUT/frames.log" "$OUT/ticks.csv" \
+	>"$OUT/score-live.txt"
+"$B/vibroctl" plot --no-plots --trace "$OUT/trace.csv" "$OUT/frames.log" "$OUT/replay.csv" \
+	>"$OUT/score-replay.txt"
+echo
+echo "demo: chamber pressure estimates against the plant's truth, aligned on bus time"
+echo "      (RMSE in % of the gauge supply, each mode from 1 s after it began):"
+awk 'FNR == 1 { f++ } /^rmse/ { m[$2] = 1; v[f, $2] = $4 " " $7 }
+     /^lag/ { lag[f] = $0 }
+     END {
+	printf "  %-28s %-22s %-22s %s\n", "mode", "live P_k1 / P_k2", "replay P_k1 / P_k2", "live within 2x"
+	for (k in m) {
+		split(v[1, k], a, " "); split(v[2, k], b, " ")
+		ok = (a[1] <= 2 * b[1] && a[2] <= 2 * b[2]) ? "yes" : "NO"
+		printf "  %-28s %5.1f %% / %5.1f %%      %5.1f %% / %5.1f %%      %s\n", k, a[1], a[2], b[1], b[2], ok
+	}
+	print "  live:   " lag[1]; print "  replay: " lag[2]
+     }' "$OUT/score-live.txt" "$OUT/score-replay.txt" | tee "$OUT/summary.txt"
 echo
 echo "demo: done.  In $OUT:"
-for f in frames.log trace.csv estimates.csv vibrod.log displacement.png pressures.png spectrum.png modes.png; do
+for f in frames.log ticks.csv vibrod_vcan0.prom trace.csv replay.csv vibrod.log summary.txt \
+	motion.png pressures.png spectrum.png modes.png lateness.png; do
 	[ -e "$OUT/$f" ] && echo "  $OUT/$f"
 done
