@@ -106,7 +106,7 @@ TEST_LIBS_test_waveform := $(OBS_A)
 TEST_LIBS_test_obs := $(PLANT_A) $(OBS_A) $(PROTO_A)
 TEST_LIBS_test_measure := $(OBS_A)
 TEST_LIBS_test_config := $(CONFIG_A) $(CORE_A) $(OBS_A) $(PROTO_A)
-$(B)/vibro-plant $(B)/vibrod: LDLIBS += -pthread
+$(B)/vibro-plant $(B)/vibrod $(B)/tests/test_record: LDLIBS += -pthread
 define test_rule
 $(B)/tests/$(1): $(call obj,tests/unit/$(1).c) $$(or $$(TEST_LIBS_$(1)),$(ALL_A))
 	@mkdir -p $$(@D)

@@ -1,0 +1,179 @@
+/* test_record.c — the recorder (daemon/record.c) without a bus: frames and
+ * ticks pushed as the loop pushes them, then the files read back. */
+#include <dirent.h>
+#include <errno.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include "daemon/record.h"
+
+static struct core core;
+
+static void make_dir(char *dir, size_t len)
+{
+	snprintf(dir, len, "/tmp/test_record.XXXXXX");
+	assert_non_null(mkdtemp(dir));
+}
+
+static void cfg_for(struct record_cfg *rc, const char *dir)
+{
+	memset(rc, 0, sizeof(*rc));
+	rc->enabled = true;
+	snprintf(rc->dir, sizeof(rc->dir), "%s", dir);
+	snprintf(rc->iface, sizeof(rc->iface), "vcan9");
+	rc->rotate_bytes = 64u << 20;
+	rc->rotate_s = 3600;
+	rc->max_total_bytes = 1u << 30;
+	proto_config_default(&rc->proto);
+}
+
+/* Lines of every file of dir ending in ext; *files: how many such files. */
+static unsigned long count_lines(const char *dir, const char *ext, unsigned *files,
+				 unsigned long *bytes)
+{
+	DIR *d = opendir(dir);
+	struct dirent *de;
+	unsigned long n = 0;
+	char path[512], line[512];
+	*files = 0;
+	*bytes = 0;
+	while ((de = readdir(d))) {
+		size_t l = strlen(de->d_name);
+		if (l < 4 || strcmp(de->d_name + l - 4, ext))
+			continue;
+		(*files)++;
+		snprintf(path, sizeof(path), "%s/%s", dir, de->d_name);
+		FILE *fp = fopen(path, "r");
+		while (fgets(line, sizeof(line), fp)) {
+			struct proto_candump rec;
+			const char *why;
+			/* every log line parses back as a timestamped candump line */
+			if (!strcmp(ext, ".log") &&
+			    (proto_candump_parse(line, &rec, &why) != PROTO_OK || !rec.has_time))
+				fail_msg("%s: not a candump line: %s", path, line);
+			n++;
+		}
+		*bytes += (unsigned long)ftell(fp);
+		fclose(fp);
+	}
+	closedir(d);
+	return n;
+}
+
+static void clean(const char *dir)
+{
+	char cmd[600];
+	snprintf(cmd, sizeof(cmd), "rm -rf '%s'", dir);
+	assert_int_equal(system(cmd), 0);
+}
+
+static void frame(struct canfd_frame *f, unsigned i)
+{
+	memset(f, 0, sizeof(*f));
+	f->can_id = 0x1A0;
+	f->len = 8;
+	memcpy(f->data, &i, sizeof(i));
+}
+
+/* Pushed faster than the writer drains (it naps 20 ms): the ring fills,
+ * and every entry is either on disk or counted as a drop, never both. */
+static void test_every_entry_written_or_counted(void **state)
+{
+	(void)state;
+	char dir[64];
+	struct record_cfg rc;
+	struct recorder *r;
+	make_dir(dir, sizeof(dir));
+	cfg_for(&rc, dir);
+	assert_int_equal(record_open(&r, &rc), 0);
+	struct canfd_frame f;
+	const unsigned n = 3 * RECORD_RING_LEN;
+	for (unsigned i = 0; i < n; i++) {
+		frame(&f, i);
+		record_frame(r, &f, false, i % 2, NULL);
+	}
+	usleep(200000); /* room again: the ticks get in */
+	for (unsigned i = 0; i < 500; i++)
+		record_tick(r, &core, 1.0 + i * 1e-3, 1e-5, 1.7e9);
+	unsigned long drops = record_ring_drops(r);
+	record_close(r);
+	unsigned files;
+	unsigned long bytes;
+	unsigned long lines = count_lines(dir, ".log", &files, &bytes);
+	unsigned long rows = count_lines(dir, ".csv", &files, &bytes);
+	print_message("pushed %u frames + 500 ticks: %lu frames, %lu rows written, %lu dropped\n",
+		      n, lines, rows - 1, drops);
+	assert_true(drops > 0);
+	assert_true(rows - 1 > 0);
+	assert_int_equal(lines + (rows - 1) + drops, n + 500);
+	clean(dir);
+}
+
+/* Rotation by size, and the oldest deleted beyond the total. */
+static void test_rotation_and_total(void **state)
+{
+	(void)state;
+	char dir[64];
+	struct record_cfg rc;
+	struct recorder *r;
+	make_dir(dir, sizeof(dir));
+	cfg_for(&rc, dir);
+	rc.rotate_bytes = 20000;
+	rc.max_total_bytes = 100000;
+	assert_int_equal(record_open(&r, &rc), 0);
+	struct canfd_frame f;
+	for (unsigned i = 0; i < 12000; i++) {
+		frame(&f, i);
+		record_frame(r, &f, false, false, NULL);
+		if (i % 200 == 0)
+			usleep(30000); /* let the writer drain and rotate */
+	}
+	record_close(r);
+	unsigned files;
+	unsigned long bytes;
+	count_lines(dir, ".log", &files, &bytes);
+	print_message("%u logs, %lu bytes of logs\n", files, bytes);
+	assert_true(files >= 2);
+	unsigned cfiles;
+	unsigned long cbytes;
+	count_lines(dir, ".csv", &cfiles, &cbytes);
+	/* ~12000 lines of ~40 bytes were written: most had to go */
+	assert_true(bytes + cbytes <= rc.max_total_bytes + 2 * rc.rotate_bytes);
+	clean(dir);
+}
+
+static void test_default_dir_from_systemd(void **state)
+{
+	(void)state;
+	char buf[64];
+	unsetenv("LOGS_DIRECTORY");
+	unsetenv("STATE_DIRECTORY");
+	assert_null(record_default_dir(buf, sizeof(buf)));
+	setenv("STATE_DIRECTORY", "/var/lib/vibrod:/var/lib/other", 1);
+	assert_string_equal(record_default_dir(buf, sizeof(buf)), "/var/lib/vibrod");
+	setenv("LOGS_DIRECTORY", "/var/log/vibrod", 1);
+	assert_string_equal(record_default_dir(buf, sizeof(buf)), "/var/log/vibrod");
+}
+
+int main(void)
+{
+	struct core_cfg cc;
+	core_cfg_default(&cc);
+	if (core_init(&core, &cc, 0.0) != 0)
+		return 1;
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_every_entry_written_or_counted),
+		cmocka_unit_test(test_rotation_and_total),
+		cmocka_unit_test(test_default_dir_from_systemd),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
