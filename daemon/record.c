@@ -196,11 +196,11 @@ void record_tick(struct recorder *r, const struct core *c, double t_mono, double
 	a->late_count[b]++;
 	a->late_sum += late_s;
 	a->ticks++;
-	fill_tick(c, &a->now);
 	a->now.t_unix = t_mono + rt_offset;
 	a->now.late_s = late_s;
 	if (!r->cfg.enabled)
-		return;
+		return; /* metrics only: record_second reads the core once a second */
+	fill_tick(c, &a->now);
 	struct rec_entry *e = ring_slot(r);
 	if (!e)
 		return;
@@ -214,6 +214,10 @@ void record_second(struct recorder *r, const struct core *c, const struct record
 	if (!r || !r->cfg.metrics_dir[0])
 		return;
 	struct rec_metrics *a = &r->acc;
+	double t_unix = a->now.t_unix, late = a->now.late_s;
+	fill_tick(c, &a->now);
+	a->now.t_unix = t_unix;
+	a->now.late_s = late;
 	a->phase = (uint8_t)c->phase;
 	a->rx_bad = 0;
 	for (unsigned i = 0; i < sizeof(c->rx_bad) / sizeof(c->rx_bad[0]); i++)
