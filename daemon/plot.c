@@ -56,7 +56,8 @@ struct plot {
 	struct vec ticks, samples, truth;
 	char groups[N_GROUPS][40];
 	int n_groups;
-	double t0; /* first frame of the logs (replay CSVs count from it) */
+	bool spec_ok[8]; /* per spec_regimes[]: a spectrum was computed */
+	double t0;	 /* first frame of the logs (replay CSVs count from it) */
 	bool have_t0;
 };
 
@@ -314,24 +315,46 @@ static FILE *data(const char *dir, const char *name)
 	return fp;
 }
 
-/* Amplitude spectrum of channel chan while group g ran (settled), up to
- * 150 Hz: a direct DFT of at most 4096 samples, a few million operations. */
-static void spectrum(struct plot *p, const bool *use, int g, unsigned chan, FILE *out)
+static const char *const spec_regimes[] = { "air_cushion", "harmonic", "non_harmonic",
+					    "pulsating" };
+#define N_SPEC (sizeof(spec_regimes) / sizeof(spec_regimes[0]))
+
+/* The longest run of ticks in which the observer saw regime rg: [*a, *b]. */
+static bool regime_span(const struct plot *p, const char *rg, double *a, double *b)
 {
 	const struct tick *k = p->ticks.p;
-	double a = INFINITY, b = -INFINITY;
-	for (size_t i = 0; i < p->ticks.n; i++)
-		if (use[i] && k[i].group == g) {
-			a = fmin(a, k[i].t);
-			b = fmax(b, k[i].t);
+	double best = 0, s0 = 0;
+	bool in = false;
+	for (size_t i = 0; i <= p->ticks.n; i++) {
+		bool m = i < p->ticks.n && !strcmp(k[i].regime, rg);
+		if (m && !in)
+			s0 = k[i].t;
+		if (!m && in && k[i - 1].t - s0 > best) {
+			best = k[i - 1].t - s0;
+			*a = s0;
+			*b = k[i - 1].t;
 		}
+		in = m;
+	}
+	return best > 0.2;
+}
+
+/* Amplitude spectrum of channel chan over the longest stretch the
+ * observer classified as regime rg, up to 150 Hz: a direct DFT of at most
+ * 4096 samples, a few million operations.  Returns whether there was one. */
+static bool spectrum(struct plot *p, const char *rg, unsigned chan, FILE *out)
+{
+	double a = 0, b = 0;
+	bool ok = false;
 	const struct sample *s = p->samples.p;
 	double *x = malloc(4096 * sizeof(double)), mean = 0;
 	size_t n = 0;
-	for (size_t i = 0; x && i < p->samples.n && n < 4096; i++)
-		if (s[i].chan == chan && s[i].t >= a && s[i].t <= b)
-			mean += (x[n++] = s[i].a);
+	if (x && regime_span(p, rg, &a, &b))
+		for (size_t i = 0; i < p->samples.n && n < 4096; i++)
+			if (s[i].chan == chan && s[i].t >= a && s[i].t <= b)
+				mean += (x[n++] = s[i].a);
 	if (n >= 256) {
+		ok = true;
 		mean /= (double)n;
 		for (size_t f = 1; (double)f * FS_ADC / (double)n <= 150; f++) {
 			double re = 0, im = 0;
@@ -343,9 +366,12 @@ static void spectrum(struct plot *p, const bool *use, int g, unsigned chan, FILE
 			fprintf(out, "%g %g\n", (double)f * FS_ADC / (double)n,
 				2 * hypot(re, im) / (double)n);
 		}
+	} else {
+		fprintf(out, "1 0\n");
 	}
 	fprintf(out, "\n\n");
 	free(x);
+	return ok;
 }
 
 static int mode_level(const char *m)
@@ -369,7 +395,7 @@ static int regime_level(const char *r)
 	return 0;
 }
 
-static void write_data(struct plot *p, const char *dir, const bool *use)
+static void write_data(struct plot *p, const char *dir)
 {
 	FILE *f = data(dir, "plot-ticks.dat");
 	const struct tick *k = p->ticks.p;
@@ -394,8 +420,8 @@ static void write_data(struct plot *p, const char *dir, const bool *use)
 	if (f)
 		fclose(f);
 	f = data(dir, "plot-spectrum.dat");
-	for (int g = 0; f && g < p->n_groups; g++)
-		spectrum(p, use, g, 1, f);
+	for (size_t g = 0; f && g < N_SPEC; g++)
+		p->spec_ok[g] = spectrum(p, spec_regimes[g], 1, f);
 	if (f)
 		fclose(f);
 }
@@ -459,14 +485,19 @@ static int run_gnuplot(struct plot *p, const char *dir, const bool *use, const c
 	fprintf(g,
 		"set terminal pngcairo size 1100,550 font \",10\" noenhanced\n"
 		"set output \"spectrum.png\"\n"
-		"set title \"Acceleration spectrum of the working body (channel 1) per mode\"\n"
+		"set title \"Acceleration spectrum of the working body (channel 1) in each regime "
+		"the observer saw (its longest stretch)\"\n"
 		"set xlabel \"f [Hz]\"\nset ylabel \"amplitude [m/s^2]\"\nset logscale y\nplot ");
-	for (int i = 0; i < p->n_groups; i++)
-		fprintf(
-		    g, "%s\"plot-spectrum.dat\" index %d u 1:($2>1e-4?$2:1e-4) w l lw 1.5 t \"%s\"",
-		    i ? ", " : "", i, p->groups[i]);
-	if (!p->n_groups)
-		fprintf(g, "1/0 t \"no mode to analyse\"");
+	int np = 0;
+	for (size_t i = 0; i < N_SPEC; i++)
+		if (p->spec_ok[i])
+			fprintf(
+			    g,
+			    "%s\"plot-spectrum.dat\" index %zu u 1:($2>1e-4?$2:1e-4) w l lw 1.5 "
+			    "t \"%s\"",
+			    np++ ? ", " : "", i, spec_regimes[i]);
+	if (!np)
+		fprintf(g, "1/0 t \"no regime long enough\"");
 	fprintf(g, "\nunset logscale y\n");
 	fprintf(g,
 		"set output \"modes.png\"\nset title \"Mode vibrod ran and regime its "
@@ -593,7 +624,7 @@ int plot_main(const struct proto_config *cfg, int argc, char **argv)
 	int rc = 0;
 	if (plots) {
 		mkdir(dir, 0755);
-		write_data(&p, dir, use);
+		write_data(&p, dir);
 		rc = run_gnuplot(&p, dir, use, label);
 	}
 	free(use);
