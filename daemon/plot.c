@@ -513,7 +513,7 @@ static int run_gnuplot(struct plot *p, const char *dir, const bool *use, const c
 	fprintf(g,
 		"set output \"lateness.png\"\nset title \"How late the control ticks ran\"\n"
 		"set xlabel \"lateness [ms] (0.05 ms bins)\"\nset ylabel \"ticks\"\n"
-		"set logscale y\nset boxwidth 0.05\nset style fill solid 0.6\n"
+		"set logscale y\nset yrange [0.5:*]\nset boxwidth 0.05\nset style fill solid 0.6\n"
 		"bin(x) = 0.05 * floor(x / 0.05) + 0.025\n"
 		"plot \"plot-ticks.dat\" u (bin($6)):(1) smooth frequency w boxes t \"ticks\"\n");
 	fclose(g);
