@@ -500,16 +500,19 @@ static int run_gnuplot(struct plot *p, const char *dir, const bool *use, const c
 		fprintf(g, "1/0 t \"no regime long enough\"");
 	fprintf(g, "\nunset logscale y\n");
 	fprintf(g,
-		"set output \"modes.png\"\nset title \"Mode vibrod ran and regime its "
-		"observer saw\"\nset xlabel \"t [s] from the first tick\"\nset ylabel \"\"\n"
+		"set terminal pngcairo size 1100,700 font \",10\" noenhanced\n"
+		"set output \"modes.png\"\nset lmargin 20\nset multiplot layout 2,1\n"
+		"set title \"Mode vibrod ran (STATUS_MODE)\"\nset xlabel \"\"\nset ylabel \"\"\n"
 		"set ytics (\"IDLE\" 0, \"AIR_CUSHION\" 1, \"AUTOVIBRATION\" 2, \"PULSATING\" 3, "
 		"\"AIR_CUSHION_HIGH\" 4, \"RAMPING\" 5, \"FAULT\" 6, \"STOPPING\" 7)\n"
-		"set y2tics (\"unknown\" 0, \"rest\" 1, \"air_cushion\" 2, \"harmonic\" 3, "
-		"\"non_harmonic\" 4, \"pulsating\" 5)\nset yrange [-0.5:7.5]\n"
-		"set y2range [-0.5:7.5]\n"
-		"plot \"plot-ticks.dat\" u 1:4 w steps lw 2 t \"mode\", "
-		"\"\" u 1:5 axes x1y2 w steps lw 1 t \"regime seen\"\n"
-		"unset y2tics\nset ytics auto\nset autoscale y\n");
+		"set yrange [-0.5:7.5]\n"
+		"plot \"plot-ticks.dat\" u 1:4 w steps lw 2 notitle\n"
+		"set title \"Regime its observer saw\"\nset xlabel \"t [s] from the first tick\"\n"
+		"set ytics (\"unknown\" 0, \"rest\" 1, \"air_cushion\" 2, \"harmonic\" 3, "
+		"\"non_harmonic\" 4, \"pulsating\" 5)\nset yrange [-0.5:5.5]\n"
+		"plot \"plot-ticks.dat\" u 1:5 w steps lw 2 lc 2 notitle\n"
+		"unset multiplot\nunset lmargin\nset ytics auto\nset autoscale y\n"
+		"set terminal pngcairo size 1100,550 font \",10\" noenhanced\n");
 	fprintf(g,
 		"set output \"lateness.png\"\nset title \"How late the control ticks ran\"\n"
 		"set xlabel \"lateness [ms] (0.05 ms bins)\"\nset ylabel \"ticks\"\n"
