@@ -415,8 +415,13 @@ static void write_data(struct plot *p, const char *dir)
 		fclose(f);
 	f = data(dir, "plot-accel.dat");
 	const struct sample *s = p->samples.p;
-	for (size_t i = 0; f && i < p->samples.n; i++)
-		fprintf(f, "%.6f %u %g\n", s[i].t - t0, s[i].chan, s[i].a);
+	/* One block per channel (gnuplot index 0, 1): lines join within one. */
+	for (unsigned ch = 0; f && ch < 2; ch++) {
+		for (size_t i = 0; i < p->samples.n; i++)
+			if (s[i].chan == ch)
+				fprintf(f, "%.6f %g\n", s[i].t - t0, s[i].a);
+		fprintf(f, "\n\n");
+	}
 	if (f)
 		fclose(f);
 	f = data(dir, "plot-spectrum.dat");
@@ -457,13 +462,16 @@ static int run_gnuplot(struct plot *p, const char *dir, const bool *use, const c
 	fprintf(g,
 		"set output \"motion.png\"\nset multiplot layout %d,1\n"
 		"set title \"Acceleration as the ADC node sent it\"\nset ylabel \"m/s^2\"\n"
-		"plot \"plot-accel.dat\" u 1:($2==0?$3:1/0) w l t \"channel 0 (element 1)\", "
-		"\"\" u 1:($2==1?$3:1/0) w l t \"channel 1 (working body)\"\n",
+		"set key outside right top\n"
+		"plot \"plot-accel.dat\" index 0 u 1:2 w l t \"channel 0 (element 1)\", "
+		"\"\" index 1 u 1:2 w l t \"channel 1 (working body)\"\n",
 		truth ? 2 : 1);
 	if (truth)
-		fprintf(g, "set title \"Lift, the plant's truth\"\nset ylabel \"mm\"\n"
-			   "plot \"plot-truth.dat\" u 1:2 w l t \"x1\", \"\" u 1:3 w l t \"x2\"\n");
-	fprintf(g, "unset multiplot\n");
+		fprintf(g,
+			"set title \"Lift, the plant's truth\"\nset ylabel \"mm\"\n"
+			"plot \"plot-truth.dat\" u 1:2 w l t \"x1 (element 1)\", \"\" u 1:3 w l t "
+			"\"x2 (working body)\"\n");
+	fprintf(g, "unset multiplot\nset key default\n");
 	fprintf(g,
 		"set terminal pngcairo size 1100,900 font \",10\" noenhanced\n"
 		"set output \"pressures.png\"\nset multiplot layout 2,1\n"
