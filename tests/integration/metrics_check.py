@@ -33,10 +33,12 @@ def scrape():
 
 
 def value(fams, name, **labels):
-    fam = fams.get(name)
-    for s in fam.samples if fam else []:
-        if s.name == name and all(s.labels.get(k) == v for k, v in labels.items()):
-            return s.value
+    # A counter's family drops _total, a histogram's keeps its base name:
+    # look at every sample.
+    for fam in fams.values():
+        for s in fam.samples:
+            if s.name == name and all(s.labels.get(k) == v for k, v in labels.items()):
+                return s.value
     errors.append("no sample %s %s" % (name, labels))
     return float("nan")
 
@@ -57,10 +59,14 @@ for n, f in ours.items():
     for s in f.samples:
         if s.labels.get("iface") != iface:
             errors.append("%s without iface=%s" % (s.name, iface))
-        if f.type == "counter" and not (s.name.endswith("_total") or s.name.endswith("_created")):
-            errors.append("counter sample %s does not end in _total" % s.name)
-    if f.type == "gauge" and n.endswith("_total"):
-        errors.append("gauge named like a counter: " + n)
+# The parser appends _total to counters itself: judge the names as served.
+for line in text.splitlines():
+    p = line.split()
+    if len(p) == 4 and p[:2] == ["#", "TYPE"] and p[2].startswith("vibrod_"):
+        if p[3] == "counter" and not p[2].endswith("_total"):
+            errors.append("counter %s does not end in _total" % p[2])
+        if p[3] != "counter" and p[2].endswith("_total"):
+            errors.append("%s %s named like a counter" % (p[3], p[2]))
 if value(fams, "node_textfile_scrape_error") != 0:
     errors.append("node_exporter could not read the textfile")
 for u in UNITS:
