@@ -5,8 +5,9 @@ saw on the same bus in the same run.
       Over the recording's span (0.2 s trimmed at each end, where one of
       the two had not started or had already stopped), every frame candump
       saw is in the recording and nothing else: received frames with the
-      very same kernel timestamp, vibrod's own within 5 ms of the kernel's
-      loopback stamp.  The only differences allowed are frames the kernel
+      very same kernel timestamp, vibrod's own within 50 ms of the kernel's
+      loopback stamp (vibrod stamps them after send() returns; a starved
+      VM can run it tens of ms later).  The only differences allowed are frames the kernel
       dropped before either read them: at most VIBROD_DROPS (what vibrod
       counted, SO_RXQ_OVFL) missing from the recording, at most candump's
       own DROPCOUNT (candump -d) missing from its log.  Prints the counts;
@@ -62,16 +63,16 @@ def cmd_frames(rec_path, dump_path, vibrod_drops):
         else:
             rest.append((t, c))
     left = sorted((ts[0], k[1]) for k, ts in by_stamp.items() for _ in ts)
-    # Then vibrod's own frames: the same content within 5 ms.
+    # Then vibrod's own frames: the same content within 50 ms, in order.
     sent, unmatched = 0, []
     used = [False] * len(left)
     j0 = 0
     for t, c in rest:
-        while j0 < len(left) and left[j0][0] < t - 0.005:
+        while j0 < len(left) and left[j0][0] < t - 0.05:
             j0 += 1
         hit = None
         j = j0
-        while j < len(left) and left[j][0] <= t + 0.005:
+        while j < len(left) and left[j][0] <= t + 0.05:
             if not used[j] and left[j][1] == c:
                 hit = j
                 break

@@ -6,8 +6,15 @@
 . tests/integration/lib.sh
 RMSE_MAX=${RMSE_MAX:-20}
 mkdir -p "$T/rec"
-printf '[can]\nrcvbuf = 8388608\n[record]\nenabled = true\ndir = %s\n' "$T/rec" >"$T/vibrod.conf"
-start_autovibration
+printf '[record]\nenabled = true\ndir = %s\n[nodes]\nreg1_timeout_ms = 5000\nreg2_timeout_ms = 5000\nadc_timeout_ms = 5000\n' \
+	"$T/rec" >"$T/vibrod.conf"
+start_plant
+start_daemon -c "$T/vibrod.conf"
+wait_for "$T/vibrod.err" 'ready' 30 || fail "vibrod not ready"
+"$B/vibroctl" -i "$IF" --timeout 10 mode autovibration --law harmonic >"$T/ctl.log" 2>&1 ||
+	fail "mode autovibration refused: $(cat "$T/ctl.log")"
+wait_for "$T/vibrod.err" 'mode: AUTOVIBRATION confirmed' 150 || fail "autovibration never confirmed"
+
 sleep 5
 kill -TERM $DAEMON
 wait $DAEMON || fail "vibrod exited with $?"
