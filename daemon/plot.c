@@ -262,6 +262,14 @@ struct score {
 	size_t n;
 };
 
+/* Modes whose pressures swing: the only ones a lag can be read from. */
+static bool vibrating(const struct plot *p, int group)
+{
+	return group >= 0 && (!strncmp(p->groups[group], "AUTOVIBRATION", 13) ||
+			      !strcmp(p->groups[group], "PULSATING"));
+}
+
+/* group: one group, -1 all, -2 the vibrating ones. */
 static void score(struct plot *p, const bool *use, double lag, int group, struct score *s)
 {
 	const struct tick *k = p->ticks.p;
@@ -269,7 +277,7 @@ static void score(struct plot *p, const bool *use, double lag, int group, struct
 	for (size_t i = 0; i < p->ticks.n; i++) {
 		struct truth tr;
 		if (!use[i] || (group >= 0 && k[i].group != group) ||
-		    !truth_at(p, k[i].t - lag, &tr))
+		    (group == -2 && !vibrating(p, k[i].group)) || !truth_at(p, k[i].t - lag, &tr))
 			continue;
 		for (int c = 0; c < 2; c++) {
 			double d = k[i].pk[c] - tr.pk[c];
@@ -294,7 +302,7 @@ static double best_lag(struct plot *p, const bool *use, int chamber)
 	double best = 0, best_se = INFINITY;
 	for (int l = -2 * LAG_MAX_MS; l <= 2 * LAG_MAX_MS; l++) {
 		struct score s;
-		score(p, use, l * 0.5e-3, -1, &s);
+		score(p, use, l * 0.5e-3, -2, &s);
 		if (s.n && s.se[chamber] < best_se) {
 			best_se = s.se[chamber];
 			best = l * 0.5e-3;
@@ -585,6 +593,12 @@ static void report(struct plot *p, const bool *use, char *label, size_t len)
 		off += (size_t)snprintf(label + off, off < len ? len - off : 0,
 					"%s%s: P_k1 %.1f %%, P_k2 %.1f %%", off ? "\\n" : "",
 					p->groups[g], pct(&s, 0), pct(&s, 1));
+	}
+	struct score v;
+	score(p, use, 0, -2, &v);
+	if (v.n < 500) {
+		printf("lag: no vibrating mode long enough to align on\n");
+		return;
 	}
 	double l1 = best_lag(p, use, 0), l2 = best_lag(p, use, 1);
 	printf(

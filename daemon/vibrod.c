@@ -563,7 +563,9 @@ static int run(struct daemon *d)
 			}
 		}
 	}
-	log_msg(LOG_L_INFO, "stopped (%lu received frames dropped by the kernel)", d->rx_drops);
+	log_msg(LOG_L_INFO,
+		"stopped (%lu received frames dropped by the kernel, %lu tick periods skipped)",
+		d->rx_drops, d->overruns);
 	return 0;
 }
 

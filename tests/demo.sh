@@ -20,7 +20,9 @@ B=${B:-build}
 if [ "${1:-}" = --inner ]; then
 	# ---- inside the vcan session ------------------------------------------
 	T=$(mktemp -d)
-	mkdir -p "$OUT/rec"
+	# The recording goes to the guest's RAM and is copied out at the end:
+	# the shared folder is 9p, and writing it in the VM costs the guest.
+	mkdir -p "$T/rec"
 	# The plant plays the rig the daemon is configured for: [rig] as --set.
 	rig=$(awk '/^\[/ { s = $0 } s == "[rig]" && /=/ { gsub(/ /, ""); printf " --set %s", $0 }' \
 		tests/demo.conf)
@@ -31,7 +33,7 @@ if [ "${1:-}" = --inner ]; then
 	sleep 1
 	printf '[metrics]\ntextfile_dir = %s\n' "$OUT" >"$T/metrics.conf"
 	cat tests/demo.conf "$T/metrics.conf" >"$T/demo.conf"
-	"$B/vibrod" -c "$T/demo.conf" -i vcan0 --record-dir "$OUT/rec" >"$OUT/vibrod.log" 2>&1 &
+	"$B/vibrod" -c "$T/demo.conf" -i vcan0 --record-dir "$T/rec" >"$OUT/vibrod.log" 2>&1 &
 	d=$!
 	"$B/vibroctl" -i vcan0 --timeout 60 status --follow >"$T/status.log" 2>&1 &
 	st=$!
@@ -70,8 +72,8 @@ if [ "${1:-}" = --inner ]; then
 	wait $d || true
 	kill $st $plant 2>/dev/null || true
 	wait $plant 2>/dev/null || true
-	cat "$OUT"/rec/vibrod-vcan0-*.log >"$OUT/frames.log"
-	cat "$OUT"/rec/vibrod-vcan0-*.csv | awk 'NR == 1 || !/^t_unix/' >"$OUT/ticks.csv"
+	cat "$T"/rec/vibrod-vcan0-*.log >"$OUT/frames.log"
+	cat "$T"/rec/vibrod-vcan0-*.csv | awk 'NR == 1 || !/^t_unix/' >"$OUT/ticks.csv"
 	rm -rf "$T"
 	grep -q 'mode: AUTOVIBRATION confirmed' "$OUT/vibrod.log"
 	exit $?

@@ -44,12 +44,15 @@ rc=$?
 cat "$T/check.log"
 [ $rc -eq 0 ] || fail "recording differs from candump: $(cat "$T/check.log")"
 grep -q 'recorder' "$T/vibrod.err" && fail "recorder complained: $(grep recorder "$T/vibrod.err")"
-# One CSV row per tick (1 kHz): the span in rows and in time agree.
-awk -F, 'NR == 1 { if ($1 != "t_unix") exit 1; next }
+# One CSV row per tick that ran: the rows and the periods vibrod skipped
+# (a starved VM skips many) make up the span at 1 kHz.
+skipped=$(sed -n 's/.*stopped (.*, \([0-9]*\) tick periods skipped).*/\1/p' "$T/vibrod.err")
+[ -n "$skipped" ] || fail "vibrod did not say how many tick periods it skipped"
+awk -F, -v sk="$skipped" 'NR == 1 { if ($1 != "t_unix") exit 1; next }
 	NR == 2 { t0 = $1 } { t1 = $1; n++ }
-	END { span = t1 - t0; printf "csv: %d rows over %.3f s\n", n, span
-	      exit !(span > 3 && n > 0.9 * span * 1000 && n < 1.1 * span * 1000 + 2) }' "$csv" ||
-	fail "CSV rows do not match 1 kHz ticks"
+	END { span = t1 - t0; printf "csv: %d rows + %d skipped periods over %.3f s\n", n, sk, span
+	      exit !(span > 3 && n + sk > 0.97 * span * 1000 && n + sk < 1.03 * span * 1000 + 50) }' "$csv" ||
+	fail "CSV rows + skipped ticks do not make 1 kHz"
 "$B/vibroctl" decode "$log" >"$T/decoded.txt" 2>"$T/decode.err" || fail "vibroctl decode failed"
 grep -q STATUS_PRESSURE "$T/decoded.txt" || fail "decode shows no STATUS_PRESSURE"
 "$B/vibrod" --replay "$log" --out "$T/replay.csv" 2>"$T/replay.err" || fail "replay failed"
