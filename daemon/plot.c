@@ -137,10 +137,13 @@ static int read_csv(struct plot *p, const char *path, FILE *fp)
 			continue; /* a last line cut by a SIGKILL */
 		struct tick *k = vec_push(&p->ticks);
 		k->t = it >= 0 ? atof(c[it]) : atof(c[its]) + p->t0;
-		k->pk[0] = atof(c[ip1]) - 1e5;
-		k->pk[1] = atof(c[ip2]) - 1e5;
+		/* strtod reads the recorder's "nan" (no estimate yet) as NaN */
+		k->pk[0] = strtod(c[ip1], NULL) - 1e5;
+		k->pk[1] = strtod(c[ip2], NULL) - 1e5;
 		k->late = ilate >= 0 ? atof(c[ilate]) : 0;
 		k->group = group_of(p, c[im], il >= 0 ? c[il] : "");
+		if (!isfinite(k->pk[0]) || !isfinite(k->pk[1]))
+			k->group = -1; /* not scored */
 		snprintf(k->mode, sizeof(k->mode), "%s", c[im]);
 		snprintf(k->regime, sizeof(k->regime), "%s", ir >= 0 ? c[ir] : "unknown");
 	}

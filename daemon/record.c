@@ -11,6 +11,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <inttypes.h>
+#include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdio.h>
@@ -444,7 +445,8 @@ static void put_frame(struct recorder *r, const struct rec_entry *e)
 static void put_tick(struct recorder *r, const struct rec_tick *k)
 {
 	char line[512];
-	/* Chamber pressures absolute, as vibro-plant's --trace and vibrod
+	/* nan before the observer's first sample.  Chamber pressures
+	 * absolute, as vibro-plant's --trace and vibrod
 	 * --replay --out write them, so the files compare column by column;
 	 * the supplies gauge, as the status frames carry them. */
 	int n =
@@ -454,7 +456,7 @@ static void put_tick(struct recorder *r, const struct rec_tick *k)
 		     k->t_unix, core_mode_name(k->mode), core_mode_name(k->target),
 		     law_name(k->law), mode_regime_name(k->regime), k->faults, k->sp_pa[0],
 		     k->sp_pa[1], k->actual_pa[0], k->actual_pa[1],
-		     k->pk_valid ? k->pk_pa[0] + 1e5 : 0.0, k->pk_valid ? k->pk_pa[1] + 1e5 : 0.0,
+		     k->pk_valid ? k->pk_pa[0] + 1e5 : NAN, k->pk_valid ? k->pk_pa[1] + 1e5 : NAN,
 		     k->f_hz[0], k->f_hz[1], k->a_m[0], k->a_m[1], k->hold_pa, k->late_s);
 	if (n > 0 && (size_t)n < sizeof(line))
 		file_put(r, &r->csv, line, (size_t)n);
