@@ -5,8 +5,9 @@
 # has one row per tick; recording goes on through a SIGHUP.
 . tests/integration/lib.sh
 mkdir -p "$T/rec"
-# Big receive queues on both sides: a starved VM should not make either
-# drop; what the kernel still drops each of them counts.
+# Big receive queues asked for on both sides (vibrod does not apply [can]
+# rcvbuf yet); what the kernel still drops for each of them is counted
+# (SO_RXQ_OVFL, candump -d) and is the only difference allowed.
 printf '[can]\nrcvbuf = 8388608\n[nodes]\nreg1_timeout_ms = 5000\nreg2_timeout_ms = 5000\nadc_timeout_ms = 5000\n' >"$T/big.conf"
 candump -L -d -r 8388608 "$IF" >"$T/bus.log" 2>&1 &
 DUMP=$!
