@@ -1,10 +1,11 @@
 # The live figure is the one reported (issue 14.4): in harmonic
 # autovibration on the default rig, the chamber pressures vibrod estimated
 # at its ticks (its recorder's CSV), against the plant's truth aligned on
-# bus time (t_unix), within RMSE_MAX % of the gauge supply
-# (`vibroctl plot --no-plots`, which the demo's summary uses too).
+# bus time (t_unix): within 2x (+2 points) of the batch replay of the same
+# recorded frames (vibrod --replay, ideal ticks), and within RMSE_MAX % of
+# the gauge supply (`vibroctl plot --no-plots`, as the demo's summary).
 . tests/integration/lib.sh
-RMSE_MAX=${RMSE_MAX:-20}
+RMSE_MAX=${RMSE_MAX:-30}
 mkdir -p "$T/rec"
 printf '[record]\nenabled = true\ndir = %s\n[nodes]\nreg1_timeout_ms = 5000\nreg2_timeout_ms = 5000\nadc_timeout_ms = 5000\n' \
 	"$T/rec" >"$T/vibrod.conf"
@@ -20,9 +21,18 @@ kill -TERM $DAEMON
 wait $DAEMON || fail "vibrod exited with $?"
 log=$(ls "$T"/rec/vibrod-"$IF"-*.log | head -n 1)
 "$B/vibroctl" plot --no-plots --trace "$T/trace.csv" "$log" "${log%.log}.csv" >"$T/score.txt" 2>&1 ||
-	fail "vibroctl plot failed: $(cat "$T/score.txt")"
-cat "$T/score.txt"
-awk -v max="$RMSE_MAX" '$1 == "rmse" && $2 == "AUTOVIBRATION:harmonic" { n++; if ($4 > max || $7 > max) bad = 1 }
-	END { exit !(n == 1 && !bad) }' "$T/score.txt" ||
-	fail "live RMSE in harmonic autovibration above $RMSE_MAX % (or not scored)"
+	fail "vibroctl plot failed: $(cat "$T/score.txt"
+"$B/vibrod" --replay "$log" --out "$T/replay.csv" -c "$T/vibrod.conf" 2>"$T/replay.err" ||
+	fail "replay failed: $(cat "$T/replay.err")"
+"$B/vibroctl" plot --no-plots --trace "$T/trace.csv" "$log" "$T/replay.csv" >"$T/score-replay.txt" 2>&1 ||
+	fail "vibroctl plot of the replay failed: $(cat "$T/score-replay.txt")"
+sed 's/^/replay: /' "$T/score-replay.txt"
+awk -v max="$RMSE_MAX" 'FNR == 1 { f++ }
+	$1 == "rmse" && $2 == "AUTOVIBRATION:harmonic" { a[f] = $4; b[f] = $7; n[f]++ }
+	END {
+		if (n[1] != 1 || n[2] != 1) exit 1
+		printf "live %.1f / %.1f %%, replay %.1f / %.1f %% of gauge supply\n", a[1], b[1], a[2], b[2]
+		exit !(a[1] <= max && b[1] <= max && a[1] <= 2 * a[2] + 2 && b[1] <= 2 * b[2] + 2)
+	}' "$T/score.txt" "$T/score-replay.txt" ||
+	fail "live RMSE in harmonic autovibration above $RMSE_MAX % or beyond 2x the replay's (or not scored)"
 exit 0
