@@ -746,6 +746,29 @@ int record_open(struct recorder **out, const struct record_cfg *cfg)
 	return 0;
 }
 
+int record_start(struct recorder **out, const struct vibro_config *c, const char *dir_override)
+{
+	struct record_cfg rc = { .enabled = c->record.enabled || dir_override,
+				 .rotate_bytes = (uint64_t)c->record.rotate_mb << 20,
+				 .rotate_s = c->record.rotate_s,
+				 .max_total_bytes = (uint64_t)c->record.max_total_mb << 20,
+				 .proto = c->proto };
+	*out = NULL;
+	if (!rc.enabled && !c->metrics.textfile_dir[0])
+		return 0;
+	const char *dir = dir_override ? dir_override : c->record.dir;
+	char env_dir[sizeof(rc.dir)];
+	if (rc.enabled && !dir[0] && !(dir = record_default_dir(env_dir, sizeof(env_dir)))) {
+		log_msg(LOG_L_ERR, "[record] enabled but no directory: set [record] dir, use "
+				   "--record-dir, or run under the unit (LogsDirectory=)");
+		return -EINVAL;
+	}
+	snprintf(rc.dir, sizeof(rc.dir), "%s", dir);
+	snprintf(rc.metrics_dir, sizeof(rc.metrics_dir), "%s", c->metrics.textfile_dir);
+	snprintf(rc.iface, sizeof(rc.iface), "%s", c->can.interface);
+	return record_open(out, &rc);
+}
+
 void record_close(struct recorder *r)
 {
 	if (!r)

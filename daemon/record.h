@@ -26,6 +26,7 @@
 #include <time.h>
 #include <linux/can.h>
 
+#include "config/config.h"
 #include "daemon/core/core.h"
 #include "protocol/proto.h"
 
@@ -55,6 +56,12 @@ struct record_shell {
 
 struct recorder;
 
+/* [record] and [metrics] of c (dir_override: vibrod --record-dir, which
+ * turns recording on, or NULL) into a running recorder in *out, left NULL
+ * when both are off.  Call it with the signals the loop handles blocked:
+ * the writer thread inherits the mask.  0, -EINVAL when recording has no
+ * directory, or record_open's error; the reason is logged. */
+int record_start(struct recorder **out, const struct vibro_config *c, const char *dir_override);
 /* Allocates everything, opens the first files, starts the writer thread.
  * 0, or a negative errno with the reason logged (directory, file). */
 int record_open(struct recorder **out, const struct record_cfg *cfg);

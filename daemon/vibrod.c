@@ -569,32 +569,6 @@ static int run(struct daemon *d)
 	return 0;
 }
 
-/* [record] and [metrics] into the recorder (daemon/record.h), before the
- * loop allocates nothing more.  0, or EX_CONFIG with the reason logged. */
-static int start_recorder(struct daemon *d)
-{
-	const struct vibro_config *c = &d->cfg;
-	struct record_cfg rc = { .enabled = c->record.enabled || d->record_dir,
-				 .rotate_bytes = (uint64_t)c->record.rotate_mb << 20,
-				 .rotate_s = c->record.rotate_s,
-				 .max_total_bytes = (uint64_t)c->record.max_total_mb << 20,
-				 .proto = c->proto };
-	if (!rc.enabled && !c->metrics.textfile_dir[0])
-		return 0;
-	const char *dir = d->record_dir ? d->record_dir : c->record.dir;
-	char env_dir[sizeof(rc.dir)];
-	if (rc.enabled && !dir[0] && !(dir = record_default_dir(env_dir, sizeof(env_dir)))) {
-		log_msg(LOG_L_ERR, "[record] enabled but no directory: set [record] dir, use "
-				   "--record-dir, or run under the unit (LogsDirectory=)");
-		return EX_CONFIG;
-	}
-	snprintf(rc.dir, sizeof(rc.dir), "%s", dir);
-	snprintf(rc.metrics_dir, sizeof(rc.metrics_dir), "%s", c->metrics.textfile_dir);
-	snprintf(rc.iface, sizeof(rc.iface), "%s", c->can.interface);
-	int e = record_open(&d->rec, &rc);
-	return e == 0 ? 0 : e == -ENOMEM ? 1 : EX_CONFIG;
-}
-
 static int start(struct daemon *d)
 {
 	core_cfg_from(&d->cfg, &d->ccfg);
@@ -613,14 +587,15 @@ static int start(struct daemon *d)
 		return 1;
 	}
 	/* After setup_loop: the writer thread inherits the blocked signals. */
-	rc = start_recorder(d);
+	rc = record_start(&d->rec, &d->cfg, d->record_dir);
 	if (rc != 0)
-		return rc;
+		return rc == -ENOMEM ? 1 : EX_CONFIG;
 	rc = open_bus(d);
 	if (rc != 0) {
 		char why[256];
 		log_msg(LOG_L_ERR, "%s (set [can] interface or -i)",
 			canbus_strerror(rc, d->cfg.can.interface, why, sizeof(why)));
+		record_close(d->rec);
 		return 1;
 	}
 	d->has_ctrl = canif_has_controller(d->cfg.can.interface);
