@@ -151,6 +151,65 @@ static void test_rotation_and_total(void **state)
 	clean(dir);
 }
 
+/* The metrics textfile: renamed into place (no temporary left), HELP and
+ * TYPE before every family, every sample labelled, values as counted. */
+static void test_metrics_textfile(void **state)
+{
+	(void)state;
+	char dir[64], path[128], line[512], fam[128] = "";
+	struct record_cfg rc;
+	struct recorder *r;
+	make_dir(dir, sizeof(dir));
+	cfg_for(&rc, dir);
+	rc.enabled = false;
+	snprintf(rc.metrics_dir, sizeof(rc.metrics_dir), "%s", dir);
+	assert_int_equal(record_open(&r, &rc), 0);
+	struct canfd_frame f;
+	for (unsigned i = 0; i < 123; i++) {
+		frame(&f, i);
+		record_frame(r, &f, false, false, NULL);
+	}
+	for (unsigned i = 0; i < 10; i++)
+		record_tick(r, &core, i * 1e-3, i < 7 ? 1e-5 : 3e-3, 1.7e9);
+	struct record_shell sh = { .overruns = 5 };
+	record_second(r, &core, &sh);
+	usleep(200000);
+	record_close(r);
+	snprintf(path, sizeof(path), "%s/vibrod_vcan9.prom", dir);
+	FILE *fp = fopen(path, "r");
+	assert_non_null(fp);
+	bool help = false, type = false, adc = false, late = false, over = false;
+	unsigned samples = 0;
+	while (fgets(line, sizeof(line), fp)) {
+		char name[128];
+		if (sscanf(line, "# HELP %127s", name) == 1) {
+			help = true;
+			type = false;
+			snprintf(fam, sizeof(fam), "%s", name);
+			continue;
+		}
+		if (sscanf(line, "# TYPE %127s", name) == 1) {
+			assert_string_equal(name, fam);
+			type = true;
+			continue;
+		}
+		/* a sample of the family just declared, prefixed and labelled */
+		assert_true(help && type);
+		assert_int_equal(strncmp(line, fam, strlen(fam)), 0);
+		assert_non_null(strstr(line, "{iface=\"vcan9\""));
+		samples++;
+		adc |= strstr(line, "frame=\"ADC_SAMPLES\"} 123\n") != NULL;
+		late |= strstr(line, "_bucket{iface=\"vcan9\",le=\"0.001\"} 7\n") != NULL;
+		over |= !strcmp(line, "vibrod_tick_overruns_total{iface=\"vcan9\"} 5\n");
+	}
+	fclose(fp);
+	print_message("%u samples\n", samples);
+	assert_true(samples > 50 && adc && late && over);
+	snprintf(path, sizeof(path), "%s/.vibrod_vcan9.prom.tmp", dir);
+	assert_int_equal(access(path, F_OK), -1);
+	clean(dir);
+}
+
 static void test_default_dir_from_systemd(void **state)
 {
 	(void)state;
@@ -173,6 +232,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_every_entry_written_or_counted),
 		cmocka_unit_test(test_rotation_and_total),
+		cmocka_unit_test(test_metrics_textfile),
 		cmocka_unit_test(test_default_dir_from_systemd),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
