@@ -18,6 +18,7 @@ qemu-system-x86 linux-image-amd64 busybox-static
 gnuplot-nox python3 help2man
 python3-canmatrix
 clang libclang-rt-14-dev gcovr valgrind
+prometheus-node-exporter python3-prometheus-client
 "
 
 missing=""

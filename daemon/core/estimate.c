@@ -201,6 +201,16 @@ bool est_pk(struct est *e, double t, double pk[2])
 	return true;
 }
 
+bool est_pk_carried(const struct est *e, double pk[2])
+{
+	struct obs_estimate est;
+	if (!e->on || !e->pred_ok || obs_pred_get(&e->obs, &e->pred, &est) != 0)
+		return false;
+	pk[0] = est.pk_gauge[0];
+	pk[1] = est.pk_gauge[1];
+	return true;
+}
+
 static void fill(struct est *e, double t, struct mode_measures *ms)
 {
 	struct obs_estimate est;

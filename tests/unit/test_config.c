@@ -129,7 +129,8 @@ static void test_table_defaults_match_struct(void **state)
 		if (k->flags & CONFIG_F_PROTO || k->type == CONFIG_T_STEP)
 			continue;
 		config_value_str(&c, k, v, sizeof(v));
-		if (k->type == CONFIG_T_IFNAME || k->type == CONFIG_T_LAW)
+		if (k->type == CONFIG_T_IFNAME || k->type == CONFIG_T_LAW ||
+		    k->type == CONFIG_T_PATH)
 			snprintf(d, sizeof(d), "%s", k->def_str);
 		else if (k->type == CONFIG_T_BOOL)
 			snprintf(d, sizeof(d), "%s", k->def ? "true" : "false");
@@ -139,7 +140,8 @@ static void test_table_defaults_match_struct(void **state)
 			fail_msg("[%s] %s: struct default %s, table default %s", k->section, k->key,
 				 v, d);
 		if (k->type != CONFIG_T_BOOL && k->type != CONFIG_T_IFNAME &&
-		    k->type != CONFIG_T_LAW && !(k->def >= k->min && k->def <= k->max))
+		    k->type != CONFIG_T_LAW && k->type != CONFIG_T_PATH &&
+		    !(k->def >= k->min && k->def <= k->max))
 			fail_msg("[%s] %s: default outside its own range", k->section, k->key);
 	}
 }
@@ -214,6 +216,8 @@ static const char *special_value(const struct config_key *k, const char **extra)
 	}
 	if (k->type == CONFIG_T_IFNAME)
 		return "can1";
+	if (k->type == CONFIG_T_PATH)
+		return "/var/tmp/vibro";
 	/* Gains may have either sign but not be 0, the middle of their range. */
 	if (strcmp(k->key, "freq_gain_hz_pa") == 0 || strcmp(k->key, "amp_gain_m_pa") == 0)
 		return "-2.5e-06";
@@ -707,6 +711,25 @@ static void prop_ifname(char *buf)
 		buf[0] = 'x';
 }
 
+/* A directory: empty (the default) or absolute, with the characters inih
+ * and the writer must carry (spaces inside, ';', '#', quotes). */
+static void prop_path(char *buf)
+{
+	static const char chars[] = "abz09_-. ;#=\"'$%&~/";
+	if (prop_next() % 3 == 0) {
+		buf[0] = 0;
+		return;
+	}
+	size_t n = 2 + prop_next() % (CONFIG_PATH_LEN - 3);
+	buf[0] = '/';
+	for (size_t i = 1; i < n; i++)
+		buf[i] = chars[prop_next() % (sizeof(chars) - 1)];
+	/* inih strips the value's ends: no space there. */
+	if (buf[n - 1] == ' ')
+		buf[n - 1] = 'x';
+	buf[n] = 0;
+}
+
 static void prop_steps(struct vibro_config *c)
 {
 	c->program.n_steps = (unsigned)(prop_next() % (CONFIG_MAX_STEPS + 1));
@@ -747,6 +770,9 @@ static void prop_key(struct vibro_config *c, const struct config_key *k)
 	case CONFIG_T_IFNAME:
 		prop_ifname(f);
 		break;
+	case CONFIG_T_PATH:
+		prop_path(f);
+		break;
 	case CONFIG_T_LAW:
 		*(uint8_t *)f = prop_next() % 2 ? PROTO_LAW_HARMONIC : PROTO_LAW_NON_HARMONIC;
 		break;
@@ -768,9 +794,11 @@ static void prop_config(struct vibro_config *c, double share)
 		for (size_t i = 0; i < model_param_count(); i++) {
 			const struct model_param_desc *d = model_param_at(i);
 			if (prop_unit() < share)
+				/* The variant is an index: whole numbers only. */
 				assert_int_equal(
 				    model_param_set(&c->rig, d->key,
-						    prop_number(d->min, d->max, false)),
+						    prop_number(d->min, d->max,
+								strcmp(d->key, "variant") == 0)),
 				    0);
 		}
 		if (config_validate(c, NULL, 0) == CONFIG_OK)
@@ -832,8 +860,11 @@ static void test_example_text_loads_as_defaults(void **state)
 	assert_same_text(a.buf, b.buf);
 	char want[128];
 	for (size_t i = 0; i < config_key_count(); i++) {
-		snprintf(want, sizeof(want),
-			 "\n%s%s = ", config_key_at(i)->type == CONFIG_T_STEP ? ";" : "",
+		snprintf(want, sizeof(want), "\n%s%s = ",
+			 config_key_at(i)->type == CONFIG_T_STEP ||
+				 config_key_at(i)->type == CONFIG_T_PATH
+			     ? ";"
+			     : "",
 			 config_key_at(i)->key);
 		if (!strstr(ex.buf, want))
 			fail_msg("example lacks %s", want);
