@@ -11,6 +11,7 @@
 #include "config/config.h"
 #include "config/config_impl.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <ini.h>
 #include <math.h>
@@ -974,6 +975,28 @@ static int check_hold(const struct vibro_config *c, const struct blame *b)
 	return CONFIG_OK;
 }
 
+/* A directory the ini file can carry: inih strips a value's ends and cuts
+ * it at " ;" (an inline comment), with no escape.  Set by hand (a test, a
+ * future API) such a path would be written out as another path. */
+static int check_paths(const struct vibro_config *c, const struct blame *b)
+{
+	for (size_t i = 0; i < config_key_count(); i++) {
+		const struct config_key *k = config_key_at(i);
+		if (k->type != CONFIG_T_PATH)
+			continue;
+		const char *v = (const char *)c + k->offset;
+		size_t n = strlen(v);
+		bool cut = false;
+		for (size_t j = 1; j < n && !cut; j++)
+			cut = v[j] == ';' && isspace((unsigned char)v[j - 1]);
+		if (n && (cut || isspace((unsigned char)v[n - 1])))
+			return conflict(b, c, k->section, k->key, NULL, NULL,
+					"a directory ending in a space or with a space before ';' "
+					"cannot be written in the file; rename the directory");
+	}
+	return CONFIG_OK;
+}
+
 static int check_program(const struct vibro_config *c, const struct blame *b)
 {
 	char why[240];
@@ -1013,6 +1036,8 @@ static int validate(const struct vibro_config *c, const struct blame *b)
 		rc = check_hold(c, b);
 	if (!rc)
 		rc = check_program(c, b);
+	if (!rc)
+		rc = check_paths(c, b);
 	return rc;
 }
 

@@ -25,9 +25,11 @@
 #include "protocol/proto.h"
 
 #define CONFIG_DEFAULT_PATH "/etc/vibrod/vibrod.conf"
-#define CONFIG_MAX_STEPS    32	/* [program] step lines */
-#define CONFIG_IFNAME_LEN   16	/* IFNAMSIZ, including the terminating NUL */
-#define CONFIG_PATH_LEN	    192 /* [record] and [metrics] directories, with the NUL */
+#define CONFIG_MAX_STEPS    32 /* [program] step lines */
+#define CONFIG_IFNAME_LEN   16 /* IFNAMSIZ, including the terminating NUL */
+#define CONFIG_PATH_LEN                                                                            \
+	160 /* [record] and [metrics] directories, with the NUL:                                   \
+	     * "textfile_dir = " and 159 characters fit a line */
 
 /* Status of the loader.  Every error comes with one line of text. */
 enum config_status {

@@ -258,6 +258,14 @@ unsigned long record_ring_drops(const struct recorder *r)
 	return r ? atomic_load_explicit(&r->ring_drops, memory_order_relaxed) : 0;
 }
 
+size_t record_ring_used(const struct recorder *r)
+{
+	if (!r)
+		return 0;
+	size_t t = atomic_load_explicit(&r->tail, memory_order_acquire);
+	return atomic_load_explicit(&r->head, memory_order_acquire) - t;
+}
+
 unsigned long record_disk_drops(const struct recorder *r)
 {
 	return r ? atomic_load_explicit(&r->disk_drops, memory_order_relaxed) : 0;

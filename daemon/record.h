@@ -82,6 +82,8 @@ void record_close(struct recorder *r);
 /* Entries the ring had no room for, and records the disk refused. */
 unsigned long record_ring_drops(const struct recorder *r);
 unsigned long record_disk_drops(const struct recorder *r);
+/* Entries in the ring the writer has not taken yet. */
+size_t record_ring_used(const struct recorder *r);
 
 /* The recording directory when [record] dir is empty: $LOGS_DIRECTORY,
  * else $STATE_DIRECTORY (the first entry of a ':' list), else NULL. */

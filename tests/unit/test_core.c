@@ -150,11 +150,16 @@ static void test_all_nodes_lost_in_one_tick_fit_one_output(void **state)
 	struct proto_event ev;
 	all_operational(r);
 	tick(r, 0.001);
-	clear_out(r);
-	tick(r, 2.0);
+	/* Regular ticks (a single 2 s step would be a stall, a cause of its
+	 * own): the three heartbeats, last seen together, time out together. */
+	for (int i = 0; i < 300 && r->c.mode != PROTO_MODE_FAULT; i++) {
+		clear_out(r);
+		tick(r, 0.01);
+	}
 	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
 	assert_int_equal(r->out.dropped_frames, 0);
-	assert_true(find(r, PROTO_F_DAEMON_EMCY, 2, &ev)); /* one per node */
+	/* One EMCY carries every fault bit the call raised: all three nodes. */
+	assert_true(find(r, PROTO_F_DAEMON_EMCY, 0, &ev));
 	assert_int_equal(ev.u.emcy.data & 0x7u, 0x7u);
 	assert_true(find(r, PROTO_F_REG2_SETPOINT, 0, &ev));
 	assert_true(ev.u.setpoint.setpoint_pa == 0.0);

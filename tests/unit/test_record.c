@@ -101,7 +101,11 @@ static void test_every_entry_written_or_counted(void **state)
 		frame(&f, i);
 		record_frame(r, &f, false, i % 2, NULL);
 	}
-	usleep(200000); /* room again: the ticks get in */
+	/* Room again (the writer drained the ring; bounded, not a fixed
+	 * sleep: a loaded machine may take a while): the ticks get in. */
+	for (int w = 0; w < 2000 && record_ring_used(r) > 0; w++)
+		usleep(5000);
+	assert_int_equal(record_ring_used(r), 0);
 	for (unsigned i = 0; i < 500; i++)
 		record_tick(r, &core, 1.0 + i * 1e-3, 1e-5, 1.7e9);
 	unsigned long drops = record_ring_drops(r);
