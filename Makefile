@@ -159,8 +159,8 @@ demo: deps
 # INSTALLED (mode:source:destination), drives both install and uninstall, so
 # uninstall removes exactly what install put there.  /etc/vibrod is never
 # written: the tmpfiles.d entry creates the folder, the example config goes to
-# DOCDIR.  Man pages of the programs are generated from their --help by
-# help2man (plus docs/*.h2m), vibrod.conf(5) from the key table
+# DOCDIR.  Man pages of the programs are generated from their --help
+# (docs/man-from-help.sh, docs/*.h2m), vibrod.conf(5) from the key table
 # (tests/host/t_config_docs.sh checks it).
 PREFIX   ?= /usr/local
 DESTDIR  ?=
@@ -207,15 +207,17 @@ $(B)/systemd/vibrod.service: $(B)/systemd/vibrod@.service Makefile
 	@if grep -n '%i' $@.tmp; then echo "$@: an instance specifier is left (see the sed above)"; rm -f $@.tmp; exit 1; fi
 	mv $@.tmp $@
 
-HELP2MAN = help2man --no-info --version-string=$(VERSION)
+# Man pages of the programs: the sections of docs/NAME.S.h2m around the
+# program's --help kept verbatim (docs/man-from-help.sh).
 man: $(B)/man/vibrod.8 $(B)/man/vibroctl.1 $(B)/man/vibro-plant.1
-$(B)/man/vibrod.8: $(B)/vibrod docs/vibrod.8.h2m
-$(B)/man/vibroctl.1: $(B)/vibroctl docs/vibroctl.1.h2m
-$(B)/man/vibro-plant.1: $(B)/vibro-plant docs/vibro-plant.1.h2m
+$(B)/man/vibrod.8: $(B)/vibrod docs/vibrod.8.h2m docs/man-from-help.sh
+$(B)/man/vibroctl.1: $(B)/vibroctl docs/vibroctl.1.h2m docs/man-from-help.sh
+$(B)/man/vibro-plant.1: $(B)/vibro-plant docs/vibro-plant.1.h2m docs/man-from-help.sh
+$(B)/man/vibro-plant.1: MAN_SUBCOMMANDS = bus run
 $(B)/man/%:
-	@command -v help2man >/dev/null || { echo "man: help2man is missing (apt-get install help2man, or sh tests/deps.sh)"; exit 1; }
 	@mkdir -p $(@D)
-	$(HELP2MAN) --section=$(subst .,,$(suffix $@)) --include=$(filter %.h2m,$^) -o $@ $(filter-out %.h2m,$^)
+	sh docs/man-from-help.sh $< $(subst .,,$(suffix $@)) $(filter %.h2m,$^) $(VERSION) $(MAN_SUBCOMMANDS) >$@.tmp
+	mv $@.tmp $@
 
 install: all units man
 	$(foreach f,$(INSTALLED),install -D -m $(call inst_field,$(f),1) $(call inst_field,$(f),2) $(DESTDIR)$(call inst_field,$(f),3) && \

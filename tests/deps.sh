@@ -15,7 +15,7 @@ pkg-config make gcc clang-format
 libsocketcan-dev libsystemd-dev libinih-dev libcmocka-dev
 can-utils iproute2 cpio kmod
 qemu-system-x86 linux-image-amd64 busybox-static
-gnuplot-nox python3 help2man
+gnuplot-nox python3
 python3-canmatrix
 "
 

@@ -3,7 +3,7 @@
 # units, the tmpfiles.d entry, the examples and the four man pages where
 # they belong, writes nothing under /etc, and `make uninstall` leaves the
 # staged tree empty.  The man pages are valid roff, and each program's page lists
-# every option its --help does (they are generated from it by help2man).
+# every option its --help does (docs/man-from-help.sh makes them from it).
 set -u
 B=${B:-build}
 name=t_install
