@@ -202,7 +202,7 @@ fuzz:
 		OPT='-O1 -g $(SAN_FLAGS) -fsanitize=fuzzer-no-link' LDFLAGS='$(SAN_FLAGS)' fuzz-bins
 	@B=$(FUZZ_B) FUZZ_SECONDS=$(FUZZ_SECONDS) sh tests/fuzz/run.sh $(FUZZ_TARGETS)
 
-SAN_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:verify_asan_link_order=0 \
+SAN_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
           UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 san-build:
 	@$(MAKE) --no-print-directory B=$(SAN_B) OPT='-O1 -g $(SAN_FLAGS)' LDFLAGS='$(SAN_FLAGS)' all
@@ -211,8 +211,10 @@ sanitize-quick: san-build
 	@echo "sanitize: unit and host tests under ASan+UBSan ($(SAN_B))"
 	@$(SAN_ENV) B=$(SAN_B) ONLY=unit sh tests/run-tests.sh
 	@$(SAN_ENV) B=$(SAN_B) ONLY=host sh tests/run-tests.sh
+# t_daemon_no_malloc preloads a counting malloc, which ASan's cannot share
+# the process with (ASan aborts in its own start-up).
 sanitize: sanitize-quick
-	@$(SAN_ENV) B=$(SAN_B) ONLY=integration sh tests/run-tests.sh
+	@$(SAN_ENV) VIBRO_TEST_SKIP=t_daemon_no_malloc B=$(SAN_B) ONLY=integration sh tests/run-tests.sh
 	@$(MAKE) --no-print-directory all
 	@B=$(B) sh tests/sanitize/valgrind.sh
 
