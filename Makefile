@@ -128,13 +128,15 @@ deps:
 	@sh tests/deps.sh
 
 # `make check` = deps, build, format, the unit and host tests under ASan+UBSan,
-# each fuzz target for CHECK_FUZZ_SECONDS, unit tests, integration tests on
+# each fuzz target for CHECK_FUZZ_SECONDS, valgrind of vibrod --replay and
+# vibroctl decode, unit tests, integration tests on
 # vcan (natively or in the VM), then one summary line "N passed, N failed".
 check: deps
 	@$(MAKE) --no-print-directory all
 	@$(MAKE) --no-print-directory format-check
 	@$(MAKE) --no-print-directory sanitize-quick
 	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(CHECK_FUZZ_SECONDS)
+	@$(MAKE) --no-print-directory valgrind-quick
 	@B=$(B) sh tests/run-tests.sh
 
 unit: all
@@ -196,7 +198,8 @@ fuzz-bins: $(patsubst %,$(B)/fuzz/fuzz_%,$(FUZZ_TARGETS))
 # Objects only pattern rules need would be deleted as intermediates.
 .SECONDARY: $(call obj,$(wildcard tests/fuzz/*.c))
 
-.PHONY: fuzz fuzz-bins san-build sanitize sanitize-quick coverage mutate clean-reliability
+.PHONY: fuzz fuzz-bins san-build sanitize sanitize-quick valgrind-quick coverage mutate \
+	clean-reliability
 fuzz:
 	@$(MAKE) --no-print-directory B=$(FUZZ_B) CC=clang \
 		OPT='-O1 -g $(SAN_FLAGS) -fsanitize=fuzzer-no-link' LDFLAGS='$(SAN_FLAGS)' fuzz-bins
@@ -217,6 +220,9 @@ sanitize: sanitize-quick
 	@$(SAN_ENV) VIBRO_TEST_SKIP=t_daemon_no_malloc B=$(SAN_B) ONLY=integration sh tests/run-tests.sh
 	@$(MAKE) --no-print-directory all
 	@B=$(B) sh tests/sanitize/valgrind.sh
+# Its host half (seconds; part of make check).
+valgrind-quick: all
+	@VG_SKIP_VCAN=1 B=$(B) sh tests/sanitize/valgrind.sh
 
 coverage:
 	@$(MAKE) --no-print-directory B=$(COV_B) OPT='-O0 -g --coverage' LDFLAGS='--coverage' all
