@@ -122,13 +122,15 @@ deps:
 	@sh tests/deps.sh
 
 # `make check` = deps, build, format, the unit and host tests under ASan+UBSan,
-# each fuzz target for CHECK_FUZZ_SECONDS, unit tests, integration tests on
+# each fuzz target for CHECK_FUZZ_SECONDS, valgrind of vibrod --replay and
+# vibroctl decode, unit tests, integration tests on
 # vcan (natively or in the VM), then one summary line "N passed, N failed".
 check: deps
 	@$(MAKE) --no-print-directory all
 	@$(MAKE) --no-print-directory format-check
 	@$(MAKE) --no-print-directory sanitize-quick
 	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(CHECK_FUZZ_SECONDS)
+	@$(MAKE) --no-print-directory valgrind-quick
 	@B=$(B) FAULTS=$(CHECK_FAULTS) sh tests/run-tests.sh
 
 # The fault suite's part of `make check`: fast, all or none.
@@ -197,13 +199,14 @@ fuzz-bins: $(patsubst %,$(B)/fuzz/fuzz_%,$(FUZZ_TARGETS))
 # Objects only pattern rules need would be deleted as intermediates.
 .SECONDARY: $(call obj,$(wildcard tests/fuzz/*.c))
 
-.PHONY: fuzz fuzz-bins san-build sanitize sanitize-quick coverage mutate clean-reliability
+.PHONY: fuzz fuzz-bins san-build sanitize sanitize-quick valgrind-quick coverage mutate \
+	clean-reliability
 fuzz:
 	@$(MAKE) --no-print-directory B=$(FUZZ_B) CC=clang \
 		OPT='-O1 -g $(SAN_FLAGS) -fsanitize=fuzzer-no-link' LDFLAGS='$(SAN_FLAGS)' fuzz-bins
 	@B=$(FUZZ_B) FUZZ_SECONDS=$(FUZZ_SECONDS) sh tests/fuzz/run.sh $(FUZZ_TARGETS)
 
-SAN_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:verify_asan_link_order=0 \
+SAN_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
           UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 san-build:
 	@$(MAKE) --no-print-directory B=$(SAN_B) OPT='-O1 -g $(SAN_FLAGS)' LDFLAGS='$(SAN_FLAGS)' all
@@ -212,10 +215,15 @@ sanitize-quick: san-build
 	@echo "sanitize: unit and host tests under ASan+UBSan ($(SAN_B))"
 	@$(SAN_ENV) B=$(SAN_B) ONLY=unit sh tests/run-tests.sh
 	@$(SAN_ENV) B=$(SAN_B) ONLY=host sh tests/run-tests.sh
+# t_daemon_no_malloc preloads a counting malloc, which ASan's cannot share
+# the process with (ASan aborts in its own start-up).
 sanitize: sanitize-quick
-	@$(SAN_ENV) B=$(SAN_B) ONLY=integration sh tests/run-tests.sh
+	@$(SAN_ENV) VIBRO_TEST_SKIP=t_daemon_no_malloc B=$(SAN_B) ONLY=integration sh tests/run-tests.sh
 	@$(MAKE) --no-print-directory all
 	@B=$(B) sh tests/sanitize/valgrind.sh
+# Its host half (seconds; part of make check).
+valgrind-quick: all
+	@VG_SKIP_VCAN=1 B=$(B) sh tests/sanitize/valgrind.sh
 
 coverage:
 	@$(MAKE) --no-print-directory B=$(COV_B) OPT='-O0 -g --coverage' LDFLAGS='--coverage' all
