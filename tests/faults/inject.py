@@ -11,7 +11,9 @@ usage: inject.py IFACE LOG WHAT [ARGS]
                  be ignored
   busoff         one error frame with CAN_ERR_BUSOFF
 Every frame sent is written to LOG in candump -L format, with the time it
-was sent, so the judge (judge.py --injected) can tell it from vibrod's.
+was sent, so the judge (judge.py --injected) can tell it from vibrod's and
+a scenario can take its fault time from the first one (python starts
+slowly in the VM).
 """
 import random
 import socket
@@ -40,7 +42,9 @@ class Bus:
             except OSError:  # ENOBUFS: the queue is full, wait a little
                 time.sleep(0.001)
         self.n += 1
-        self.log.write("(%.6f) %s %03X#%s\n" % (time.time(), self.iface, cid, bytes(data).hex().upper()))
+        self.log.write("(%.6f) %s %03X#%s\n" % (time.time(), self.iface, cid | flags,
+                                                 bytes(data).hex().upper()))
+        self.log.flush()
 
 
 def dlc(bus, n):
@@ -71,8 +75,7 @@ def seq(bus):
 
 def busoff(bus):
     CAN_ERR_FLAG, CAN_ERR_BUSOFF = 0x20000000, 0x40
-    frame = struct.pack("=IB3x8s", CAN_ERR_FLAG | CAN_ERR_BUSOFF, 8, bytes(8))
-    bus.s.send(frame)
+    bus.send(CAN_ERR_BUSOFF, bytes(8), CAN_ERR_FLAG)
 
 
 def main(argv):

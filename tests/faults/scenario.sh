@@ -213,6 +213,7 @@ sc_dlc_random() {
 	base
 	t0=$(now_s)
 	/usr/bin/python3 tests/faults/inject.py "$IF" "$T/inject.log" dlc 10 || fail "injector failed"
+	t0_injected
 	sleep 2
 	judge
 	kill -0 "$DAEMON" || fail "vibrod died"
@@ -261,6 +262,7 @@ sc_impostor() {
 	pressurize
 	t0=$(now_s)
 	/usr/bin/python3 tests/faults/inject.py "$IF" "$T/inject.log" impostor 3 || fail "injector failed"
+	t0_injected
 	judge
 	grep -q 'another node sends on 0x701' "$T/vibrod.err" || fail "impostor not reported"
 	expect_kept
@@ -311,11 +313,18 @@ sc_ifdown() {
 	row "log" "$SAFE" "FAULT [$FLIST], 0/vent first"
 }
 
+# The fault time of an injection: when inject.py sent its first frame.
+t0_injected() {
+	t0=$(sed -n '1s/^(\([0-9.]*\)).*/\1/p' "$T/inject.log")
+	[ -n "$t0" ] || fail "nothing injected"
+}
+
 sc_busoff() {
 	base
 	pressurize
 	t0=$(now_s)
 	/usr/bin/python3 tests/faults/inject.py "$IF" "$T/inject.log" busoff || fail "injector failed"
+	t0_injected
 	wait_for "$T/vibrod.err" 'FAULT: CAN controller bus-off' 20 || fail "bus-off not turned into a fault"
 	sleep 1
 	judge
