@@ -35,10 +35,9 @@ struct fuzz_in {
 	size_t n;
 };
 
-/* Checks of bugs that are known and being fixed on another branch are off
- * unless VIBRO_FUZZ_STRICT=1, so that a run finds what is new: each
- * harness lists its own, with the issue item that fixes it.  Once that
- * fix is merged, the check is made unconditional and this switch goes. */
+/* VIBRO_FUZZ_STRICT=1 lifts the throughput bounds a harness keeps so a
+ * run spends its time on code, not on legal but slow inputs (fuzz_replay's
+ * span).  Every check of a bug found is unconditional once it is fixed. */
 static inline bool fuzz_strict(void)
 {
 	static int strict = -1;

@@ -1,8 +1,8 @@
 /* fuzz_candump.c — the candump log parser on any line (the input up to its
  * first newline or NUL).  Invariants: it returns OK, SKIP or SYNTAX (with a
  * reason); a parsed frame has a length its format allows; formatting it
- * never overruns.  With VIBRO_FUZZ_STRICT=1 also: format(parse(line))
- * parses back to the same record (issue 12 item 8: the known round-trip bugs). */
+ * never overruns; format(parse(line)) parses back to the same record
+ * (issue 12 item 8's round-trip bugs: tests/fuzz/regress/candump). */
 #include <stdbool.h>
 #include <string.h>
 
@@ -42,8 +42,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	int len = proto_candump_format(&rec, out, sizeof(out));
 	FUZZ_CHECK(len > 0 && (size_t)len < sizeof(out) && strlen(out) == (size_t)len,
 		   "format returned %d", len);
-	if (!fuzz_strict())
-		return 0;
 	why = NULL;
 	rc = proto_candump_parse(out, &again, &why);
 	FUZZ_CHECK(rc == PROTO_OK && same(&rec, &again), "'%s' formats as '%s', which reads %s",

@@ -2,9 +2,8 @@
  * written to a file and loaded with config_load, as vibrod -c and
  * --check-config do (embedded NULs and all).  Invariants: the status is one
  * of enum config_status; a refusal names the problem; an accepted config
- * passes config_validate.  With VIBRO_FUZZ_STRICT=1 also: an accepted
- * config, written with config_write_ini and loaded again, gives the same
- * INI text (issue 12 item 8: the known round-trip bugs). */
+ * passes config_validate; written with config_write_ini and loaded again,
+ * it gives the same INI text (issue 12 item 8's round-trip bugs). */
 #include <stdbool.h>
 #include <string.h>
 #include <unistd.h>
@@ -79,8 +78,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	t1.overflow = false;
 	config_write_ini(&cfg, false, put, &t1);
 	FUZZ_CHECK(!t1.overflow, "config_write_ini wrote more than %zu bytes", sizeof(t1.buf));
-	if (!fuzz_strict())
-		return 0;
 	rc = load_bytes(t1.buf, t1.used, &again, err, sizeof(err));
 	FUZZ_CHECK(rc == 0, "config_write_ini output does not load back: %s", err);
 	t2.used = 0;

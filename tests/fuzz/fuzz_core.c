@@ -2,9 +2,9 @@
  * events and a stop request, all chosen by the input, with an invariant
  * checker after every call:
  *   - every frame the core asks to send decodes (we never send garbage) and
- *     no frame is dropped inside the core (core_out.dropped_frames; known:
- *     three heartbeat timeouts in one tick need more than CORE_MAX_FRAMES,
- *     issue 12 item 4, checked with VIBRO_FUZZ_STRICT=1 only);
+ *     no frame is dropped inside the core (core_out.dropped_frames: the
+ *     regression input of issue 12 item 4, three heartbeat timeouts in one
+ *     tick, is in tests/fuzz/regress/core);
  *   - every set point is finite, >= 0 and within the regulator's limit;
  *   - in FAULT, STOPPING and IDLE (IDLE is reached after the ramp down and
  *     the vent check) every set point sent is 0 with the vent bit, and the
@@ -48,8 +48,8 @@ static void check_out(const struct run *r, const struct core_out *out, uint8_t s
 	const struct core *c = &r->c;
 	uint8_t st1 = c->mm.st;
 	bool last_vented[2] = { false, false }, any_sp[2] = { false, false };
-	FUZZ_CHECK(out->dropped_frames == 0 || !fuzz_strict(),
-		   "%u frames dropped inside the core (t=%.3f)", out->dropped_frames, r->t);
+	FUZZ_CHECK(out->dropped_frames == 0, "%u frames dropped inside the core (t=%.3f)",
+		   out->dropped_frames, r->t);
 	FUZZ_CHECK(out->n_frames <= CORE_MAX_FRAMES && out->n_logs <= CORE_MAX_LOGS,
 		   "output counts %u frames, %u logs", out->n_frames, out->n_logs);
 	for (unsigned i = 0; i < out->n_logs; i++)
