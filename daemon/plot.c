@@ -54,6 +54,8 @@ static void *vec_push(struct vec *v)
 struct plot {
 	const struct proto_config *cfg;
 	struct vec ticks, samples, truth;
+	struct vec status; /* ticks from the status frames of the logs */
+	struct proto_status_mode sm;
 	char groups[N_GROUPS][40];
 	int n_groups;
 	bool spec_ok[8]; /* per spec_regimes[]: a spectrum was computed */
@@ -62,6 +64,13 @@ struct plot {
 };
 
 /* ---- reading ------------------------------------------------------------------ */
+
+/* enum proto_mode and enum proto_regime as the recorder's CSV names them. */
+static const char *const mode_names[8] = { "IDLE",	"AIR_CUSHION",	    "AUTOVIBRATION",
+					   "PULSATING", "AIR_CUSHION_HIGH", "RAMPING",
+					   "FAULT",	"STOPPING" };
+static const char *const regime_names[6] = { "unknown",	 "rest",	 "air_cushion",
+					     "harmonic", "non_harmonic", "pulsating" };
 
 static int group_of(struct plot *p, const char *mode, const char *law)
 {
@@ -150,6 +159,24 @@ static int read_csv(struct plot *p, const char *path, FILE *fp)
 	return 0;
 }
 
+/* A plain candump log has no tick CSV: vibrod's own status frames (10 Hz)
+ * stand in for it, the estimate each carried with the last STATUS_MODE. */
+static void status_tick(struct plot *p, double t, const struct proto_status_pressure *sp)
+{
+	struct tick *k = vec_push(&p->status);
+	const struct proto_status_mode *m = &p->sm;
+	char law[4];
+	snprintf(law, sizeof(law), "%u", m->law);
+	k->t = t;
+	k->pk[0] = sp->pk1_pa;
+	k->pk[1] = sp->pk2_pa;
+	k->late = 0;
+	snprintf(k->mode, sizeof(k->mode), "%s", m->mode < 8 ? mode_names[m->mode] : "FAULT");
+	snprintf(k->regime, sizeof(k->regime), "%s",
+		 m->regime < 6 ? regime_names[m->regime] : "unknown");
+	k->group = group_of(p, k->mode, law);
+}
+
 static int read_log(struct plot *p, const char *path, FILE *fp)
 {
 	char line[512];
@@ -164,7 +191,13 @@ static int read_log(struct plot *p, const char *path, FILE *fp)
 			p->t0 = t;
 			p->have_t0 = true;
 		}
-		if (proto_decode(p->cfg, &rec.frame, rec.fd, &ev) < 0 || ev.kind != PROTO_K_ADC)
+		if (proto_decode(p->cfg, &rec.frame, rec.fd, &ev) < 0)
+			continue;
+		if (ev.frame == PROTO_F_STATUS_MODE)
+			p->sm = ev.u.status_mode;
+		if (ev.frame == PROTO_F_STATUS_PRESSURE)
+			status_tick(p, t, &ev.u.status_pressure);
+		if (ev.kind != PROTO_K_ADC)
 			continue;
 		const struct proto_adc *a = &ev.u.adc;
 		/* The frame leaves with its last sample: earlier ones are older. */
@@ -387,21 +420,16 @@ static bool spectrum(struct plot *p, const char *rg, unsigned chan, FILE *out)
 
 static int mode_level(const char *m)
 {
-	static const char *const names[] = { "IDLE",	  "AIR_CUSHION",      "AUTOVIBRATION",
-					     "PULSATING", "AIR_CUSHION_HIGH", "RAMPING",
-					     "FAULT",	  "STOPPING" };
 	for (int i = 0; i < 8; i++)
-		if (!strcmp(m, names[i]))
+		if (!strcmp(m, mode_names[i]))
 			return i;
 	return -1;
 }
 
 static int regime_level(const char *r)
 {
-	static const char *const names[] = { "unknown",	 "rest",	 "air_cushion",
-					     "harmonic", "non_harmonic", "pulsating" };
 	for (int i = 0; i < 6; i++)
-		if (!strcmp(r, names[i]))
+		if (!strcmp(r, regime_names[i]))
 			return i;
 	return 0;
 }
@@ -622,6 +650,7 @@ int plot_main(const struct proto_config *cfg, int argc, char **argv)
 	p.ticks.sz = sizeof(struct tick);
 	p.samples.sz = sizeof(struct sample);
 	p.truth.sz = sizeof(struct truth);
+	p.status.sz = sizeof(struct tick);
 	int files = 0;
 	for (int i = 1; i < argc; i++) {
 		if (!strcmp(argv[i], "-o") && i + 1 < argc)
@@ -639,8 +668,15 @@ int plot_main(const struct proto_config *cfg, int argc, char **argv)
 		return usage();
 	if (read_inputs(&p, argc, argv) || (trace && read_trace(&p, trace)))
 		return 1;
+	if (!p.ticks.n && p.status.n) {
+		printf("no tick CSV: the estimates and modes of vibrod's status frames (%zu)\n",
+		       p.status.n);
+		p.ticks = p.status;
+		p.status = (struct vec){ 0 };
+	}
 	if (!p.ticks.n) {
-		fprintf(stderr, "vibroctl plot: no tick rows (give the recorder's .csv)\n");
+		fprintf(stderr, "vibroctl plot: no tick rows and no status frames (give the "
+				"recorder's .csv, or a log with vibrod's frames)\n");
 		return 1;
 	}
 	bool *use = calloc(p.ticks.n, sizeof(bool));
