@@ -49,7 +49,11 @@ def cmd_frames(rec_path, dump_path, vibrod_drops):
         return 1
     t0, t1 = rec[0][0] + 0.2, rec[-1][0] - 0.2
     rec = [f for f in rec if t0 <= f[0] <= t1]
-    dump = [f for f in dump if t0 - 0.01 <= f[0] <= t1 + 0.01]
+    # candump's copies a little wider than the recording's: vibrod stamps
+    # its own frames up to 50 ms after the kernel does, so near the window's
+    # edges one copy may fall inside and the other outside.  Differences
+    # count only EDGE inside the window.
+    dump = [f for f in dump if t0 - 0.06 <= f[0] <= t1 + 0.06]
     # Exact stamps first: the frames vibrod received.
     by_stamp = {}
     for t, c in dump:
@@ -82,15 +86,18 @@ def cmd_frames(rec_path, dump_path, vibrod_drops):
         else:
             used[hit] = True
             sent += 1
+    edge = 0.06
+    unmatched = [f for f in unmatched if t0 + edge <= f[0] <= t1 - edge]
     missing = [left[j] for j in range(len(left))
-               if not used[j] and t0 <= left[j][0] <= t1]
+               if not used[j] and t0 + edge <= left[j][0] <= t1 - edge]
     print("record_check: %.1f s compared; recorded %d frames = %d received (same "
           "kernel stamp) + %d sent; candump saw %d; %d recorded not seen (candump's "
           "kernel drops %d), %d seen not recorded (vibrod's kernel drops %d)" %
           (t1 - t0, len(rec), exact, sent, exact + sent + len(missing), len(unmatched),
            candump_drops, len(missing), vibrod_drops))
     for f in (unmatched[:5] + missing[:5]):
-        print("  differs: %.6f %s" % f)
+        print("  differs: %.6f %s (%.3f s into the window, %.3f s before its end)" %
+              (f[0], f[1], f[0] - t0, t1 - f[0]))
     ok = len(unmatched) <= candump_drops and len(missing) <= vibrod_drops
     return 0 if ok and exact > 0 and sent > 0 else 1
 

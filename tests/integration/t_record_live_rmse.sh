@@ -21,7 +21,7 @@ kill -TERM $DAEMON
 wait $DAEMON || fail "vibrod exited with $?"
 log=$(ls "$T"/rec/vibrod-"$IF"-*.log | head -n 1)
 "$B/vibroctl" plot --no-plots --trace "$T/trace.csv" "$log" "${log%.log}.csv" >"$T/score.txt" 2>&1 ||
-	fail "vibroctl plot failed: $(cat "$T/score.txt"
+	fail "vibroctl plot failed: $(cat "$T/score.txt")"
 "$B/vibrod" --replay "$log" --out "$T/replay.csv" -c "$T/vibrod.conf" 2>"$T/replay.err" ||
 	fail "replay failed: $(cat "$T/replay.err")"
 "$B/vibroctl" plot --no-plots --trace "$T/trace.csv" "$log" "$T/replay.csv" >"$T/score-replay.txt" 2>&1 ||
