@@ -37,10 +37,12 @@ wait_for "$T/vibrod.err" 'refused commands not logged' 10 ||
 	fail "no count of the refusals not logged"
 logged=$(tail -n +"$((l0 + 1))" "$T/vibrod.err" | grep -c 'command frame rejected')
 [ "$logged" -le 40 ] || fail "$logged refusals logged one by one for a flood of 400"
-tracks=$(frames_after "$n0" ' 481#' | wc -l)
+# Every refusal is answered: STATUS_TRACK with reply_result BAD_FRAME (byte
+# 6 = 01) and the frame's byte 0 as reply_seq (byte 5), 256 values here.
+answered=$(frames_after "$n0" ' 481#' | sed -n 's/.* 481#\(..........\)\(..\)01..$/\2/p' | sort -u | wc -l)
 modes=$(frames_after "$n0" ' 181#' | wc -l)
-echo "flood of 400: $logged log lines, $tracks STATUS_TRACK, $modes STATUS_MODE"
-[ "$tracks" -ge 300 ] || fail "only $tracks of 400 refusals answered (candump may lose some, not this many)"
+echo "flood of 400: $logged log lines, $answered of 256 counters answered, $modes STATUS_MODE"
+[ "$answered" -ge 200 ] || fail "only $answered of 256 counters answered (candump may lose some, not this many)"
 # The periodic status (10/s over the ~1-2 s here) plus at most a few
 # refusal bursts: not one burst per refusal.
 [ "$modes" -le 100 ] || fail "$modes status bursts for 400 refusals"
