@@ -4,6 +4,7 @@
 # NMT start, or a regulator that resumes its last set point on the
 # master's return pressurises the rig.  Both regulator behaviours.
 . tests/integration/lib.sh
+last_row() { tail -n 2 "$T/trace.csv" | head -n 1; }
 for back in resume vent; do
 	start_plant --master-back "$back"
 	start_daemon
@@ -11,10 +12,11 @@ for back in resume vent; do
 	echo "$back: $(date +%T) ready, commanding 250 kPa"
 	"$B/vibroctl" -i "$IF" --timeout 10 mode air_cushion --p1 250kPa --p2 250kPa \
 		>"$T/cmd.out" 2>&1 || fail "$back: mode command: $(cat "$T/cmd.out")"
-	# Until the plant's supplies (absolute, trace columns 9 and 10) near 250 kPa gauge.
+	# Until the plant's supplies (absolute, trace columns 9 and 10) near 250 kPa
+	# gauge.  The trace's last line may be half written: judge the one before.
 	up=0
 	for i in $(seq 1 60); do
-		tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 > 340000 && $10 > 340000) }' && { up=1; break; }
+		last_row | awk -F, '{ exit !(NF >= 12 && $9 > 340000 && $10 > 340000) }' && { up=1; break; }
 		sleep 0.5
 	done
 	[ "$up" -eq 1 ] || fail "$back: supplies never reached 240 kPa: $(tail -n 1 "$T/trace.csv")"
@@ -24,7 +26,7 @@ for back in resume vent; do
 	# The regulators vent themselves after their 1 s master timeout.
 	down=0
 	for i in $(seq 1 60); do
-		tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 < 101000 && $10 < 101000) }' && { down=1; break; }
+		last_row | awk -F, '{ exit !(NF >= 12 && $9 < 101000 && $10 < 101000) }' && { down=1; break; }
 		sleep 0.5
 	done
 	[ "$down" -eq 1 ] || fail "$back: regulators did not vent after SIGKILL: $(tail -n 1 "$T/trace.csv")"
@@ -34,7 +36,7 @@ for back in resume vent; do
 	wait_for "$T/vibrod.err" 'ready' 30 || fail "$back: restarted vibrod not ready"
 	sleep 1
 	peak=$(tail -n +"$((n0 + 1))" "$T/trace.csv" |
-		awk -F, 'BEGIN { m = 0 } { if ($9 > m) m = $9; if ($10 > m) m = $10 } END { printf "%.0f", m }')
+		awk -F, 'BEGIN { m = 0 } NF >= 12 { if ($9 > m) m = $9; if ($10 > m) m = $10 } END { printf "%.0f", m }')
 	echo "$back: peak supply after the restart $peak Pa absolute"
 	# A few kPa at most above atmospheric (1e5 Pa in the model).
 	[ "$peak" -le 103000 ] || fail "$back: pressure pulse on restart: $peak Pa absolute"
