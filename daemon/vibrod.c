@@ -320,20 +320,21 @@ static bool impostor(struct daemon *d, const struct canfd_frame *f)
 }
 
 /* Reads up to max frames, fewer when the socket is empty or, with
- * budget_s > 0, once that much time has gone by. */
-static void read_frames(struct daemon *d, int max, double budget_s)
+ * budget_s > 0, once that much time has gone by.  True when it stopped
+ * with frames possibly left in the queue. */
+static bool read_frames(struct daemon *d, int max, double budget_s)
 {
 	struct cansock_rx rx;
 	double end = budget_s > 0 ? now() + budget_s : 0;
 	for (int i = 0; i < max && d->sock_open; i++) {
 		if (end > 0 && (i & 31) == 31 && now() > end)
-			return;
+			return true;
 		int rc = cansock_recv(&d->sock, &rx);
 		if (rc == 0)
-			return;
+			return false;
 		if (rc < 0) {
 			bus_lost(d, rc);
-			return;
+			return false;
 		}
 		if (!rx.is_error && impostor(d, &rx.frame))
 			continue;
@@ -353,6 +354,7 @@ static void read_frames(struct daemon *d, int max, double budget_s)
 			core_on_frame(&d->core, &rx.frame, rx.is_fd, t, &out);
 		apply(d, &out);
 	}
+	return d->sock_open;
 }
 
 /* Bounded per event, so one busy bus cannot starve the tick. */
@@ -463,8 +465,7 @@ static void on_tick(struct daemon *d)
 	 * host), a heartbeat waiting in the queue proves its node alive.  The
 	 * time budget (20 ticks) keeps a daemon that is behind from holding
 	 * back its own heartbeat, which the regulators time out after 1 s. */
-	if (d->sock_open)
-		read_frames(d, 8192, 0.02);
+	core_rx_behind(&d->core, d->sock_open && read_frames(d, 8192, 0.02));
 	struct core_out out = { 0 };
 	core_on_tick(&d->core, t, &out);
 	apply(d, &out);
@@ -724,6 +725,7 @@ static int start(struct daemon *d)
 #define REPLAY_NS	     1000000000LL
 #define REPLAY_MAX_SEC	     10000000000LL /* year 2286: beyond is no kernel timestamp */
 #define REPLAY_MAX_GAP_S_DEF 5.0
+#define REPLAY_REORDER_NS    100000000LL /* a step back up to 0.1 s is handling order */
 
 /* What the core put on the bus, kept per status frame for the CSV row. */
 struct replay {
@@ -733,7 +735,7 @@ struct replay {
 	struct proto_status_pressure sp;
 	struct proto_status_motion mo;
 	int64_t t0_ns, last_ns, shift_ns, next_tick_ns, period_ns, max_gap_ns;
-	unsigned long lines, frames, bad, rows, sent, gaps;
+	unsigned long lines, frames, bad, rows, sent, gaps, reordered;
 	struct log_limit bad_ll;
 };
 
@@ -826,6 +828,14 @@ static int replay_time(struct replay *r, const struct proto_candump *rec, int64_
 	if (r->frames == 0) {
 		r->t0_ns = r->last_ns = abs_ns;
 		r->shift_ns = 0;
+	}
+	if (abs_ns < r->last_ns && r->last_ns - abs_ns <= REPLAY_REORDER_NS) {
+		/* vibrod's own recorder writes frames in the order it handled
+		 * them: one it received (kernel stamp) may follow one it sent
+		 * a moment later.  That order is what the core saw: replay the
+		 * frame then, at the previous frame's time. */
+		abs_ns = r->last_ns;
+		r->reordered++;
 	}
 	if (abs_ns < r->last_ns) {
 		log_msg(LOG_L_ERR,
@@ -932,9 +942,9 @@ static int replay(struct daemon *d, const char *in_path, const char *out_path, d
 	double span = r.frames ? replay_s(r.next_tick_ns) : 0;
 	log_msg(LOG_L_INFO,
 		"replay: %lu frames over %.3f s in %.3f s wall, %lu bad lines, %lu gaps, %lu "
-		"rows%s%s",
-		r.frames, span, now() - w0, r.bad, r.gaps, r.rows, out_path ? " to " : "",
-		out_path ? out_path : "");
+		"in handling order (up to 0.1 s back), %lu rows%s%s",
+		r.frames, span, now() - w0, r.bad, r.gaps, r.reordered, r.rows,
+		out_path ? " to " : "", out_path ? out_path : "");
 	return r.frames ? 0 : 1;
 }
 

@@ -25,11 +25,16 @@ pass=0
 fail=0
 
 # count FILE: adds the file's TAP "ok" / "not ok" lines to the totals.
+# A "not ok ... # TODO" line (a known failure, tests/integration/
+# known-failing) is shown and counted apart, not as a failure.
+todo=0
 count() {
 	p=$(grep -c '^ok ' "$1")
-	f=$(grep -c '^not ok ' "$1")
+	f=$(grep '^not ok ' "$1" | grep -vc ' # TODO ')
+	k=$(grep '^not ok ' "$1" | grep -c ' # TODO ')
 	pass=$((pass + p))
 	fail=$((fail + f))
+	todo=$((todo + k))
 }
 
 want() { [ "$ONLY" = all ] || [ "$ONLY" = "$1" ]; }
@@ -115,5 +120,6 @@ if want faults && [ "${FAULTS:-fast}" != none ]; then
 	vm_tap faults "$out/faults.tap" $?
 fi
 
+[ "$todo" -gt 0 ] && echo "($todo known failing, not counted: tests/integration/known-failing)"
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ] && [ "$pass" -gt 0 ]

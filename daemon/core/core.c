@@ -806,8 +806,14 @@ void core_on_frame(struct core *c, const struct canfd_frame *f, bool fd, double 
 		sup_rebase(&c->sup, t);
 	}
 	c->t = t;
+	c->t_rx = t;
 	on_frame(c, f, fd, t, out);
 	flush(c, out);
+}
+
+void core_rx_behind(struct core *c, bool behind)
+{
+	c->rx_behind = behind;
 }
 
 static void check_nodes(struct core *c, struct core_out *out)
@@ -815,8 +821,9 @@ static void check_nodes(struct core *c, struct core_out *out)
 	if (c->draining && c->t < c->t_drain_max)
 		return;
 	c->draining = false;
+	double at = c->rx_behind && c->t_rx < c->t ? c->t_rx : c->t;
 	for (;;) {
-		struct sup_action a = sup_tick(&c->sup, c->t);
+		struct sup_action a = sup_tick(&c->sup, at);
 		if (a.lost_node < 0)
 			return;
 		const struct sup_node *nd = &c->sup.node[a.lost_node];

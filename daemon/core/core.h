@@ -178,6 +178,11 @@ struct core {
 	 * arrives (the backlog is drained), at most until t_drain_max. */
 	bool draining;
 	double t_resume, t_drain_max;
+	/* The shell is behind its receive queue (core_rx_behind): node
+	 * timeouts are judged at t_rx, the newest frame read, not at the
+	 * tick, since their heartbeats may be waiting in the queue. */
+	bool rx_behind;
+	double t_rx;
 };
 
 void core_cfg_default(struct core_cfg *cfg);
@@ -192,6 +197,12 @@ int core_reconfigure(struct core *c, const struct core_cfg *cfg);
 void core_on_frame(struct core *c, const struct canfd_frame *f, bool fd, double t,
 		   struct core_out *out);
 void core_on_tick(struct core *c, double t, struct core_out *out);
+/* Before a tick: whether the shell left frames in its receive queue (it
+ * read what its time budget allowed).  Until it catches up, a node's
+ * silence is judged up to the newest frame read, so a heartbeat still
+ * queued is not taken for a lost node; a node really gone is found as
+ * soon as the frames after its timeout are read. */
+void core_rx_behind(struct core *c, bool behind);
 void core_on_bus(struct core *c, enum core_bus_event ev, double t, struct core_out *out);
 /* The observer's measures (about every analysis window, a few per second):
  * confirmation of transitions, over-pressure and observer faults, the hold

@@ -165,6 +165,25 @@ static void test_all_nodes_lost_in_one_tick_fit_one_output(void **state)
 	assert_true(ev.u.setpoint.setpoint_pa == 0.0);
 }
 
+/* A shell behind its receive queue (a starved loop reading on a budget):
+ * the heartbeats may be queued, so silence counts only up to the newest
+ * frame read; once caught up, a node really silent is lost at once. */
+static void test_nodes_judged_at_the_frames_read_when_behind(void **state)
+{
+	struct rig *r = *state;
+	all_operational(r);
+	tick(r, 0.001);
+	core_rx_behind(&r->c, true);
+	for (int i = 0; i < 150; i++) /* 1.5 s, beyond every timeout */
+		tick(r, 0.01);
+	assert_int_not_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(r->c.faults & 0x7u, 0);
+	core_rx_behind(&r->c, false);
+	tick(r, 0.01);
+	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(r->c.faults & 0x7u, 0x7u);
+}
+
 static void test_reset_leaves_fault_only_when_node_back(void **state)
 {
 	struct rig *r = *state;
@@ -954,6 +973,7 @@ int main(void)
 		cmocka_unit_test_setup(test_heartbeat_and_setpoints_are_periodic, setup),
 		cmocka_unit_test_setup(test_lost_node_faults_within_one_tick, setup),
 		cmocka_unit_test_setup(test_all_nodes_lost_in_one_tick_fit_one_output, setup),
+		cmocka_unit_test_setup(test_nodes_judged_at_the_frames_read_when_behind, setup),
 		cmocka_unit_test_setup(test_reset_leaves_fault_only_when_node_back, setup),
 		cmocka_unit_test_setup(test_stale_and_repeated_sequence_ignored, setup),
 		cmocka_unit_test_setup(test_bad_command_frame_rejected_state_kept, setup),
