@@ -7,8 +7,9 @@ usage: inject.py IFACE LOG WHAT [ARGS]
   impostor S     a foreign "vibrod" for S seconds: VIBROD_HB operational and
                  a STATUS_MODE every 100 ms
   seq            MODE_CMD with counters: a fresh one (AIR_CUSHION), then the
-                 same counter again (IDLE) and an older one (IDLE): both must
-                 be ignored
+                 same counter again and an older one, both asking for
+                 AIR_CUSHION_HIGH: both must be ignored (a plain IDLE is never
+                 stale, docs/protocol.md, so it would be obeyed)
   busoff         one error frame with CAN_ERR_BUSOFF
 Every frame sent is written to LOG in candump -L format, with the time it
 was sent, so the judge (judge.py --injected) can tell it from vibrod's and
@@ -67,8 +68,9 @@ def impostor(bus, secs):
 
 
 def seq(bus):
-    # seq 200 SET_MODE AIR_CUSHION, then 200 again and 199, both SET_MODE IDLE
-    for s, mode in ((200, 1), (200, 0), (199, 0)):
+    # seq 200 SET_MODE AIR_CUSHION, then 200 again and 199, both SET_MODE
+    # AIR_CUSHION_HIGH (4): more pressure, what a replayed frame must not get
+    for s, mode in ((200, 1), (200, 4), (199, 4)):
         bus.send(0x201, [s, 1, mode, 0, 0, 0, 0, 0])
         time.sleep(1.0)
 
