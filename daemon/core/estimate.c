@@ -204,8 +204,15 @@ bool est_pk(struct est *e, double t, double pk[2])
 bool est_pk_carried(const struct est *e, double pk[2])
 {
 	struct obs_estimate est;
-	if (!e->on || !e->pred_ok || obs_pred_get(&e->obs, &e->pred, &est) != 0)
+	if (!e->on || e->t_first < 0 || e->obs.samples == 0)
 		return false;
+	/* The newest there is, computing nothing: the prediction if it was
+	 * carried from the filter's latest update, else that update itself
+	 * (at the last sample instant, under a sample period old). */
+	bool carried =
+	    e->pred_ok && e->pred.samples == e->obs.samples && e->pred.reinits == e->obs.reinits;
+	if (!carried || obs_pred_get(&e->obs, &e->pred, &est) != 0)
+		obs_get(&e->obs, &est);
 	pk[0] = est.pk_gauge[0];
 	pk[1] = est.pk_gauge[1];
 	return true;

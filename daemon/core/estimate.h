@@ -78,8 +78,9 @@ bool est_at(struct est *e, double t, struct obs_estimate *out);
 /* Estimated chamber pressures at time t, gauge Pa; false before the first
  * sample. */
 bool est_pk(struct est *e, double t, double pk[2]);
-/* The estimate as the last est_at/est_pk carried it (the tick's, once the
- * core has ticked), without carrying it further; false before that. */
+/* The newest estimate without computing: the one the last est_at/est_pk
+ * carried, if no sample came since, else the filter's latest update;
+ * false before the first sample. */
 bool est_pk_carried(const struct est *e, double pk[2]);
 /* The sample clock's mapping (offset, drift, delivery delay). */
 void est_clock(const struct est *e, struct sclock_state *s);
