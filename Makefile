@@ -2,13 +2,14 @@
 #
 # Layout of the build (one rule per kind of thing, no per-file rules):
 #   protocol/*.c          -> $(B)/libproto.a     frame codec (pure)
-#   observer/*.c          -> $(B)/libobserver.a  model, integrators, estimator (pure)
+#   model/*.c             -> $(B)/libmodel.a     the paper's model, integrators (pure)
+#   observer/*.c          -> $(B)/libobserver.a  estimator, clock servo, measures (pure)
 #   daemon/core/*.c       -> $(B)/libcore.a      control core: supervision, modes (pure)
 #   config/*.c            -> $(B)/libconfig.a    configuration (inih)
 #   daemon/*.c (no main)  -> $(B)/libshell.a     I/O shell helpers (sockets, logs, ...)
 #   daemon/vibrod.c       -> $(B)/vibrod
 #   daemon/vibroctl.c     -> $(B)/vibroctl
-#   tests/plant/*.c       -> $(B)/vibro-plant    (all but main.c also in libplant.a,
+#   plant/*.c             -> $(B)/vibro-plant    (all but main.c also in libplant.a,
 #                                                  so unit tests can use the plant's nodes)
 #   tests/unit/test_X.c   -> $(B)/tests/test_X   (cmocka; links the archives listed
 #                                                  in TEST_LIBS_test_X, default: all)
@@ -32,22 +33,24 @@ CFLAGS   += -std=gnu11 $(OPT) $(WARN) -MMD -MP $(PKG_CFLAGS)
 LDLIBS   += $(PKG_LIBS) -lm
 
 PROTO_SRC := $(wildcard protocol/*.c)
+MODEL_SRC := $(wildcard model/*.c)
 OBS_SRC   := $(wildcard observer/*.c)
 MAINS     := daemon/vibrod.c daemon/vibroctl.c
 SHELL_SRC := $(filter-out $(MAINS),$(wildcard daemon/*.c))
 CORE_SRC  := $(wildcard daemon/core/*.c)
 CONFIG_SRC := $(wildcard config/*.c)
-PLANT_SRC := $(wildcard tests/plant/*.c)
+PLANT_SRC := $(wildcard plant/*.c)
 TEST_SRC  := $(wildcard tests/unit/test_*.c)
 
 obj = $(patsubst %.c,$(B)/obj/%.o,$(1))
 PROTO_A := $(B)/libproto.a
+MODEL_A := $(B)/libmodel.a
 OBS_A   := $(B)/libobserver.a
 SHELL_A := $(B)/libshell.a
 CORE_A  := $(B)/libcore.a
 CONFIG_A := $(B)/libconfig.a
 PLANT_A := $(B)/libplant.a
-ALL_A   := $(SHELL_A) $(CONFIG_A) $(CORE_A) $(OBS_A) $(PROTO_A)
+ALL_A   := $(SHELL_A) $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 
 PROGS := $(if $(wildcard daemon/vibrod.c),$(B)/vibrod) \
          $(if $(wildcard daemon/vibroctl.c),$(B)/vibroctl) \
@@ -67,19 +70,20 @@ $(B)/obj/%.o: %.c
 	$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@ $<
 
 $(PROTO_A): $(call obj,$(PROTO_SRC))
+$(MODEL_A): $(call obj,$(MODEL_SRC))
 $(OBS_A): $(call obj,$(OBS_SRC))
 $(SHELL_A): $(call obj,$(SHELL_SRC))
 $(CORE_A): $(call obj,$(CORE_SRC))
 $(CONFIG_A): $(call obj,$(CONFIG_SRC))
-$(PLANT_A): $(call obj,$(filter-out tests/plant/main.c,$(PLANT_SRC)))
+$(PLANT_A): $(call obj,$(filter-out plant/main.c,$(PLANT_SRC)))
 $(ALL_A) $(PLANT_A):
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
 
 $(B)/vibrod: $(call obj,daemon/vibrod.c) $(ALL_A)
 $(B)/vibroctl: $(call obj,daemon/vibroctl.c) $(SHELL_A) $(PROTO_A)
-$(B)/vibro-plant: $(call obj,tests/plant/main.c) $(PLANT_A) $(ALL_A)
-$(B)/config-gen: $(call obj,tests/host/config_gen.c) $(CONFIG_A) $(OBS_A) $(PROTO_A)
+$(B)/vibro-plant: $(call obj,plant/main.c) $(PLANT_A) $(ALL_A)
+$(B)/config-gen: $(call obj,tests/host/config_gen.c) $(CONFIG_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 $(B)/obs-score: $(call obj,tests/bench/obs_score.c) $(PLANT_A) $(ALL_A)
 $(PROGS):
 	$(CC) $(LDFLAGS) -o $@ $(filter %.o,$^) $(filter %.a,$^) $(LDLIBS)
@@ -89,19 +93,19 @@ $(PROGS):
 TEST_LIBS_test_proto := $(PROTO_A)
 TEST_LIBS_test_proto_fuzz := $(PROTO_A)
 TEST_LIBS_test_supervise := $(CORE_A)
-TEST_LIBS_test_core := $(CORE_A) $(OBS_A) $(PROTO_A)
-TEST_LIBS_test_core_edges := $(CORE_A) $(OBS_A) $(PROTO_A)
-TEST_LIBS_test_estimate := $(CORE_A) $(PLANT_A) $(OBS_A) $(PROTO_A)
+TEST_LIBS_test_core := $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
+TEST_LIBS_test_core_edges := $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
+TEST_LIBS_test_estimate := $(CORE_A) $(PLANT_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 TEST_LIBS_test_mode := $(CORE_A) $(PROTO_A)
 TEST_LIBS_test_mode_edges := $(CORE_A) $(PROTO_A)
 TEST_LIBS_test_hold := $(CORE_A)
-TEST_LIBS_test_plant_nodes := $(PLANT_A) $(OBS_A) $(PROTO_A)
-TEST_LIBS_test_model := $(OBS_A)
-TEST_LIBS_test_waveform := $(OBS_A)
-TEST_LIBS_test_obs := $(PLANT_A) $(OBS_A) $(PROTO_A)
-TEST_LIBS_test_measure := $(OBS_A)
-TEST_LIBS_test_sclock := $(OBS_A)
-TEST_LIBS_test_config := $(CONFIG_A) $(CORE_A) $(OBS_A) $(PROTO_A)
+TEST_LIBS_test_plant_nodes := $(PLANT_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
+TEST_LIBS_test_model := $(OBS_A) $(MODEL_A)
+TEST_LIBS_test_waveform := $(OBS_A) $(MODEL_A)
+TEST_LIBS_test_obs := $(PLANT_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
+TEST_LIBS_test_measure := $(OBS_A) $(MODEL_A)
+TEST_LIBS_test_sclock := $(OBS_A) $(MODEL_A)
+TEST_LIBS_test_config := $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 $(B)/vibro-plant $(B)/vibrod $(B)/tests/test_record: LDLIBS += -pthread
 define test_rule
 $(B)/tests/$(1): $(call obj,tests/unit/$(1).c) $$(or $$(TEST_LIBS_$(1)),$(ALL_A))
@@ -186,7 +190,7 @@ SAN_B        ?= build-san
 COV_B        ?= build-cov
 SAN_FLAGS     = -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all \
                 -fno-omit-frame-pointer
-FUZZ_A       := $(CONFIG_A) $(CORE_A) $(OBS_A) $(PROTO_A)
+FUZZ_A       := $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 
 all: $(patsubst %,$(B)/fuzz/replay_%,$(FUZZ_TARGETS))
 $(B)/fuzz/replay_%: $(B)/obj/tests/fuzz/fuzz_%.o $(B)/obj/tests/fuzz/driver.o $(FUZZ_A) $(SHELL_A)

@@ -5,7 +5,7 @@
  * validation, defaults, config/vibrod.conf.example and docs/vibrod.conf.5 are
  * all driven by that table, so they cannot disagree.  The [rig] section is not
  * in that table: its keys are the model's own parameter table
- * (observer/model.h, model_param_at()), the single definition of each model
+ * (model/model.h, model_param_at()), the single definition of each model
  * parameter, so the daemon's rig and vibro-plant's --set use the same names.
  *
  * Units: pressures are GAUGE pressures in Pa, as on the bus (absolute = gauge
@@ -21,7 +21,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "observer/model.h"
+#include "model/model.h"
 #include "protocol/proto.h"
 
 #define CONFIG_DEFAULT_PATH "/etc/vibrod/vibrod.conf"

@@ -2,7 +2,7 @@
  *
  * Parsing, validation, defaults, config/vibrod.conf.example and
  * docs/vibrod.conf.5 are all generated from it.  [rig] is not here: those keys
- * are observer/model.h's parameter table.  Mode pressures are gauge Pa; the
+ * are model/model.h's parameter table.  Mode pressures are gauge Pa; the
  * paper gives supply ratios P/Pa (absolute), so a ratio R is (R - 1) * 1e5 Pa.
  */
 #include "config/config.h"

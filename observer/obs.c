@@ -5,7 +5,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "observer/integrate.h"
+#include "model/integrate.h"
 
 #define N OBS_NX
 

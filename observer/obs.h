@@ -1,6 +1,6 @@
 /* obs.h — real-time chamber pressure observer (issue 5, items 1 and 2).
  *
- * An extended Kalman filter over the model state of observer/model.h,
+ * An extended Kalman filter over the model state of model/model.h,
  * augmented with one exhaust-area scale per chamber:
  *
  *   s = (x1, v1, x2, v2, pk1, pk2, th1, th2)
@@ -40,7 +40,7 @@
 
 #include <stdint.h>
 
-#include "observer/model.h"
+#include "model/model.h"
 
 #define OBS_NX	 8 /* estimator state dimension */
 #define OBS_NCH	 2 /* accelerometer channels: 0 = element 1, 1 = element 2 */

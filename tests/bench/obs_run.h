@@ -2,7 +2,7 @@
  * plant, shared by tests/bench/obs_score.c (the whole set) and
  * tests/unit/test_obs.c (a few scenarios with the targets asserted).
  *
- * The plant's CAN nodes (tests/plant/nodes.h) run with ideal regulators as
+ * The plant's CAN nodes (plant/nodes.h) run with ideal regulators as
  * in `vibro-plant run --candump`; every frame they send is decoded with the
  * project's codec, as the daemon will: regulator actual values (gauge) go to
  * obs_set_supply_gauge, ADC samples to obs_push in frame order.  The truth is
@@ -18,14 +18,14 @@
 #include <string.h>
 
 #include "daemon/core/estimate.h" /* EST_STALE_S only: the bench does not link the core */
-#include "observer/integrate.h"
+#include "model/integrate.h"
 #include "observer/measure.h"
 #include "observer/obs.h"
 #include "observer/sclock.h"
 #include "observer/waveform.h"
-#include "tests/plant/deliver.h"
-#include "tests/plant/law_rigs.h"
-#include "tests/plant/nodes.h"
+#include "plant/deliver.h"
+#include "plant/law_rigs.h"
+#include "plant/nodes.h"
 
 /* Parameters perturbed in the plant (the observer keeps the defaults).
  * Class 1: the constants that were calibrated, not measured (docs/model.md
@@ -42,7 +42,7 @@ struct osr_scn {
 	double lk1, lk2;	   /* chamber lengths [m], 0 = default */
 	double lt1, lt2;	   /* tightening [m], 0 = default */
 	double m1, m2;		   /* masses [kg], 0 = default */
-	const struct law_rig *rig; /* a law rig (tests/plant/law_rigs.h), or NULL */
+	const struct law_rig *rig; /* a law rig (plant/law_rigs.h), or NULL */
 	int link;		   /* 1 link on (default rig), 0 off */
 	int perturb;		   /* 0: none, 1: calibrated constants, 2: and masses/radii */
 	unsigned mask;		   /* accelerometer channels: 3 both, 2 working body only */
@@ -52,7 +52,7 @@ struct osr_scn {
 	double duration;	   /* plant run [s] */
 	double fs;		   /* ADC rate per channel [Hz] */
 	double drop;		   /* probability that a frame is lost on the way */
-	struct plant_deliver_cfg deliver; /* receive times regrouped (tests/plant/deliver.h) */
+	struct plant_deliver_cfg deliver; /* receive times regrouped (plant/deliver.h) */
 };
 
 struct osr_result {
@@ -127,7 +127,7 @@ struct osr_ctx {
 
 /* Optional hook to change the observer's tuning (obs-score's --set). */
 /* The rig of Table 1 row `row` (1..4): supplies, lengths, tightening and
- * masses of both chambers, from observer/model_cases.c. */
+ * masses of both chambers, from model/model_cases.c. */
 static inline void osr_apply_row(struct osr_scn *s, int row)
 {
 	const struct model_case *mc = &model_cases[row - 1];

@@ -1,2 +1,2 @@
-# vibro-plant run/map/params from the outside (tests/plant/cli-test.sh).
-B=${B:-build} exec sh tests/plant/cli-test.sh
+# vibro-plant run/map/params from the outside (tests/host/plant-cli.sh).
+B=${B:-build} exec sh tests/host/plant-cli.sh

@@ -1,6 +1,6 @@
 /* test_core_model.c — the control core closed around the real model of the
  * rig, in-process (no CAN): the core's REGn_SETPOINT frames drive two
- * first-order regulators whose outlets feed the model (observer/model.c,
+ * first-order regulators whose outlets feed the model (model/model.c,
  * RK4 at the real-time step); the regulators' ACTUAL frames and the nodes'
  * heartbeats go back to the core; every 0.5 s the TRUE motion of the last
  * 2 s is classified by observer/waveform.c (as `vibro-plant map` does) and
@@ -22,8 +22,8 @@
 #include <cmocka.h>
 
 #include "daemon/core/core.h"
-#include "observer/integrate.h"
-#include "observer/model.h"
+#include "model/integrate.h"
+#include "model/model.h"
 #include "observer/waveform.h"
 
 #define FS	2000.0 /* record rate, as vibro-plant's */

@@ -11,8 +11,8 @@
 #include <cmocka.h>
 
 #include "daemon/core/estimate.h"
-#include "tests/plant/deliver.h"
-#include "tests/plant/nodes.h"
+#include "plant/deliver.h"
+#include "plant/nodes.h"
 
 struct bench {
 	struct plant pl;

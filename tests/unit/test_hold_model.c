@@ -1,5 +1,5 @@
 /* test_hold_model.c — the hold loop (daemon/core/hold.c) closed around the
- * real model of the rig (observer/model.c, RK4 at the real-time step), with
+ * real model of the rig (model/model.c, RK4 at the real-time step), with
  * the amplitude (half peak-to-peak) and the frequency (YIN, wave_fundamental)
  * of the working body measured over each 0.25 s window (a stand-in for the
  * observer's measures).
@@ -19,8 +19,8 @@
 #include <cmocka.h>
 
 #include "daemon/core/hold.h"
-#include "observer/integrate.h"
-#include "observer/model.h"
+#include "model/integrate.h"
+#include "model/model.h"
 #include "observer/waveform.h"
 
 #define WIN  0.25 /* measure window [s] */

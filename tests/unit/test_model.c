@@ -9,10 +9,10 @@
 #include <string.h>
 #include <cmocka.h>
 
-#include "observer/integrate.h"
-#include "observer/model.h"
+#include "model/integrate.h"
+#include "model/model.h"
 #include "observer/waveform.h"
-#include "tests/plant/law_rigs.h"
+#include "plant/law_rigs.h"
 
 #define FS  2000.0
 #define DUR 2.0
@@ -327,7 +327,7 @@ static void test_harmonic_law(void **st)
  * resulting vibration ... may replicate the vibrations of another
  * separately operating vibrator"). */
 /* B1 and B2: chamber-1 builds on the Section 4.4 non-harmonic geometry
- * (docs/model.md 7.2 (f)); rig A and rig B: tests/plant/law_rigs.h. */
+ * (docs/model.md 7.2 (f)); rig A and rig B: plant/law_rigs.h. */
 static const struct law_rig build_b1 = {
 	{ "lk1", "rk1", "ra1", "r1", "lt1", "lt2" },
 	{ 0.010, 0.038975, 0.013157, 0.0021354, 0.020076, 0.013297 },

@@ -88,7 +88,7 @@ static void test_targets_one_accelerometer(void **st)
 	assert_targets(&s, 6.0);
 }
 
-/* The three laws on the law rigs (tests/plant/law_rigs.h) without
+/* The three laws on the law rigs (plant/law_rigs.h) without
  * mismatch, as obs-score's "exact" rows (seeds 20-22): the plant shows the
  * law the rig was built for, and the observer must read it in 95 % of the
  * windows, with the pressures within 1 % of gauge supply after 100 ms.

@@ -1,4 +1,4 @@
-/* test_plant_nodes.c — the simulated rig's CAN nodes (tests/plant/nodes.c):
+/* test_plant_nodes.c — the simulated rig's CAN nodes (plant/nodes.c):
  * CANopen boot and NMT, regulator dynamics and venting, ADC sampling, faults. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -9,9 +9,9 @@
 
 #include <cmocka.h>
 
-#include "tests/plant/nodes.h"
-#include "observer/integrate.h"
-#include "tests/plant/record.h"
+#include "plant/nodes.h"
+#include "model/integrate.h"
+#include "plant/record.h"
 
 /* Everything the plant sent, decoded, counted by frame. */
 struct sink {
