@@ -50,6 +50,7 @@ SHELL_A := $(B)/libshell.a
 CORE_A  := $(B)/libcore.a
 CONFIG_A := $(B)/libconfig.a
 PLANT_A := $(B)/libplant.a
+TESTSUP_A := $(B)/libtestsupport.a
 ALL_A   := $(SHELL_A) $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 
 PROGS := $(if $(wildcard daemon/vibrod.c),$(B)/vibrod) \
@@ -76,7 +77,8 @@ $(SHELL_A): $(call obj,$(SHELL_SRC))
 $(CORE_A): $(call obj,$(CORE_SRC))
 $(CONFIG_A): $(call obj,$(CONFIG_SRC))
 $(PLANT_A): $(call obj,$(filter-out plant/main.c,$(PLANT_SRC)))
-$(ALL_A) $(PLANT_A):
+$(TESTSUP_A): $(call obj,tests/unit/support.c)
+$(ALL_A) $(PLANT_A) $(TESTSUP_A):
 	@mkdir -p $(@D)
 	rm -f $@ && $(AR) rcs $@ $^
 
@@ -93,11 +95,11 @@ $(PROGS):
 TEST_LIBS_test_proto := $(PROTO_A)
 TEST_LIBS_test_proto_fuzz := $(PROTO_A)
 TEST_LIBS_test_supervise := $(CORE_A)
-TEST_LIBS_test_core := $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
-TEST_LIBS_test_core_edges := $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
-TEST_LIBS_test_estimate := $(CORE_A) $(PLANT_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
-TEST_LIBS_test_mode := $(CORE_A) $(PROTO_A)
-TEST_LIBS_test_mode_edges := $(CORE_A) $(PROTO_A)
+TEST_LIBS_test_core := $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
+TEST_LIBS_test_core_edges := $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
+TEST_LIBS_test_estimate := $(CONFIG_A) $(CORE_A) $(PLANT_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
+TEST_LIBS_test_mode := $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
+TEST_LIBS_test_mode_edges := $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 TEST_LIBS_test_hold := $(CORE_A)
 TEST_LIBS_test_plant_nodes := $(PLANT_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 TEST_LIBS_test_model := $(OBS_A) $(MODEL_A)
@@ -108,7 +110,7 @@ TEST_LIBS_test_sclock := $(OBS_A) $(MODEL_A)
 TEST_LIBS_test_config := $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 $(B)/vibro-plant $(B)/vibrod $(B)/tests/test_record: LDLIBS += -pthread
 define test_rule
-$(B)/tests/$(1): $(call obj,tests/unit/$(1).c) $$(or $$(TEST_LIBS_$(1)),$(ALL_A))
+$(B)/tests/$(1): $(call obj,tests/unit/$(1).c) $(TESTSUP_A) $$(or $$(TEST_LIBS_$(1)),$(ALL_A))
 	@mkdir -p $$(@D)
 	$$(CC) $$(LDFLAGS) -o $$@ $$(filter %.o,$$^) $$(filter %.a,$$^) $$(LDLIBS) $(CMOCKA_LIBS)
 endef

@@ -9,6 +9,7 @@
  * without touching libinih's process-wide settings.
  */
 #include "config/config.h"
+#include "model/model_rules.h"
 #include "config/config_impl.h"
 
 #include <ctype.h>
@@ -66,14 +67,17 @@ static void set_default(struct vibro_config *cfg, const struct config_key *k)
 		break;
 	case CONFIG_T_STEP:
 		break; /* the default program is empty */
+	case CONFIG_T_MS:
+		*(double *)f = k->def / 1e3;
+		break;
 	}
 }
 
 void config_defaults(struct vibro_config *cfg)
 {
 	memset(cfg, 0, sizeof(*cfg));
-	proto_config_default(&cfg->proto);
-	cfg->rig = model_params_default();
+	proto_config_default(&cfg->core.proto);
+	cfg->core.est.rig = model_params_default();
 	for (size_t i = 0; i < config_key_count(); i++) {
 		const struct config_key *k = config_key_at(i);
 		if (!(k->flags & CONFIG_F_PROTO))
@@ -183,7 +187,10 @@ void config_value_str(const struct vibro_config *cfg, const struct config_key *k
 		snprintf(buf, len, "%s", config_law_name(*(const uint8_t *)f));
 		break;
 	case CONFIG_T_STEP:
-		snprintf(buf, len, "(%u steps)", cfg->program.n_steps);
+		snprintf(buf, len, "(%u steps)", cfg->core.prog.n);
+		break;
+	case CONFIG_T_MS:
+		snprintf(buf, len, "%lld", llround(*(const double *)f * 1e3));
 		break;
 	}
 }
@@ -192,23 +199,23 @@ void config_rig_str(const struct vibro_config *cfg, const struct model_param_des
 		    size_t len)
 {
 	double v = 0;
-	model_param_get(&cfg->rig, d->key, &v);
+	model_param_get(&cfg->core.est.rig, d->key, &v);
 	config_num_str(v, buf, len);
 }
 
-void config_step_str(const struct config_step *s, char *buf, size_t len)
+void config_step_str(const struct prog_step *s, char *buf, size_t len)
 {
 	char d[40] = "until_confirmed", f[40] = "", a[40] = "", n[32];
 	if (!s->until_confirmed) {
 		config_num_str(s->duration_s, n, sizeof(n));
 		snprintf(d, sizeof(d), "%ss", n);
 	}
-	if (s->target_freq_hz > 0) {
-		config_num_str(s->target_freq_hz, n, sizeof(n));
+	if (s->freq_hz > 0) {
+		config_num_str(s->freq_hz, n, sizeof(n));
 		snprintf(f, sizeof(f), " freq=%s", n);
 	}
-	if (s->target_amp_m > 0) {
-		config_num_str(s->target_amp_m, n, sizeof(n));
+	if (s->amp_m > 0) {
+		config_num_str(s->amp_m, n, sizeof(n));
 		snprintf(a, sizeof(a), " amp=%s", n);
 	}
 	const char *mode = config_mode_name(s->mode);
@@ -559,7 +566,7 @@ static void set_rig(struct cfg_parse *p, const char *name, const char *value)
 		     value, d->unit, def);
 		return;
 	}
-	if (model_param_set(&p->cfg->rig, name, v) != 0)
+	if (model_param_set(&p->cfg->core.est.rig, name, v) != 0)
 		perr(p, CONFIG_E_RANGE,
 		     "[rig] %s = %s: out of range %s..%s (%s); set a value in range or remove "
 		     "the key for the default %s",
@@ -611,6 +618,8 @@ static void set_number(struct cfg_parse *p, const struct config_key *k, const ch
 		*(uint32_t *)f = (uint32_t)v;
 	else if (k->type == CONFIG_T_I32)
 		*(int32_t *)f = (int32_t)v;
+	else if (k->type == CONFIG_T_MS)
+		*(double *)f = v / 1e3;
 	else
 		*(double *)f = v;
 }
@@ -632,7 +641,7 @@ static void bad_step(struct cfg_parse *p, const char *value, const char *fmt, ..
 	perr(p, CONFIG_E_VALUE, "[program] step = %s: %s; %s", value, why, STEP_SYNTAX);
 }
 
-static bool step_mode(struct cfg_parse *p, const char *value, char *tok, struct config_step *s)
+static bool step_mode(struct cfg_parse *p, const char *value, char *tok, struct prog_step *s)
 {
 	char *colon = strchr(tok, ':');
 	if (colon)
@@ -658,7 +667,7 @@ static bool step_mode(struct cfg_parse *p, const char *value, char *tok, struct 
 	return true;
 }
 
-static bool step_duration(struct cfg_parse *p, const char *value, char *tok, struct config_step *s)
+static bool step_duration(struct cfg_parse *p, const char *value, char *tok, struct prog_step *s)
 {
 	if (strcmp(tok, "until_confirmed") == 0) {
 		s->until_confirmed = true;
@@ -679,7 +688,7 @@ static bool step_duration(struct cfg_parse *p, const char *value, char *tok, str
 	return true;
 }
 
-static bool step_target(struct cfg_parse *p, const char *value, char *tok, struct config_step *s)
+static bool step_target(struct cfg_parse *p, const char *value, char *tok, struct prog_step *s)
 {
 	bool freq = strncmp(tok, "freq=", 5) == 0, amp = strncmp(tok, "amp=", 4) == 0;
 	if (!freq && !amp) {
@@ -703,14 +712,14 @@ static bool step_target(struct cfg_parse *p, const char *value, char *tok, struc
 			bad_step(p, value, "'%s' is outside 1e-07..0.05 m", tok);
 		return false;
 	}
-	*(freq ? &s->target_freq_hz : &s->target_amp_m) = v;
+	*(freq ? &s->freq_hz : &s->amp_m) = v;
 	return true;
 }
 
 static void add_step(struct cfg_parse *p, const char *value)
 {
 	struct vibro_config *c = p->cfg;
-	if (c->program.n_steps >= CONFIG_MAX_STEPS) {
+	if (c->core.prog.n >= CONFIG_MAX_STEPS) {
 		perr(p, CONFIG_E_RANGE,
 		     "[program] step = %s: more than %d steps; shorten the program (loop = true "
 		     "repeats it)",
@@ -719,7 +728,7 @@ static void add_step(struct cfg_parse *p, const char *value)
 	}
 	char buf[256], *save = NULL;
 	snprintf(buf, sizeof(buf), "%s", value);
-	struct config_step s = { .line = p->line };
+	struct prog_step s = { .line = p->line };
 	char *tok = strtok_r(buf, " \t", &save);
 	if (!tok) {
 		bad_step(p, value, "%s", "empty step");
@@ -737,7 +746,7 @@ static void add_step(struct cfg_parse *p, const char *value)
 	while ((tok = strtok_r(NULL, " \t", &save)))
 		if (!step_target(p, value, tok, &s))
 			return;
-	c->program.step[c->program.n_steps++] = s;
+	c->core.prog.step[c->core.prog.n++] = s;
 }
 
 static void set_value(struct cfg_parse *p, const struct config_key *k, const char *value)
@@ -880,13 +889,13 @@ static int check_nodes(const struct vibro_config *c, const struct blame *b)
 {
 	for (int j = 1; j < PROTO_NODE_COUNT; j++)
 		for (int i = 0; i < j; i++)
-			if (c->proto.node[i] == c->proto.node[j])
+			if (c->core.proto.node[i] == c->core.proto.node[j])
 				return conflict(b, c, "nodes", node_key[j], "nodes", node_key[i],
 						"%s and %s are both 0x%02x; give every node its "
 						"own ID",
-						node_key[i], node_key[j], c->proto.node[j]);
+						node_key[i], node_key[j], c->core.proto.node[j]);
 	char why[200] = "";
-	if (proto_config_check(&c->proto, why, sizeof(why)) != 0)
+	if (proto_config_check(&c->core.proto, why, sizeof(why)) != 0)
 		return conflict(b, c, "nodes", NULL, NULL, NULL,
 				"the protocol settings are inconsistent: %s; fix the [nodes] or "
 				"[limits] key it names",
@@ -894,27 +903,26 @@ static int check_nodes(const struct vibro_config *c, const struct blame *b)
 	return CONFIG_OK;
 }
 
-static const char *const regime_key[CONFIG_REGIME_COUNT] = { "air_cushion",
-							     "autovibration_harmonic",
-							     "autovibration_non_harmonic",
-							     "pulsating", "air_cushion_high" };
+static const char *const regime_key[MODE_SUP_COUNT] = { "air_cushion", "autovibration_harmonic",
+							"autovibration_non_harmonic", "pulsating",
+							"air_cushion_high" };
 
 static int check_supply(const struct vibro_config *c, const struct blame *b, int r, int k)
 {
 	char key[64], lim[32], pk[32], v_s[32], lkey[32];
-	double v = k ? c->modes.supply[r].p2_pa : c->modes.supply[r].p1_pa;
+	double v = c->core.mode.supply_pa[r][k];
 	snprintf(key, sizeof(key), "%s_p%d_pa", regime_key[r], k + 1);
 	config_num_str(v, v_s, sizeof(v_s));
-	config_num_str(c->proto.sp_max[k], lim, sizeof(lim));
-	config_num_str(c->limits.overpressure_pa[k], pk, sizeof(pk));
-	if (v > c->proto.sp_max[k]) {
+	config_num_str(c->core.proto.sp_max[k], lim, sizeof(lim));
+	config_num_str(c->core.mode.overpressure_pa[k], pk, sizeof(pk));
+	if (v > c->core.proto.sp_max[k]) {
 		snprintf(lkey, sizeof(lkey), "reg%d_max_pa", k + 1);
 		return conflict(b, c, "modes", key, "limits", lkey,
 				"[modes] %s = %s Pa is above [limits] %s = %s Pa; lower the mode "
 				"pressure or raise the limit",
 				key, v_s, lkey, lim);
 	}
-	if (v >= c->limits.overpressure_pa[k]) {
+	if (v >= c->core.mode.overpressure_pa[k]) {
 		snprintf(lkey, sizeof(lkey), "pk%d_max_pa", k + 1);
 		return conflict(b, c, "modes", key, "limits", lkey,
 				"[modes] %s = %s Pa is not below [limits] %s = %s Pa, so the mode "
@@ -926,7 +934,7 @@ static int check_supply(const struct vibro_config *c, const struct blame *b, int
 
 static int check_supplies(const struct vibro_config *c, const struct blame *b)
 {
-	for (int r = 0; r < CONFIG_REGIME_COUNT; r++)
+	for (int r = 0; r < MODE_SUP_COUNT; r++)
 		for (int k = 0; k < 2; k++) {
 			int rc = check_supply(c, b, r, k);
 			if (rc)
@@ -937,13 +945,14 @@ static int check_supplies(const struct vibro_config *c, const struct blame *b)
 
 static int check_control(const struct vibro_config *c, const struct blame *b)
 {
-	if ((uint64_t)c->control.status_period_ms * c->control.tick_hz < 1000)
+	long long status_ms = llround(c->core.status_period_s * 1e3);
+	if ((uint64_t)status_ms * c->control.tick_hz < 1000)
 		return conflict(b, c, "control", "status_period_ms", "control", "tick_hz",
-				"status_period_ms = %u is shorter than one tick at tick_hz = %u; "
+				"status_period_ms = %lld is shorter than one tick at tick_hz = %u; "
 				"raise it to at least %u ms",
-				c->control.status_period_ms, c->control.tick_hz,
+				status_ms, c->control.tick_hz,
 				(1000 + c->control.tick_hz - 1) / c->control.tick_hz);
-	const int32_t *ch = c->control.accel_channel;
+	const int *ch = c->core.est.chan_elem;
 	if (ch[0] < 0 && ch[1] < 0)
 		return conflict(b, c, "control", "accel2_channel", "control", "accel1_channel",
 				"accel1_channel and accel2_channel are both -1: no accelerometer "
@@ -964,11 +973,11 @@ static int check_control(const struct vibro_config *c, const struct blame *b)
 static int check_hold(const struct vibro_config *c, const struct blame *b)
 {
 	/* A zero gain would make the PI's integral gain infinite (hold_tune). */
-	if (c->hold.freq_gain_hz_pa == 0)
+	if (c->core.hold.freq_gain_hz_pa == 0)
 		return conflict(b, c, "hold", "freq_gain_hz_pa", NULL, NULL,
 				"freq_gain_hz_pa = 0: the hold loop is tuned as 1/gain; give "
 				"df/dp measured on your rig (negative if the frequency falls)");
-	if (c->hold.amp_gain_m_pa == 0)
+	if (c->core.hold.amp_gain_m_pa == 0)
 		return conflict(b, c, "hold", "amp_gain_m_pa", NULL, NULL,
 				"amp_gain_m_pa = 0: the hold loop is tuned as 1/gain; give dA/dp "
 				"measured on your rig");
@@ -997,22 +1006,33 @@ static int check_paths(const struct vibro_config *c, const struct blame *b)
 	return CONFIG_OK;
 }
 
+/* The model's rule for a law (model/model_rules.h), as one line in why. */
+static bool law_reachable(const struct vibro_config *c, uint8_t law, char *why, size_t whylen)
+{
+	const struct model_params *rig = &c->core.est.rig;
+	enum model_verdict v = law == PROTO_LAW_NON_HARMONIC ? model_nonharmonic_reachable(rig)
+							     : model_harmonic_reachable(rig);
+	if (v != MODEL_REACHABLE)
+		model_verdict_explain(v, rig, why, whylen);
+	return v == MODEL_REACHABLE;
+}
+
 static int check_program(const struct vibro_config *c, const struct blame *b)
 {
 	char why[240];
-	if (c->program.n_steps == 0 && c->program.autostart)
+	if (c->core.prog.n == 0 && c->core.prog.autostart)
 		return conflict(b, c, "program", "autostart", NULL, NULL,
 				"there is no step to run; add step lines or set autostart = false");
-	if (c->program.n_steps == 0 && c->program.loop)
+	if (c->core.prog.n == 0 && c->core.prog.loop)
 		return conflict(b, c, "program", "loop", NULL, NULL,
 				"there is no step to repeat; add step lines or set loop = false");
-	if (!config_law_reachable(c, c->modes.default_law, why, sizeof(why)))
+	if (!law_reachable(c, c->core.mode.default_law, why, sizeof(why)))
 		return conflict(b, c, "modes", "autovibration_law", NULL, NULL, "%s", why);
-	for (unsigned i = 0; i < c->program.n_steps; i++) {
-		const struct config_step *s = &c->program.step[i];
+	for (unsigned i = 0; i < c->core.prog.n; i++) {
+		const struct prog_step *s = &c->core.prog.step[i];
 		if (s->mode != PROTO_MODE_AUTOVIBRATION || s->law == PROTO_LAW_DEFAULT)
 			continue;
-		if (config_law_reachable(c, s->law, why, sizeof(why)))
+		if (law_reachable(c, s->law, why, sizeof(why)))
 			continue;
 		char txt[CONFIG_STEP_STR_LEN], where[32] = "";
 		config_step_str(s, txt, sizeof(txt));
@@ -1176,68 +1196,4 @@ int config_set(struct vibro_config *cfg, const char *section, const char *key, c
 		return rc;
 	*cfg = tmp;
 	return CONFIG_OK;
-}
-
-/* ---- queries ---------------------------------------------------------------- */
-
-int config_mode_supply(const struct vibro_config *cfg, uint8_t mode, uint8_t law,
-		       struct config_supply *out)
-{
-	static const int regime[] = {
-		[PROTO_MODE_AIR_CUSHION] = CONFIG_REGIME_AIR_CUSHION,
-		[PROTO_MODE_PULSATING] = CONFIG_REGIME_PULSATING,
-		[PROTO_MODE_AIR_CUSHION_HIGH] = CONFIG_REGIME_AIR_CUSHION_HIGH,
-	};
-	switch (mode) {
-	case PROTO_MODE_IDLE:
-	case PROTO_MODE_FAULT:
-	case PROTO_MODE_STOPPING:
-		out->p1_pa = out->p2_pa = 0;
-		return 0;
-	case PROTO_MODE_AIR_CUSHION:
-	case PROTO_MODE_PULSATING:
-	case PROTO_MODE_AIR_CUSHION_HIGH:
-		*out = cfg->modes.supply[regime[mode]];
-		return 0;
-	case PROTO_MODE_AUTOVIBRATION:
-		if (law == PROTO_LAW_DEFAULT)
-			law = cfg->modes.default_law;
-		if (law == PROTO_LAW_HARMONIC)
-			*out = cfg->modes.supply[CONFIG_REGIME_HARMONIC];
-		else if (law == PROTO_LAW_NON_HARMONIC)
-			*out = cfg->modes.supply[CONFIG_REGIME_NON_HARMONIC];
-		else
-			return -EINVAL;
-		return 0;
-	}
-	return -EINVAL;
-}
-
-/* Chambers whose lengths differ by less than this fraction count as equal: the
- * paper's non-harmonic rig has 10 and 40 mm, its harmonic rig 40 and 40 mm. */
-#define LK_DIFF_MIN 0.05
-
-bool config_law_reachable(const struct vibro_config *cfg, uint8_t law, char *why, size_t whylen)
-{
-	if (law == PROTO_LAW_DEFAULT || law == PROTO_LAW_HARMONIC)
-		return true;
-	if (law != PROTO_LAW_NON_HARMONIC) {
-		if (why && whylen)
-			snprintf(why, whylen, "unknown law %u", (unsigned)law);
-		return false;
-	}
-	double l1 = cfg->rig.ch[0].lk, l2 = cfg->rig.ch[1].lk;
-	if (fabs(l1 - l2) >= LK_DIFF_MIN * fmax(l1, l2))
-		return true;
-	if (why && whylen) {
-		char a[32], b[32];
-		config_num_str(l1, a, sizeof(a));
-		config_num_str(l2, b, sizeof(b));
-		snprintf(why, whylen,
-			 "the non-harmonic law needs chambers of different length (paper 4.4: lk1 "
-			 "!= lk2), but [rig] lk1 = %s m and lk2 = %s m differ by less than 5%%; "
-			 "describe your rig in [rig] or use the harmonic law",
-			 a, b);
-	}
-	return false;
 }

@@ -21,12 +21,13 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "daemon/core/core.h"
 #include "model/model.h"
 #include "protocol/proto.h"
 
 #define CONFIG_DEFAULT_PATH "/etc/vibrod/vibrod.conf"
-#define CONFIG_MAX_STEPS    32 /* [program] step lines */
-#define CONFIG_IFNAME_LEN   16 /* IFNAMSIZ, including the terminating NUL */
+#define CONFIG_MAX_STEPS    PROG_MAX_STEPS /* [program] step lines */
+#define CONFIG_IFNAME_LEN   16		   /* IFNAMSIZ, including the terminating NUL */
 #define CONFIG_PATH_LEN                                                                            \
 	160 /* [record] and [metrics] directories, with the NUL:                                   \
 	     * "textfile_dir = " and 159 characters fit a line */
@@ -44,31 +45,12 @@ enum config_status {
 	CONFIG_E_ARG = -8,	/* NULL argument */
 };
 
-/* The regimes that have their own supply pressures in [modes]. */
-enum config_regime {
-	CONFIG_REGIME_AIR_CUSHION = 0,	/* P1 of Figure 15 */
-	CONFIG_REGIME_HARMONIC,		/* P2, autovibration, harmonic law */
-	CONFIG_REGIME_NON_HARMONIC,	/* P2, autovibration, non-harmonic law */
-	CONFIG_REGIME_PULSATING,	/* pulsating law */
-	CONFIG_REGIME_AIR_CUSHION_HIGH, /* P3 of Figure 15 */
-	CONFIG_REGIME_COUNT,
-};
-
-struct config_supply {
-	double p1_pa, p2_pa; /* supply set points of regulator 1 and 2, gauge */
-};
-
-/* One [program] step: "step = MODE[:LAW] DURATION|until_confirmed [freq=HZ] [amp=M]". */
-struct config_step {
-	uint8_t mode;	       /* enum proto_mode, 0..PROTO_MODE_LAST_COMMANDABLE */
-	uint8_t law;	       /* enum proto_law; PROTO_LAW_DEFAULT except for autovibration */
-	bool until_confirmed;  /* the step ends when the mode machine confirms the regime */
-	double duration_s;     /* time in the mode (after confirmation); 0 with until_confirmed */
-	double target_freq_hz; /* autovibration only: frequency to hold, 0 = none */
-	double target_amp_m;   /* autovibration only: amplitude to hold, 0 = none */
-	unsigned line;	       /* line of the config file, for messages (0 = not from a file) */
-};
-
+/* The configuration: what the shell needs ([can], [realtime], the tick,
+ * [record], [metrics]) beside the core's own configuration, which the core's
+ * parts define (daemon/core/core.h: struct core_cfg holds struct mode_cfg,
+ * prog_cfg, est_cfg, ...).  The key table's rows point straight into these
+ * structs, so a setting is declared once, in config_table.c, and the daemon
+ * hands &cfg.core to core_init() as it is: no copy, no second default. */
 struct vibro_config {
 	struct {
 		char interface[CONFIG_IFNAME_LEN];
@@ -78,59 +60,15 @@ struct vibro_config {
 		uint32_t restart_ms;   /* bus-off automatic restart; 0 = off */
 		uint32_t rcvbuf;       /* SO_RCVBUF(FORCE) bytes; 0 = system default */
 	} can;
-	/* Node IDs, scalings and set point limits of the protocol. */
-	struct proto_config proto;
 	struct {
-		uint32_t heartbeat_ms; /* period of the daemon's own heartbeat */
-		/* heartbeat consumer timeout per node (index enum proto_node; the
-		 * daemon's entry is unused) */
-		uint32_t timeout_ms[PROTO_NODE_COUNT];
-		bool required[PROTO_NODE_COUNT]; /* READY waits for it; its loss is a fault */
-	} nodes;
-	struct {
-		uint32_t tick_hz;	    /* control tick rate */
-		double safe_stop_timeout_s; /* wait for the regulators to confirm 0 */
-		uint32_t status_period_ms;  /* period of the status frames */
-		uint32_t adc_rate_hz;	    /* expected ADC sample rate per channel */
-		int32_t accel_channel[2];   /* ADC channel on element 1 / 2; -1 = none */
+		uint32_t tick_hz; /* control tick rate */
 	} control;
 	struct {
 		bool mlock;	  /* mlockall(MCL_CURRENT | MCL_FUTURE) at start */
 		int32_t priority; /* SCHED_FIFO priority 1..99; 0 = normal scheduling */
 	} realtime;
-	struct {
-		/* set point maxima per regulator live in proto.sp_max[] */
-		double overpressure_pa[2]; /* estimated P_k1 / P_k2 above this: FAULT */
-		double track_tol_pa;	   /* regulator actual vs set point tolerance */
-		double track_time_s;	   /* ... exceeded this long: FAULT */
-		double adc_loss_max;	   /* fraction of ADC samples lost: FAULT above */
-		double reject_rate_hz;	   /* refusals per second answered in full and logged */
-	} limits;
-	struct model_params rig; /* [rig]: the model parameters of this rig */
-	struct {
-		struct config_supply supply[CONFIG_REGIME_COUNT];
-		uint8_t default_law;	  /* enum proto_law used when a command says DEFAULT */
-		double ramp_pa_s;	  /* set point ramp rate between modes */
-		double confirm_timeout_s; /* time to confirm the target regime */
-		double regime_lost_s;	  /* a confirmed regime contradicted this long */
-	} modes;
-	/* [hold]: the outer loop that holds a frequency or amplitude target in
-	 * autovibration (daemon/core/hold.h) by one offset on both supplies. */
-	struct {
-		double band_frac;	       /* supplies within goal * (1 +- band_frac) */
-		double freq_gain_hz_pa;	       /* df/dp of the rig at the regime (either sign) */
-		double amp_gain_m_pa;	       /* dA/dp of the rig at the regime (either sign) */
-		double tau_s;		       /* closed-loop time constant */
-		double kp_frac;		       /* proportional part, fraction of 1/gain */
-		double rate_pa_s;	       /* largest move of the offset per second */
-		double freq_tol_hz, amp_tol_m; /* |error| below: settled */
-	} hold;
-	struct {
-		struct config_step step[CONFIG_MAX_STEPS];
-		unsigned n_steps;
-		bool loop;	/* start again after the last step */
-		bool autostart; /* run the program when the daemon is ready */
-	} program;
+	/* [nodes], [control], [limits], [modes], [hold], [program] and [rig]. */
+	struct core_cfg core;
 	/* [record]: the recorder (daemon/record.h); sizes in MiB, times in s. */
 	struct {
 		bool enabled;
@@ -168,17 +106,7 @@ int config_set(struct vibro_config *cfg, const char *section, const char *key, c
  * one line naming the key.  Pure. */
 int config_validate(const struct vibro_config *cfg, char *err, size_t errlen);
 
-/* ---- queries for the mode machine ------------------------------------------- */
-
-/* Supply set points of a mode and law (law DEFAULT: modes.default_law for
- * autovibration).  IDLE, FAULT and STOPPING give 0/0.  Returns 0, or -EINVAL
- * for a mode that has no supply (RAMPING) or an unknown law. */
-int config_mode_supply(const struct vibro_config *cfg, uint8_t mode, uint8_t law,
-		       struct config_supply *out);
-/* Whether the configured rig can show a law at all (the paper, Section 4.4:
- * the non-harmonic law needs chambers of different length, lk1 != lk2).
- * Returns true, or false with one line in why (may be NULL). */
-bool config_law_reachable(const struct vibro_config *cfg, uint8_t law, char *why, size_t whylen);
+/* ---- names -------------------------------------------------------------------- */
 
 /* Names as they appear in the config and in logs. */
 const char *config_mode_name(uint8_t mode); /* "idle", "air_cushion", ... or NULL */
@@ -209,7 +137,8 @@ enum config_type {
 	CONFIG_T_IFNAME, /* char[CONFIG_IFNAME_LEN], a network interface name */
 	CONFIG_T_PATH,	 /* char[CONFIG_PATH_LEN], an absolute directory or "" */
 	CONFIG_T_LAW,	 /* uint8_t enum proto_law: harmonic or non_harmonic */
-	CONFIG_T_STEP,	 /* a [program] step, appended to program.step[] */
+	CONFIG_T_STEP,	 /* a [program] step, appended to core.prog.step[] */
+	CONFIG_T_MS,	 /* double seconds, written and read as whole milliseconds */
 };
 
 #define CONFIG_F_HEX	0x1u /* written in hex (node IDs) */
@@ -225,7 +154,7 @@ struct config_key {
 	const char *def_str; /* default of names (interface, law) */
 	double min, max;     /* accepted range of numbers (inclusive) */
 	const char *doc;     /* one line */
-	size_t offset;	     /* offsetof(struct vibro_config, ...) */
+	size_t offset;	     /* offsetof(struct vibro_config, ...), into a part's struct */
 	unsigned flags;	     /* CONFIG_F_* */
 };
 

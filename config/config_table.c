@@ -19,21 +19,21 @@
 #define NODE(name, idx, what)                                                                      \
 	{                                                                                          \
 		"nodes", name "_id", CONFIG_T_U8, "", 0, NULL, 1, 127, "CANopen node ID of " what, \
-		    OFF(proto.node[idx]), CONFIG_F_HEX | CONFIG_F_PROTO                            \
+		    OFF(core.proto.node[idx]), CONFIG_F_HEX | CONFIG_F_PROTO                       \
 	}
 #define TIMEOUT(name, idx, what)                                                                   \
 	{                                                                                          \
-		"nodes", name "_timeout_ms", CONFIG_T_U32, "ms", 500, NULL, 10, 60000,             \
+		"nodes", name "_timeout_ms", CONFIG_T_MS, "ms", 500, NULL, 10, 60000,              \
 		    "heartbeat consumer timeout of " what                                          \
 		    " (a few of its 100 ms producer periods)",                                     \
-		    OFF(nodes.timeout_ms[idx]), 0                                                  \
+		    OFF(core.consumer_timeout_s[idx - PROTO_NODE_REG1]), 0                         \
 	}
 #define REQUIRED(name, idx, what)                                                                  \
 	{                                                                                          \
 		"nodes", name "_required", CONFIG_T_BOOL, "", 1, NULL, 0, 1,                       \
 		    "READY waits for " what                                                        \
 		    " and losing its heartbeat is a fault (false: only logged)",                   \
-		    OFF(nodes.required[idx]), 0                                                    \
+		    OFF(core.required[idx - PROTO_NODE_REG1]), 0                                   \
 	}
 #define SUPPLY(name, r, p1, p2, what)                                                              \
 	{ "modes",                                                                                 \
@@ -45,11 +45,11 @@
 	  0,                                                                                       \
 	  P_MAX,                                                                                   \
 	  "supply 1 (gauge) in " what,                                                             \
-	  OFF(modes.supply[r].p1_pa),                                                              \
+	  OFF(core.mode.supply_pa[r][0]),                                                          \
 	  0 },                                                                                     \
 	{                                                                                          \
 		"modes", name "_p2_pa", CONFIG_T_F64, "Pa", p2, NULL, 0, P_MAX,                    \
-		    "supply 2 (gauge) in " what, OFF(modes.supply[r].p2_pa), 0                     \
+		    "supply 2 (gauge) in " what, OFF(core.mode.supply_pa[r][1]), 0                 \
 	}
 
 #define COB(name, frame)                                                                           \
@@ -57,7 +57,7 @@
 		"nodes", "cob_" name, CONFIG_T_U32, "", 0, NULL, 0, 0x7FF,                         \
 		    "COB-ID of frame " #frame                                                      \
 		    " (0: the CANopen default, function base + node ID)",                          \
-		    OFF(proto.cob_id[PROTO_F_##frame]), CONFIG_F_HEX | CONFIG_F_PROTO              \
+		    OFF(core.proto.cob_id[PROTO_F_##frame]), CONFIG_F_HEX | CONFIG_F_PROTO         \
 	}
 
 static const struct config_key config_key_table[] = {
@@ -87,9 +87,17 @@ static const struct config_key config_key_table[] = {
 	NODE("reg1", PROTO_NODE_REG1, "pressure regulator 1 (supply of chamber 1)"),
 	NODE("reg2", PROTO_NODE_REG2, "pressure regulator 2 (supply of chamber 2)"),
 	NODE("adc", PROTO_NODE_ADC, "the accelerometer ADC node"),
-	{ "nodes", "heartbeat_ms", CONFIG_T_U32, "ms", 100, NULL, 10, 10000,
+	{ "nodes", "heartbeat_ms", CONFIG_T_MS, "ms", 100, NULL, 10, 10000,
 	  "period of vibrod's own heartbeat (the regulators vent when it stops)",
-	  OFF(nodes.heartbeat_ms), 0 },
+	  OFF(core.hb_period_s), 0 },
+	{ "nodes", "setpoint_period_ms", CONFIG_T_MS, "ms", 20, NULL, 5, 500,
+	  "set points are sent again this often, so the regulators see a live master",
+	  OFF(core.setpoint_period_s), 0 },
+	{ "nodes", "restart_hold_ms", CONFIG_T_MS, "ms", 500, NULL, 10, 60000,
+	  "an NMT start goes to one node at most this often", OFF(core.restart_hold_s), 0 },
+	{ "nodes", "reg_fresh_ms", CONFIG_T_MS, "ms", 500, NULL, 10, 60000,
+	  "a regulator's actual pressure older than this is not used (vent check, tracking)",
+	  OFF(core.reg_fresh_s), 0 },
 	TIMEOUT("reg1", PROTO_NODE_REG1, "regulator 1"),
 	TIMEOUT("reg2", PROTO_NODE_REG2, "regulator 2"),
 	TIMEOUT("adc", PROTO_NODE_ADC, "the ADC node"),
@@ -98,9 +106,9 @@ static const struct config_key config_key_table[] = {
 	REQUIRED("adc", PROTO_NODE_ADC, "the ADC node"),
 	{ "nodes", "pressure_scale", CONFIG_T_F64, "Pa/LSB", 0, NULL, 1e-3, 1e5,
 	  "scale of every pressure signal on the bus (must match the regulators)",
-	  OFF(proto.pressure_scale), CONFIG_F_PROTO },
+	  OFF(core.proto.pressure_scale), CONFIG_F_PROTO },
 	{ "nodes", "accel_scale", CONFIG_T_F64, "(m/s^2)/LSB", 0, NULL, 1e-6, 100,
-	  "scale of the ADC samples (must match the ADC node)", OFF(proto.accel_scale),
+	  "scale of the ADC samples (must match the ADC node)", OFF(core.proto.accel_scale),
 	  CONFIG_F_PROTO },
 	COB("nmt", NMT),
 	COB("sync", SYNC),
@@ -131,19 +139,32 @@ static const struct config_key config_key_table[] = {
 	  0 },
 	{ "control", "safe_stop_timeout_s", CONFIG_T_F64, "s", 2, NULL, 0.1, 60,
 	  "on stop, wait this long for both regulators to report 0 before exiting anyway",
-	  OFF(control.safe_stop_timeout_s), 0 },
-	{ "control", "status_period_ms", CONFIG_T_U32, "ms", 100, NULL, 1, 10000,
+	  OFF(core.safe_stop_timeout_s), 0 },
+	{ "control", "status_period_ms", CONFIG_T_MS, "ms", 100, NULL, 1, 10000,
 	  "period of the status frames and of the systemd STATUS= line (at least one tick)",
-	  OFF(control.status_period_ms), 0 },
-	{ "control", "adc_rate_hz", CONFIG_T_U32, "Hz", 2000, NULL, 1000, 5000,
-	  "expected ADC sample rate per channel (the observer's step)", OFF(control.adc_rate_hz),
-	  0 },
+	  OFF(core.status_period_s), 0 },
+	{ "control", "adc_rate_hz", CONFIG_T_F64, "Hz", 2000, NULL, 1000, 5000,
+	  "expected ADC sample rate per channel (the observer's step)", OFF(core.est.fs), 0 },
 	{ "control", "accel1_channel", CONFIG_T_I32, "", 0, NULL, -1, PROTO_ADC_CHANNELS - 1,
 	  "ADC channel of the accelerometer on element 1; -1 = none (working body only)",
-	  OFF(control.accel_channel[0]), 0 },
+	  OFF(core.est.chan_elem[0]), 0 },
 	{ "control", "accel2_channel", CONFIG_T_I32, "", 1, NULL, -1, PROTO_ADC_CHANNELS - 1,
 	  "ADC channel of the accelerometer on element 2, the working body; -1 = none",
-	  OFF(control.accel_channel[1]), 0 },
+	  OFF(core.est.chan_elem[1]), 0 },
+	{ "control", "observer", CONFIG_T_BOOL, "", 1, NULL, 0, 1,
+	  "run the observer (false: no estimates and no measures, so no transition but the one "
+	  "to IDLE can be confirmed)",
+	  OFF(core.est.enabled), 0 },
+	{ "control", "measures_period_ms", CONFIG_T_MS, "ms", 100, NULL, 10, 10000,
+	  "the observer's measures (frequency, amplitude, regime) go to the mode machine this "
+	  "often",
+	  OFF(core.est.meas_period_s), 0 },
+	{ "control", "observer_warmup_ms", CONFIG_T_MS, "ms", 1000, NULL, 0, 60000,
+	  "no measures until this long after the first ADC sample (the filter settles)",
+	  OFF(core.est.warmup_s), 0 },
+	{ "control", "estimate_stale_ms", CONFIG_T_MS, "ms", EST_STALE_S * 1e3, NULL, 1, 1000,
+	  "an estimate carried forward further than this from its newest sample is flagged stale",
+	  OFF(core.est.stale_s), 0 },
 
 	/* [realtime] */
 	{ "realtime", "mlock", CONFIG_T_BOOL, "", 0, NULL, 0, 1,
@@ -156,31 +177,38 @@ static const struct config_key config_key_table[] = {
 	/* [limits] */
 	{ "limits", "reg1_max_pa", CONFIG_T_F64, "Pa", 0, NULL, 1 * KPA, P_MAX,
 	  "highest set point sent to regulator 1 (gauge); commands above it are refused",
-	  OFF(proto.sp_max[0]), CONFIG_F_PROTO },
+	  OFF(core.proto.sp_max[0]), CONFIG_F_PROTO },
 	{ "limits", "reg2_max_pa", CONFIG_T_F64, "Pa", 0, NULL, 1 * KPA, P_MAX,
 	  "highest set point sent to regulator 2 (gauge); commands above it are refused",
-	  OFF(proto.sp_max[1]), CONFIG_F_PROTO },
+	  OFF(core.proto.sp_max[1]), CONFIG_F_PROTO },
 	{ "limits", "pk1_max_pa", CONFIG_T_F64, "Pa", 900 * KPA, NULL, 1 * KPA, 2 * P_MAX,
 	  "estimated chamber pressure P_k1 (gauge) above this: FAULT",
-	  OFF(limits.overpressure_pa[0]), 0 },
+	  OFF(core.mode.overpressure_pa[0]), 0 },
 	{ "limits", "pk2_max_pa", CONFIG_T_F64, "Pa", 900 * KPA, NULL, 1 * KPA, 2 * P_MAX,
 	  "estimated chamber pressure P_k2 (gauge) above this: FAULT",
-	  OFF(limits.overpressure_pa[1]), 0 },
+	  OFF(core.mode.overpressure_pa[1]), 0 },
 	{ "limits", "track_tol_pa", CONFIG_T_F64, "Pa", 20 * KPA, NULL, 100, P_MAX,
 	  "largest difference between a regulator's actual pressure and its set point that counts "
 	  "as following",
-	  OFF(limits.track_tol_pa), 0 },
+	  OFF(core.mode.track_tol_pa), 0 },
 	{ "limits", "track_time_s", CONFIG_T_F64, "s", 1, NULL, 0.01, 60,
-	  "a regulator outside track_tol_pa for longer than this: FAULT", OFF(limits.track_time_s),
-	  0 },
+	  "a regulator outside track_tol_pa for longer than this: FAULT",
+	  OFF(core.mode.track_time_s), 0 },
 	{ "limits", "adc_loss_max", CONFIG_T_F64, "", 0.2, NULL, 0.001, 1,
 	  "fraction of the ADC samples lost (frame counter gaps, over the last second) above "
 	  "which the observer is blind: FAULT outside IDLE; 1 = never",
-	  OFF(limits.adc_loss_max), 0 },
+	  OFF(core.adc_loss_max), 0 },
 	{ "limits", "reject_rate_hz", CONFIG_T_F64, "1/s", 10, NULL, 0.1, 1000,
 	  "refused commands per second answered with a status burst and logged; above it: "
 	  "STATUS_TRACK alone, counted in the log",
-	  OFF(limits.reject_rate_hz), 0 },
+	  OFF(core.reject_rate_hz), 0 },
+	{ "limits", "vent_tol_pa", CONFIG_T_F64, "Pa", 5 * KPA, NULL, 100, 100 * KPA,
+	  "a regulator whose actual pressure (gauge) is at most this counts as vented (safe stop, "
+	  "IDLE); above the regulators' zero offset",
+	  OFF(core.vent_tol_pa), 0 },
+	{ "limits", "measures_timeout_s", CONFIG_T_F64, "s", 2, NULL, 0.1, 600,
+	  "the observer's measures stopping this long outside IDLE (once they came): FAULT",
+	  OFF(core.meas_timeout_s), 0 },
 
 	/* [modes]: defaults from the paper's conditions (Section 4.4, Table 1
 	 * row 1, Figure 15) as gauge Pa.  Checked with `vibro-plant map` on the
@@ -190,29 +218,32 @@ static const struct config_key config_key_table[] = {
 	 * default rig cannot show them (lk1 == lk2), and the model as calibrated
 	 * today shows air cushion there too, so take them from the map of your
 	 * rig.  Idle is always 0/0. */
-	SUPPLY("air_cushion", CONFIG_REGIME_AIR_CUSHION, 10 * KPA, 10 * KPA,
+	SUPPLY("air_cushion", MODE_SUP_AIR_CUSHION, 10 * KPA, 10 * KPA,
 	       "air cushion (P1 of Figure 15: lifted, below self-excitation)"),
-	SUPPLY("autovibration_harmonic", CONFIG_REGIME_HARMONIC, 60 * KPA, 100 * KPA,
+	SUPPLY("autovibration_harmonic", MODE_SUP_HARMONIC, 60 * KPA, 100 * KPA,
 	       "autovibration, harmonic law (paper: P/Pa 1.6 and 2.0)"),
-	SUPPLY("autovibration_non_harmonic", CONFIG_REGIME_NON_HARMONIC, 50 * KPA, 60 * KPA,
+	SUPPLY("autovibration_non_harmonic", MODE_SUP_NON_HARMONIC, 50 * KPA, 60 * KPA,
 	       "autovibration, non-harmonic law (paper: P/Pa 1.5 and 1.6, needs lk1 != lk2)"),
 	SUPPLY(
-	    "pulsating", CONFIG_REGIME_PULSATING, 0, 250 * KPA,
+	    "pulsating", MODE_SUP_PULSATING, 0, 250 * KPA,
 	    "pulsating law (paper: P1/Pa 1.0, P2/Pa above 3.0, rig lk1 10 mm, lk2 30 mm, 1.57 kg)"),
-	SUPPLY("air_cushion_high", CONFIG_REGIME_AIR_CUSHION_HIGH, 400 * KPA, 400 * KPA,
+	SUPPLY("air_cushion_high", MODE_SUP_AIR_CUSHION_HIGH, 400 * KPA, 400 * KPA,
 	       "air cushion at high pressure (P3 of Figure 15)"),
 	{ "modes", "autovibration_law", CONFIG_T_LAW, "", 0, "harmonic", 0, 0,
 	  "law of autovibration when a command or step names none: harmonic or non_harmonic",
-	  OFF(modes.default_law), 0 },
+	  OFF(core.mode.default_law), 0 },
 	{ "modes", "ramp_pa_s", CONFIG_T_F64, "Pa/s", 200 * KPA, NULL, 1 * KPA, 10 * P_MAX,
-	  "rate at which set points move between modes", OFF(modes.ramp_pa_s), 0 },
+	  "rate at which set points move between modes", OFF(core.mode.ramp_pa_s), 0 },
 	{ "modes", "confirm_timeout_s", CONFIG_T_F64, "s", 8, NULL, 0.1, 600,
 	  "time after a ramp for the observer to confirm the regime (then retry once, then FAULT)",
-	  OFF(modes.confirm_timeout_s), 0 },
+	  OFF(core.mode.confirm_timeout_s), 0 },
+	{ "modes", "confirm_count", CONFIG_T_U32, "", 2, NULL, 1, 100,
+	  "consecutive measures showing the target regime that confirm it",
+	  OFF(core.mode.confirm_n), 0 },
 	{ "modes", "regime_lost_s", CONFIG_T_F64, "s", 3, NULL, 0.2, 600,
 	  "a confirmed regime that the observer contradicts this long is confirmed once more, "
 	  "then FAULT",
-	  OFF(modes.regime_lost_s), 0 },
+	  OFF(core.mode.lost_s), 0 },
 
 	/* [hold]: gains of the default (calibrated row-1) rig, measured on the
 	 * model by tests/unit/test_hold_model.c (it prints them): dA/dp = 6e-8
@@ -222,34 +253,34 @@ static const struct config_key config_key_table[] = {
 	 * supplies on the slope and a wider band (docs/modes.md). */
 	{ "hold", "band_frac", CONFIG_T_F64, "", 0.25, NULL, 0, 0.95,
 	  "the hold keeps each supply within its regime value * (1 +- band_frac)",
-	  OFF(hold.band_frac), 0 },
+	  OFF(core.mode.band_frac), 0 },
 	{ "hold", "freq_gain_hz_pa", CONFIG_T_F64, "Hz/Pa", -7e-6, NULL, -1e-3, 1e-3,
 	  "df/dp of the rig at the autovibration supplies (either sign, not 0; vibro-plant run)",
-	  OFF(hold.freq_gain_hz_pa), 0 },
+	  OFF(core.hold.freq_gain_hz_pa), 0 },
 	{ "hold", "amp_gain_m_pa", CONFIG_T_F64, "m/Pa", 6e-8, NULL, -1e-3, 1e-3,
 	  "dA/dp of the working body at the autovibration supplies (either sign, not 0)",
-	  OFF(hold.amp_gain_m_pa), 0 },
+	  OFF(core.hold.amp_gain_m_pa), 0 },
 	{ "hold", "tau_s", CONFIG_T_F64, "s", 3, NULL, 0.5, 600,
 	  "closed-loop time constant; keep it many vibration periods and measures long",
-	  OFF(hold.tau_s), 0 },
+	  OFF(core.hold.tau_s), 0 },
 	{ "hold", "kp_frac", CONFIG_T_F64, "", 0.3, NULL, 0, 1,
 	  "proportional gain as a fraction of 1/gain (below 1: a measure's delay cannot ring)",
-	  OFF(hold.kp_frac), 0 },
+	  OFF(core.hold.kp_frac), 0 },
 	{ "hold", "rate_pa_s", CONFIG_T_F64, "Pa/s", 20 * KPA, NULL, 100, P_MAX,
-	  "largest move of the supplies per second while holding", OFF(hold.rate_pa_s), 0 },
+	  "largest move of the supplies per second while holding", OFF(core.hold.rate_pa_s), 0 },
 	{ "hold", "freq_tol_hz", CONFIG_T_F64, "Hz", 0.05, NULL, 0, 100,
-	  "a frequency error below this counts as settled", OFF(hold.freq_tol_hz), 0 },
+	  "a frequency error below this counts as settled", OFF(core.hold.freq_tol_hz), 0 },
 	{ "hold", "amp_tol_m", CONFIG_T_F64, "m", 1e-4, NULL, 0, 0.05,
-	  "an amplitude error below this counts as settled", OFF(hold.amp_tol_m), 0 },
+	  "an amplitude error below this counts as settled", OFF(core.hold.amp_tol_m), 0 },
 
 	/* [program] */
 	{ "program", "step", CONFIG_T_STEP, "", 0, NULL, 0, 0,
 	  "MODE[:LAW] DURATION|until_confirmed [freq=HZ] [amp=M]; one line per step, in order",
-	  OFF(program.step), CONFIG_F_REPEAT },
+	  OFF(core.prog.step), CONFIG_F_REPEAT },
 	{ "program", "loop", CONFIG_T_BOOL, "", 0, NULL, 0, 1,
-	  "start again at the first step after the last one", OFF(program.loop), 0 },
+	  "start again at the first step after the last one", OFF(core.prog.loop), 0 },
 	{ "program", "autostart", CONFIG_T_BOOL, "", 0, NULL, 0, 1,
-	  "run the program as soon as vibrod is ready (else on command)", OFF(program.autostart),
+	  "run the program as soon as vibrod is ready (else on command)", OFF(core.prog.autostart),
 	  0 },
 
 	/* [record]: docs/vibrod.md, "Recording". */

@@ -64,8 +64,8 @@ static void ini_key(const struct vibro_config *cfg, const struct vibro_config *d
 				putf(put, ctx, ";step = %s\n", step_examples[i]);
 		}
 		char step[CONFIG_STEP_STR_LEN];
-		for (unsigned i = 0; i < cfg->program.n_steps; i++) {
-			config_step_str(&cfg->program.step[i], step, sizeof(step));
+		for (unsigned i = 0; i < cfg->core.prog.n; i++) {
+			config_step_str(&cfg->core.prog.step[i], step, sizeof(step));
 			putf(put, ctx, "step = %s\n", step);
 		}
 		return;

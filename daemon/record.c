@@ -761,7 +761,7 @@ int record_start(struct recorder **out, const struct vibro_config *c, const char
 				 .rotate_bytes = (uint64_t)c->record.rotate_mb << 20,
 				 .rotate_s = c->record.rotate_s,
 				 .max_total_bytes = (uint64_t)c->record.max_total_mb << 20,
-				 .proto = c->proto };
+				 .proto = c->core.proto };
 	*out = NULL;
 	if (!rc.enabled && !c->metrics.textfile_dir[0])
 		return 0;

@@ -53,7 +53,6 @@ struct daemon {
 	struct vibro_config cfg;
 	const char *cfg_path; /* NULL: built-in defaults */
 	const char *iface_override;
-	struct core_cfg ccfg;
 	struct core core;
 	struct cansock sock;
 	bool sock_open;
@@ -82,60 +81,6 @@ static double now(void)
 }
 
 /* ---- configuration ---------------------------------------------------------- */
-
-static void core_cfg_from(const struct vibro_config *vc, struct core_cfg *cc)
-{
-	core_cfg_default(cc);
-	cc->proto = vc->proto;
-	for (int i = 0; i < 3; i++) {
-		cc->consumer_timeout_s[i] = vc->nodes.timeout_ms[PROTO_NODE_REG1 + i] / 1e3;
-		cc->required[i] = vc->nodes.required[PROTO_NODE_REG1 + i];
-	}
-	cc->hb_period_s = vc->nodes.heartbeat_ms / 1e3;
-	cc->status_period_s = vc->control.status_period_ms / 1e3;
-	cc->safe_stop_timeout_s = vc->control.safe_stop_timeout_s;
-	for (int r = 0; r < MODE_SUP_COUNT; r++) {
-		cc->mode.supply_pa[r][0] = vc->modes.supply[r].p1_pa;
-		cc->mode.supply_pa[r][1] = vc->modes.supply[r].p2_pa;
-	}
-	cc->mode.default_law = vc->modes.default_law;
-	for (uint8_t l = 0; l < 3; l++)
-		cc->mode.law_ok[l] = config_law_reachable(vc, l, cc->mode.law_why[l], MODE_WHY_LEN);
-	cc->mode.ramp_pa_s = vc->modes.ramp_pa_s;
-	cc->mode.confirm_timeout_s = vc->modes.confirm_timeout_s;
-	for (int k = 0; k < 2; k++)
-		cc->mode.overpressure_pa[k] = vc->limits.overpressure_pa[k];
-	cc->mode.track_tol_pa = vc->limits.track_tol_pa;
-	cc->mode.track_time_s = vc->limits.track_time_s;
-	cc->adc_loss_max = vc->limits.adc_loss_max;
-	cc->reject_rate_hz = vc->limits.reject_rate_hz;
-	cc->mode.band_frac = vc->hold.band_frac;
-	cc->mode.lost_s = vc->modes.regime_lost_s;
-	cc->hold.freq_gain_hz_pa = vc->hold.freq_gain_hz_pa;
-	cc->hold.amp_gain_m_pa = vc->hold.amp_gain_m_pa;
-	cc->hold.tau_s = vc->hold.tau_s;
-	cc->hold.kp_frac = vc->hold.kp_frac;
-	cc->hold.rate_pa_s = vc->hold.rate_pa_s;
-	cc->hold.freq_tol_hz = vc->hold.freq_tol_hz;
-	cc->hold.amp_tol_m = vc->hold.amp_tol_m;
-	cc->est.rig = vc->rig;
-	cc->est.fs = vc->control.adc_rate_hz;
-	cc->est.chan_elem[0] = vc->control.accel_channel[0];
-	cc->est.chan_elem[1] = vc->control.accel_channel[1];
-	cc->prog.n = vc->program.n_steps;
-	cc->prog.loop = vc->program.loop;
-	cc->prog.autostart = vc->program.autostart;
-	for (unsigned i = 0; i < vc->program.n_steps && i < PROG_MAX_STEPS; i++) {
-		const struct config_step *s = &vc->program.step[i];
-		cc->prog.step[i] = (struct prog_step){ .mode = s->mode,
-						       .law = s->law,
-						       .until_confirmed = s->until_confirmed,
-						       .duration_s = s->duration_s,
-						       .freq_hz = s->target_freq_hz,
-						       .amp_m = s->target_amp_m,
-						       .line = s->line };
-	}
-}
 
 /* Loads path (or the defaults when path is NULL and the default file does
  * not exist) into *out.  Returns 0 or EX_CONFIG with the reason logged. */
@@ -193,7 +138,7 @@ static void set_rcvbuf(struct daemon *d)
 static int open_bus(struct daemon *d)
 {
 	struct can_filter f[CANSOCK_MAX_FILTERS];
-	unsigned n = build_filters(&d->cfg.proto, f);
+	unsigned n = build_filters(&d->cfg.core.proto, f);
 	const can_err_mask_t errs = CAN_ERR_BUSOFF | CAN_ERR_CRTL | CAN_ERR_BUSERROR |
 				    CAN_ERR_RESTARTED | CAN_ERR_TX_TIMEOUT;
 	int rc = cansock_open(&d->sock, d->cfg.can.interface, d->cfg.can.fd, f, n, errs);
@@ -306,7 +251,7 @@ static bool impostor(struct daemon *d, const struct canfd_frame *f)
 		return false;
 	for (int i = 0; i < PROTO_F_COUNT; i++) {
 		if (proto_frames[i].sender != PROTO_NODE_DAEMON ||
-		    proto_cob_id(&d->cfg.proto, (enum proto_frame)i) != id)
+		    proto_cob_id(&d->cfg.core.proto, (enum proto_frame)i) != id)
 			continue;
 		d->impostors++;
 		log_limited(&d->imp_ll, now(), 1.0, LOG_L_ERR,
@@ -481,13 +426,11 @@ static void reload(struct daemon *d)
 	if (load_config(d->cfg_path, d->iface_override, &fresh) != 0) {
 		log_msg(LOG_L_ERR, "reload: keeping the running configuration");
 	} else if (strcmp(fresh.can.interface, d->cfg.can.interface) != 0 ||
-		   memcmp(&fresh.proto, &d->cfg.proto, sizeof(fresh.proto)) != 0) {
+		   memcmp(&fresh.core.proto, &d->cfg.core.proto, sizeof(fresh.core.proto)) != 0) {
 		log_msg(LOG_L_WARNING, "reload: [can] and [nodes] changes need a restart; "
 				       "keeping the running configuration");
 	} else {
-		struct core_cfg cc;
-		core_cfg_from(&fresh, &cc);
-		int rc = core_reconfigure(&d->core, &cc);
+		int rc = core_reconfigure(&d->core, &fresh.core);
 		if (rc == -EBUSY) {
 			log_msg(LOG_L_WARNING,
 				"reload: the rig is in mode %s or running its program; keeping "
@@ -498,7 +441,6 @@ static void reload(struct daemon *d)
 					   "keeping the running configuration");
 		} else {
 			d->cfg = fresh;
-			d->ccfg = cc;
 			log_msg(LOG_L_INFO, "reload: configuration reloaded");
 		}
 	}
@@ -677,8 +619,7 @@ static int run(struct daemon *d)
 
 static int start(struct daemon *d)
 {
-	core_cfg_from(&d->cfg, &d->ccfg);
-	if (core_init(&d->core, &d->ccfg, now()) != 0) {
+	if (core_init(&d->core, &d->cfg.core, now()) != 0) {
 		log_msg(LOG_L_ERR,
 			"configuration refused by the control core: [nodes] IDs 1..127 and "
 			"distinct with timeouts > 0, and [modes]/[program] consistent "
@@ -709,8 +650,8 @@ static int start(struct daemon *d)
 	d->rt_offset = clock_s(CLOCK_REALTIME) - now();
 	notify_init(&d->nt, now());
 	log_msg(LOG_L_INFO, "vibrod %s on %s: waiting for nodes 0x%02X, 0x%02X, 0x%02X",
-		VIBRO_VERSION, d->cfg.can.interface, d->cfg.proto.node[PROTO_NODE_REG1],
-		d->cfg.proto.node[PROTO_NODE_REG2], d->cfg.proto.node[PROTO_NODE_ADC]);
+		VIBRO_VERSION, d->cfg.can.interface, d->cfg.core.proto.node[PROTO_NODE_REG1],
+		d->cfg.core.proto.node[PROTO_NODE_REG2], d->cfg.core.proto.node[PROTO_NODE_ADC]);
 	rc = run(d);
 	record_close(d->rec); /* everything recorded is written and synced */
 	return rc;
@@ -774,7 +715,7 @@ static void replay_apply(struct daemon *d, struct replay *r, struct core_out *ou
 	for (unsigned i = 0; i < out->n_frames; i++) {
 		struct proto_event ev;
 		r->sent++;
-		if (proto_decode(&d->cfg.proto, &out->frame[i], out->fd[i], &ev) < 0)
+		if (proto_decode(&d->cfg.core.proto, &out->frame[i], out->fd[i], &ev) < 0)
 			continue;
 		if (ev.kind == PROTO_K_STATUS_MODE) {
 			r->sm = ev.u.status_mode;
@@ -883,7 +824,7 @@ static int replay_line(struct daemon *d, struct replay *r, const char *line)
 		return 1;
 	if (r->frames++ == 0) {
 		r->next_tick_ns = 0;
-		if (core_init(&d->core, &d->ccfg, 0.0) != 0) {
+		if (core_init(&d->core, &d->cfg.core, 0.0) != 0) {
 			log_msg(LOG_L_ERR,
 				"--replay: the [nodes] configuration cannot be supervised");
 			return EX_CONFIG;
@@ -910,9 +851,8 @@ static int replay(struct daemon *d, const char *in_path, const char *out_path, d
 	r.max_gap_ns = (int64_t)llround(max_gap_s * 1e9);
 	if (r.period_ns < 1)
 		r.period_ns = 1;
-	core_cfg_from(&d->cfg, &d->ccfg);
 	/* One status row per tick: the estimates at full rate for scoring. */
-	d->ccfg.status_period_s = 1.0 / d->cfg.control.tick_hz;
+	d->cfg.core.status_period_s = 1.0 / d->cfg.control.tick_hz;
 	r.in = strcmp(in_path, "-") ? fopen(in_path, "re") : stdin;
 	if (!r.in) {
 		log_msg(LOG_L_ERR, "--replay %s: %s", in_path, strerror(errno));

@@ -1,6 +1,8 @@
 /* core.c — vibrod's control core (see core.h). */
 #include "daemon/core/core.h"
 
+#include "model/model_rules.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -14,38 +16,6 @@ static const uint32_t hb_fault[N_NODES] = { PROTO_FAULT_HB_REG1, PROTO_FAULT_HB_
 					    PROTO_FAULT_HB_ADC };
 static const uint32_t emcy_fault[N_NODES] = { PROTO_FAULT_EMCY_REG1, PROTO_FAULT_EMCY_REG2,
 					      PROTO_FAULT_EMCY_ADC };
-
-void core_cfg_default(struct core_cfg *cfg)
-{
-	memset(cfg, 0, sizeof(*cfg));
-	proto_config_default(&cfg->proto);
-	for (int i = 0; i < N_NODES; i++) {
-		cfg->consumer_timeout_s[i] = 0.5;
-		cfg->required[i] = true;
-	}
-	cfg->hb_period_s = 0.1;
-	cfg->setpoint_period_s = 0.02;
-	cfg->status_period_s = 0.1;
-	cfg->safe_stop_timeout_s = 2.0;
-	cfg->vent_tol_pa = 5.0e3;
-	cfg->restart_hold_s = 0.5;
-	mode_cfg_default(&cfg->mode);
-	est_cfg_default(&cfg->est);
-	/* Hold loop: the [hold] defaults of config/config_table.c, where they
-	 * are explained (the daemon takes them from there; these serve the
-	 * core's unit tests and must agree, test_config checks it). */
-	cfg->hold.freq_gain_hz_pa = -7e-6;
-	cfg->hold.amp_gain_m_pa = 6e-8;
-	cfg->hold.tau_s = 3.0;
-	cfg->hold.kp_frac = 0.3;
-	cfg->hold.rate_pa_s = 20e3;
-	cfg->hold.freq_tol_hz = 0.05;
-	cfg->hold.amp_tol_m = 0.1e-3;
-	cfg->reg_fresh_s = 0.5;
-	cfg->meas_timeout_s = 2.0;
-	cfg->adc_loss_max = 0.2;
-	cfg->reject_rate_hz = 10.0;
-}
 
 static void logf_(struct core_out *out, enum core_level lv, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
@@ -84,6 +54,27 @@ static void emit(struct core *c, struct core_out *out, enum proto_frame f, const
 	out->fd[out->n_frames++] = proto_frames[f].layout->fd;
 }
 
+/* The mode machine's configuration: [modes] and [limits] as loaded, plus
+ * what follows from other parts: the set point maxima of the codec (proto,
+ * which a reload keeps), the vent tolerance, and which laws the rig can show
+ * (the model's rules, model/model_rules.h). */
+void core_mode_cfg(const struct core_cfg *cfg, const struct proto_config *proto,
+		   struct mode_cfg *mc)
+{
+	*mc = cfg->mode;
+	mc->sp_max_pa[0] = proto->sp_max[0];
+	mc->sp_max_pa[1] = proto->sp_max[1];
+	mc->vent_tol_pa = cfg->vent_tol_pa;
+	enum model_verdict v[3] = { MODEL_REACHABLE, model_harmonic_reachable(&cfg->est.rig),
+				    model_nonharmonic_reachable(&cfg->est.rig) };
+	for (int l = 0; l < 3; l++) {
+		mc->law_ok[l] = v[l] == MODEL_REACHABLE;
+		mc->law_why[l][0] = 0;
+		if (!mc->law_ok[l])
+			model_verdict_explain(v[l], &cfg->est.rig, mc->law_why[l], MODE_WHY_LEN);
+	}
+}
+
 int core_init(struct core *c, const struct core_cfg *cfg, double t)
 {
 	struct sup_node_cfg nodes[N_NODES];
@@ -96,10 +87,8 @@ int core_init(struct core *c, const struct core_cfg *cfg, double t)
 	}
 	if (sup_init(&c->sup, nodes, N_NODES, cfg->restart_hold_s) != 0)
 		return -EINVAL;
-	struct mode_cfg mc = cfg->mode;
-	mc.sp_max_pa[0] = cfg->proto.sp_max[0];
-	mc.sp_max_pa[1] = cfg->proto.sp_max[1];
-	mc.vent_tol_pa = cfg->vent_tol_pa;
+	struct mode_cfg mc;
+	core_mode_cfg(cfg, &cfg->proto, &mc);
 	if (mode_init(&c->mm, &mc, t) != 0 || prog_init(&c->prog, &cfg->prog) != 0)
 		return -EINVAL;
 	struct hold_cfg hc = { .rate_per_s = cfg->hold.rate_pa_s, .tol = 1.0, .dt_max = 2.0 };
@@ -122,15 +111,13 @@ int core_init(struct core *c, const struct core_cfg *cfg, double t)
 
 int core_reconfigure(struct core *c, const struct core_cfg *cfg)
 {
-	static struct mode probe; /* only its cfg is kept: validated by mode_init */
+	struct mode probe; /* only its cfg is kept: validated by mode_init */
 	struct prog prog;
 	struct hold hold;
 	if ((c->mode != PROTO_MODE_IDLE && c->mode != PROTO_MODE_FAULT) || prog_running(&c->prog))
 		return -EBUSY;
-	struct mode_cfg mc = cfg->mode;
-	mc.sp_max_pa[0] = c->cfg.proto.sp_max[0];
-	mc.sp_max_pa[1] = c->cfg.proto.sp_max[1];
-	mc.vent_tol_pa = c->cfg.vent_tol_pa;
+	struct mode_cfg mc;
+	core_mode_cfg(cfg, &c->cfg.proto, &mc);
 	struct hold_cfg hc = { .rate_per_s = cfg->hold.rate_pa_s, .tol = 1.0, .dt_max = 2.0 };
 	if (mode_init(&probe, &mc, c->t) != 0 || prog_init(&prog, &cfg->prog) != 0 ||
 	    hold_tune(cfg->hold.freq_gain_hz_pa, cfg->hold.tau_s, cfg->hold.kp_frac, &hc) != 0 ||

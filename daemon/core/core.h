@@ -64,6 +64,10 @@ enum core_bus_event {
 	CORE_BUS_RX_OVERFLOW,
 };
 
+/* The core's configuration, owned by its parts (struct mode_cfg, prog_cfg,
+ * est_cfg, ...).  config/config_table.c's rows point straight into it and
+ * hold the only defaults (config_defaults()); the daemon passes
+ * &vibro_config.core as it is.  Units SI, pressures gauge Pa. */
 struct core_cfg {
 	struct proto_config proto;
 	double consumer_timeout_s[3]; /* per REG1, REG2, ADC */
@@ -75,8 +79,9 @@ struct core_cfg {
 	double vent_tol_pa;	    /* actual pressure counted as vented */
 	double restart_hold_s;	    /* NMT start at most this often per node */
 	/* The mode machine: supplies, laws, ramp, confirmation, safety limits.
-	 * Its sp_max_pa[] and vent_tol_pa are taken from proto.sp_max[] and
-	 * vent_tol_pa above by core_init (one source each). */
+	 * Its sp_max_pa[], vent_tol_pa, law_ok[] and law_why[] are derived by
+	 * core_init from proto.sp_max[], vent_tol_pa and the model's rules for
+	 * est.rig (one source each). */
 	struct mode_cfg mode;
 	struct prog_cfg prog; /* [program] */
 	struct {
@@ -185,7 +190,11 @@ struct core {
 	double t_rx;
 };
 
-void core_cfg_default(struct core_cfg *cfg);
+/* The mode machine's configuration as core_init derives it from cfg: its
+ * [modes]/[limits] part with the set point maxima of proto, the vent
+ * tolerance and the laws the model says the rig can show. */
+void core_mode_cfg(const struct core_cfg *cfg, const struct proto_config *proto,
+		   struct mode_cfg *mc);
 /* 0, or -EINVAL when the configuration cannot be supervised. */
 int core_init(struct core *c, const struct core_cfg *cfg, double t);
 /* SIGHUP: a new [modes], [limits], [program] and hold configuration takes

@@ -6,19 +6,6 @@
 #include <stdio.h>
 #include <string.h>
 
-void est_cfg_default(struct est_cfg *cfg)
-{
-	memset(cfg, 0, sizeof(*cfg));
-	cfg->enabled = true;
-	cfg->rig = model_params_default();
-	cfg->fs = 2000.0;
-	cfg->chan_elem[0] = 0;
-	cfg->chan_elem[1] = 1;
-	cfg->meas_period_s = 0.1;
-	cfg->warmup_s = 1.0;
-	cfg->stale_s = EST_STALE_S;
-}
-
 int est_init(struct est *e, const struct est_cfg *cfg)
 {
 	struct obs_cfg oc;

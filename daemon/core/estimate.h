@@ -65,7 +65,6 @@ struct est {
  * observer is benchmarked with (10 ms, docs/observer.md). */
 #define EST_STALE_S 0.025
 
-void est_cfg_default(struct est_cfg *cfg);
 /* 0, or -EINVAL for a configuration the observer refuses. */
 int est_init(struct est *e, const struct est_cfg *cfg);
 /* Regulator r (0, 1) reports its outlet pressure, gauge Pa. */

@@ -339,33 +339,6 @@ const unsigned mode_table_len = sizeof(mode_table) / sizeof(mode_table[0]);
 
 /* ---- engine ---------------------------------------------------------------------- */
 
-void mode_cfg_default(struct mode_cfg *cfg)
-{
-	/* The [modes] defaults of config/config_table.c (paper Section 4.4,
-	 * Figure 15, checked with vibro-plant map on the default rig). */
-	static const double sup[MODE_SUP_COUNT][2] = {
-		{ 10e3, 10e3 }, { 60e3, 100e3 }, { 50e3, 60e3 }, { 0, 250e3 }, { 400e3, 400e3 }
-	};
-	memset(cfg, 0, sizeof(*cfg));
-	memcpy(cfg->supply_pa, sup, sizeof(sup));
-	cfg->default_law = PROTO_LAW_HARMONIC;
-	cfg->law_ok[PROTO_LAW_DEFAULT] = cfg->law_ok[PROTO_LAW_HARMONIC] = true;
-	cfg->law_ok[PROTO_LAW_NON_HARMONIC] = false; /* default rig: lk1 == lk2 */
-	snprintf(cfg->law_why[PROTO_LAW_NON_HARMONIC], MODE_WHY_LEN,
-		 "the non-harmonic law needs chambers of different length (lk1 != lk2); "
-		 "describe your rig in [rig]");
-	cfg->ramp_pa_s = 200e3;
-	cfg->confirm_timeout_s = 3.0;
-	cfg->confirm_n = 2;
-	cfg->sp_max_pa[0] = cfg->sp_max_pa[1] = 800e3;
-	cfg->vent_tol_pa = 5e3;
-	cfg->overpressure_pa[0] = cfg->overpressure_pa[1] = 900e3;
-	cfg->track_tol_pa = 20e3;
-	cfg->track_time_s = 1.0;
-	cfg->band_frac = 0.25;
-	cfg->lost_s = 3.0;
-}
-
 int mode_init(struct mode *m, const struct mode_cfg *cfg, double t)
 {
 	if (!m || !cfg || !(cfg->ramp_pa_s > 0) || !(cfg->confirm_timeout_s > 0) ||

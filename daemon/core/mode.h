@@ -187,7 +187,6 @@ struct mode_row {
 extern const struct mode_row mode_table[];
 extern const unsigned mode_table_len;
 
-void mode_cfg_default(struct mode_cfg *cfg);
 /* 0, or -EINVAL for an inconsistent configuration. */
 int mode_init(struct mode *m, const struct mode_cfg *cfg, double t);
 /* Look the event up in the table and take the first row whose guard holds.

@@ -20,6 +20,7 @@
 #include <stdbool.h>
 #include <string.h>
 
+#include "config/config.h"
 #include "daemon/core/core.h"
 #include "tests/fuzz/fuzz.h"
 
@@ -248,7 +249,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
 	static struct run r;
 	memset(&r, 0, sizeof(r));
-	core_cfg_default(&r.cfg);
+	struct vibro_config vc;
+	config_defaults(&vc);
+	r.cfg = vc.core;
 	r.cfg.proto.sp_max[0] = r.cfg.proto.sp_max[1] = LIMIT_PA;
 	r.t = 1000.0;
 	FUZZ_CHECK(core_init(&r.c, &r.cfg, r.t) == 0, "core_init refused the default config");

@@ -51,8 +51,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	memset(&r, 0, sizeof(r));
 	d.overrun_ll = d.tx_ll = d.drop_ll = (struct log_limit)LOG_LIMIT_INIT;
 	config_defaults(&d.cfg);
-	core_cfg_from(&d.cfg, &d.ccfg);
-	d.ccfg.status_period_s = 1.0 / d.cfg.control.tick_hz;
+	d.cfg.core.status_period_s = 1.0 / d.cfg.control.tick_hz;
 	r.path = "fuzz-input";
 	r.bad_ll = (struct log_limit)LOG_LIMIT_INIT;
 	r.out = rows;

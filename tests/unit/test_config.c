@@ -15,6 +15,7 @@
 #include <cmocka.h>
 
 #include "config/config.h"
+#include "model/model_rules.h"
 #include "config/config_impl.h"
 #include "daemon/core/core.h"
 
@@ -89,32 +90,34 @@ static void test_defaults_valid_and_as_documented(void **state)
 	assert_false(c.can.fd);
 	assert_int_equal(c.can.bitrate, 0);
 	assert_int_equal(c.can.restart_ms, 0);
-	assert_memory_equal(c.proto.node, pc.node, sizeof(pc.node));
-	assert_int_equal(c.proto.node[PROTO_NODE_DAEMON], 1);
-	assert_int_equal(c.proto.node[PROTO_NODE_REG1], 0x10);
-	assert_int_equal(c.proto.node[PROTO_NODE_REG2], 0x11);
-	assert_int_equal(c.proto.node[PROTO_NODE_ADC], 0x20);
-	assert_true(c.proto.sp_max[0] == pc.sp_max[0] && c.proto.sp_max[1] == pc.sp_max[1]);
-	assert_int_equal(c.nodes.heartbeat_ms, 100);
+	assert_memory_equal(c.core.proto.node, pc.node, sizeof(pc.node));
+	assert_int_equal(c.core.proto.node[PROTO_NODE_DAEMON], 1);
+	assert_int_equal(c.core.proto.node[PROTO_NODE_REG1], 0x10);
+	assert_int_equal(c.core.proto.node[PROTO_NODE_REG2], 0x11);
+	assert_int_equal(c.core.proto.node[PROTO_NODE_ADC], 0x20);
+	assert_true(c.core.proto.sp_max[0] == pc.sp_max[0] &&
+		    c.core.proto.sp_max[1] == pc.sp_max[1]);
+	assert_int_equal(llround(c.core.hb_period_s * 1e3), 100);
 	for (int n = PROTO_NODE_REG1; n < PROTO_NODE_COUNT; n++) {
-		assert_int_equal(c.nodes.timeout_ms[n], 500);
-		assert_true(c.nodes.required[n]);
+		assert_int_equal(llround(c.core.consumer_timeout_s[n - PROTO_NODE_REG1] * 1e3),
+				 500);
+		assert_true(c.core.required[n - PROTO_NODE_REG1]);
 	}
 	assert_int_equal(c.control.tick_hz, 1000);
-	assert_true(c.control.safe_stop_timeout_s == 2.0);
-	assert_int_equal(c.control.adc_rate_hz, 2000);
-	assert_int_equal(c.control.accel_channel[0], 0);
-	assert_int_equal(c.control.accel_channel[1], 1);
+	assert_true(c.core.safe_stop_timeout_s == 2.0);
+	assert_true(c.core.est.fs == 2000);
+	assert_int_equal(c.core.est.chan_elem[0], 0);
+	assert_int_equal(c.core.est.chan_elem[1], 1);
 	assert_false(c.realtime.mlock);
 	assert_int_equal(c.realtime.priority, 0);
 	struct model_params mp = model_params_default();
-	assert_memory_equal(&c.rig, &mp, sizeof(mp));
-	assert_true(c.modes.supply[CONFIG_REGIME_HARMONIC].p1_pa == 60e3);
-	assert_true(c.modes.supply[CONFIG_REGIME_HARMONIC].p2_pa == 100e3);
-	assert_true(c.modes.supply[CONFIG_REGIME_PULSATING].p1_pa == 0);
-	assert_int_equal(c.modes.default_law, PROTO_LAW_HARMONIC);
-	assert_int_equal(c.program.n_steps, 0);
-	assert_false(c.program.autostart);
+	assert_memory_equal(&c.core.est.rig, &mp, sizeof(mp));
+	assert_true(c.core.mode.supply_pa[MODE_SUP_HARMONIC][0] == 60e3);
+	assert_true(c.core.mode.supply_pa[MODE_SUP_HARMONIC][1] == 100e3);
+	assert_true(c.core.mode.supply_pa[MODE_SUP_PULSATING][0] == 0);
+	assert_int_equal(c.core.mode.default_law, PROTO_LAW_HARMONIC);
+	assert_int_equal(c.core.prog.n, 0);
+	assert_false(c.core.prog.autostart);
 }
 
 /* The table's default of every key is what config_defaults() gives. */
@@ -146,27 +149,10 @@ static void test_table_defaults_match_struct(void **state)
 	}
 }
 
-/* The core's own defaults (core_cfg_default, used by its unit tests) agree
- * with the [hold] defaults the daemon takes from this table: one value per
- * fact, even where two structs carry it. */
-static void test_hold_defaults_agree_with_the_core(void **state)
+/* A zero gain would make the hold's integral gain infinite (hold_tune). */
+static void test_zero_hold_gain_refused(void **state)
 {
 	(void)state;
-	struct vibro_config c;
-	config_defaults(&c);
-	struct core_cfg cc;
-	core_cfg_default(&cc);
-	assert_true(c.hold.band_frac == cc.mode.band_frac);
-	assert_true(c.modes.regime_lost_s == cc.mode.lost_s);
-	assert_true(c.hold.freq_gain_hz_pa == cc.hold.freq_gain_hz_pa);
-	assert_true(c.hold.amp_gain_m_pa == cc.hold.amp_gain_m_pa);
-	assert_true(c.hold.tau_s == cc.hold.tau_s);
-	assert_true(c.hold.kp_frac == cc.hold.kp_frac);
-	assert_true(c.hold.rate_pa_s == cc.hold.rate_pa_s);
-	assert_true(c.hold.freq_tol_hz == cc.hold.freq_tol_hz);
-	assert_true(c.hold.amp_tol_m == cc.hold.amp_tol_m);
-	assert_true(c.limits.adc_loss_max == cc.adc_loss_max);
-	assert_true(c.limits.reject_rate_hz == cc.reject_rate_hz);
 	expect_error("[hold]\nfreq_gain_hz_pa = 0\n", CONFIG_E_CONFLICT, NAME ":2",
 		     "freq_gain_hz_pa");
 }
@@ -303,31 +289,33 @@ static void test_keys_land_in_their_fields(void **state)
 	assert_int_equal(c.can.bitrate, 500000);
 	assert_int_equal(c.can.data_bitrate, 2000000);
 	assert_int_equal(c.can.restart_ms, 100);
-	assert_int_equal(c.proto.node[PROTO_NODE_DAEMON], 2);
-	assert_int_equal(c.proto.node[PROTO_NODE_REG1], 0x12);
-	assert_int_equal(c.proto.node[PROTO_NODE_REG2], 19);
-	assert_int_equal(c.proto.node[PROTO_NODE_ADC], 0x21);
-	assert_int_equal(c.nodes.heartbeat_ms, 50);
-	assert_int_equal(c.nodes.timeout_ms[PROTO_NODE_REG1], 500);
-	assert_int_equal(c.nodes.timeout_ms[PROTO_NODE_REG2], 300);
-	assert_false(c.nodes.required[PROTO_NODE_ADC]);
-	assert_true(c.nodes.required[PROTO_NODE_REG1]);
+	assert_int_equal(c.core.proto.node[PROTO_NODE_DAEMON], 2);
+	assert_int_equal(c.core.proto.node[PROTO_NODE_REG1], 0x12);
+	assert_int_equal(c.core.proto.node[PROTO_NODE_REG2], 19);
+	assert_int_equal(c.core.proto.node[PROTO_NODE_ADC], 0x21);
+	assert_int_equal(llround(c.core.hb_period_s * 1e3), 50);
+	assert_int_equal(
+	    llround(c.core.consumer_timeout_s[PROTO_NODE_REG1 - PROTO_NODE_REG1] * 1e3), 500);
+	assert_int_equal(
+	    llround(c.core.consumer_timeout_s[PROTO_NODE_REG2 - PROTO_NODE_REG1] * 1e3), 300);
+	assert_false(c.core.required[PROTO_NODE_ADC - PROTO_NODE_REG1]);
+	assert_true(c.core.required[PROTO_NODE_REG1 - PROTO_NODE_REG1]);
 	assert_int_equal(c.control.tick_hz, 2000);
-	assert_true(c.control.safe_stop_timeout_s == 1.5);
-	assert_int_equal(c.control.status_period_ms, 20);
-	assert_int_equal(c.control.adc_rate_hz, 5000);
-	assert_int_equal(c.control.accel_channel[0], -1);
+	assert_true(c.core.safe_stop_timeout_s == 1.5);
+	assert_int_equal(llround(c.core.status_period_s * 1e3), 20);
+	assert_true(c.core.est.fs == 5000);
+	assert_int_equal(c.core.est.chan_elem[0], -1);
 	assert_true(c.realtime.mlock);
 	assert_int_equal(c.realtime.priority, 80);
-	assert_true(c.proto.sp_max[1] == 700000);
-	assert_true(c.proto.sp_max[0] == 800000);
-	assert_true(c.limits.overpressure_pa[0] == 850000);
-	assert_true(c.limits.track_tol_pa == 15000);
-	assert_true(c.limits.track_time_s == 0.5);
-	assert_true(c.modes.supply[CONFIG_REGIME_PULSATING].p2_pa == 300000);
-	assert_true(c.modes.supply[CONFIG_REGIME_AIR_CUSHION].p1_pa == 12000);
-	assert_true(c.modes.ramp_pa_s == 1e5);
-	assert_true(c.modes.confirm_timeout_s == 4);
+	assert_true(c.core.proto.sp_max[1] == 700000);
+	assert_true(c.core.proto.sp_max[0] == 800000);
+	assert_true(c.core.mode.overpressure_pa[0] == 850000);
+	assert_true(c.core.mode.track_tol_pa == 15000);
+	assert_true(c.core.mode.track_time_s == 0.5);
+	assert_true(c.core.mode.supply_pa[MODE_SUP_PULSATING][1] == 300000);
+	assert_true(c.core.mode.supply_pa[MODE_SUP_AIR_CUSHION][0] == 12000);
+	assert_true(c.core.mode.ramp_pa_s == 1e5);
+	assert_true(c.core.mode.confirm_timeout_s == 4);
 }
 
 static void test_program_steps(void **state)
@@ -342,9 +330,9 @@ static void test_program_steps(void **state)
 			   "loop = yes\n"
 			   "autostart = on\n";
 	assert_int_equal(load(text, &c), CONFIG_OK);
-	assert_int_equal(c.program.n_steps, 4);
-	assert_true(c.program.loop && c.program.autostart);
-	const struct config_step *s = c.program.step;
+	assert_int_equal(c.core.prog.n, 4);
+	assert_true(c.core.prog.loop && c.core.prog.autostart);
+	const struct prog_step *s = c.core.prog.step;
 	assert_int_equal(s[0].mode, PROTO_MODE_AIR_CUSHION);
 	assert_true(s[0].duration_s == 2 && !s[0].until_confirmed);
 	assert_int_equal(s[0].line, 2);
@@ -353,8 +341,7 @@ static void test_program_steps(void **state)
 	assert_true(s[1].until_confirmed);
 	assert_int_equal(s[1].line, 3);
 	assert_int_equal(s[2].law, PROTO_LAW_DEFAULT);
-	assert_true(s[2].duration_s == 10 && s[2].target_freq_hz == 17 &&
-		    s[2].target_amp_m == 0.001);
+	assert_true(s[2].duration_s == 10 && s[2].freq_hz == 17 && s[2].amp_m == 0.001);
 	assert_int_equal(s[3].mode, PROTO_MODE_IDLE);
 	assert_true(s[3].duration_s == 0.5);
 }
@@ -366,8 +353,8 @@ static void test_rig_keys_from_model_table(void **state)
 	(void)state;
 	struct vibro_config c;
 	assert_int_equal(load("[rig]\nm1 = 2.5\nlk2 = 0.03\n", &c), CONFIG_OK);
-	assert_true(c.rig.ch[0].m == 2.5);
-	assert_true(c.rig.ch[1].lk == 0.03);
+	assert_true(c.core.est.rig.ch[0].m == 2.5);
+	assert_true(c.core.est.rig.ch[1].lk == 0.03);
 	char text[128], num[32];
 	for (size_t i = 0; i < model_param_count(); i++) {
 		const struct model_param_desc *d = model_param_at(i);
@@ -379,7 +366,7 @@ static void test_rig_keys_from_model_table(void **state)
 		if (load(text, &c) != CONFIG_OK)
 			fail_msg("%s-> %s", text, err);
 		double got = -1;
-		assert_int_equal(model_param_get(&c.rig, d->key, &got), 0);
+		assert_int_equal(model_param_get(&c.core.est.rig, d->key, &got), 0);
 		if (got != want)
 			fail_msg("%s-> %g", text, got);
 	}
@@ -390,9 +377,9 @@ static void test_rig_keys_from_model_table(void **state)
 	expect_error("[rig]\nm1 = 1\nm1 = 2\n", CONFIG_E_KEY, NAME ":3:", "first on line 2");
 	/* The model variant by name or index (docs/model.md 7.5). */
 	assert_int_equal(load("[rig]\nvariant = eq9\n", &c), CONFIG_OK);
-	assert_int_equal(model_variant_of(&c.rig), MODEL_V_EQ9);
+	assert_int_equal(model_variant_of(&c.core.est.rig), MODEL_V_EQ9);
 	assert_int_equal(load("[rig]\nvariant = 1\n", &c), CONFIG_OK);
-	assert_int_equal(model_variant_of(&c.rig), MODEL_V_LAP);
+	assert_int_equal(model_variant_of(&c.core.est.rig), MODEL_V_LAP);
 	expect_error("[rig]\nvariant = nosuch\n", CONFIG_E_VALUE, NAME ":2:", "variant");
 	expect_error("[rig]\nvariant = 1.5\n", CONFIG_E_RANGE, NAME ":2:", "variant");
 }
@@ -588,44 +575,37 @@ static void test_config_set(void **state)
 	assert_int_equal(config_set(&c, "can", "interface", "vcan1", err, sizeof(err)), CONFIG_OK);
 	assert_string_equal(c.can.interface, "vcan1");
 	assert_int_equal(config_set(&c, "rig", "lk1", "0.01", err, sizeof(err)), CONFIG_OK);
-	assert_true(c.rig.ch[0].lk == 0.01);
+	assert_true(c.core.est.rig.ch[0].lk == 0.01);
 	assert_int_equal(config_set(&c, "can", "interface", "a/b", err, sizeof(err)),
 			 CONFIG_E_VALUE);
 	assert_non_null(strstr(err, "command line: [can] interface = a/b"));
 	assert_string_equal(c.can.interface, "vcan1");
 	assert_int_equal(config_set(&c, "nodes", "reg1_id", "0x11", err, sizeof(err)),
 			 CONFIG_E_CONFLICT);
-	assert_int_equal(c.proto.node[PROTO_NODE_REG1], 0x10);
+	assert_int_equal(c.core.proto.node[PROTO_NODE_REG1], 0x10);
 	assert_int_equal(config_set(&c, "canbus", "x", "1", err, sizeof(err)), CONFIG_E_SECTION);
 	assert_non_null(strstr(err, "[canbus]"));
 }
 
 /* ---- queries --------------------------------------------------------------------- */
 
-static void test_mode_supply_and_laws(void **state)
+/* The laws a rig can show are the model's rules (model/model_rules.h);
+ * config reports them and refuses a default law the rig cannot show. */
+static void test_laws_are_the_models_rules(void **state)
 {
 	(void)state;
 	struct vibro_config c;
-	struct config_supply s;
 	char why[256];
 	config_defaults(&c);
-	assert_int_equal(config_mode_supply(&c, PROTO_MODE_IDLE, 0, &s), 0);
-	assert_true(s.p1_pa == 0 && s.p2_pa == 0);
-	assert_int_equal(config_mode_supply(&c, PROTO_MODE_AUTOVIBRATION, PROTO_LAW_DEFAULT, &s),
-			 0);
-	assert_true(s.p1_pa == 60e3 && s.p2_pa == 100e3);
-	assert_int_equal(
-	    config_mode_supply(&c, PROTO_MODE_AUTOVIBRATION, PROTO_LAW_NON_HARMONIC, &s), 0);
-	assert_true(s.p1_pa == 50e3 && s.p2_pa == 60e3);
-	assert_int_equal(config_mode_supply(&c, PROTO_MODE_PULSATING, 0, &s), 0);
-	assert_true(s.p1_pa == 0 && s.p2_pa == 250e3);
-	assert_int_equal(config_mode_supply(&c, PROTO_MODE_RAMPING, 0, &s), -EINVAL);
-	assert_int_equal(config_mode_supply(&c, PROTO_MODE_AUTOVIBRATION, 9, &s), -EINVAL);
-	assert_true(config_law_reachable(&c, PROTO_LAW_HARMONIC, why, sizeof(why)));
-	assert_false(config_law_reachable(&c, PROTO_LAW_NON_HARMONIC, why, sizeof(why)));
+	assert_int_equal(model_harmonic_reachable(&c.core.est.rig), MODEL_REACHABLE);
+	assert_int_equal(model_nonharmonic_reachable(&c.core.est.rig),
+			 MODEL_NEEDS_UNEQUAL_CHAMBERS);
+	model_verdict_explain(MODEL_NEEDS_UNEQUAL_CHAMBERS, &c.core.est.rig, why, sizeof(why));
 	assert_non_null(strstr(why, "lk1"));
-	c.rig.ch[0].lk = 0.01;
-	assert_true(config_law_reachable(&c, PROTO_LAW_NON_HARMONIC, why, sizeof(why)));
+	expect_error("[modes]\nautovibration_law = non_harmonic\n", CONFIG_E_CONFLICT, NAME ":2",
+		     "lk1");
+	c.core.est.rig.ch[0].lk = 0.01;
+	assert_int_equal(model_nonharmonic_reachable(&c.core.est.rig), MODEL_REACHABLE);
 	assert_string_equal(config_mode_name(PROTO_MODE_AIR_CUSHION_HIGH), "air_cushion_high");
 	assert_string_equal(config_law_name(PROTO_LAW_NON_HARMONIC), "non_harmonic");
 }
@@ -647,9 +627,9 @@ static void test_write_ini_round_trip(void **state)
 		fail_msg("%s\n-> %s", a.buf, err);
 	ini_of(&back, &b);
 	assert_same_text(a.buf, b.buf);
-	assert_int_equal(back.program.n_steps, 2);
-	assert_true(back.program.step[0].target_amp_m == 2e-05);
-	assert_true(back.rig.ch[0].lk == 0.012);
+	assert_int_equal(back.core.prog.n, 2);
+	assert_true(back.core.prog.step[0].amp_m == 2e-05);
+	assert_true(back.core.est.rig.ch[0].lk == 0.012);
 }
 
 /* ---- write -> load is the identity: a property over random configs ---------- */
@@ -732,9 +712,9 @@ static void prop_path(char *buf)
 
 static void prop_steps(struct vibro_config *c)
 {
-	c->program.n_steps = (unsigned)(prop_next() % (CONFIG_MAX_STEPS + 1));
-	for (unsigned i = 0; i < c->program.n_steps; i++) {
-		struct config_step *st = &c->program.step[i];
+	c->core.prog.n = (unsigned)(prop_next() % (CONFIG_MAX_STEPS + 1));
+	for (unsigned i = 0; i < c->core.prog.n; i++) {
+		struct prog_step *st = &c->core.prog.step[i];
 		memset(st, 0, sizeof(*st));
 		st->mode = (uint8_t)(prop_next() % (PROTO_MODE_LAST_COMMANDABLE + 1));
 		bool av = st->mode == PROTO_MODE_AUTOVIBRATION;
@@ -742,9 +722,9 @@ static void prop_steps(struct vibro_config *c)
 		st->until_confirmed = prop_next() % 3 == 0;
 		st->duration_s = st->until_confirmed ? 0 : prop_number(1e-3, 86400, false);
 		if (av && prop_next() % 2)
-			st->target_freq_hz = prop_number(0.1, 1000, false);
+			st->freq_hz = prop_number(0.1, 1000, false);
 		if (av && prop_next() % 2)
-			st->target_amp_m = prop_number(1e-7, 0.05, false);
+			st->amp_m = prop_number(1e-7, 0.05, false);
 	}
 }
 
@@ -779,6 +759,9 @@ static void prop_key(struct vibro_config *c, const struct config_key *k)
 	case CONFIG_T_STEP:
 		prop_steps(c);
 		break;
+	case CONFIG_T_MS:
+		*(double *)f = prop_number(k->min, k->max, true) / 1e3;
+		break;
 	}
 }
 
@@ -796,7 +779,7 @@ static void prop_config(struct vibro_config *c, double share)
 			if (prop_unit() < share)
 				/* The variant is an index: whole numbers only. */
 				assert_int_equal(
-				    model_param_set(&c->rig, d->key,
+				    model_param_set(&c->core.est.rig, d->key,
 						    prop_number(d->min, d->max,
 								strcmp(d->key, "variant") == 0)),
 				    0);
@@ -834,12 +817,12 @@ static void test_write_load_is_identity(void **state)
 			fail_msg("iteration %d: written config does not load: %s\n%s", iter, err,
 				 t.buf);
 		/* where a step was read is not part of the config */
-		for (unsigned i = 0; i < back.program.n_steps; i++)
-			back.program.step[i].line = 0;
+		for (unsigned i = 0; i < back.core.prog.n; i++)
+			back.core.prog.step[i].line = 0;
 		if (memcmp(&c, &back, sizeof(c)) != 0)
 			prop_explain(&c, &back, t.buf);
 		semicolon += c.can.interface[0] == ';';
-		steps += c.program.n_steps > 0;
+		steps += c.core.prog.n > 0;
 	}
 	/* the generator reached the cases that matter */
 	assert_true(semicolon > 20);
@@ -982,7 +965,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_defaults_valid_and_as_documented),
 		cmocka_unit_test(test_table_defaults_match_struct),
-		cmocka_unit_test(test_hold_defaults_agree_with_the_core),
+		cmocka_unit_test(test_zero_hold_gain_refused),
 		cmocka_unit_test(test_empty_file_refused_comments_give_defaults),
 		cmocka_unit_test(test_every_key_parses),
 		cmocka_unit_test(test_keys_land_in_their_fields),
@@ -997,7 +980,7 @@ int main(void)
 		cmocka_unit_test(test_nul_and_control_characters_refused),
 		cmocka_unit_test(test_failed_load_keeps_config),
 		cmocka_unit_test(test_config_set),
-		cmocka_unit_test(test_mode_supply_and_laws),
+		cmocka_unit_test(test_laws_are_the_models_rules),
 		cmocka_unit_test(test_write_ini_round_trip),
 		cmocka_unit_test(test_write_load_is_identity),
 		cmocka_unit_test(test_example_text_loads_as_defaults),

@@ -11,6 +11,7 @@
 
 #include <cmocka.h>
 
+#include "tests/unit/support.h"
 #include "daemon/core/core.h"
 
 struct rig {
@@ -67,7 +68,8 @@ static int setup(void **state)
 {
 	static struct rig r;
 	memset(&r, 0, sizeof(r));
-	core_cfg_default(&r.cfg);
+	test_core_cfg(&r.cfg);
+	r.cfg.mode.confirm_timeout_s = 3.0; /* the timelines below step through 3 s attempts */
 	assert_int_equal(core_init(&r.c, &r.cfg, 0.0), 0);
 	*state = &r;
 	return 0;
@@ -869,7 +871,7 @@ static int setup_program(void **state)
 {
 	static struct rig r;
 	memset(&r, 0, sizeof(r));
-	core_cfg_default(&r.cfg);
+	test_core_cfg(&r.cfg);
 	r.cfg.prog.n = 2;
 	r.cfg.prog.autostart = true;
 	r.cfg.prog.step[0] = (struct prog_step){ .mode = PROTO_MODE_AIR_CUSHION,

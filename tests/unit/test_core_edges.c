@@ -12,6 +12,7 @@
 
 #include <cmocka.h>
 
+#include "tests/unit/support.h"
 #include "daemon/core/core.h"
 
 struct rig {
@@ -92,7 +93,7 @@ static int setup(void **state)
 {
 	static struct rig r;
 	memset(&r, 0, sizeof(r));
-	core_cfg_default(&r.cfg);
+	test_core_cfg(&r.cfg);
 	assert_int_equal(core_init(&r.c, &r.cfg, 0.0), 0);
 	alive(&r);
 	tick(&r, 0.001);

@@ -21,6 +21,7 @@
 
 #include <cmocka.h>
 
+#include "tests/unit/support.h"
 #include "daemon/core/core.h"
 #include "model/integrate.h"
 #include "model/model.h"
@@ -164,7 +165,7 @@ static struct world *world_new(void)
 {
 	static struct world w;
 	memset(&w, 0, sizeof(w));
-	core_cfg_default(&w.cfg);
+	test_core_cfg(&w.cfg);
 	w.cfg.prog.n = 4;
 	w.cfg.prog.autostart = true;
 	w.cfg.prog.step[0] =

@@ -10,6 +10,7 @@
 
 #include <cmocka.h>
 
+#include "tests/unit/support.h"
 #include "daemon/core/estimate.h"
 #include "plant/deliver.h"
 #include "plant/nodes.h"
@@ -49,7 +50,7 @@ static void setup_bench(struct bench *b, double p1, double p2, unsigned chan_mas
 	b->pl.reg[0].sp_pa = p1;
 	b->pl.reg[1].sp_pa = p2;
 	b->pc = pc.proto;
-	est_cfg_default(&ec);
+	test_est_cfg(&ec);
 	if (!(chan_mask & 1u))
 		ec.chan_elem[0] = -1;
 	assert_int_equal(est_init(&b->est, &ec), 0);

@@ -7,7 +7,7 @@
  * The plant gain b = dA/dp or df/dp is measured first, open loop, and the PI
  * is tuned from it exactly as the daemon does (hold_tune).  A step of the
  * target must then be held within 2 %.  When the model changes (it is being re-worked), this test
- * tells whether the loop still works; the default gains in core_cfg_default() may then need the new
+ * tells whether the loop still works; the default gains in test_core_cfg() may then need the new
  * b printed here.  Links all archives (no TEST_LIBS line). */
 #include <math.h>
 #include <setjmp.h>
@@ -18,6 +18,7 @@
 
 #include <cmocka.h>
 
+#include "tests/unit/support.h"
 #include "daemon/core/hold.h"
 #include "model/integrate.h"
 #include "model/model.h"

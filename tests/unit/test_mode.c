@@ -17,6 +17,7 @@
 
 #include <cmocka.h>
 
+#include "tests/unit/support.h"
 #include "daemon/core/mode.h"
 #include "daemon/core/prog.h"
 #include "protocol/proto.h"
@@ -26,7 +27,8 @@ static unsigned row_hits[64];
 static struct mode_cfg cfg_default(void)
 {
 	struct mode_cfg c;
-	mode_cfg_default(&c);
+	test_mode_cfg(&c);
+	c.confirm_timeout_s = 3.0; /* the timelines below step through 3 s attempts */
 	return c;
 }
 

@@ -14,13 +14,14 @@
 
 #include <cmocka.h>
 
+#include "tests/unit/support.h"
 #include "daemon/core/mode.h"
 #include "protocol/proto.h"
 
 static struct mode_cfg cfg(void)
 {
 	struct mode_cfg c;
-	mode_cfg_default(&c);
+	test_mode_cfg(&c);
 	return c;
 }
 

@@ -14,6 +14,7 @@
 
 #include <cmocka.h>
 
+#include "tests/unit/support.h"
 #include "daemon/record.h"
 
 static struct core core;
@@ -230,7 +231,7 @@ static void test_default_dir_from_systemd(void **state)
 int main(void)
 {
 	struct core_cfg cc;
-	core_cfg_default(&cc);
+	test_core_cfg(&cc);
 	if (core_init(&core, &cc, 0.0) != 0)
 		return 1;
 	const struct CMUnitTest tests[] = {
