@@ -14,7 +14,7 @@ enum model_verdict model_nonharmonic_reachable(const struct model_params *p)
 {
 	double l1 = p->ch[0].lk, l2 = p->ch[1].lk;
 	return fabs(l1 - l2) >= MODEL_LK_DIFF_MIN * fmax(l1, l2) ? MODEL_REACHABLE
-								  : MODEL_NEEDS_UNEQUAL_CHAMBERS;
+								 : MODEL_NEEDS_UNEQUAL_CHAMBERS;
 }
 
 const char *model_verdict_explain(enum model_verdict v, const struct model_params *p, char *buf,

@@ -4,6 +4,7 @@
 #include "model/model_rules.h"
 
 #include <errno.h>
+#include <linux/can/error.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -1128,4 +1129,21 @@ void core_status_line(const struct core *c, char *buf, size_t len)
 bool core_healthy(const struct core *c)
 {
 	return c->phase != CORE_PH_STOPPED;
+}
+
+bool core_on_error_frame(struct core *c, const struct canfd_frame *f, double t,
+			 struct core_out *out)
+{
+	bool off = f->can_id & CAN_ERR_BUSOFF;
+	if (off)
+		core_on_bus(c, CORE_BUS_OFF, t, out);
+	if (f->can_id & CAN_ERR_RESTARTED)
+		core_on_bus(c, CORE_BUS_RESTARTED, t, out);
+	if ((f->can_id & CAN_ERR_CRTL) &&
+	    (f->data[1] & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)))
+		core_on_bus(c, CORE_BUS_PASSIVE, t, out);
+	if ((f->can_id & CAN_ERR_CRTL) &&
+	    (f->data[1] & (CAN_ERR_CRTL_RX_OVERFLOW | CAN_ERR_CRTL_TX_OVERFLOW)))
+		core_on_bus(c, CORE_BUS_RX_OVERFLOW, t, out);
+	return off;
 }

@@ -213,6 +213,11 @@ void core_on_tick(struct core *c, double t, struct core_out *out);
  * soon as the frames after its timeout are read. */
 void core_rx_behind(struct core *c, bool behind);
 void core_on_bus(struct core *c, enum core_bus_event ev, double t, struct core_out *out);
+/* An error frame (CAN_ERR_FLAG) as the bus events it reports, live and in
+ * --replay alike.  Returns true for a bus-off, which the live shell may
+ * answer with a controller restart ([can] restart_ms). */
+bool core_on_error_frame(struct core *c, const struct canfd_frame *f, double t,
+			 struct core_out *out);
 /* The observer's measures (about every analysis window, a few per second):
  * confirmation of transitions, over-pressure and observer faults, the hold
  * loop.  Without them every transition but the one to IDLE ends in FAULT

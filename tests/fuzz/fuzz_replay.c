@@ -1,8 +1,7 @@
 /* fuzz_replay.c — vibrod --replay on any log: the daemon's own replay code
- * (daemon/vibrod.c is included here, its main renamed, so replay_line,
- * replay_ticks and replay_apply are the ones the daemon runs), fed the
- * input as the lines of a file, exactly as replay() reads them (fgets into
- * the same buffer), with a fresh daemon for every input.
+ * (daemon/replay.c, the same replay_line the daemon runs), fed the input as
+ * the lines of a file, exactly as replay_run() reads them (fgets into the
+ * same buffer), with a fresh core for every input.
  *
  * Invariants: no crash, no hang, no sanitizer report (what the core sends
  * is checked frame by frame in fuzz_core.c).
@@ -15,10 +14,13 @@
  * VIBRO_FUZZ_STRICT=1 lifts the bound. */
 #include <stdio.h>
 
-int vibrod_main(int argc, char **argv);
-#define main vibrod_main
-#include "daemon/vibrod.c"
-#undef main
+#include <stdbool.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "config/config.h"
+#include "daemon/replay.h"
+#include "protocol/proto.h"
 
 #include "tests/fuzz/fuzz.h"
 
@@ -40,23 +42,16 @@ static bool within_span(const char *line, bool *have_t0, double *t0)
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-	static struct daemon d;
+	static struct core core;
+	static struct vibro_config cfg;
 	static struct replay r;
 	static FILE *rows;
 	if (!rows)
 		rows = fopen("/dev/null", "we");
 	if (size == 0)
 		return 0;
-	memset(&d, 0, sizeof(d));
-	memset(&r, 0, sizeof(r));
-	d.overrun_ll = d.tx_ll = d.drop_ll = (struct log_limit)LOG_LIMIT_INIT;
-	config_defaults(&d.cfg);
-	d.cfg.core.status_period_s = 1.0 / d.cfg.control.tick_hz;
-	r.path = "fuzz-input";
-	r.bad_ll = (struct log_limit)LOG_LIMIT_INIT;
-	r.out = rows;
-	r.period_ns = (int64_t)llround(1e9 / d.cfg.control.tick_hz);
-	r.max_gap_ns = (int64_t)llround(REPLAY_MAX_GAP_S_DEF * 1e9);
+	config_defaults(&cfg);
+	replay_begin(&r, &core, &cfg, "fuzz-input", rows, REPLAY_MAX_GAP_S_DEF);
 	FILE *in = fmemopen((void *)(uintptr_t)data, size, "r");
 	FUZZ_CHECK(in != NULL, "fmemopen failed");
 	char line[512];
@@ -67,7 +62,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		line[strcspn(line, "\r\n")] = '\0';
 		if (!within_span(line, &have_t0, &t0))
 			continue;
-		if (replay_line(&d, &r, line) != 0)
+		if (replay_line(&r, line) != 0)
 			break;
 	}
 	fclose(in);
