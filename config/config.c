@@ -87,33 +87,15 @@ void config_defaults(struct vibro_config *cfg)
 
 /* ---- names ------------------------------------------------------------------- */
 
-static const char *const mode_names[] = {
-	[PROTO_MODE_IDLE] = "idle",
-	[PROTO_MODE_AIR_CUSHION] = "air_cushion",
-	[PROTO_MODE_AUTOVIBRATION] = "autovibration",
-	[PROTO_MODE_PULSATING] = "pulsating",
-	[PROTO_MODE_AIR_CUSHION_HIGH] = "air_cushion_high",
-	[PROTO_MODE_RAMPING] = "ramping",
-	[PROTO_MODE_FAULT] = "fault",
-	[PROTO_MODE_STOPPING] = "stopping",
-};
-
-const char *config_mode_name(uint8_t mode)
+/* The config spells the bus's names (proto_mode_name, proto_law_name) in
+ * lower case, and reads them in any case. */
+static const char *lower_name(const char *name, char *buf, size_t len)
 {
-	return mode < sizeof(mode_names) / sizeof(mode_names[0]) ? mode_names[mode] : NULL;
-}
-
-const char *config_law_name(uint8_t law)
-{
-	switch (law) {
-	case PROTO_LAW_DEFAULT:
-		return "default";
-	case PROTO_LAW_HARMONIC:
-		return "harmonic";
-	case PROTO_LAW_NON_HARMONIC:
-		return "non_harmonic";
-	}
-	return NULL;
+	size_t i = 0;
+	for (; name[i] && i + 1 < len; i++)
+		buf[i] = (char)tolower((unsigned char)name[i]);
+	buf[i] = 0;
+	return buf;
 }
 
 const char *config_strerror(int status)
@@ -184,7 +166,7 @@ void config_value_str(const struct vibro_config *cfg, const struct config_key *k
 		snprintf(buf, len, "%s", (const char *)f);
 		break;
 	case CONFIG_T_LAW:
-		snprintf(buf, len, "%s", config_law_name(*(const uint8_t *)f));
+		snprintf(buf, len, "%s", proto_law_name(*(const uint8_t *)f));
 		break;
 	case CONFIG_T_STEP:
 		snprintf(buf, len, "(%u steps)", cfg->core.prog.n);
@@ -218,12 +200,12 @@ void config_step_str(const struct prog_step *s, char *buf, size_t len)
 		config_num_str(s->amp_m, n, sizeof(n));
 		snprintf(a, sizeof(a), " amp=%s", n);
 	}
-	const char *mode = config_mode_name(s->mode);
+	char mode[32];
+	lower_name(proto_mode_name(s->mode), mode, sizeof(mode));
 	if (s->law != PROTO_LAW_DEFAULT)
-		snprintf(buf, len, "%s:%s %s%s%s", mode ? mode : "?", config_law_name(s->law), d, f,
-			 a);
+		snprintf(buf, len, "%s:%s %s%s%s", mode, proto_law_name(s->law), d, f, a);
 	else
-		snprintf(buf, len, "%s %s%s%s", mode ? mode : "?", d, f, a);
+		snprintf(buf, len, "%s %s%s%s", mode, d, f, a);
 }
 
 void config_range_str(const struct config_key *k, char *buf, size_t len)
@@ -307,25 +289,33 @@ static bool parse_double(const char *s, double *out)
 	return true;
 }
 
+/* The config's spelling of a bus name is its lower case, exactly: what
+ * the file says is what vibrod logs back. */
+static bool config_spelling(const char *s, const char *name)
+{
+	char low[32];
+	return strcmp(s, lower_name(name, low, sizeof(low))) == 0;
+}
+
+/* A law a config can name: "default" is what a command sends, not a law. */
 static bool parse_law(const char *s, uint8_t *out)
 {
-	if (strcmp(s, "harmonic") == 0)
-		*out = PROTO_LAW_HARMONIC;
-	else if (strcmp(s, "non_harmonic") == 0)
-		*out = PROTO_LAW_NON_HARMONIC;
-	else
+	int law = proto_law_from_name(s);
+	if (law >= 0 && !config_spelling(s, proto_law_name(law)))
 		return false;
+	if (law != PROTO_LAW_HARMONIC && law != PROTO_LAW_NON_HARMONIC)
+		return false;
+	*out = (uint8_t)law;
 	return true;
 }
 
 static bool parse_mode(const char *s, uint8_t *out)
 {
-	for (uint8_t m = 0; m <= PROTO_MODE_LAST_COMMANDABLE; m++)
-		if (strcmp(s, mode_names[m]) == 0) {
-			*out = m;
-			return true;
-		}
-	return false;
+	int m = proto_mode_from_name(s);
+	if (m < 0 || m > PROTO_MODE_LAST_COMMANDABLE || !config_spelling(s, proto_mode_name(m)))
+		return false;
+	*out = (uint8_t)m;
+	return true;
 }
 
 /* What the kernel accepts as a device name (dev_valid_name()), less the

@@ -32,17 +32,19 @@
 	160 /* [record] and [metrics] directories, with the NUL:                                   \
 	     * "textfile_dir = " and 159 characters fit a line */
 
-/* Status of the loader.  Every error comes with one line of text. */
+/* Status of the loader (protocol/status.h).  Every error comes with one line of text. */
 enum config_status {
 	CONFIG_OK = 0,
-	CONFIG_E_IO = -1,	/* file cannot be opened or read */
-	CONFIG_E_SYNTAX = -2,	/* not "[section]", "key = value" or a comment */
-	CONFIG_E_SECTION = -3,	/* unknown section */
-	CONFIG_E_KEY = -4,	/* unknown key, key outside a section, or key given twice */
-	CONFIG_E_VALUE = -5,	/* value does not parse (number, bool, name, step) */
-	CONFIG_E_RANGE = -6,	/* value outside the key's range */
-	CONFIG_E_CONFLICT = -7, /* keys that are fine alone but not together */
-	CONFIG_E_ARG = -8,	/* NULL argument */
+	CONFIG_E_BASE = VIBRO_E_CONFIG_BASE,
+	CONFIG_E_IO = CONFIG_E_BASE - 1,       /* file cannot be opened or read */
+	CONFIG_E_SYNTAX = CONFIG_E_BASE - 2,   /* not "[section]", "key = value" or a comment */
+	CONFIG_E_SECTION = CONFIG_E_BASE - 3,  /* unknown section */
+	CONFIG_E_KEY = CONFIG_E_BASE - 4,      /* unknown key, key outside a section, or twice */
+	CONFIG_E_VALUE = CONFIG_E_BASE - 5,    /* value does not parse (number, bool, name, step) */
+	CONFIG_E_RANGE = CONFIG_E_BASE - 6,    /* value outside the key's range */
+	CONFIG_E_CONFLICT = CONFIG_E_BASE - 7, /* keys that are fine alone but not together */
+	CONFIG_E_ARG = CONFIG_E_BASE - 8,      /* NULL argument */
+	CONFIG_E_MAX = CONFIG_E_ARG,
 };
 
 /* The configuration: what the shell needs ([can], [realtime], the tick,
@@ -109,8 +111,6 @@ int config_validate(const struct vibro_config *cfg, char *err, size_t errlen);
 /* ---- names -------------------------------------------------------------------- */
 
 /* Names as they appear in the config and in logs. */
-const char *config_mode_name(uint8_t mode); /* "idle", "air_cushion", ... or NULL */
-const char *config_law_name(uint8_t law);   /* "default", "harmonic", "non_harmonic" */
 const char *config_strerror(int status);
 
 /* ---- output -------------------------------------------------------------------- */

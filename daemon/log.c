@@ -4,9 +4,9 @@
 #include <stdarg.h>
 #include <stdio.h>
 
-static void vlog(enum log_level lv, const char *suffix, const char *fmt, va_list ap)
+static void vlog(int lv, const char *suffix, const char *fmt, va_list ap)
     __attribute__((format(printf, 3, 0)));
-static void vlog(enum log_level lv, const char *suffix, const char *fmt, va_list ap)
+static void vlog(int lv, const char *suffix, const char *fmt, va_list ap)
 {
 	char line[512];
 	vsnprintf(line, sizeof(line), fmt, ap);
@@ -14,7 +14,7 @@ static void vlog(enum log_level lv, const char *suffix, const char *fmt, va_list
 	fprintf(stderr, "<%d>%s%s\n", (int)lv, line, suffix);
 }
 
-void log_msg(enum log_level lv, const char *fmt, ...)
+void log_msg(int lv, const char *fmt, ...)
 {
 	va_list ap;
 	va_start(ap, fmt);
@@ -22,8 +22,7 @@ void log_msg(enum log_level lv, const char *fmt, ...)
 	va_end(ap);
 }
 
-void log_limited(struct log_limit *ll, double now, double interval_s, enum log_level lv,
-		 const char *fmt, ...)
+void log_limited(struct log_limit *ll, double now, double interval_s, int lv, const char *fmt, ...)
 {
 	char suffix[64] = "";
 	if (ll->last >= 0 && now - ll->last < interval_s) {

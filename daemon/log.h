@@ -7,17 +7,11 @@
 
 #include <systemd/sd-daemon.h>
 
-/* Levels: SD_ERR, SD_WARNING, SD_NOTICE, SD_INFO, SD_DEBUG are strings
- * ("<3>" ...); these are the same levels as numbers. */
-enum log_level {
-	LOG_L_ERR = 3,
-	LOG_L_WARNING = 4,
-	LOG_L_NOTICE = 5,
-	LOG_L_INFO = 6,
-	LOG_L_DEBUG = 7
-};
+/* Levels are syslog's (LOG_ERR .. LOG_DEBUG), the numbers of sd-daemon's
+ * "<N>" prefixes (SD_ERR ...); the core logs with the same ones. */
+#include <syslog.h>
 
-void log_msg(enum log_level lv, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+void log_msg(int lv, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
 struct log_limit {
 	double last;	     /* time of the last line printed, <0: never */
@@ -31,7 +25,7 @@ struct log_limit {
 
 /* Prints when at least interval_s has passed since the last print of this
  * limiter, adding how many occurrences were swallowed in between. */
-void log_limited(struct log_limit *ll, double now, double interval_s, enum log_level lv,
-		 const char *fmt, ...) __attribute__((format(printf, 5, 6)));
+void log_limited(struct log_limit *ll, double now, double interval_s, int lv, const char *fmt, ...)
+    __attribute__((format(printf, 5, 6)));
 
 #endif

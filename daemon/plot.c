@@ -65,13 +65,6 @@ struct plot {
 
 /* ---- reading ------------------------------------------------------------------ */
 
-/* enum proto_mode and enum proto_regime as the recorder's CSV names them. */
-static const char *const mode_names[8] = { "IDLE",	"AIR_CUSHION",	    "AUTOVIBRATION",
-					   "PULSATING", "AIR_CUSHION_HIGH", "RAMPING",
-					   "FAULT",	"STOPPING" };
-static const char *const regime_names[6] = { "unknown",	 "rest",	 "air_cushion",
-					     "harmonic", "non_harmonic", "pulsating" };
-
 static int group_of(struct plot *p, const char *mode, const char *law)
 {
 	char g[40];
@@ -171,9 +164,10 @@ static void status_tick(struct plot *p, double t, const struct proto_status_pres
 	k->pk[0] = sp->pk1_pa;
 	k->pk[1] = sp->pk2_pa;
 	k->late = 0;
-	snprintf(k->mode, sizeof(k->mode), "%s", m->mode < 8 ? mode_names[m->mode] : "FAULT");
+	snprintf(k->mode, sizeof(k->mode), "%s",
+		 m->mode <= PROTO_MODE_STOPPING ? proto_mode_name(m->mode) : "FAULT");
 	snprintf(k->regime, sizeof(k->regime), "%s",
-		 m->regime < 6 ? regime_names[m->regime] : "unknown");
+		 m->regime < PROTO_RG_COUNT ? proto_regime_name(m->regime) : "unknown");
 	k->group = group_of(p, k->mode, law);
 }
 
@@ -420,18 +414,14 @@ static bool spectrum(struct plot *p, const char *rg, unsigned chan, FILE *out)
 
 static int mode_level(const char *m)
 {
-	for (int i = 0; i < 8; i++)
-		if (!strcmp(m, mode_names[i]))
-			return i;
-	return -1;
+	int v = proto_mode_from_name(m);
+	return v < 0 ? -1 : v;
 }
 
 static int regime_level(const char *r)
 {
-	for (int i = 0; i < 6; i++)
-		if (!strcmp(r, regime_names[i]))
-			return i;
-	return 0;
+	int v = proto_regime_from_name(r);
+	return v < 0 ? 0 : v;
 }
 
 static void write_data(struct plot *p, const char *dir)

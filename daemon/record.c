@@ -172,7 +172,7 @@ static void fill_tick(const struct core *c, struct rec_tick *k)
 	k->target = c->mm.target;
 	k->law = c->mm.law;
 	k->meas_valid = c->meas_seen && ms->valid;
-	k->regime = k->meas_valid ? ms->regime : MODE_RG_UNKNOWN;
+	k->regime = k->meas_valid ? ms->regime : PROTO_RG_UNKNOWN;
 	k->faults = c->faults;
 	for (int i = 0; i < 2; i++) {
 		k->sp_pa[i] = c->sp_pa[i];
@@ -290,7 +290,7 @@ static void file_write_out(struct recorder *r, struct rfile *f)
 			int e = n < 0 ? errno : ENOSPC;
 			if (!r->disk_err)
 				log_msg(
-				    LOG_L_ERR,
+				    LOG_ERR,
 				    "recorder: writing %s failed: %s; dropping records (counted "
 				    "in vibrod_record_dropped_total{where=\"disk\"}) until it "
 				    "succeeds again (free space in %s or lower [record] "
@@ -306,7 +306,7 @@ static void file_write_out(struct recorder *r, struct rfile *f)
 	if (off < f->len || f->fd < 0) {
 		atomic_fetch_add_explicit(&r->disk_drops, f->nrec, memory_order_relaxed);
 	} else if (f->len && r->disk_err) {
-		log_msg(LOG_L_NOTICE, "recorder: writing %s again; %lu records dropped so far",
+		log_msg(LOG_NOTICE, "recorder: writing %s again; %lu records dropped so far",
 			f->path, record_disk_drops(r));
 		r->disk_err = false;
 	}
@@ -359,7 +359,7 @@ static void files_open(struct recorder *r)
 		f->size = 0;
 		f->cut = false;
 		if (f->fd < 0 && !r->disk_err) {
-			log_msg(LOG_L_ERR,
+			log_msg(LOG_ERR,
 				"recorder: cannot create %s: %s; dropping records until it can "
 				"(check [record] dir)",
 				f->path, strerror(errno));
@@ -426,13 +426,6 @@ static void maybe_rotate(struct recorder *r, double t)
 
 /* ---- the writer: formatting ----------------------------------------------------- */
 
-static const char *law_name(uint8_t law)
-{
-	return law == PROTO_LAW_HARMONIC       ? "harmonic"
-	       : law == PROTO_LAW_NON_HARMONIC ? "non_harmonic"
-					       : "default";
-}
-
 static void put_frame(struct recorder *r, const struct rec_entry *e)
 {
 	struct proto_candump rec = { .has_time = true,
@@ -462,8 +455,8 @@ static void put_tick(struct recorder *r, const struct rec_tick *k)
 	    snprintf(line, sizeof(line),
 		     "%.6f,%s,%s,%s,%s,0x%08" PRIX32
 		     ",%.1f,%.1f,%.1f,%.1f,%.1f,%.1f,%.3f,%.3f,%.6g,%.6g,%.1f,%.6f\n",
-		     k->t_unix, core_mode_name(k->mode), core_mode_name(k->target),
-		     law_name(k->law), mode_regime_name(k->regime), k->faults, k->sp_pa[0],
+		     k->t_unix, proto_mode_name(k->mode), proto_mode_name(k->target),
+		     proto_law_name(k->law), proto_regime_name(k->regime), k->faults, k->sp_pa[0],
 		     k->sp_pa[1], k->actual_pa[0], k->actual_pa[1],
 		     k->pk_valid ? k->pk_pa[0] + 1e5 : NAN, k->pk_valid ? k->pk_pa[1] + 1e5 : NAN,
 		     k->f_hz[0], k->f_hz[1], k->a_m[0], k->a_m[1], k->hold_pa, k->late_s);
@@ -534,8 +527,8 @@ static void prom_state(struct prom *p, const struct rec_metrics *m)
 	prom_one(p, "vibrod_regime", "gauge",
 		 "Regime the observer classifies, as in STATUS_MODE (0 unknown).", k->regime);
 	prom_head(p, "vibrod_mode_info", "gauge", "Mode, law and regime by name; always 1.");
-	snprintf(l, sizeof(l), "mode=\"%s\",law=\"%s\",regime=\"%s\"", core_mode_name(k->mode),
-		 law_name(k->law), mode_regime_name(k->regime));
+	snprintf(l, sizeof(l), "mode=\"%s\",law=\"%s\",regime=\"%s\"", proto_mode_name(k->mode),
+		 proto_law_name(k->law), proto_regime_name(k->regime));
 	prom_val(p, "vibrod_mode_info", l, 1);
 	prom_one(p, "vibrod_faults", "gauge", "Latched fault bits as in STATUS_MODE.", k->faults);
 	prom_head(p, "vibrod_fault", "gauge", "1 while this fault is latched.");
@@ -730,7 +723,7 @@ int record_open(struct recorder **out, const struct record_cfg *cfg)
 		struct stat st;
 		if (stat(cfg->dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
 			int e = errno ? errno : ENOTDIR;
-			log_msg(LOG_L_ERR,
+			log_msg(LOG_ERR,
 				"[record] dir %s: %s; create it, or set [record] dir or "
 				"--record-dir",
 				cfg->dir, strerror(e));
@@ -768,8 +761,8 @@ int record_start(struct recorder **out, const struct vibro_config *c, const char
 	const char *dir = dir_override ? dir_override : c->record.dir;
 	char env_dir[sizeof(rc.dir)];
 	if (rc.enabled && !dir[0] && !(dir = record_default_dir(env_dir, sizeof(env_dir)))) {
-		log_msg(LOG_L_ERR, "[record] enabled but no directory: set [record] dir, use "
-				   "--record-dir, or run under the unit (LogsDirectory=)");
+		log_msg(LOG_ERR, "[record] enabled but no directory: set [record] dir, use "
+				 "--record-dir, or run under the unit (LogsDirectory=)");
 		return -EINVAL;
 	}
 	snprintf(rc.dir, sizeof(rc.dir), "%s", dir);

@@ -29,8 +29,8 @@ static double wall_s(void)
 static const char *replay_regime(const struct mode_measures *ms, int el)
 {
 	if (!ms->valid)
-		return mode_regime_name(MODE_RG_UNKNOWN);
-	return mode_regime_name(el < 0 ? ms->regime : ms->regime_el[el]);
+		return proto_regime_name(PROTO_RG_UNKNOWN);
+	return proto_regime_name(el < 0 ? ms->regime : ms->regime_el[el]);
 }
 
 static double replay_s(int64_t ns)
@@ -46,7 +46,7 @@ static void replay_row(struct replay *r, int64_t t_ns)
 	/* Absolute pressures, as in vibro-plant's --trace, so the two files
 	 * compare column by column. */
 	fprintf(r->out, "%.6f,%s,%u,%u,0x%08X,%.1f,%.1f,%.1f,%.1f,%.3f,%.3f,%.6g,%.6g,%s,%s,%s\n",
-		replay_s(t_ns), core_mode_name(r->sm.mode), r->sm.law, r->sm.state, r->sm.faults,
+		replay_s(t_ns), proto_mode_name(r->sm.mode), r->sm.law, r->sm.state, r->sm.faults,
 		r->sp.pk1_pa + 1e5, r->sp.pk2_pa + 1e5, r->sp.p1_set_pa, r->sp.p2_set_pa,
 		r->mo.f1_hz, r->mo.f2_hz, r->mo.a1_m, r->mo.a2_m, replay_regime(ms, -1),
 		replay_regime(ms, 0), replay_regime(ms, 1));
@@ -74,11 +74,10 @@ static void replay_apply(struct replay *r, struct core_out *out, int64_t t_ns)
 	}
 	double t = replay_s(t_ns);
 	for (unsigned i = 0; i < out->n_logs; i++)
-		log_msg((enum log_level)out->log[i].level, "replay t=%.4f s: %s", t,
-			out->log[i].text);
+		log_msg((int)out->log[i].level, "replay t=%.4f s: %s", t, out->log[i].text);
 	if (out->dropped_frames || out->dropped_logs)
 		log_msg(
-		    LOG_L_ERR,
+		    LOG_ERR,
 		    "replay t=%.4f s: internal: %u frames and %u log lines did not fit one core "
 		    "output (please report)",
 		    t, out->dropped_frames, out->dropped_logs);
@@ -102,7 +101,7 @@ static int replay_time(struct replay *r, const struct proto_candump *rec, int64_
 {
 	if (rec->sec < 0 || rec->sec > REPLAY_MAX_SEC || rec->usec < 0 || rec->usec > 999999) {
 		log_msg(
-		    LOG_L_ERR,
+		    LOG_ERR,
 		    "%s:%lu: timestamp (%lld.%06d) is no kernel time (0..%lld s); fix or remove "
 		    "the line",
 		    r->path, r->lines, (long long)rec->sec, (int)rec->usec,
@@ -123,7 +122,7 @@ static int replay_time(struct replay *r, const struct proto_candump *rec, int64_
 		r->reordered++;
 	}
 	if (abs_ns < r->last_ns) {
-		log_msg(LOG_L_ERR,
+		log_msg(LOG_ERR,
 			"%s:%lu: timestamp %lld.%06d is %.6f s before the previous frame's; a "
 			"replay needs the log in time order (one candump -l recording)",
 			r->path, r->lines, (long long)rec->sec, (int)rec->usec,
@@ -139,7 +138,7 @@ static int replay_time(struct replay *r, const struct proto_candump *rec, int64_
 		r->shift_ns += gap - r->period_ns;
 		r->gaps++;
 		log_msg(
-		    LOG_L_WARNING,
+		    LOG_WARNING,
 		    "%s:%lu: %.3f s without frames after t=%.3f s (more than --max-gap %.3f s): "
 		    "the time base restarts here, the gap counts as one tick",
 		    r->path, r->lines, replay_s(gap), replay_s(before), replay_s(r->max_gap_ns));
@@ -158,7 +157,7 @@ int replay_line(struct replay *r, const char *line)
 		return 0;
 	if (rc < 0 || !rec.has_time) {
 		r->bad++;
-		log_limited(&r->bad_ll, (double)r->lines, 1e9, LOG_L_WARNING,
+		log_limited(&r->bad_ll, (double)r->lines, 1e9, LOG_WARNING,
 			    "%s:%lu: not a timestamped candump line (%s); skipped", r->path,
 			    r->lines, why ? why : "no timestamp");
 		return 0;
@@ -169,7 +168,7 @@ int replay_line(struct replay *r, const char *line)
 	if (r->frames++ == 0) {
 		r->next_tick_ns = 0;
 		if (core_init(r->core, &r->cfg->core, 0.0) != 0) {
-			log_msg(LOG_L_ERR,
+			log_msg(LOG_ERR,
 				"--replay: the [nodes] configuration cannot be supervised");
 			return EX_CONFIG;
 		}
@@ -215,11 +214,11 @@ int replay_run(struct vibro_config *cfg, const char *in_path, const char *out_pa
 	double w0 = wall_s();
 	FILE *in = strcmp(in_path, "-") ? fopen(in_path, "re") : stdin, *out = NULL;
 	if (!in) {
-		log_msg(LOG_L_ERR, "--replay %s: %s", in_path, strerror(errno));
+		log_msg(LOG_ERR, "--replay %s: %s", in_path, strerror(errno));
 		return 1;
 	}
 	if (out_path && !(out = fopen(out_path, "we"))) {
-		log_msg(LOG_L_ERR, "--out %s: %s", out_path, strerror(errno));
+		log_msg(LOG_ERR, "--out %s: %s", out_path, strerror(errno));
 		if (in != stdin)
 			fclose(in);
 		return 1;
@@ -234,13 +233,13 @@ int replay_run(struct vibro_config *cfg, const char *in_path, const char *out_pa
 	if (in != stdin)
 		fclose(in);
 	if (out && fclose(out) != 0) {
-		log_msg(LOG_L_ERR, "--out %s: %s", out_path, strerror(errno));
+		log_msg(LOG_ERR, "--out %s: %s", out_path, strerror(errno));
 		return 1;
 	}
 	if (rc != 0)
 		return rc;
 	double span = r.frames ? replay_s(r.next_tick_ns) : 0;
-	log_msg(LOG_L_INFO,
+	log_msg(LOG_INFO,
 		"replay: %lu frames over %.3f s in %.3f s wall, %lu bad lines, %lu gaps, %lu "
 		"in handling order (up to 0.1 s back), %lu rows%s%s",
 		r.frames, span, wall_s() - w0, r.bad, r.gaps, r.reordered, r.rows,

@@ -93,7 +93,7 @@ static int load_config(const char *path, const char *iface, struct vibro_config 
 	if (!path) {
 		config_defaults(out);
 	} else if (config_load(path, out, err, sizeof(err)) != CONFIG_OK) {
-		log_msg(LOG_L_ERR, "%s", err);
+		log_msg(LOG_ERR, "%s", err);
 		return EX_CONFIG;
 	}
 	if (iface)
@@ -129,7 +129,7 @@ static void set_rcvbuf(struct daemon *d)
 		return;
 	int got = canbus_set_rcvbuf(d->sock.fd, want);
 	if (got < want)
-		log_msg(LOG_L_WARNING,
+		log_msg(LOG_WARNING,
 			"[can] rcvbuf %d on %s: the kernel granted %d bytes%s%s; frames may be "
 			"dropped under load (run with CAP_NET_ADMIN or raise net.core.rmem_max)",
 			want, d->cfg.can.interface, got < 0 ? 0 : got, got < 0 ? ": " : "",
@@ -182,7 +182,7 @@ static void apply(struct daemon *d, struct core_out *out);
 static void bus_lost(struct daemon *d, int err)
 {
 	struct core_out out = { 0 };
-	log_msg(LOG_L_ERR,
+	log_msg(LOG_ERR,
 		"CAN interface %s: %s; safe state kept, reopening once it is up again "
 		"(check 'ip link show %s')",
 		d->cfg.can.interface, strerror(-err), d->cfg.can.interface);
@@ -199,7 +199,7 @@ static void try_reopen(struct daemon *d)
 	if (rc != 0)
 		return; /* logged once when it went down; try again next second */
 	struct core_out out = { 0 };
-	log_msg(LOG_L_NOTICE, "CAN interface %s is up again: reopened", d->cfg.can.interface);
+	log_msg(LOG_NOTICE, "CAN interface %s is up again: reopened", d->cfg.can.interface);
 	core_on_bus(&d->core, CORE_BUS_UP, now(), &out);
 	apply(d, &out);
 }
@@ -213,7 +213,7 @@ static void on_error_frame(struct daemon *d, const struct canfd_frame *f, double
 	 * off the bus, in FAULT, until someone looks at the wiring. */
 	if (core_on_error_frame(&d->core, f, t, out) && d->cfg.can.restart_ms > 0 && d->has_ctrl) {
 		int rc = canif_restart(d->cfg.can.interface);
-		log_msg(rc ? LOG_L_ERR : LOG_L_NOTICE, "CAN %s bus-off: restart %s%s",
+		log_msg(rc ? LOG_ERR : LOG_NOTICE, "CAN %s bus-off: restart %s%s",
 			d->cfg.can.interface, rc ? "failed: " : "requested",
 			rc ? strerror(-rc) : "");
 	}
@@ -244,7 +244,7 @@ static bool impostor(struct daemon *d, const struct canfd_frame *f)
 		    proto_cob_id(&d->cfg.core.proto, (enum proto_frame)i) != id)
 			continue;
 		d->impostors++;
-		log_limited(&d->imp_ll, now(), 1.0, LOG_L_ERR,
+		log_limited(&d->imp_ll, now(), 1.0, LOG_ERR,
 			    "CAN %s: another node sends on 0x%03X (%s), which only this vibrod "
 			    "should send (%lu such frames so far): stop the second vibrod or fix "
 			    "that node's ID",
@@ -277,7 +277,7 @@ static bool read_frames(struct daemon *d, int max, double budget_s)
 		double t = rx_time(d, &rx);
 		if (rx.new_drops) {
 			d->rx_drops += rx.new_drops;
-			log_limited(&d->drop_ll, t, 1.0, LOG_L_WARNING,
+			log_limited(&d->drop_ll, t, 1.0, LOG_WARNING,
 				    "CAN %s: kernel dropped %lu received frames so far "
 				    "(receive queue full; raise [can] rcvbuf)",
 				    d->cfg.can.interface, d->rx_drops);
@@ -320,7 +320,7 @@ static void send_frames(struct daemon *d, const struct core_out *out)
 			return;
 		}
 		d->tx_errors++;
-		log_limited(&d->tx_ll, now(), 1.0, LOG_L_WARNING,
+		log_limited(&d->tx_ll, now(), 1.0, LOG_WARNING,
 			    "CAN %s: sending frame 0x%03X failed: %s (%lu send errors so far)",
 			    d->cfg.can.interface, out->frame[i].can_id & CAN_SFF_MASK,
 			    strerror(-rc), d->tx_errors);
@@ -342,13 +342,12 @@ static void apply(struct daemon *d, struct core_out *out)
 {
 	send_frames(d, out);
 	for (unsigned i = 0; i < out->n_logs; i++)
-		log_msg((enum log_level)out->log[i].level, "%s", out->log[i].text);
+		log_msg((int)out->log[i].level, "%s", out->log[i].text);
 	if (out->dropped_frames)
-		log_msg(LOG_L_ERR,
-			"internal: %u frames did not fit one core output (please report)",
+		log_msg(LOG_ERR, "internal: %u frames did not fit one core output (please report)",
 			out->dropped_frames);
 	if (out->dropped_logs)
-		log_msg(LOG_L_ERR,
+		log_msg(LOG_ERR,
 			"internal: %u log lines did not fit one core output (please report)",
 			out->dropped_logs);
 	if (out->ready)
@@ -392,7 +391,7 @@ static void on_tick(struct daemon *d)
 		/* Missed periods are skipped, not replayed in a burst: the core
 		 * works from the time it is given, not from a tick count. */
 		d->overruns += exp - 1;
-		log_limited(&d->overrun_ll, t, 1.0, LOG_L_WARNING,
+		log_limited(&d->overrun_ll, t, 1.0, LOG_WARNING,
 			    "control loop overrun: %lu tick periods skipped so far", d->overruns);
 	}
 	/* Frames the kernel already stamped go to the core before the tick
@@ -414,24 +413,24 @@ static void reload(struct daemon *d)
 	struct vibro_config fresh;
 	notify_reloading(&d->nt);
 	if (load_config(d->cfg_path, d->iface_override, &fresh) != 0) {
-		log_msg(LOG_L_ERR, "reload: keeping the running configuration");
+		log_msg(LOG_ERR, "reload: keeping the running configuration");
 	} else if (strcmp(fresh.can.interface, d->cfg.can.interface) != 0 ||
 		   memcmp(&fresh.core.proto, &d->cfg.core.proto, sizeof(fresh.core.proto)) != 0) {
-		log_msg(LOG_L_WARNING, "reload: [can] and [nodes] changes need a restart; "
-				       "keeping the running configuration");
+		log_msg(LOG_WARNING, "reload: [can] and [nodes] changes need a restart; "
+				     "keeping the running configuration");
 	} else {
 		int rc = core_reconfigure(&d->core, &fresh.core);
 		if (rc == -EBUSY) {
-			log_msg(LOG_L_WARNING,
+			log_msg(LOG_WARNING,
 				"reload: the rig is in mode %s or running its program; keeping "
 				"the running configuration (reload again in IDLE)",
-				core_mode_name(d->core.mode));
+				proto_mode_name(d->core.mode));
 		} else if (rc != 0) {
-			log_msg(LOG_L_ERR, "reload: [modes]/[program] refused by the mode machine; "
-					   "keeping the running configuration");
+			log_msg(LOG_ERR, "reload: [modes]/[program] refused by the mode machine; "
+					 "keeping the running configuration");
 		} else {
 			d->cfg = fresh;
-			log_msg(LOG_L_INFO, "reload: configuration reloaded");
+			log_msg(LOG_INFO, "reload: configuration reloaded");
 		}
 	}
 	notify_ready(&d->nt);
@@ -448,7 +447,7 @@ static void on_signal(struct daemon *d)
 		return;
 	}
 	struct core_out out = { 0 };
-	log_msg(LOG_L_INFO, "signal %s: safe stop", strsignal((int)si.ssi_signo));
+	log_msg(LOG_INFO, "signal %s: safe stop", strsignal((int)si.ssi_signo));
 	notify_stopping(&d->nt);
 	core_request_stop(&d->core, now(), &out);
 	apply(d, &out);
@@ -478,14 +477,14 @@ static void on_house(struct daemon *d)
 static void setup_realtime(const struct vibro_config *c)
 {
 	if (c->realtime.mlock && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-		log_msg(LOG_L_WARNING,
+		log_msg(LOG_WARNING,
 			"[realtime] mlock: mlockall failed (%s); running without locked memory "
 			"(needs CAP_IPC_LOCK or LimitMEMLOCK=infinity: the realtime.conf drop-in)",
 			strerror(errno));
 	if (c->realtime.priority > 0) {
 		struct sched_param sp = { .sched_priority = c->realtime.priority };
 		if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
-			log_msg(LOG_L_WARNING,
+			log_msg(LOG_WARNING,
 				"[realtime] priority %d: SCHED_FIFO refused (%s); running with "
 				"normal scheduling (needs CAP_SYS_NICE or LimitRTPRIO: the "
 				"realtime.conf drop-in)",
@@ -499,7 +498,7 @@ static void warn_if_root(void)
 {
 	if (geteuid() != 0)
 		return;
-	log_msg(LOG_L_WARNING,
+	log_msg(LOG_WARNING,
 		"running as root, which vibrod does not need: run it as an unprivileged "
 		"user, e.g. 'systemctl start vibrod@IFACE' (DynamicUser=, no capabilities; "
 		"see vibrod(8))");
@@ -511,7 +510,7 @@ static void configure_iface(const struct vibro_config *c)
 		return;
 	int rc = canif_configure(c->can.interface, c->can.bitrate, c->can.restart_ms);
 	if (rc != 0)
-		log_msg(LOG_L_WARNING,
+		log_msg(LOG_WARNING,
 			"[can] bitrate %u / restart_ms %u on %s not set: %s; using the interface "
 			"as it is (set them outside vibrod with ip link or systemd-networkd and "
 			"leave them 0, see vibrod(8))",
@@ -556,16 +555,17 @@ static void log_counters(const struct daemon *d)
 {
 	const struct core *c = &d->core;
 	unsigned long bad = 0;
-	for (unsigned k = 0; k < 10; k++)
+	for (unsigned k = 0; k < PROTO_E_COUNT; k++)
 		bad += c->rx_bad[k];
 	log_msg(
-	    LOG_L_INFO,
+	    LOG_INFO,
 	    "counters: %lu frames accepted, %lu refused (length %lu, range %lu, reserved "
 	    "bits %lu, format %lu, node %lu), %lu not for us, %u commands rejected (mod 256), %lu "
 	    "dropped by the kernel, %lu on our own IDs from another node, %lu send errors, %lu "
 	    "tick periods skipped",
-	    c->rx_frames, bad, c->rx_bad[-PROTO_E_LEN], c->rx_bad[-PROTO_E_RANGE],
-	    c->rx_bad[-PROTO_E_RESERVED], c->rx_bad[-PROTO_E_FORMAT], c->rx_bad[-PROTO_E_NODE],
+	    c->rx_frames, bad, c->rx_bad[PROTO_E_INDEX(PROTO_E_LEN)],
+	    c->rx_bad[PROTO_E_INDEX(PROTO_E_RANGE)], c->rx_bad[PROTO_E_INDEX(PROTO_E_RESERVED)],
+	    c->rx_bad[PROTO_E_INDEX(PROTO_E_FORMAT)], c->rx_bad[PROTO_E_INDEX(PROTO_E_NODE)],
 	    c->rx_foreign, c->reject_count, d->rx_drops, d->impostors, d->tx_errors, d->overruns);
 }
 
@@ -575,7 +575,7 @@ static int run(struct daemon *d)
 	while (!d->stopping) {
 		int n = epoll_wait(d->ep, evs, 8, -1);
 		if (n < 0 && errno != EINTR) {
-			log_msg(LOG_L_ERR, "epoll_wait: %s", strerror(errno));
+			log_msg(LOG_ERR, "epoll_wait: %s", strerror(errno));
 			return 1;
 		}
 		/* The tick first: after a stall (SIGSTOP, a starved machine) both
@@ -601,7 +601,7 @@ static int run(struct daemon *d)
 	}
 	log_counters(d);
 	/* The recording's completeness at a glance (t_record_frames reads it). */
-	log_msg(LOG_L_INFO,
+	log_msg(LOG_INFO,
 		"stopped (%lu received frames dropped by the kernel, %lu tick periods skipped)",
 		d->rx_drops, d->overruns);
 	return 0;
@@ -610,7 +610,7 @@ static int run(struct daemon *d)
 static int start(struct daemon *d)
 {
 	if (core_init(&d->core, &d->cfg.core, now()) != 0) {
-		log_msg(LOG_L_ERR,
+		log_msg(LOG_ERR,
 			"configuration refused by the control core: [nodes] IDs 1..127 and "
 			"distinct with timeouts > 0, and [modes]/[program] consistent "
 			"(vibrod --check-config names the key)");
@@ -621,7 +621,7 @@ static int start(struct daemon *d)
 	configure_iface(&d->cfg);
 	int rc = setup_loop(d);
 	if (rc != 0) {
-		log_msg(LOG_L_ERR, "event loop setup failed: %s", strerror(-rc));
+		log_msg(LOG_ERR, "event loop setup failed: %s", strerror(-rc));
 		return 1;
 	}
 	/* After setup_loop: the writer thread inherits the blocked signals. */
@@ -631,7 +631,7 @@ static int start(struct daemon *d)
 	rc = open_bus(d);
 	if (rc != 0) {
 		char why[256];
-		log_msg(LOG_L_ERR, "%s (set [can] interface or -i)",
+		log_msg(LOG_ERR, "%s (set [can] interface or -i)",
 			canbus_strerror(rc, d->cfg.can.interface, why, sizeof(why)));
 		record_close(d->rec);
 		return 1;
@@ -639,7 +639,7 @@ static int start(struct daemon *d)
 	d->has_ctrl = canif_has_controller(d->cfg.can.interface);
 	d->rt_offset = clock_s(CLOCK_REALTIME) - now();
 	notify_init(&d->nt, now());
-	log_msg(LOG_L_INFO, "vibrod %s on %s: waiting for nodes 0x%02X, 0x%02X, 0x%02X",
+	log_msg(LOG_INFO, "vibrod %s on %s: waiting for nodes 0x%02X, 0x%02X, 0x%02X",
 		VIBRO_VERSION, d->cfg.can.interface, d->cfg.core.proto.node[PROTO_NODE_REG1],
 		d->cfg.core.proto.node[PROTO_NODE_REG2], d->cfg.core.proto.node[PROTO_NODE_ADC]);
 	rc = run(d);

@@ -25,22 +25,31 @@
 #include <stdint.h>
 #include <linux/can.h>
 
-/* Result codes.  0 = ok, positive = ok with a remark, negative = error class.
- * Each decoder failure maps to exactly one class so callers can count them. */
+#include "protocol/status.h"
+
+/* Result codes (protocol/status.h): 0 = ok, positive = ok with a remark,
+ * negative = error class.  Each decoder failure maps to exactly one class
+ * so callers can count them: PROTO_E_INDEX(rc) is 1..PROTO_E_COUNT - 1. */
 enum proto_err {
 	PROTO_OK = 0,
-	PROTO_CLAMPED = 1,     /* encoded, but a value was limited (set point/saturation) */
-	PROTO_SKIP = 2,	       /* candump parser: blank or comment line */
-	PROTO_E_ID = -1,       /* identifier is not one of ours */
-	PROTO_E_NODE = -2,     /* known function code, but a node we do not talk to */
-	PROTO_E_LEN = -3,      /* payload length differs from the frame's definition */
-	PROTO_E_RANGE = -4,    /* a signal value outside its valid range or value set */
-	PROTO_E_RESERVED = -5, /* a reserved bit is set */
-	PROTO_E_FORMAT = -6,   /* RTR, extended ID, error frame, or CAN FD vs classic mismatch */
-	PROTO_E_ARG = -7,      /* bad argument (NULL, unknown frame index, buffer too small) */
-	PROTO_E_CONFIG = -8,   /* inconsistent struct proto_config */
-	PROTO_E_SYNTAX = -9,   /* candump line could not be parsed */
+	PROTO_CLAMPED = 1, /* encoded, but a value was limited (set point/saturation) */
+	PROTO_SKIP = 2,	   /* candump parser: blank or comment line */
+	PROTO_E_BASE = VIBRO_E_PROTO_BASE,
+	PROTO_E_ID = PROTO_E_BASE - 1,	  /* identifier is not one of ours */
+	PROTO_E_NODE = PROTO_E_BASE - 2,  /* known function code, but a node we do not talk to */
+	PROTO_E_LEN = PROTO_E_BASE - 3,	  /* payload length differs from the frame's definition */
+	PROTO_E_RANGE = PROTO_E_BASE - 4, /* a signal value outside its valid range or value set */
+	PROTO_E_RESERVED = PROTO_E_BASE - 5, /* a reserved bit is set */
+	PROTO_E_FORMAT =
+	    PROTO_E_BASE - 6, /* RTR, extended ID, error frame, or FD vs classic mismatch */
+	PROTO_E_ARG = PROTO_E_BASE - 7, /* bad argument (NULL, unknown frame, buffer too small) */
+	PROTO_E_CONFIG = PROTO_E_BASE - 8, /* inconsistent struct proto_config */
+	PROTO_E_SYNTAX = PROTO_E_BASE - 9, /* candump line could not be parsed */
+	PROTO_E_MAX = PROTO_E_SYNTAX,
 };
+#define PROTO_E_COUNT	  (PROTO_E_BASE - PROTO_E_MAX + 1)
+#define PROTO_E_INDEX(rc) (PROTO_E_BASE - (rc)) /* 1 .. PROTO_E_COUNT - 1 for an error */
+#define PROTO_E_IS(rc)	  ((rc) < PROTO_E_BASE && (rc) >= PROTO_E_MAX)
 
 const char *proto_strerror(int err);
 
@@ -154,6 +163,7 @@ enum proto_regime {
 	PROTO_RG_HARMONIC = 3,
 	PROTO_RG_NON_HARMONIC = 4,
 	PROTO_RG_PULSATING = 5,
+	PROTO_RG_COUNT,
 };
 
 enum proto_state { /* progress of the mode machine, in STATUS_MODE */
@@ -438,6 +448,22 @@ struct proto_frame_def {
 
 extern const struct proto_frame_def proto_frames[PROTO_F_COUNT];
 const char *proto_node_name(enum proto_node n); /* "VIBROD", "REG1", ... */
+/* The enums' names, one table each (proto_table.c), the spelling used
+ * everywhere (logs, config, CLI, docs): X_name gives the table's name
+ * ("AIR_CUSHION", "harmonic") or "?" outside it; X_from_name takes any
+ * case and gives the value, or -EINVAL. */
+const char *proto_mode_name(int v);
+int proto_mode_from_name(const char *s);
+const char *proto_law_name(int v);
+int proto_law_from_name(const char *s);
+const char *proto_regime_name(int v);
+int proto_regime_from_name(const char *s);
+const char *proto_state_name(int v);
+int proto_state_from_name(const char *s);
+const char *proto_reply_name(int v);
+int proto_reply_from_name(const char *s);
+const char *proto_cmd_name(int v);
+int proto_cmd_from_name(const char *s);
 const char *proto_value_name(const struct proto_signal *s, int64_t v);
 /* Store v into the field of signal s (array element idx) of a message
  * struct: integer fields take v as an integer, F64 fields as it is. */

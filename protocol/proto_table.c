@@ -1,6 +1,8 @@
 /* proto_table.c — THE definition of every frame.  Everything else (codec, DBC,
  * docs, vibroctl output) reads these tables; change a frame only here. */
+#include <errno.h>
 #include <stddef.h>
+#include <strings.h>
 
 #include "protocol/proto.h"
 
@@ -93,6 +95,47 @@ static const struct proto_value_name reply_vals[] = {
 	{ PROTO_REPLY_BUSY, "BUSY" },
 	{ 0, NULL },
 };
+
+/* ---- to and from names ----------------------------------------------------------- */
+
+/* One string table per enum (the value lists above, which the codec, the
+ * docs and the DBC use too); every other part of the tree spells the enums
+ * through these functions.  After systemd's DEFINE_STRING_TABLE_LOOKUP:
+ * the pair is generated, so no table can drift from its lookup. */
+static const char *vn_name(const struct proto_value_name *t, int v)
+{
+	for (; t->name; t++)
+		if (t->value == v)
+			return t->name;
+	return "?";
+}
+
+static int vn_from(const struct proto_value_name *t, const char *s)
+{
+	if (!s)
+		return -EINVAL;
+	for (; t->name; t++)
+		if (strcasecmp(t->name, s) == 0)
+			return (int)t->value;
+	return -EINVAL;
+}
+
+#define PROTO_DEFINE_NAME_LOOKUP(what, table)                                                      \
+	const char *proto_##what##_name(int v)                                                     \
+	{                                                                                          \
+		return vn_name(table, v);                                                          \
+	}                                                                                          \
+	int proto_##what##_from_name(const char *s)                                                \
+	{                                                                                          \
+		return vn_from(table, s);                                                          \
+	}
+
+PROTO_DEFINE_NAME_LOOKUP(mode, mode_vals)
+PROTO_DEFINE_NAME_LOOKUP(law, law_vals)
+PROTO_DEFINE_NAME_LOOKUP(regime, regime_vals)
+PROTO_DEFINE_NAME_LOOKUP(state, state_vals)
+PROTO_DEFINE_NAME_LOOKUP(reply, reply_vals)
+PROTO_DEFINE_NAME_LOOKUP(cmd, cmd_vals)
 
 /* ---- layouts --------------------------------------------------------------- */
 

@@ -18,9 +18,9 @@ static const uint32_t hb_fault[N_NODES] = { PROTO_FAULT_HB_REG1, PROTO_FAULT_HB_
 static const uint32_t emcy_fault[N_NODES] = { PROTO_FAULT_EMCY_REG1, PROTO_FAULT_EMCY_REG2,
 					      PROTO_FAULT_EMCY_ADC };
 
-static void logf_(struct core_out *out, enum core_level lv, const char *fmt, ...)
+static void logf_(struct core_out *out, int lv, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
-static void logf_(struct core_out *out, enum core_level lv, const char *fmt, ...)
+static void logf_(struct core_out *out, int lv, const char *fmt, ...)
 {
 	if (out->n_logs >= CORE_MAX_LOGS) {
 		out->dropped_logs++;
@@ -48,7 +48,7 @@ static void emit(struct core *c, struct core_out *out, enum proto_frame f, const
 		return;
 	}
 	if (proto_encode(&c->cfg.proto, f, msg, &out->frame[out->n_frames]) < 0) {
-		logf_(out, CORE_ERR, "internal: cannot encode frame %s (please report)",
+		logf_(out, LOG_ERR, "internal: cannot encode frame %s (please report)",
 		      proto_frames[f].name);
 		return;
 	}
@@ -322,7 +322,7 @@ static void release_target(struct core *c)
 static void prog_log(struct core_out *out, const struct prog_action *a)
 {
 	if (a->ended && a->why[0])
-		logf_(out, CORE_NOTICE, "%s", a->why);
+		logf_(out, LOG_NOTICE, "%s", a->why);
 }
 
 /* Any fault: both supplies to 0 and vent, within this very call, and tell
@@ -348,7 +348,7 @@ static void enter_fault(struct core *c, uint32_t bits, struct core_out *out, con
 		c->cause = lowest_bit(fresh ? fresh : bits);
 	char names[160];
 	fault_names(c->faults, c->cause, names, sizeof(names));
-	logf_(out, CORE_ERR, "FAULT: %s (faults: %s); both regulators commanded to 0", why, names);
+	logf_(out, LOG_ERR, "FAULT: %s (faults: %s); both regulators commanded to 0", why, names);
 	prog_log(out, &pa);
 	send_setpoints(c, out);
 	send_status(c, out);
@@ -365,7 +365,7 @@ static void take(struct core *c, const struct mode_result *r, struct core_out *o
 		return;
 	}
 	if (r->changed && r->why[0])
-		logf_(out, CORE_NOTICE, "mode: %s", r->why);
+		logf_(out, LOG_NOTICE, "mode: %s", r->why);
 	if (r->changed || (r->sp_changed && c->mm.st != MODE_S_RAMPING))
 		send_setpoints(c, out);
 	if (r->changed) {
@@ -407,7 +407,7 @@ static void on_heartbeat(struct core *c, const struct proto_event *ev, struct co
 		return;
 	struct sup_action a = sup_heartbeat(&c->sup, i, ev->u.hb.state, c->t);
 	if (a.booted_node >= 0)
-		logf_(out, CORE_INFO, "node 0x%02X (%s) booted", c->sup.node[i].cfg.id,
+		logf_(out, LOG_INFO, "node 0x%02X (%s) booted", c->sup.node[i].cfg.id,
 		      proto_node_name(ev->node));
 	if (a.nmt_start)
 		c->due_nmt |= (uint8_t)(1u << i);
@@ -422,7 +422,7 @@ static void on_emcy(struct core *c, const struct proto_event *ev, struct core_ou
 	const char *name = proto_emcy_name(code);
 	struct sup_action a = sup_emcy(&c->sup, i, code, c->t);
 	if (code == PROTO_EMCY_NONE) {
-		logf_(out, CORE_NOTICE, "EMCY error reset from node 0x%02X (%s)",
+		logf_(out, LOG_NOTICE, "EMCY error reset from node 0x%02X (%s)",
 		      c->sup.node[i].cfg.id, proto_node_name(ev->node));
 		return;
 	}
@@ -484,12 +484,12 @@ static void refuse(struct core *c, uint8_t seq, enum proto_reply r, struct core_
 	vsnprintf(text, sizeof(text), fmt, ap);
 	va_end(ap);
 	if (c->rej_quiet)
-		logf_(out, CORE_WARNING,
+		logf_(out, LOG_WARNING,
 		      "%s (and %lu refusals before it not logged: more than "
 		      "[limits] reject_rate_hz %g per second)",
 		      text, c->rej_quiet, c->cfg.reject_rate_hz);
 	else
-		logf_(out, CORE_WARNING, "%s", text);
+		logf_(out, LOG_WARNING, "%s", text);
 	c->rej_quiet = 0;
 	send_status(c, out);
 	out->status_changed = true;
@@ -509,7 +509,7 @@ static void rej_summary(struct core *c, struct core_out *out)
 	}
 	if (c->rej_tokens < cap)
 		return;
-	logf_(out, CORE_WARNING,
+	logf_(out, LOG_WARNING,
 	      "%lu refused commands not logged (more than [limits] reject_rate_hz %g per "
 	      "second; each was answered with STATUS_TRACK); %u refused so far (mod 256)",
 	      c->rej_quiet, c->cfg.reject_rate_hz, c->reject_count);
@@ -556,7 +556,7 @@ static void start_program(struct core *c, uint8_t seq, struct core_out *out)
 		       seq);
 		return;
 	}
-	logf_(out, CORE_NOTICE, "program started by command (seq %u): %u steps%s", seq,
+	logf_(out, LOG_NOTICE, "program started by command (seq %u): %u steps%s", seq,
 	      c->prog.cfg.n, c->prog.cfg.loop ? ", looping" : "");
 	reply(c, seq, PROTO_REPLY_ACCEPTED, out);
 }
@@ -587,7 +587,7 @@ static void on_mode_cmd(struct core *c, const struct proto_mode_cmd *m, struct c
 		}
 		c->faults = 0;
 		c->cause = -1;
-		logf_(out, CORE_NOTICE, "fault reset by command (seq %u): IDLE", m->seq);
+		logf_(out, LOG_NOTICE, "fault reset by command (seq %u): IDLE", m->seq);
 		reply(c, m->seq, PROTO_REPLY_ACCEPTED, out);
 		return;
 	}
@@ -598,7 +598,7 @@ static void on_mode_cmd(struct core *c, const struct proto_mode_cmd *m, struct c
 	mode_event(&c->mm, MODE_EV_SET, &mc, false, c->t, &r);
 	if (r.reply != PROTO_REPLY_ACCEPTED) {
 		refuse(c, m->seq, (enum proto_reply)r.reply, out,
-		       "mode command %s (seq %u) refused: %s", core_mode_name(m->mode), m->seq,
+		       "mode command %s (seq %u) refused: %s", proto_mode_name(m->mode), m->seq,
 		       r.why);
 		return;
 	}
@@ -628,7 +628,7 @@ static enum proto_reply set_target(struct core *c, uint8_t kind, uint8_t chamber
 		snprintf(why, len,
 			 "a frequency or amplitude target applies to autovibration only (target "
 			 "mode is %s); command autovibration first",
-			 core_mode_name(c->mm.target));
+			 proto_mode_name(c->mm.target));
 		return PROTO_REPLY_BAD_TARGET;
 	}
 	if (!(value > 0) || chamber > 2) {
@@ -688,7 +688,7 @@ static void on_target_cmd(struct core *c, const struct proto_target_cmd *tc, str
 						 : why);
 		return;
 	}
-	logf_(out, CORE_NOTICE, "target command (seq %u): %s", tc->seq, why);
+	logf_(out, LOG_NOTICE, "target command (seq %u): %s", tc->seq, why);
 	reply(c, tc->seq, r, out);
 }
 
@@ -741,8 +741,7 @@ static void on_frame(struct core *c, const struct canfd_frame *f, bool fd, doubl
 	struct proto_event ev;
 	int rc = proto_decode(&c->cfg.proto, f, fd, &ev);
 	if (rc < 0) {
-		unsigned k = (unsigned)-rc;
-		c->rx_bad[k < 10 ? k : 0]++;
+		c->rx_bad[PROTO_E_IS(rc) ? PROTO_E_INDEX(rc) : 0]++;
 		if (ev.frame == PROTO_F_MODE_CMD || ev.frame == PROTO_F_TARGET_CMD)
 			bad_command(c, f, &ev, rc, out);
 		return;
@@ -823,7 +822,7 @@ static void check_nodes(struct core *c, struct core_out *out)
 		if (nd->cfg.required)
 			enter_fault(c, hb_fault[a.lost_node], out, why);
 		else
-			logf_(out, CORE_WARNING, "%s (not required: no fault)", why);
+			logf_(out, LOG_WARNING, "%s (not required: no fault)", why);
 	}
 }
 
@@ -844,11 +843,11 @@ static void progress_stop(struct core *c, struct core_out *out)
 	c->phase = CORE_PH_STOPPED;
 	out->stopped = true;
 	if (ok)
-		logf_(out, CORE_INFO,
+		logf_(out, LOG_INFO,
 		      "safe stop: both regulators vented (below %.1f kPa) in %.0f ms",
 		      c->cfg.vent_tol_pa / 1e3, (c->t - c->t_stop) * 1e3);
 	else
-		logf_(out, CORE_WARNING,
+		logf_(out, LOG_WARNING,
 		      "safe stop: regulators did not confirm venting within %.1f s "
 		      "(last actual %.1f / %.1f kPa); they vent themselves on the lost heartbeat",
 		      c->cfg.safe_stop_timeout_s, c->reg[0].actual_pa / 1e3,
@@ -870,19 +869,19 @@ static void run_program(struct core *c, struct core_out *out)
 		char why[MODE_WHY_LEN];
 		snprintf(why, sizeof(why), "step refused: %.140s", r.why);
 		prog_stop(&c->prog, why, &stop);
-		logf_(out, CORE_WARNING, "%s", stop.why);
+		logf_(out, LOG_WARNING, "%s", stop.why);
 		return;
 	}
 	release_target(c);
-	logf_(out, CORE_INFO, "program step %u of %u (config line %u)", c->prog.i + 1,
-	      c->prog.cfg.n, s->line);
+	logf_(out, LOG_INFO, "program step %u of %u (config line %u)", c->prog.i + 1, c->prog.cfg.n,
+	      s->line);
 	take(c, &r, out);
 	if (pa.target) {
 		char why[MODE_WHY_LEN];
 		uint8_t kind = pa.freq_hz > 0 ? CORE_TGT_FREQ : CORE_TGT_AMP;
 		if (set_target(c, kind, 0, kind == CORE_TGT_FREQ ? pa.freq_hz : pa.amp_m, why,
 			       sizeof(why)) != PROTO_REPLY_ACCEPTED)
-			logf_(out, CORE_WARNING, "program step %u: target ignored: %s",
+			logf_(out, LOG_WARNING, "program step %u: target ignored: %s",
 			      c->prog.i + 1, why);
 	}
 }
@@ -958,9 +957,9 @@ static void on_tick(struct core *c, double t, struct core_out *out)
 		if (!c->ready_sent) {
 			c->ready_sent = true;
 			out->ready = true;
-			logf_(out, CORE_INFO, "all required nodes operational: ready");
+			logf_(out, LOG_INFO, "all required nodes operational: ready");
 			if (c->cfg.prog.autostart && prog_start(&c->prog) == 0)
-				logf_(out, CORE_NOTICE, "program autostart: %u steps%s",
+				logf_(out, LOG_NOTICE, "program autostart: %u steps%s",
 				      c->prog.cfg.n, c->prog.cfg.loop ? ", looping" : "");
 		}
 		out->status_changed = true;
@@ -1060,17 +1059,17 @@ void core_on_bus(struct core *c, enum core_bus_event ev, double t, struct core_o
 	case CORE_BUS_UP:
 	case CORE_BUS_RESTARTED:
 		if (!c->bus_up)
-			logf_(out, CORE_NOTICE,
+			logf_(out, LOG_NOTICE,
 			      "CAN interface back: resuming (still in FAULT until "
 			      "a reset command)");
 		c->bus_up = true;
 		c->next_hb = c->next_sp = c->next_status = t;
 		break;
 	case CORE_BUS_PASSIVE:
-		logf_(out, CORE_WARNING, "CAN controller error passive");
+		logf_(out, LOG_WARNING, "CAN controller error passive");
 		break;
 	case CORE_BUS_RX_OVERFLOW:
-		logf_(out, CORE_WARNING, "CAN receive queue overflowed: frames were dropped");
+		logf_(out, LOG_WARNING, "CAN receive queue overflowed: frames were dropped");
 		break;
 	}
 	flush(c, out);
@@ -1090,19 +1089,11 @@ void core_request_stop(struct core *c, double t, struct core_out *out)
 	prog_stop(&c->prog, "safe stop", &pa);
 	prog_log(out, &pa);
 	sync(c);
-	logf_(out, CORE_INFO, "safe stop: both regulators commanded to 0");
+	logf_(out, LOG_INFO, "safe stop: both regulators commanded to 0");
 	send_setpoints(c, out);
 	send_status(c, out);
 	out->status_changed = true;
 	flush(c, out);
-}
-
-const char *core_mode_name(uint8_t mode)
-{
-	static const char *const names[] = { "IDLE",	  "AIR_CUSHION",      "AUTOVIBRATION",
-					     "PULSATING", "AIR_CUSHION_HIGH", "RAMPING",
-					     "FAULT",	  "STOPPING" };
-	return mode < sizeof(names) / sizeof(names[0]) ? names[mode] : "?";
 }
 
 void core_status_line(const struct core *c, char *buf, size_t len)
@@ -1117,7 +1108,7 @@ void core_status_line(const struct core *c, char *buf, size_t len)
 	snprintf(buf, len,
 		 "mode=%s target=%s%s%s f1=%.1fHz f2=%.1fHz A1=%.2fmm A2=%.2fmm %s "
 		 "p1set=%.1fkPa p2set=%.1fkPa fault=%s",
-		 core_mode_name(c->mode), core_mode_name(c->mm.target),
+		 proto_mode_name(c->mode), proto_mode_name(c->mm.target),
 		 c->mm.law == PROTO_LAW_NON_HARMONIC ? ":non_harmonic"
 		 : c->mm.law == PROTO_LAW_HARMONIC   ? ":harmonic"
 						     : "",

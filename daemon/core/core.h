@@ -16,6 +16,7 @@
 
 #include <stdbool.h>
 #include <stdint.h>
+#include <syslog.h>
 
 #include "daemon/core/hold.h"
 #include "daemon/core/mode.h"
@@ -35,9 +36,6 @@
 #define CORE_MAX_LOGS	8
 #define CORE_LOG_LEN	320
 
-/* Log levels are syslog's (sd-daemon's <N> prefixes). */
-enum core_level { CORE_ERR = 3, CORE_WARNING = 4, CORE_NOTICE = 5, CORE_INFO = 6 };
-
 struct core_out {
 	struct canfd_frame frame[CORE_MAX_FRAMES];
 	bool fd[CORE_MAX_FRAMES];
@@ -45,7 +43,7 @@ struct core_out {
 	unsigned dropped_frames; /* more than CORE_MAX_FRAMES in one call: a bug */
 	unsigned dropped_logs;	 /* log lines that did not fit: the shell says so */
 	struct {
-		enum core_level level;
+		int level; /* syslog's: LOG_ERR .. LOG_INFO (<syslog.h>, constants only) */
 		char text[CORE_LOG_LEN];
 	} log[CORE_MAX_LOGS];
 	unsigned n_logs;
@@ -163,7 +161,7 @@ struct core {
 	uint8_t rx_seq;
 	bool rx_seq_valid;
 	uint8_t reply_seq, reply_result, reject_count;
-	unsigned long rx_frames, rx_bad[10], rx_foreign;
+	unsigned long rx_frames, rx_bad[PROTO_E_COUNT], rx_foreign; /* rx_bad[PROTO_E_INDEX(rc)] */
 	/* What this call must still put on the bus (coalesced, see
 	 * CORE_MAX_FRAMES); flushed in a fixed order, set points first. */
 	bool due_sp, due_status, due_track, due_emcy, due_hb;
@@ -230,6 +228,5 @@ void core_request_stop(struct core *c, double t, struct core_out *out);
 void core_status_line(const struct core *c, char *buf, size_t len);
 /* True while nothing is wrong: the shell only pets the watchdog then. */
 bool core_healthy(const struct core *c);
-const char *core_mode_name(uint8_t mode);
 
 #endif

@@ -223,9 +223,8 @@ static void fill(struct est *e, double t, struct mode_measures *ms)
 			 (unsigned)bad, (unsigned)est.reinits);
 	obs_clear_faults(&e->obs);
 	for (int k = 0; k < 2; k++) {
-		ms->regime_el[k] = e->cfg.chan_elem[k] >= 0 || k == 0
-				       ? (uint8_t)(mr.e[k].law + 1) /* enum wave_law + 1 */
-				       : MODE_RG_UNKNOWN;
+		ms->regime_el[k] = e->cfg.chan_elem[k] >= 0 || k == 0 ? est_regime_of(mr.e[k].law)
+								      : PROTO_RG_UNKNOWN;
 		ms->f_hz[k] = mr.e[k].f;
 		ms->a_m[k] = mr.e[k].a;
 		ms->pk_pa[k] = est.pk_gauge[k];
@@ -243,4 +242,21 @@ bool est_due(struct est *e, double t, struct mode_measures *ms)
 	e->t_next = t + e->cfg.meas_period_s;
 	fill(e, t, ms);
 	return true;
+}
+
+uint8_t est_regime_of(enum wave_law law)
+{
+	switch (law) {
+	case WAVE_IDLE:
+		return PROTO_RG_REST;
+	case WAVE_AIR_CUSHION:
+		return PROTO_RG_AIR_CUSHION;
+	case WAVE_HARMONIC:
+		return PROTO_RG_HARMONIC;
+	case WAVE_NON_HARMONIC:
+		return PROTO_RG_NON_HARMONIC;
+	case WAVE_PULSATING:
+		return PROTO_RG_PULSATING;
+	}
+	return PROTO_RG_UNKNOWN;
 }

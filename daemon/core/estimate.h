@@ -89,4 +89,8 @@ void est_clock_status(const struct est *e, struct proto_status_clock *sc);
 /* When measures are due at time t, fill ms and return true. */
 bool est_due(struct est *e, double t, struct mode_measures *ms);
 
+/* The bus's regime (enum proto_regime) of the law the classifier saw: the
+ * one place the observer's vocabulary meets the protocol's. */
+uint8_t est_regime_of(enum wave_law law);
+
 #endif

@@ -233,7 +233,7 @@ static void a_lost(struct mode *m, struct mode_result *r)
 	why(r,
 	    "%s lost: the measures show %s instead of %s for %.1f s; supplies re-applied, "
 	    "waiting %.1f s for it to come back (RETRYING)",
-	    mode_state_name(m->target), mode_regime_name(m->seen_rg), mode_regime_name(want),
+	    mode_state_name(m->target), proto_regime_name(m->seen_rg), proto_regime_name(want),
 	    m->t - m->lost_t0, m->cfg.confirm_timeout_s);
 	second_attempt(m, r);
 	m->lost = false;
@@ -253,7 +253,7 @@ static void a_raise_confirm(struct mode *m, struct mode_result *r)
 	    m->cfg.confirm_timeout_s,
 	    m->seen_n == 0   ? "no measures from the observer"
 	    : !m->seen_valid ? "the observer's measures were not valid"
-			     : mode_regime_name(m->seen_rg));
+			     : proto_regime_name(m->seen_rg));
 }
 
 static void to_zero(struct mode *m, struct mode_result *r)
@@ -476,7 +476,7 @@ void mode_tick(struct mode *m, const struct mode_regs *regs, double t, struct mo
 static void watch_held(struct mode *m, const struct mode_measures *ms, struct mode_result *r)
 {
 	uint8_t want = mode_regime_of(m->target, m->law);
-	if (m->st > MODE_S_AIR_CUSHION_HIGH || m->st == MODE_S_IDLE || want == MODE_RG_UNKNOWN ||
+	if (m->st > MODE_S_AIR_CUSHION_HIGH || m->st == MODE_S_IDLE || want == PROTO_RG_UNKNOWN ||
 	    !ms->valid || ms->observer_fault)
 		return;
 	if (ms->regime == want) {
@@ -587,26 +587,25 @@ uint8_t mode_regime_of(uint8_t mode, uint8_t law)
 {
 	switch (mode) {
 	case PROTO_MODE_IDLE:
-		return MODE_RG_REST;
+		return PROTO_RG_REST;
 	case PROTO_MODE_AIR_CUSHION:
 	case PROTO_MODE_AIR_CUSHION_HIGH:
-		return MODE_RG_AIR_CUSHION;
+		return PROTO_RG_AIR_CUSHION;
 	case PROTO_MODE_AUTOVIBRATION:
-		return law == PROTO_LAW_NON_HARMONIC ? MODE_RG_NON_HARMONIC : MODE_RG_HARMONIC;
+		return law == PROTO_LAW_NON_HARMONIC ? PROTO_RG_NON_HARMONIC : PROTO_RG_HARMONIC;
 	case PROTO_MODE_PULSATING:
-		return MODE_RG_PULSATING;
+		return PROTO_RG_PULSATING;
 	default:
-		return MODE_RG_UNKNOWN;
+		return PROTO_RG_UNKNOWN;
 	}
 }
 
 const char *mode_state_name(uint8_t st)
 {
-	static const char *const n[MODE_S_COUNT] = {
-		"IDLE",	   "AIR_CUSHION", "AUTOVIBRATION", "PULSATING", "AIR_CUSHION_HIGH",
-		"RAMPING", "FAULT",	  "STOPPING",	   "CONFIRMING"
-	};
-	return st < MODE_S_COUNT ? n[st] : "?";
+	/* The first eight states are the bus's modes (mode.h). */
+	if (st == MODE_S_CONFIRMING)
+		return "CONFIRMING";
+	return proto_mode_name(st);
 }
 
 const char *mode_event_name(uint8_t ev)
@@ -614,13 +613,6 @@ const char *mode_event_name(uint8_t ev)
 	static const char *const n[MODE_EV_COUNT] = { "SET",	 "RESET", "RAMP_DONE", "CONFIRMED",
 						      "TIMEOUT", "FAULT", "STOP",      "LOST" };
 	return ev < MODE_EV_COUNT ? n[ev] : "?";
-}
-
-const char *mode_regime_name(uint8_t rg)
-{
-	static const char *const n[MODE_RG_COUNT] = { "unknown",  "rest",	  "air_cushion",
-						      "harmonic", "non_harmonic", "pulsating" };
-	return rg < MODE_RG_COUNT ? n[rg] : "?";
 }
 
 /* ---- documentation ---------------------------------------------------------------- */

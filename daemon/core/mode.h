@@ -70,19 +70,7 @@ enum mode_event {
 	MODE_EV_COUNT,
 };
 
-/* Regime the observer sees (the order of observer/waveform.h's enum
- * wave_law, plus one: MODE_RG_x = WAVE_x + 1, 0 = not classified). */
-enum mode_regime { /* the values of the bus's enum proto_regime (STATUS_MODE) */
-		   MODE_RG_UNKNOWN = PROTO_RG_UNKNOWN,
-		   MODE_RG_REST = PROTO_RG_REST,	       /* resting on the seat */
-		   MODE_RG_AIR_CUSHION = PROTO_RG_AIR_CUSHION, /* lifted, steady */
-		   MODE_RG_HARMONIC = PROTO_RG_HARMONIC,
-		   MODE_RG_NON_HARMONIC = PROTO_RG_NON_HARMONIC,
-		   MODE_RG_PULSATING = PROTO_RG_PULSATING,
-		   MODE_RG_COUNT,
-};
-
-/* Supplies per regime, in the order of config.h's enum config_regime. */
+/* Supplies per regime: [modes] NAME_p1_pa / NAME_p2_pa. */
 enum mode_supply {
 	MODE_SUP_AIR_CUSHION = 0,
 	MODE_SUP_HARMONIC,
@@ -96,7 +84,7 @@ enum mode_supply {
 struct mode_measures {
 	bool valid;		/* the observer is converged and its window is full */
 	bool observer_fault;	/* diverged or starved: PROTO_FAULT_OBSERVER */
-	uint8_t regime;		/* enum mode_regime of the working body (overall) */
+	uint8_t regime;		/* enum proto_regime of the working body (overall) */
 	uint8_t regime_el[2];	/* per element; UNKNOWN when not classified */
 	double f_hz[2], a_m[2]; /* fundamental and amplitude (half p-p) per element */
 	bool pk_valid;		/* pk_pa[] hold estimates */
@@ -215,7 +203,6 @@ bool mode_holding(const struct mode *m); /* in AUTOVIBRATION, confirmed */
 uint8_t mode_regime_of(uint8_t mode, uint8_t law);
 const char *mode_state_name(uint8_t st);
 const char *mode_event_name(uint8_t ev);
-const char *mode_regime_name(uint8_t rg);
 /* The transition table in markdown (docs/modes.md between its markers);
  * returns the length it needed (like snprintf). */
 size_t mode_table_markdown(char *buf, size_t len);

@@ -606,8 +606,8 @@ static void test_laws_are_the_models_rules(void **state)
 		     "lk1");
 	c.core.est.rig.ch[0].lk = 0.01;
 	assert_int_equal(model_nonharmonic_reachable(&c.core.est.rig), MODEL_REACHABLE);
-	assert_string_equal(config_mode_name(PROTO_MODE_AIR_CUSHION_HIGH), "air_cushion_high");
-	assert_string_equal(config_law_name(PROTO_LAW_NON_HARMONIC), "non_harmonic");
+	expect_error("[program]\nstep = autovibration:non_harmonic 1s\n", CONFIG_E_CONFLICT,
+		     NAME ":2", "lk1");
 }
 
 /* ---- generated text ------------------------------------------------------------ */

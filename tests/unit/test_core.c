@@ -595,8 +595,8 @@ static void test_mode_command_ramps_and_reports(void **state)
 	assert_true(got);
 	assert_true(fabs(ev.u.setpoint.setpoint_pa - 10e3) < 100);
 	assert_true(ev.u.setpoint.control & PROTO_CW_ENABLE);
-	send_measures(r, MODE_RG_AIR_CUSHION, 0, 0);
-	send_measures(r, MODE_RG_AIR_CUSHION, 0, 0);
+	send_measures(r, PROTO_RG_AIR_CUSHION, 0, 0);
+	send_measures(r, PROTO_RG_AIR_CUSHION, 0, 0);
 	assert_int_equal(r->c.mode, PROTO_MODE_AIR_CUSHION);
 	assert_true(find(r, PROTO_F_STATUS_MODE, 0, &ev));
 	assert_int_equal(ev.u.status_mode.mode, PROTO_MODE_AIR_CUSHION);
@@ -694,8 +694,8 @@ static void reach_autovibration(struct rig *r)
 	mode_cmd(r, 1, PROTO_MODE_AUTOVIBRATION, 0);
 	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
 	run_for(r, 0.6, true);
-	send_measures(r, MODE_RG_HARMONIC, 16.3, 7e-3);
-	send_measures(r, MODE_RG_HARMONIC, 16.3, 7e-3);
+	send_measures(r, PROTO_RG_HARMONIC, 16.3, 7e-3);
+	send_measures(r, PROTO_RG_HARMONIC, 16.3, 7e-3);
 	assert_int_equal(r->c.mode, PROTO_MODE_AUTOVIBRATION);
 }
 
@@ -713,7 +713,7 @@ static void test_amplitude_target_held(void **state)
 	double a = 7e-3;
 	for (int i = 0; i < 120; i++) { /* 30 s of measures at 4 Hz */
 		run_for(r, 0.25, true);
-		send_measures(r, MODE_RG_HARMONIC, 16.3, a);
+		send_measures(r, PROTO_RG_HARMONIC, 16.3, a);
 		a = 7e-3 + 1e-7 * r->c.mm.offset_pa;
 	}
 	assert_true(fabs(a - 8e-3) < 0.02 * 8e-3);
@@ -770,7 +770,7 @@ static void test_overpressure_and_observer_fault_in_same_call(void **state)
 	struct proto_event ev;
 	reach_autovibration(r);
 	struct mode_measures ms = {
-		.valid = true, .regime = MODE_RG_HARMONIC, .pk_valid = true, .pk_pa = { NAN, 10e3 }
+		.valid = true, .regime = PROTO_RG_HARMONIC, .pk_valid = true, .pk_pa = { NAN, 10e3 }
 	};
 	/* NaN estimates are no estimates: neither a fault nor a status value. */
 	clear_out(r);
@@ -798,7 +798,7 @@ static void test_measures_that_stop_are_an_observer_fault(void **state)
 	struct rig *r = *state;
 	reach_autovibration(r);
 	run_for(r, 1.9, true);
-	send_measures(r, MODE_RG_HARMONIC, 16.3, 7e-3);
+	send_measures(r, PROTO_RG_HARMONIC, 16.3, 7e-3);
 	run_for(r, 1.9, true);
 	assert_int_equal(r->c.mode, PROTO_MODE_AUTOVIBRATION);
 	bool faulted = false;
@@ -892,8 +892,8 @@ static void test_program_autostart_and_outside_command_stops_it(void **state)
 	assert_true(prog_running(&r->c.prog));
 	assert_int_equal(r->c.mm.target, PROTO_MODE_AIR_CUSHION);
 	run_for(r, 0.2, true);
-	send_measures(r, MODE_RG_AIR_CUSHION, 0, 0);
-	send_measures(r, MODE_RG_AIR_CUSHION, 0, 0);
+	send_measures(r, PROTO_RG_AIR_CUSHION, 0, 0);
+	send_measures(r, PROTO_RG_AIR_CUSHION, 0, 0);
 	run_for(r, 0.02, true);
 	assert_int_equal(r->c.mm.target, PROTO_MODE_AUTOVIBRATION);
 	assert_int_equal(r->c.tgt_kind, CORE_TGT_AMP); /* the step's target */

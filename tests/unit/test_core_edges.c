@@ -276,7 +276,7 @@ static void test_status_motion_reports_measures(void **state)
 {
 	struct rig *r = *state;
 	struct mode_measures ms = { .valid = true,
-				    .regime = MODE_RG_HARMONIC,
+				    .regime = PROTO_RG_HARMONIC,
 				    .f_hz = { 16.25, 700.0 },
 				    .a_m = { 2.5e-3, 0.5 } };
 	clear_out(r);
@@ -306,8 +306,8 @@ static void test_status_line_and_names(void **state)
 	assert_non_null(strstr(line, "mode=FAULT"));
 	assert_non_null(strstr(line, "fault=bus_off"));
 	assert_non_null(strstr(line, "p1set=0.0kPa"));
-	assert_string_equal(core_mode_name(PROTO_MODE_STOPPING), "STOPPING");
-	assert_string_equal(core_mode_name(8), "?");
+	assert_string_equal(proto_mode_name(PROTO_MODE_STOPPING), "STOPPING");
+	assert_string_equal(proto_mode_name(8), "?");
 	assert_true(core_healthy(&r->c)); /* FAULT is a state, not a dead loop */
 }
 

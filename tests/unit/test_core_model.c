@@ -77,7 +77,7 @@ static void collect(struct world *w)
 			w->regime_seen[ev.u.status_mode.mode][ev.u.status_mode.regime]++;
 	}
 	for (unsigned i = 0; i < w->out.n_logs; i++)
-		if (w->out.log[i].level == CORE_ERR) {
+		if (w->out.log[i].level == LOG_ERR) {
 			w->logs_err++;
 			print_message("core: %s\n", w->out.log[i].text);
 		}
@@ -86,7 +86,7 @@ static void collect(struct world *w)
 
 static uint8_t regime_of(const struct wave_result *r)
 {
-	return (uint8_t)(r->law + 1); /* enum mode_regime = enum wave_law + 1 */
+	return (uint8_t)(r->law + 1); /* enum proto_regime = enum wave_law + 1 */
 }
 
 static void measure(struct world *w)
@@ -196,7 +196,7 @@ static void test_program_confirmed_by_the_plants_true_motion(void **state)
 		step(w);
 	print_message("program ended at t = %.1f s; modes confirmed:", w->t);
 	for (unsigned i = 0; i < w->n_seen; i++)
-		print_message(" %s", core_mode_name(w->seen_modes[i]));
+		print_message(" %s", proto_mode_name(w->seen_modes[i]));
 	print_message("\n");
 	assert_int_equal(w->logs_err, 0);
 	assert_int_equal(w->c.faults, 0);
@@ -213,7 +213,7 @@ static void test_program_confirmed_by_the_plants_true_motion(void **state)
 	for (int m = PROTO_MODE_AIR_CUSHION; m <= PROTO_MODE_AIR_CUSHION_HIGH; m++) {
 		if (m == PROTO_MODE_PULSATING)
 			continue;
-		print_message("STATUS_MODE %s: frames per regime", core_mode_name((uint8_t)m));
+		print_message("STATUS_MODE %s: frames per regime", proto_mode_name((uint8_t)m));
 		for (int r = 0; r <= PROTO_RG_PULSATING; r++) {
 			print_message(" %u", w->regime_seen[m][r]);
 			if (r != PROTO_RG_UNKNOWN && r != rg_of[m])

@@ -88,7 +88,7 @@ static void test_pressures_tracked_in_autovibration(void **state)
 	assert_true(est_due(&b.est, b.pl.t, &ms));
 	assert_true(ms.valid);
 	assert_false(ms.observer_fault);
-	assert_int_equal(ms.regime, MODE_RG_HARMONIC);
+	assert_int_equal(ms.regime, PROTO_RG_HARMONIC);
 	assert_true(ms.f_hz[1] > 12.0 && ms.f_hz[1] < 22.0);
 	assert_true(ms.a_m[1] > 3e-3);
 }
@@ -105,7 +105,7 @@ static void test_rest_gives_rest_and_no_pressure(void **state)
 	struct mode_measures ms;
 	assert_true(est_due(&b.est, b.pl.t, &ms));
 	assert_false(ms.observer_fault);
-	assert_int_equal(ms.regime, MODE_RG_REST);
+	assert_int_equal(ms.regime, PROTO_RG_REST);
 }
 
 static void test_measures_wait_for_warmup_and_period(void **state)

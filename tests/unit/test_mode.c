@@ -293,27 +293,27 @@ static void test_confirmation_needs_consecutive_matching_measures(void **state)
 	struct mode m;
 	struct mode_result r;
 	reach(&m, MODE_S_CONFIRMING);
-	measures(&m, MODE_RG_AIR_CUSHION, &r);
-	measures(&m, MODE_RG_REST, &r); /* breaks the run */
-	measures(&m, MODE_RG_AIR_CUSHION, &r);
+	measures(&m, PROTO_RG_AIR_CUSHION, &r);
+	measures(&m, PROTO_RG_REST, &r); /* breaks the run */
+	measures(&m, PROTO_RG_AIR_CUSHION, &r);
 	assert_int_equal(m.st, MODE_S_CONFIRMING);
-	struct mode_measures inval = { .valid = false, .regime = MODE_RG_AIR_CUSHION };
+	struct mode_measures inval = { .valid = false, .regime = PROTO_RG_AIR_CUSHION };
 	mode_on_measures(&m, &inval, m.t, &r); /* not valid: breaks it too */
-	measures(&m, MODE_RG_AIR_CUSHION, &r);
+	measures(&m, PROTO_RG_AIR_CUSHION, &r);
 	assert_int_equal(m.st, MODE_S_CONFIRMING);
-	measures(&m, MODE_RG_AIR_CUSHION, &r);
+	measures(&m, PROTO_RG_AIR_CUSHION, &r);
 	assert_int_equal(m.st, MODE_S_AIR_CUSHION);
 	assert_int_equal(m.pstate, PROTO_STATE_CONFIRMED);
 	assert_true(r.changed);
 	assert_non_null(strstr(r.why, "confirmed"));
 	/* Measures in a held state change nothing. */
-	measures(&m, MODE_RG_HARMONIC, &r);
+	measures(&m, PROTO_RG_HARMONIC, &r);
 	assert_int_equal(m.st, MODE_S_AIR_CUSHION);
 	/* Held autovibration:non_harmonic needs the non-harmonic regime. */
 	assert_int_equal(mode_regime_of(PROTO_MODE_AUTOVIBRATION, PROTO_LAW_NON_HARMONIC),
-			 MODE_RG_NON_HARMONIC);
-	assert_int_equal(mode_regime_of(PROTO_MODE_AIR_CUSHION_HIGH, 0), MODE_RG_AIR_CUSHION);
-	assert_int_equal(mode_regime_of(PROTO_MODE_FAULT, 0), MODE_RG_UNKNOWN);
+			 PROTO_RG_NON_HARMONIC);
+	assert_int_equal(mode_regime_of(PROTO_MODE_AIR_CUSHION_HIGH, 0), PROTO_RG_AIR_CUSHION);
+	assert_int_equal(mode_regime_of(PROTO_MODE_FAULT, 0), PROTO_RG_UNKNOWN);
 }
 
 /* No observer: retry after one timeout, the fault after the second, with the
@@ -346,7 +346,7 @@ static void test_no_measures_retry_then_confirm_timeout(void **state)
 	assert_int_equal(mode_control_word(&m), PROTO_CW_VENT);
 	/* With measures that show something else, the reason names it. */
 	reach(&m, MODE_S_CONFIRMING);
-	measures(&m, MODE_RG_REST, &r);
+	measures(&m, PROTO_RG_REST, &r);
 	tick(&m, 3.1, NULL, &r); /* first timeout: retry */
 	assert_int_equal(r.fault, 0);
 	tick(&m, 3.1, NULL, &r);
@@ -366,17 +366,17 @@ static void test_lost_regime_retried_then_confirm_timeout(void **state)
 	assert_int_equal(mode_set_offset(&m, 10e3, &r), 0);
 	/* 2.9 s of air cushion, then harmonic again: no loss (lost_s 3 s) */
 	for (int i = 0; i < 29; i++)
-		measure_at(&m, 0.1, MODE_RG_AIR_CUSHION, true, &r);
-	measure_at(&m, 0.1, MODE_RG_HARMONIC, true, &r);
+		measure_at(&m, 0.1, PROTO_RG_AIR_CUSHION, true, &r);
+	measure_at(&m, 0.1, PROTO_RG_HARMONIC, true, &r);
 	assert_int_equal(m.st, MODE_S_AUTOVIBRATION);
 	/* invalid measures showing rest for 5 s: not judged */
 	for (int i = 0; i < 50; i++)
-		measure_at(&m, 0.1, MODE_RG_REST, false, &r);
+		measure_at(&m, 0.1, PROTO_RG_REST, false, &r);
 	assert_int_equal(m.st, MODE_S_AUTOVIBRATION);
 	/* 3 s of valid air cushion: lost (the 31st or 32nd measure, 0.1 s apart) */
 	int n = 0;
 	while (n < 40 && m.st == MODE_S_AUTOVIBRATION) {
-		measure_at(&m, 0.1, MODE_RG_AIR_CUSHION, true, &r);
+		measure_at(&m, 0.1, PROTO_RG_AIR_CUSHION, true, &r);
 		n++;
 	}
 	assert_in_range(n, 31, 32);
@@ -393,17 +393,17 @@ static void test_lost_regime_retried_then_confirm_timeout(void **state)
 	/* ... or it does: confirmed again, watched again */
 	reach(&m, MODE_S_AIR_CUSHION_HIGH);
 	for (int i = 0; i < 32 && m.st == MODE_S_AIR_CUSHION_HIGH; i++)
-		measure_at(&m, 0.1, MODE_RG_HARMONIC, true, &r);
+		measure_at(&m, 0.1, PROTO_RG_HARMONIC, true, &r);
 	assert_int_equal(m.st, MODE_S_CONFIRMING);
 	assert_non_null(strstr(r.why, "lost"));
-	measure_at(&m, 0.1, MODE_RG_AIR_CUSHION, true, &r);
-	measure_at(&m, 0.1, MODE_RG_AIR_CUSHION, true, &r);
+	measure_at(&m, 0.1, PROTO_RG_AIR_CUSHION, true, &r);
+	measure_at(&m, 0.1, PROTO_RG_AIR_CUSHION, true, &r);
 	assert_int_equal(m.st, MODE_S_AIR_CUSHION_HIGH);
 	assert_int_equal(m.pstate, PROTO_STATE_CONFIRMED);
 	/* IDLE: motion measures never make it "lost" */
 	reach(&m, MODE_S_IDLE);
 	for (int i = 0; i < 60; i++)
-		measure_at(&m, 0.1, MODE_RG_HARMONIC, true, &r);
+		measure_at(&m, 0.1, PROTO_RG_HARMONIC, true, &r);
 	assert_int_equal(m.st, MODE_S_IDLE);
 }
 
@@ -468,7 +468,7 @@ static void test_overpressure_and_observer_faults(void **state)
 	struct mode_result r = { 0 };
 	reach(&m, MODE_S_AIR_CUSHION_HIGH);
 	struct mode_measures ms = { .valid = true,
-				    .regime = MODE_RG_AIR_CUSHION,
+				    .regime = PROTO_RG_AIR_CUSHION,
 				    .pk_valid = true,
 				    .pk_pa = { 500e3, 950e3 } };
 	mode_on_measures(&m, &ms, m.t, &r);

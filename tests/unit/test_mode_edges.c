@@ -201,13 +201,13 @@ static void test_regime_lost_exact(void **state)
 	ramp_to(&m, &ac, &t);
 	struct mode_result r;
 	for (unsigned i = 0; i < c.confirm_n; i++)
-		measure_at(&m, t += 0.25, MODE_RG_AIR_CUSHION, &r);
+		measure_at(&m, t += 0.25, PROTO_RG_AIR_CUSHION, &r);
 	assert_int_equal(m.st, MODE_S_AIR_CUSHION);
 	double t0 = t += 0.25;
-	measure_at(&m, t0, MODE_RG_REST, &r);
-	measure_at(&m, t0 + c.lost_s - 0.25, MODE_RG_REST, &r);
+	measure_at(&m, t0, PROTO_RG_REST, &r);
+	measure_at(&m, t0 + c.lost_s - 0.25, PROTO_RG_REST, &r);
 	assert_int_equal(m.st, MODE_S_AIR_CUSHION);
-	measure_at(&m, t0 + c.lost_s, MODE_RG_REST, &r);
+	measure_at(&m, t0 + c.lost_s, PROTO_RG_REST, &r);
 	assert_int_equal(m.st, MODE_S_CONFIRMING);
 	assert_int_equal(m.pstate, PROTO_STATE_RETRYING);
 }
@@ -220,7 +220,7 @@ static void test_overpressure_exact(void **state)
 	struct mode_cfg c = cfg();
 	assert_int_equal(mode_init(&m, &c, 0.0), 0);
 	struct mode_measures ms = { .valid = true,
-				    .regime = MODE_RG_REST,
+				    .regime = PROTO_RG_REST,
 				    .pk_valid = true,
 				    .pk_pa = { c.overpressure_pa[0], c.overpressure_pa[1] } };
 	struct mode_result r = res();
@@ -246,7 +246,7 @@ static void test_hold_band_of_unsupplied_chamber(void **state)
 	ramp_to(&m, &av, &t);
 	struct mode_result r;
 	for (unsigned i = 0; i < c.confirm_n; i++)
-		measure_at(&m, t += 0.25, MODE_RG_HARMONIC, &r);
+		measure_at(&m, t += 0.25, PROTO_RG_HARMONIC, &r);
 	assert_true(mode_holding(&m));
 	r = res();
 	assert_int_equal(mode_set_offset(&m, -5e3, &r), 0);

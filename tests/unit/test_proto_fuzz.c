@@ -115,7 +115,7 @@ static void test_fuzz_roundtrip(void **state)
 		if (rc == PROTO_OK && ev.frame == want)
 			assert_int_equal(rc2, PROTO_OK);
 		if (rc < 0) {
-			err_per_class[-rc]++;
+			err_per_class[PROTO_E_INDEX(rc)]++;
 			continue;
 		}
 		ok_per_frame[ev.frame]++;
@@ -130,10 +130,10 @@ static void test_fuzz_roundtrip(void **state)
 		if (ok_per_frame[f] < 100)
 			fail_msg("only %u valid %s frames generated", ok_per_frame[f],
 				 proto_frames[f].name);
-	for (int c = 1; c <= -PROTO_E_FORMAT; c++)
+	for (int c = 1; c <= PROTO_E_INDEX(PROTO_E_FORMAT); c++)
 		if (err_per_class[c] < 10)
-			fail_msg("error class %s hit only %u times", proto_strerror(-c),
-				 err_per_class[c]);
+			fail_msg("error class %s hit only %u times",
+				 proto_strerror(PROTO_E_BASE - c), err_per_class[c]);
 }
 
 /* A random record of everything a candump line can say: standard, extended
