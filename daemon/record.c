@@ -168,14 +168,14 @@ void record_frame(struct recorder *r, const struct canfd_frame *f, bool fd, bool
 static void fill_tick(const struct core *c, struct rec_tick *k)
 {
 	const struct mode_measures *ms = &c->meas;
-	k->mode = c->mode;
+	k->mode = core_mode(c);
 	k->target = c->mm.target;
 	k->law = c->mm.law;
 	k->meas_valid = c->meas_seen && ms->valid;
 	k->regime = k->meas_valid ? ms->regime : PROTO_RG_UNKNOWN;
 	k->faults = c->faults;
 	for (int i = 0; i < 2; i++) {
-		k->sp_pa[i] = c->sp_pa[i];
+		k->sp_pa[i] = core_setpoint(c, i);
 		k->actual_pa[i] = c->reg[i].seen ? c->reg[i].actual_pa : 0;
 		k->f_hz[i] = k->meas_valid ? ms->f_hz[i] : 0;
 		k->a_m[i] = k->meas_valid ? ms->a_m[i] : 0;
@@ -183,7 +183,7 @@ static void fill_tick(const struct core *c, struct rec_tick *k)
 	/* What a status frame sent at this tick carries (core.c send_status):
 	 * the estimate the core's tick carried to its own instant. */
 	k->pk_valid = est_pk_carried(&c->est, k->pk_pa);
-	k->hold_pa = c->hold.u;
+	k->hold_pa = target_view(&c->tgt).u;
 }
 
 void record_tick(struct recorder *r, const struct core *c, double t_mono, double late_s,

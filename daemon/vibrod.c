@@ -424,7 +424,7 @@ static void reload(struct daemon *d)
 			log_msg(LOG_WARNING,
 				"reload: the rig is in mode %s or running its program; keeping "
 				"the running configuration (reload again in IDLE)",
-				proto_mode_name(d->core.mode));
+				proto_mode_name(core_mode(&d->core)));
 		} else if (rc != 0) {
 			log_msg(LOG_ERR, "reload: [modes]/[program] refused by the mode machine; "
 					 "keeping the running configuration");

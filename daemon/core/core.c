@@ -92,15 +92,11 @@ int core_init(struct core *c, const struct core_cfg *cfg, double t)
 	core_mode_cfg(cfg, &cfg->proto, &mc);
 	if (mode_init(&c->mm, &mc, t) != 0 || prog_init(&c->prog, &cfg->prog) != 0)
 		return -EINVAL;
-	struct hold_cfg hc = { .rate_per_s = cfg->hold.rate_pa_s, .tol = 1.0, .dt_max = 2.0 };
-	if (hold_tune(cfg->hold.freq_gain_hz_pa, cfg->hold.tau_s, cfg->hold.kp_frac, &hc) != 0 ||
-	    hold_init(&c->hold, &hc) != 0)
+	if (target_init(&c->tgt, &cfg->hold) != 0)
 		return -EINVAL;
 	if (est_init(&c->est, &cfg->est) != 0)
 		return -EINVAL;
 	c->phase = CORE_PH_STARTING;
-	c->mode = PROTO_MODE_IDLE;
-	c->control = PROTO_CW_VENT;
 	c->t = t;
 	c->next_hb = c->next_sp = c->next_status = t;
 	c->bus_up = true;
@@ -112,17 +108,16 @@ int core_init(struct core *c, const struct core_cfg *cfg, double t)
 
 int core_reconfigure(struct core *c, const struct core_cfg *cfg)
 {
-	struct mode probe; /* only its cfg is kept: validated by mode_init */
 	struct prog prog;
-	struct hold hold;
-	if ((c->mode != PROTO_MODE_IDLE && c->mode != PROTO_MODE_FAULT) || prog_running(&c->prog))
+	struct target tgt;
+	if ((core_mode(c) != PROTO_MODE_IDLE && core_mode(c) != PROTO_MODE_FAULT) ||
+	    prog_running(&c->prog))
 		return -EBUSY;
 	struct mode_cfg mc;
 	core_mode_cfg(cfg, &c->cfg.proto, &mc);
-	struct hold_cfg hc = { .rate_per_s = cfg->hold.rate_pa_s, .tol = 1.0, .dt_max = 2.0 };
-	if (mode_init(&probe, &mc, c->t) != 0 || prog_init(&prog, &cfg->prog) != 0 ||
-	    hold_tune(cfg->hold.freq_gain_hz_pa, cfg->hold.tau_s, cfg->hold.kp_frac, &hc) != 0 ||
-	    hold_init(&hold, &hc) != 0)
+	struct mode probe = c->mm;
+	if (mode_reconfigure(&probe, &mc) != 0 || prog_init(&prog, &cfg->prog) != 0 ||
+	    target_init(&tgt, &cfg->hold) != 0)
 		return -EINVAL;
 	/* What supervision and the codec were built from stays. */
 	struct core_cfg keep = c->cfg;
@@ -131,20 +126,22 @@ int core_reconfigure(struct core *c, const struct core_cfg *cfg)
 	memcpy(c->cfg.consumer_timeout_s, keep.consumer_timeout_s, sizeof(keep.consumer_timeout_s));
 	memcpy(c->cfg.required, keep.required, sizeof(keep.required));
 	c->cfg.restart_hold_s = keep.restart_hold_s;
-	c->mm.cfg = probe.cfg;
+	mode_reconfigure(&c->mm, &mc);
 	c->prog = prog;
-	c->hold = hold;
+	c->tgt = tgt;
 	return 0;
 }
 
-/* The mode machine owns the set points and the mode; the core mirrors them
- * for the frames and for the shell. */
-static void sync(struct core *c)
+/* The mode machine owns the mode and the set points: the core reads them
+ * when it builds a frame, and keeps no copy. */
+uint8_t core_mode(const struct core *c)
 {
-	c->mode = mode_reported(&c->mm);
-	c->sp_pa[0] = c->mm.sp_pa[0];
-	c->sp_pa[1] = c->mm.sp_pa[1];
-	c->control = mode_control_word(&c->mm);
+	return mode_reported(&c->mm);
+}
+
+double core_setpoint(const struct core *c, int k)
+{
+	return mode_setpoint(&c->mm, k);
 }
 
 /* Set points, status and heartbeat are only marked due here; flush() puts
@@ -152,16 +149,14 @@ static void sync(struct core *c)
 static void send_setpoints(struct core *c, struct core_out *out)
 {
 	(void)out;
-	sync(c);
 	c->due_sp = true;
 }
 
 static void put_setpoints(struct core *c, struct core_out *out)
 {
-	sync(c);
 	for (int r = 0; r < 2; r++) {
-		struct proto_reg_setpoint sp = { .control = c->control,
-						 .setpoint_pa = c->sp_pa[r] };
+		struct proto_reg_setpoint sp = { .control = mode_control_word(&c->mm),
+						 .setpoint_pa = core_setpoint(c, r) };
 		emit(c, out, (enum proto_frame)(PROTO_F_REG1_SETPOINT + r), &sp);
 	}
 	c->next_sp = c->t + c->cfg.setpoint_period_s;
@@ -184,16 +179,17 @@ static struct proto_status_track track_frame(const struct core *c)
 	struct proto_status_track st = { .reply_seq = c->reply_seq,
 					 .reply_result = c->reply_result,
 					 .reject_count = c->reject_count };
-	if (c->tgt_kind != CORE_TGT_NONE) {
-		st.track_flags = c->tgt_kind == CORE_TGT_FREQ ? PROTO_TRACK_FREQ : PROTO_TRACK_AMP;
-		if (c->hold.have_t) {
-			if (c->tgt_kind == CORE_TGT_FREQ)
-				st.freq_err_hz = c->hold.err;
+	struct target_view tv = target_view(&c->tgt);
+	if (tv.kind != TARGET_NONE) {
+		st.track_flags = tv.kind == TARGET_FREQ ? PROTO_TRACK_FREQ : PROTO_TRACK_AMP;
+		if (tv.running) {
+			if (tv.kind == TARGET_FREQ)
+				st.freq_err_hz = tv.err;
 			else
-				st.amp_err_m = c->hold.err;
-			if (c->hold.saturated)
+				st.amp_err_m = tv.err;
+			if (tv.saturated)
 				st.track_flags |= PROTO_TRACK_SATURATED;
-			if (c->hold.settled)
+			if (tv.settled)
 				st.track_flags |= PROTO_TRACK_SETTLED;
 		}
 	}
@@ -202,17 +198,17 @@ static struct proto_status_track track_frame(const struct core *c)
 
 static void put_status(struct core *c, struct core_out *out)
 {
-	sync(c);
 	const struct mode_measures *ms = &c->meas;
 	bool mv = c->meas_seen && ms->valid;
-	struct proto_status_mode sm = { .mode = c->mode,
+	struct proto_status_mode sm = { .mode = core_mode(c),
 					.target_mode = c->mm.target,
 					.law = c->mm.law,
 					.state = c->mm.pstate,
 					.last_seq = c->rx_seq,
 					.faults = c->faults,
 					.regime = mv ? c->meas.regime : PROTO_RG_UNKNOWN };
-	struct proto_status_pressure sp = { .p1_set_pa = c->sp_pa[0], .p2_set_pa = c->sp_pa[1] };
+	struct proto_status_pressure sp = { .p1_set_pa = core_setpoint(c, 0),
+					    .p2_set_pa = core_setpoint(c, 1) };
 	struct proto_status_motion sm2 = { 0 };
 	struct proto_status_track st = track_frame(c);
 	double pk[2];
@@ -312,13 +308,6 @@ static void fault_names(uint32_t bits, int cause, char *buf, size_t len)
 		snprintf(buf, len, "none");
 }
 
-static void release_target(struct core *c)
-{
-	c->tgt_kind = CORE_TGT_NONE;
-	c->tgt_value = 0.0;
-	hold_reset(&c->hold);
-}
-
 static void prog_log(struct core_out *out, const struct prog_action *a)
 {
 	if (a->ended && a->why[0])
@@ -335,13 +324,12 @@ static void enter_fault(struct core *c, uint32_t bits, struct core_out *out, con
 	c->faults |= bits;
 	if (c->phase == CORE_PH_STOPPING || c->phase == CORE_PH_STOPPED)
 		return;
-	bool was_fault = c->mm.st == MODE_S_FAULT;
+	bool was_fault = mode_in_fault(&c->mm);
 	struct mode_result r = { 0 };
 	mode_event(&c->mm, MODE_EV_FAULT, NULL, false, c->t, &r);
-	release_target(c);
+	target_release(&c->tgt);
 	struct prog_action pa = { 0 };
 	prog_stop(&c->prog, "FAULT", &pa);
-	sync(c);
 	if (fresh == 0 && was_fault)
 		return;
 	if (!was_fault || c->cause < 0)
@@ -366,13 +354,12 @@ static void take(struct core *c, const struct mode_result *r, struct core_out *o
 	}
 	if (r->changed && r->why[0])
 		logf_(out, LOG_NOTICE, "mode: %s", r->why);
-	if (r->changed || (r->sp_changed && c->mm.st != MODE_S_RAMPING))
+	if (r->changed || (r->sp_changed && !mode_ramping(&c->mm)))
 		send_setpoints(c, out);
 	if (r->changed) {
 		send_status(c, out);
 		out->status_changed = true;
 	}
-	sync(c);
 }
 
 static int sup_index(enum proto_node n)
@@ -385,9 +372,7 @@ static int sup_index(enum proto_node n)
  * regimes on a guess. */
 static void check_adc_loss(struct core *c, struct core_out *out)
 {
-	uint8_t st = c->mm.st;
-	if (!(c->est.loss > c->cfg.adc_loss_max) || st == MODE_S_IDLE || st == MODE_S_FAULT ||
-	    st == MODE_S_STOPPING)
+	if (!(c->est.loss > c->cfg.adc_loss_max) || mode_resting(&c->mm))
 		return;
 	char why[200];
 	snprintf(
@@ -543,10 +528,11 @@ static bool stale(struct core *c, uint8_t seq, bool to_rest, struct core_out *ou
 
 static void start_program(struct core *c, uint8_t seq, struct core_out *out)
 {
-	if (c->mm.st == MODE_S_FAULT || c->mm.st == MODE_S_STOPPING) {
-		refuse(c, seq, c->mm.st == MODE_S_FAULT ? PROTO_REPLY_IN_FAULT : PROTO_REPLY_BUSY,
-		       out, "program start (seq %u) refused: %s", seq,
-		       c->mm.st == MODE_S_FAULT ? "in FAULT: reset first" : "stopping");
+	bool fault = mode_in_fault(&c->mm);
+	if (fault || mode_stopping(&c->mm)) {
+		refuse(c, seq, fault ? PROTO_REPLY_IN_FAULT : PROTO_REPLY_BUSY, out,
+		       "program start (seq %u) refused: %s", seq,
+		       fault ? "in FAULT: reset first" : "stopping");
 		return;
 	}
 	if (prog_start(&c->prog) != 0) {
@@ -567,7 +553,7 @@ static void on_mode_cmd(struct core *c, const struct proto_mode_cmd *m, struct c
 		       m->law == PROTO_LAW_DEFAULT && !m->p1_valid && !m->p2_valid;
 	if (stale(c, m->seq, to_rest, out))
 		return;
-	bool in_fault = c->mm.st == MODE_S_FAULT;
+	bool in_fault = mode_in_fault(&c->mm);
 	if (m->cmd == CORE_CMD_PROGRAM ||
 	    (m->cmd == PROTO_CMD_SET_MODE && m->mode == PROTO_MODE_IDLE &&
 	     m->law != PROTO_LAW_DEFAULT)) {
@@ -579,7 +565,6 @@ static void on_mode_cmd(struct core *c, const struct proto_mode_cmd *m, struct c
 		/* sup_clear only in FAULT: it clears latched node faults. */
 		bool ok = in_fault && sup_clear(&c->sup) == 0 && c->bus_up;
 		mode_event(&c->mm, MODE_EV_RESET, NULL, ok, c->t, &r);
-		sync(c);
 		if (r.reply != PROTO_REPLY_ACCEPTED) {
 			refuse(c, m->seq, (enum proto_reply)r.reply, out, "reset (seq %u): %s",
 			       m->seq, r.why);
@@ -602,65 +587,12 @@ static void on_mode_cmd(struct core *c, const struct proto_mode_cmd *m, struct c
 		       r.why);
 		return;
 	}
-	release_target(c);
+	target_release(&c->tgt);
 	struct prog_action pa = { 0 };
 	prog_stop(&c->prog, "a mode command came from the bus (it wins)", &pa);
 	prog_log(out, &pa);
 	take(c, &r, out);
 	reply(c, m->seq, PROTO_REPLY_ACCEPTED, out);
-}
-
-/* A target for the hold loop: valid while AUTOVIBRATION is the target mode
- * (being reached or held); it applies once the regime is confirmed. */
-static enum proto_reply set_target(struct core *c, uint8_t kind, uint8_t chamber, double value,
-				   char *why, size_t len)
-{
-	if (c->mm.st == MODE_S_FAULT)
-		return PROTO_REPLY_IN_FAULT;
-	if (c->mm.st == MODE_S_STOPPING)
-		return PROTO_REPLY_BUSY;
-	if (kind == CORE_TGT_NONE) {
-		release_target(c);
-		snprintf(why, len, "target released");
-		return PROTO_REPLY_ACCEPTED;
-	}
-	if (c->mm.target != PROTO_MODE_AUTOVIBRATION) {
-		snprintf(why, len,
-			 "a frequency or amplitude target applies to autovibration only (target "
-			 "mode is %s); command autovibration first",
-			 proto_mode_name(c->mm.target));
-		return PROTO_REPLY_BAD_TARGET;
-	}
-	if (!(value > 0) || chamber > 2) {
-		snprintf(why, len, "target value must be > 0 and chamber 0, 1 or 2");
-		return PROTO_REPLY_BAD_TARGET;
-	}
-	double gain =
-	    kind == CORE_TGT_FREQ ? c->cfg.hold.freq_gain_hz_pa : c->cfg.hold.amp_gain_m_pa;
-	struct hold_cfg hc = { .rate_per_s = c->cfg.hold.rate_pa_s,
-			       .tol = kind == CORE_TGT_FREQ ? c->cfg.hold.freq_tol_hz
-							    : c->cfg.hold.amp_tol_m,
-			       .dt_max = 2.0 };
-	if (hold_tune(gain, c->cfg.hold.tau_s, c->cfg.hold.kp_frac, &hc) != 0 ||
-	    hold_init(&c->hold, &hc) != 0) {
-		snprintf(why, len,
-			 "hold loop tuning invalid (gain %g, tau %g s); fix core_cfg.hold", gain,
-			 c->cfg.hold.tau_s);
-		return PROTO_REPLY_BAD_TARGET;
-	}
-	double lo = 0, hi = 0;
-	if (mode_offset_band(&c->mm, &lo, &hi) == 0)
-		hold_set_band(&c->hold, lo, hi);
-	/* Keep the offset already applied: a new value moves from there. */
-	c->hold.integ = c->hold.u = c->mm.offset_pa;
-	hold_set_band(&c->hold, c->hold.u_min, c->hold.u_max);
-	c->tgt_kind = kind;
-	c->tgt_chamber = chamber;
-	c->tgt_value = value;
-	snprintf(why, len, "holding %s %.4g %s (chamber %u)",
-		 kind == CORE_TGT_FREQ ? "frequency" : "amplitude", value,
-		 kind == CORE_TGT_FREQ ? "Hz" : "m", chamber);
-	return PROTO_REPLY_ACCEPTED;
 }
 
 static void on_target_cmd(struct core *c, const struct proto_target_cmd *tc, struct core_out *out)
@@ -675,11 +607,11 @@ static void on_target_cmd(struct core *c, const struct proto_target_cmd *tc, str
 			 "common supply offset); send one of them");
 		r = PROTO_REPLY_BAD_TARGET;
 	} else {
-		uint8_t kind = tc->freq_valid  ? CORE_TGT_FREQ
-			       : tc->amp_valid ? CORE_TGT_AMP
-					       : CORE_TGT_NONE;
-		r = set_target(c, kind, tc->chamber,
-			       kind == CORE_TGT_FREQ ? tc->freq_hz : tc->amp_m, why, sizeof(why));
+		uint8_t kind = tc->freq_valid  ? TARGET_FREQ
+			       : tc->amp_valid ? TARGET_AMP
+					       : TARGET_NONE;
+		r = target_set(&c->tgt, &c->mm, kind, tc->chamber,
+			       kind == TARGET_FREQ ? tc->freq_hz : tc->amp_m, why, sizeof(why));
 	}
 	if (r != PROTO_REPLY_ACCEPTED) {
 		refuse(c, tc->seq, r, out, "target command (seq %u) refused: %s", tc->seq,
@@ -872,14 +804,15 @@ static void run_program(struct core *c, struct core_out *out)
 		logf_(out, LOG_WARNING, "%s", stop.why);
 		return;
 	}
-	release_target(c);
+	target_release(&c->tgt);
 	logf_(out, LOG_INFO, "program step %u of %u (config line %u)", c->prog.i + 1, c->prog.cfg.n,
 	      s->line);
 	take(c, &r, out);
 	if (pa.target) {
 		char why[MODE_WHY_LEN];
-		uint8_t kind = pa.freq_hz > 0 ? CORE_TGT_FREQ : CORE_TGT_AMP;
-		if (set_target(c, kind, 0, kind == CORE_TGT_FREQ ? pa.freq_hz : pa.amp_m, why,
+		uint8_t kind = pa.freq_hz > 0 ? TARGET_FREQ : TARGET_AMP;
+		if (target_set(&c->tgt, &c->mm, kind, 0,
+			       kind == TARGET_FREQ ? pa.freq_hz : pa.amp_m, why,
 			       sizeof(why)) != PROTO_REPLY_ACCEPTED)
 			logf_(out, LOG_WARNING, "program step %u: target ignored: %s",
 			      c->prog.i + 1, why);
@@ -893,9 +826,7 @@ static void run_modes(struct core *c, struct core_out *out)
 		regs.fresh[k] = c->reg[k].seen && c->t - c->reg[k].t <= c->cfg.reg_fresh_s;
 		regs.actual_pa[k] = c->reg[k].actual_pa;
 	}
-	uint8_t st = c->mm.st;
-	if (c->meas_seen && c->t - c->t_meas > c->cfg.meas_timeout_s && st != MODE_S_IDLE &&
-	    st != MODE_S_FAULT && st != MODE_S_STOPPING) {
+	if (c->meas_seen && c->t - c->t_meas > c->cfg.meas_timeout_s && !mode_resting(&c->mm)) {
 		char why[120];
 		snprintf(why, sizeof(why),
 			 "no measures from the observer for %.1f s (they stopped); check the ADC "
@@ -991,12 +922,6 @@ void core_on_tick(struct core *c, double t, struct core_out *out)
 	flush(c, out);
 }
 
-static double measured(const struct core *c, const struct mode_measures *ms)
-{
-	const double *v = c->tgt_kind == CORE_TGT_FREQ ? ms->f_hz : ms->a_m;
-	return c->tgt_chamber == 1 ? v[0] : c->tgt_chamber == 2 ? v[1] : 0.5 * (v[0] + v[1]);
-}
-
 static void measures(struct core *c, const struct mode_measures *ms, double t, struct core_out *out)
 {
 	c->t = t;
@@ -1021,17 +946,10 @@ static void measures(struct core *c, const struct mode_measures *ms, double t, s
 	/* The regime was lost (mode.h): the machine dropped the offset, so the
 	 * loop restarts from it when the regime is confirmed again, instead of
 	 * jumping back to the offset that was in place when it went. */
-	if (was_holding && !mode_holding(&c->mm)) {
-		c->hold.integ = c->hold.u = c->mm.offset_pa;
-		c->hold.have_t = false;
-	}
-	if (r.fault || c->tgt_kind == CORE_TGT_NONE || !mode_holding(&c->mm) || !ms->valid)
-		return;
-	/* The outer loop runs on measures only: its rate is the observer's
-	 * window rate, far below the vibration. */
-	double lo, hi, u;
-	if (mode_offset_band(&c->mm, &lo, &hi) != 0 || hold_set_band(&c->hold, lo, hi) != 0 ||
-	    hold_update(&c->hold, c->tgt_value, measured(c, ms), t, &u) != 0)
+	if (was_holding && !mode_holding(&c->mm))
+		target_restart(&c->tgt, c->mm.offset_pa);
+	double u;
+	if (r.fault || !target_update(&c->tgt, &c->mm, ms, t, &u))
 		return;
 	struct mode_result r2 = { 0 };
 	if (mode_set_offset(&c->mm, u, &r2) == 0 && r2.sp_changed)
@@ -1084,11 +1002,10 @@ void core_request_stop(struct core *c, double t, struct core_out *out)
 	c->t_stop = t;
 	struct mode_result r = { 0 };
 	mode_event(&c->mm, MODE_EV_STOP, NULL, false, t, &r);
-	release_target(c);
+	target_release(&c->tgt);
 	struct prog_action pa = { 0 };
 	prog_stop(&c->prog, "safe stop", &pa);
 	prog_log(out, &pa);
-	sync(c);
 	logf_(out, LOG_INFO, "safe stop: both regulators commanded to 0");
 	send_setpoints(c, out);
 	send_status(c, out);
@@ -1108,13 +1025,13 @@ void core_status_line(const struct core *c, char *buf, size_t len)
 	snprintf(buf, len,
 		 "mode=%s target=%s%s%s f1=%.1fHz f2=%.1fHz A1=%.2fmm A2=%.2fmm %s "
 		 "p1set=%.1fkPa p2set=%.1fkPa fault=%s",
-		 proto_mode_name(c->mode), proto_mode_name(c->mm.target),
+		 proto_mode_name(core_mode(c)), proto_mode_name(c->mm.target),
 		 c->mm.law == PROTO_LAW_NON_HARMONIC ? ":non_harmonic"
 		 : c->mm.law == PROTO_LAW_HARMONIC   ? ":harmonic"
 						     : "",
 		 prog_running(&c->prog) ? " program" : "", mv ? ms->f_hz[0] : 0.0,
 		 mv ? ms->f_hz[1] : 0.0, mv ? ms->a_m[0] * 1e3 : 0.0, mv ? ms->a_m[1] * 1e3 : 0.0,
-		 pk, c->sp_pa[0] / 1e3, c->sp_pa[1] / 1e3, names);
+		 pk, core_setpoint(c, 0) / 1e3, core_setpoint(c, 1) / 1e3, names);
 }
 
 bool core_healthy(const struct core *c)

@@ -18,11 +18,11 @@
 #include <stdint.h>
 #include <syslog.h>
 
-#include "daemon/core/hold.h"
 #include "daemon/core/mode.h"
 #include "daemon/core/prog.h"
 #include "daemon/core/estimate.h"
 #include "daemon/core/supervise.h"
+#include "daemon/core/target.h"
 #include "protocol/proto.h"
 
 /* The most frames one call can put out.  The core coalesces what a call
@@ -81,17 +81,9 @@ struct core_cfg {
 	 * core_init from proto.sp_max[], vent_tol_pa and the model's rules for
 	 * est.rig (one source each). */
 	struct mode_cfg mode;
-	struct prog_cfg prog; /* [program] */
-	struct {
-		/* Static plant gains the PI is tuned for (hold_tune): dy/dp of
-		 * the common supply offset, from `vibro-plant map` of the rig. */
-		double freq_gain_hz_pa, amp_gain_m_pa;
-		double tau_s;		       /* closed-loop time constant */
-		double kp_frac;		       /* proportional part, fraction of 1/gain */
-		double rate_pa_s;	       /* largest move of the supplies per second */
-		double freq_tol_hz, amp_tol_m; /* |error| below: settled */
-	} hold;
-	double reg_fresh_s; /* a regulator value older than this is not used */
+	struct prog_cfg prog;	/* [program] */
+	struct target_cfg hold; /* [hold] */
+	double reg_fresh_s;	/* a regulator value older than this is not used */
 	/* Measures that stop for this long (once they came) outside IDLE:
 	 * PROTO_FAULT_OBSERVER.  Before the first measure nothing is judged:
 	 * the confirmation timeout covers a missing observer. */
@@ -115,8 +107,6 @@ struct core_cfg {
  * (idle has no law), does the same. */
 #define CORE_CMD_PROGRAM PROTO_CMD_PROGRAM
 
-enum core_target { CORE_TGT_NONE = 0, CORE_TGT_FREQ, CORE_TGT_AMP };
-
 enum core_phase {
 	CORE_PH_STARTING, /* waiting for the required nodes */
 	CORE_PH_RUNNING,
@@ -135,21 +125,15 @@ struct core {
 	struct core_cfg cfg;
 	struct sup sup;
 	enum core_phase phase;
-	uint8_t mode;	/* enum proto_mode as reported (mirror of the mode machine) */
 	struct mode mm; /* the mode machine (mode.h) */
 	struct prog prog;
-	struct hold hold;
-	uint8_t tgt_kind; /* enum core_target */
-	uint8_t tgt_chamber;
-	double tgt_value; /* Hz or m */
-	struct est est;	  /* the observer and its measures */
+	struct target tgt; /* the frequency or amplitude to hold (target.h) */
+	struct est est;	   /* the observer and its measures */
 	struct mode_measures meas;
 	bool meas_seen;
 	double t_meas;
 	uint32_t faults; /* enum proto_fault bits, latched until reset */
 	int cause;	 /* bit index of the fault that came first, -1: none */
-	double sp_pa[2]; /* set points commanded now, gauge */
-	uint16_t control;
 	struct core_reg_view reg[2];
 	double t, t_stop;
 	double next_hb, next_sp, next_status;
@@ -228,5 +212,9 @@ void core_request_stop(struct core *c, double t, struct core_out *out);
 void core_status_line(const struct core *c, char *buf, size_t len);
 /* True while nothing is wrong: the shell only pets the watchdog then. */
 bool core_healthy(const struct core *c);
+/* The mode as the bus sees it (enum proto_mode) and the set point of
+ * regulator k (0, 1) commanded now, gauge Pa: the mode machine's. */
+uint8_t core_mode(const struct core *c);
+double core_setpoint(const struct core *c, int k);
 
 #endif

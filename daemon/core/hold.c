@@ -87,3 +87,9 @@ int hold_update(struct hold *h, double target, double measured, double t, double
 		*u_out = u;
 	return 0;
 }
+
+void hold_restart(struct hold *h, double u)
+{
+	h->integ = h->u = u;
+	h->have_t = false;
+}

@@ -57,6 +57,9 @@ int hold_tune(double b, double tau_s, double kp_frac, struct hold_cfg *cfg);
 int hold_init(struct hold *h, const struct hold_cfg *cfg);
 /* Forget the integral and the clock (target changed or released); u = 0. */
 void hold_reset(struct hold *h);
+/* Start again from output u (integral = u), with a fresh clock: an output
+ * the caller already applies, so the next update moves from there. */
+void hold_restart(struct hold *h, double u);
 /* The band of the output; u and the integrator are clamped into it at once.
  * Returns 0, or -EINVAL when u_min > u_max. */
 int hold_set_band(struct hold *h, double u_min, double u_max);

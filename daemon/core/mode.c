@@ -339,12 +339,26 @@ const unsigned mode_table_len = sizeof(mode_table) / sizeof(mode_table[0]);
 
 /* ---- engine ---------------------------------------------------------------------- */
 
+static bool cfg_ok(const struct mode_cfg *cfg)
+{
+	return cfg && cfg->ramp_pa_s > 0 && cfg->confirm_timeout_s > 0 && cfg->confirm_n > 0 &&
+	       cfg->track_time_s > 0 && cfg->track_tol_pa > 0 && cfg->band_frac >= 0 &&
+	       cfg->band_frac < 1 && cfg->lost_s > 0 &&
+	       (cfg->default_law == PROTO_LAW_HARMONIC ||
+		cfg->default_law == PROTO_LAW_NON_HARMONIC);
+}
+
+int mode_reconfigure(struct mode *m, const struct mode_cfg *cfg)
+{
+	if (!m || !cfg_ok(cfg))
+		return -EINVAL;
+	m->cfg = *cfg;
+	return 0;
+}
+
 int mode_init(struct mode *m, const struct mode_cfg *cfg, double t)
 {
-	if (!m || !cfg || !(cfg->ramp_pa_s > 0) || !(cfg->confirm_timeout_s > 0) ||
-	    cfg->confirm_n == 0 || !(cfg->track_time_s > 0) || !(cfg->track_tol_pa > 0) ||
-	    !(cfg->band_frac >= 0 && cfg->band_frac < 1) || !(cfg->lost_s > 0) ||
-	    (cfg->default_law != PROTO_LAW_HARMONIC && cfg->default_law != PROTO_LAW_NON_HARMONIC))
+	if (!m || !cfg_ok(cfg))
 		return -EINVAL;
 	memset(m, 0, sizeof(*m));
 	m->cfg = *cfg;
@@ -673,4 +687,33 @@ size_t mode_table_markdown(char *p, size_t len)
 		"RAMPING, CONFIRMING.  Any other (state, event) pair is ignored: the state is "
 		"kept.\n");
 	return b.used;
+}
+
+double mode_setpoint(const struct mode *m, int k)
+{
+	return m->sp_pa[k ? 1 : 0];
+}
+
+/* The states in which the supplies are (being) shut and nothing is asked of
+ * the observer: the ones a fault, a stop or a vent leaves the rig in. */
+#define RESTING_STATES (BIT(MODE_S_IDLE) | BIT(MODE_S_FAULT) | BIT(MODE_S_STOPPING))
+
+bool mode_resting(const struct mode *m)
+{
+	return (RESTING_STATES & BIT(m->st)) != 0;
+}
+
+bool mode_in_fault(const struct mode *m)
+{
+	return m->st == MODE_S_FAULT;
+}
+
+bool mode_stopping(const struct mode *m)
+{
+	return m->st == MODE_S_STOPPING;
+}
+
+bool mode_ramping(const struct mode *m)
+{
+	return m->st == MODE_S_RAMPING;
 }

@@ -42,19 +42,19 @@
 
 #define MODE_WHY_LEN 256
 
-/* Internal states.  The first eight have the values of enum proto_mode;
+/* Internal states.  The first eight are enum proto_mode's;
  * CONFIRMING is reported as PROTO_MODE_RAMPING with state CONFIRMING or
  * RETRYING. */
 enum mode_state {
-	MODE_S_IDLE = 0,
-	MODE_S_AIR_CUSHION = 1,
-	MODE_S_AUTOVIBRATION = 2,
-	MODE_S_PULSATING = 3,
-	MODE_S_AIR_CUSHION_HIGH = 4,
-	MODE_S_RAMPING = 5, /* set points moving toward the target */
-	MODE_S_FAULT = 6,
-	MODE_S_STOPPING = 7,
-	MODE_S_CONFIRMING = 8, /* set points at the target, waiting for the measures */
+	MODE_S_IDLE = PROTO_MODE_IDLE,
+	MODE_S_AIR_CUSHION = PROTO_MODE_AIR_CUSHION,
+	MODE_S_AUTOVIBRATION = PROTO_MODE_AUTOVIBRATION,
+	MODE_S_PULSATING = PROTO_MODE_PULSATING,
+	MODE_S_AIR_CUSHION_HIGH = PROTO_MODE_AIR_CUSHION_HIGH,
+	MODE_S_RAMPING = PROTO_MODE_RAMPING, /* set points moving toward the target */
+	MODE_S_FAULT = PROTO_MODE_FAULT,
+	MODE_S_STOPPING = PROTO_MODE_STOPPING,
+	MODE_S_CONFIRMING, /* set points at the target, waiting for the measures */
 	MODE_S_COUNT,
 };
 
@@ -177,6 +177,9 @@ extern const unsigned mode_table_len;
 
 /* 0, or -EINVAL for an inconsistent configuration. */
 int mode_init(struct mode *m, const struct mode_cfg *cfg, double t);
+/* A new configuration for a machine at rest (the caller checks): 0, or
+ * -EINVAL (nothing changed) for one mode_init would refuse. */
+int mode_reconfigure(struct mode *m, const struct mode_cfg *cfg);
 /* Look the event up in the table and take the first row whose guard holds.
  * cmd: for MODE_EV_SET (else NULL); reset_ok: for MODE_EV_RESET.  Returns
  * the row index, or -1 when no row matches (the event is ignored, state
@@ -198,7 +201,13 @@ int mode_offset_band(const struct mode *m, double *lo, double *hi);
 
 uint8_t mode_reported(const struct mode *m); /* enum proto_mode for STATUS_MODE */
 uint16_t mode_control_word(const struct mode *m);
-bool mode_holding(const struct mode *m); /* in AUTOVIBRATION, confirmed */
+double mode_setpoint(const struct mode *m, int k); /* regulator k (0, 1), gauge Pa */
+bool mode_holding(const struct mode *m);
+/* State predicates, so callers never list states themselves. */
+bool mode_resting(const struct mode *m); /* IDLE, FAULT or STOPPING */
+bool mode_in_fault(const struct mode *m);
+bool mode_stopping(const struct mode *m);
+bool mode_ramping(const struct mode *m); /* in AUTOVIBRATION, confirmed */
 /* The regime that confirms a mode/law (UNKNOWN for modes that have none). */
 uint8_t mode_regime_of(uint8_t mode, uint8_t law);
 const char *mode_state_name(uint8_t st);

@@ -19,7 +19,7 @@
 
 #include "daemon/core/mode.h"
 
-#define PROG_MAX_STEPS 32 /* = CONFIG_MAX_STEPS */
+#define PROG_MAX_STEPS 32 /* [program] step lines (config's CONFIG_MAX_STEPS is this) */
 
 struct prog_step {
 	uint8_t mode; /* enum proto_mode, commandable */

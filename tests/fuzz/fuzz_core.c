@@ -90,14 +90,14 @@ static void check_out(const struct run *r, const struct core_out *out, uint8_t s
 				   "%s -> FAULT without 0/vent to regulator %d in the same call",
 				   mode_state_name(st0), k + 1);
 	for (int k = 0; k < 2; k++) {
-		FUZZ_CHECK(isfinite(c->sp_pa[k]) && isfinite(c->mm.sp_pa[k]) &&
+		FUZZ_CHECK(isfinite(core_setpoint(c, k)) && isfinite(c->mm.sp_pa[k]) &&
 			       isfinite(c->mm.goal_pa[k]) && isfinite(c->mm.offset_pa),
 			   "NaN or infinity in the core's set points");
-		FUZZ_CHECK(c->sp_pa[k] >= 0.0 && c->sp_pa[k] <= LIMIT_PA,
-			   "core set point %d = %.1f Pa", k + 1, c->sp_pa[k]);
+		FUZZ_CHECK(core_setpoint(c, k) >= 0.0 && core_setpoint(c, k) <= LIMIT_PA,
+			   "core set point %d = %.1f Pa", k + 1, core_setpoint(c, k));
 		if (safe_state(st1))
-			FUZZ_CHECK(c->sp_pa[k] == 0.0, "in %s the set point %d is %.1f Pa",
-				   mode_state_name(st1), k + 1, c->sp_pa[k]);
+			FUZZ_CHECK(core_setpoint(c, k) == 0.0, "in %s the set point %d is %.1f Pa",
+				   mode_state_name(st1), k + 1, core_setpoint(c, k));
 		if (c->meas_seen && c->meas.pk_valid)
 			FUZZ_CHECK(!isnan(c->meas.pk_pa[k]), "estimated P_k%d is NaN", k + 1);
 	}

@@ -124,11 +124,11 @@ static void test_lost_node_faults_within_one_tick(void **state)
 		hb(r, PROTO_F_REG1_HB, PROTO_HB_OPERATIONAL);
 		hb(r, PROTO_F_ADC_HB, PROTO_HB_OPERATIONAL);
 		tick(r, 0.001);
-		assert_int_not_equal(r->c.mode, PROTO_MODE_FAULT);
+		assert_int_not_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	}
 	clear_out(r);
 	tick(r, 0.010); /* now 0.501 s after the last REG2 heartbeat */
-	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_true(find(r, PROTO_F_REG1_SETPOINT, 0, &ev));
 	assert_true(ev.u.setpoint.setpoint_pa == 0.0);
 	assert_true(ev.u.setpoint.control & PROTO_CW_VENT);
@@ -154,11 +154,11 @@ static void test_all_nodes_lost_in_one_tick_fit_one_output(void **state)
 	tick(r, 0.001);
 	/* Regular ticks (a single 2 s step would be a stall, a cause of its
 	 * own): the three heartbeats, last seen together, time out together. */
-	for (int i = 0; i < 300 && r->c.mode != PROTO_MODE_FAULT; i++) {
+	for (int i = 0; i < 300 && core_mode(&r->c) != PROTO_MODE_FAULT; i++) {
 		clear_out(r);
 		tick(r, 0.01);
 	}
-	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_int_equal(r->out.dropped_frames, 0);
 	/* One EMCY carries every fault bit the call raised: all three nodes. */
 	assert_true(find(r, PROTO_F_DAEMON_EMCY, 0, &ev));
@@ -178,11 +178,11 @@ static void test_nodes_judged_at_the_frames_read_when_behind(void **state)
 	core_rx_behind(&r->c, true);
 	for (int i = 0; i < 150; i++) /* 1.5 s, beyond every timeout */
 		tick(r, 0.01);
-	assert_int_not_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_not_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_int_equal(r->c.faults & 0x7u, 0);
 	core_rx_behind(&r->c, false);
 	tick(r, 0.01);
-	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_int_equal(r->c.faults & 0x7u, 0x7u);
 }
 
@@ -199,17 +199,17 @@ static void test_reset_leaves_fault_only_when_node_back(void **state)
 	assert_int_equal(ev.u.status_track.reply_result, PROTO_REPLY_NOT_IN_FAULT);
 	for (int i = 0; i < 100; i++) /* everyone lost */
 		tick(r, 0.01);
-	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	m.seq = 2;
 	clear_out(r);
 	feed(r, PROTO_F_MODE_CMD, &m);
 	assert_true(find(r, PROTO_F_STATUS_TRACK, 0, &ev));
 	assert_int_equal(ev.u.status_track.reply_result, PROTO_REPLY_IN_FAULT);
-	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	all_operational(r);
 	m.seq = 3;
 	feed(r, PROTO_F_MODE_CMD, &m);
-	assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_IDLE);
 	assert_int_equal(r->c.faults, 0);
 }
 
@@ -244,9 +244,9 @@ static void test_bad_command_frame_rejected_state_kept(void **state)
 	struct proto_mode_cmd m = { .seq = 1, .cmd = PROTO_CMD_SET_MODE, .mode = PROTO_MODE_IDLE };
 	assert_true(proto_encode(&r->cfg.proto, PROTO_F_MODE_CMD, &m, &fr) >= 0);
 	fr.len = (uint8_t)(fr.len - 1); /* short frame */
-	uint8_t mode = r->c.mode;
+	uint8_t mode = core_mode(&r->c);
 	core_on_frame(&r->c, &fr, false, r->t, &r->out);
-	assert_int_equal(r->c.mode, mode);
+	assert_int_equal(core_mode(&r->c), mode);
 	assert_int_equal(r->c.reject_count, 1);
 	assert_true(find(r, PROTO_F_STATUS_TRACK, 0, &ev));
 	assert_int_equal(ev.u.status_track.reply_result, PROTO_REPLY_BAD_FRAME);
@@ -311,8 +311,8 @@ static void run_for(struct rig *r, double dt, bool follow)
 		clear_out(r);
 		all_operational(r);
 		if (follow) {
-			actual(r, PROTO_F_REG1_ACTUAL, r->c.sp_pa[0]);
-			actual(r, PROTO_F_REG2_ACTUAL, r->c.sp_pa[1]);
+			actual(r, PROTO_F_REG1_ACTUAL, core_setpoint(&r->c, 0));
+			actual(r, PROTO_F_REG2_ACTUAL, core_setpoint(&r->c, 1));
 		}
 		tick(r, 0.01);
 	}
@@ -481,7 +481,7 @@ static void test_stall_is_the_cause_not_the_nodes(void **state)
 	assert_true(r->c.faults & PROTO_FAULT_STALL);
 	assert_int_equal(
 	    r->c.faults & (PROTO_FAULT_HB_REG1 | PROTO_FAULT_HB_REG2 | PROTO_FAULT_HB_ADC), 0);
-	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_true(r->out.n_logs >= 1);
 	assert_non_null(strstr(r->out.log[0].text, "not scheduled for 2000 ms"));
 	assert_non_null(strstr(r->out.log[0].text, "stall"));
@@ -585,7 +585,7 @@ static void test_mode_command_ramps_and_reports(void **state)
 	assert_int_equal(ev.u.status_mode.state, PROTO_STATE_RAMPING);
 	assert_int_equal(ev.u.status_mode.last_seq, 1);
 	run_for(r, 0.2, true);
-	assert_int_equal(r->c.mode, PROTO_MODE_RAMPING);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_RAMPING);
 	assert_int_equal(r->c.mm.pstate, PROTO_STATE_CONFIRMING);
 	bool got = false;
 	for (int i = 0; i < 5 && !got; i++) { /* the next 20 ms set point refresh */
@@ -597,7 +597,7 @@ static void test_mode_command_ramps_and_reports(void **state)
 	assert_true(ev.u.setpoint.control & PROTO_CW_ENABLE);
 	send_measures(r, PROTO_RG_AIR_CUSHION, 0, 0);
 	send_measures(r, PROTO_RG_AIR_CUSHION, 0, 0);
-	assert_int_equal(r->c.mode, PROTO_MODE_AIR_CUSHION);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_AIR_CUSHION);
 	assert_true(find(r, PROTO_F_STATUS_MODE, 0, &ev));
 	assert_int_equal(ev.u.status_mode.mode, PROTO_MODE_AIR_CUSHION);
 	assert_int_equal(ev.u.status_mode.state, PROTO_STATE_CONFIRMED);
@@ -613,12 +613,12 @@ static void test_no_measures_ends_in_fault_with_reason(void **state)
 	struct proto_event ev;
 	mode_cmd(r, 1, PROTO_MODE_AIR_CUSHION, 0);
 	run_for(r, 6.0, true);
-	assert_int_not_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_not_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_int_equal(r->c.mm.pstate, PROTO_STATE_RETRYING);
 	bool faulted = false;
 	for (int i = 0; i < 20 && !faulted; i++) {
 		run_for(r, 0.01, true);
-		faulted = r->c.mode == PROTO_MODE_FAULT;
+		faulted = core_mode(&r->c) == PROTO_MODE_FAULT;
 	}
 	assert_true(faulted);
 	assert_true(r->c.faults & PROTO_FAULT_CONFIRM_TIMEOUT);
@@ -636,11 +636,11 @@ static void test_no_measures_ends_in_fault_with_reason(void **state)
 	clear_out(r);
 	feed(r, PROTO_F_MODE_CMD, &m);
 	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
-	assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_IDLE);
 	assert_int_equal(r->c.faults, 0);
 	mode_cmd(r, 3, PROTO_MODE_IDLE, 0);
 	run_for(r, 0.1, true);
-	assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_IDLE);
 	assert_int_equal(r->c.mm.pstate, PROTO_STATE_CONFIRMED);
 }
 
@@ -652,7 +652,7 @@ static void test_refusals_are_answered_and_change_nothing(void **state)
 	mode_cmd(r, 1, PROTO_MODE_AUTOVIBRATION, PROTO_LAW_NON_HARMONIC);
 	assert_int_equal(last_reply(r), PROTO_REPLY_LAW_UNREACHABLE);
 	assert_true(log_has(r, "lk1 != lk2"));
-	assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_IDLE);
 	assert_int_equal(r->c.reject_count, 1);
 	/* An override above the regulator's limit (lower than the codec's). */
 	r->c.cfg.proto.sp_max[1] = 300e3;
@@ -670,13 +670,13 @@ static void test_refusals_are_answered_and_change_nothing(void **state)
 	assert_true(find(r, PROTO_F_STATUS_TRACK, 0, &ev));
 	assert_int_equal(ev.u.status_track.reply_seq, 2);
 	assert_true(log_has(r, "reg2_max_pa"));
-	assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_IDLE);
 	/* A target outside autovibration. */
 	struct proto_target_cmd t = { .seq = 3, .freq_valid = true, .freq_hz = 16 };
 	clear_out(r);
 	feed(r, PROTO_F_TARGET_CMD, &t);
 	assert_int_equal(last_reply(r), PROTO_REPLY_BAD_TARGET);
-	assert_int_equal(r->c.tgt_kind, CORE_TGT_NONE);
+	assert_int_equal(target_view(&r->c.tgt).kind, TARGET_NONE);
 	assert_int_equal(r->c.reject_count, 3);
 	/* A repeated target counter is stale, shared with MODE_CMD. */
 	clear_out(r);
@@ -686,7 +686,7 @@ static void test_refusals_are_answered_and_change_nothing(void **state)
 	core_request_stop(&r->c, r->t, &r->out);
 	mode_cmd(r, 4, PROTO_MODE_AIR_CUSHION, 0);
 	assert_int_equal(last_reply(r), PROTO_REPLY_BUSY);
-	assert_int_equal(r->c.mode, PROTO_MODE_STOPPING);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_STOPPING);
 }
 
 static void reach_autovibration(struct rig *r)
@@ -696,7 +696,7 @@ static void reach_autovibration(struct rig *r)
 	run_for(r, 0.6, true);
 	send_measures(r, PROTO_RG_HARMONIC, 16.3, 7e-3);
 	send_measures(r, PROTO_RG_HARMONIC, 16.3, 7e-3);
-	assert_int_equal(r->c.mode, PROTO_MODE_AUTOVIBRATION);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_AUTOVIBRATION);
 }
 
 /* The hold loop on a static map A = 7 mm + 1e-7 m/Pa * offset (the loop is
@@ -717,7 +717,7 @@ static void test_amplitude_target_held(void **state)
 		a = 7e-3 + 1e-7 * r->c.mm.offset_pa;
 	}
 	assert_true(fabs(a - 8e-3) < 0.02 * 8e-3);
-	assert_true(fabs(r->c.sp_pa[0] - (60e3 + r->c.mm.offset_pa)) < 1);
+	assert_true(fabs(core_setpoint(&r->c, 0) - (60e3 + r->c.mm.offset_pa)) < 1);
 	bool got = false;
 	for (int i = 0; i < 12 && !got; i++) { /* the next 100 ms status burst */
 		run_for(r, 0.01, true);
@@ -736,7 +736,7 @@ static void test_amplitude_target_held(void **state)
 	clear_out(r);
 	feed(r, PROTO_F_TARGET_CMD, &rel);
 	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
-	assert_int_equal(r->c.tgt_kind, CORE_TGT_NONE);
+	assert_int_equal(target_view(&r->c.tgt).kind, TARGET_NONE);
 }
 
 static void test_track_fault_from_regulator_values(void **state)
@@ -750,9 +750,9 @@ static void test_track_fault_from_regulator_values(void **state)
 		clear_out(r);
 		all_operational(r);
 		actual(r, PROTO_F_REG1_ACTUAL, 60e3);
-		actual(r, PROTO_F_REG2_ACTUAL, r->c.sp_pa[1]);
+		actual(r, PROTO_F_REG2_ACTUAL, core_setpoint(&r->c, 1));
 		tick(r, 0.01);
-		faulted = r->c.mode == PROTO_MODE_FAULT;
+		faulted = core_mode(&r->c) == PROTO_MODE_FAULT;
 		if (i < 95)
 			assert_false(faulted);
 	}
@@ -775,12 +775,12 @@ static void test_overpressure_and_observer_fault_in_same_call(void **state)
 	/* NaN estimates are no estimates: neither a fault nor a status value. */
 	clear_out(r);
 	core_on_measures(&r->c, &ms, r->t, &r->out);
-	assert_int_equal(r->c.mode, PROTO_MODE_AUTOVIBRATION);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_AUTOVIBRATION);
 	assert_false(r->c.meas.pk_valid);
 	ms.pk_pa[0] = 950e3;
 	clear_out(r);
 	core_on_measures(&r->c, &ms, r->t, &r->out);
-	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_true(r->c.faults & PROTO_FAULT_OVERPRESSURE1);
 	assert_true(find(r, PROTO_F_REG2_SETPOINT, 0, &ev));
 	assert_true(ev.u.setpoint.setpoint_pa == 0.0);
@@ -800,11 +800,11 @@ static void test_measures_that_stop_are_an_observer_fault(void **state)
 	run_for(r, 1.9, true);
 	send_measures(r, PROTO_RG_HARMONIC, 16.3, 7e-3);
 	run_for(r, 1.9, true);
-	assert_int_equal(r->c.mode, PROTO_MODE_AUTOVIBRATION);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_AUTOVIBRATION);
 	bool faulted = false;
 	for (int i = 0; i < 20 && !faulted; i++) {
 		run_for(r, 0.01, true);
-		faulted = r->c.mode == PROTO_MODE_FAULT;
+		faulted = core_mode(&r->c) == PROTO_MODE_FAULT;
 	}
 	assert_true(faulted);
 	assert_true(r->c.faults & PROTO_FAULT_OBSERVER);
@@ -815,7 +815,7 @@ static void test_measures_that_stop_are_an_observer_fault(void **state)
 	feed(r, PROTO_F_MODE_CMD, &m);
 	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
 	run_for(r, 3.0, true);
-	assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_IDLE);
 }
 
 /* ADC frames for dt seconds at the default 2 kHz on channels 0 and 1
@@ -828,8 +828,8 @@ static void adc_for(struct rig *r, double dt, unsigned skip, uint8_t *seq)
 	for (double t = 0; t < dt - 1e-9; t += 0.01) {
 		clear_out(r);
 		all_operational(r);
-		actual(r, PROTO_F_REG1_ACTUAL, r->c.sp_pa[0]);
-		actual(r, PROTO_F_REG2_ACTUAL, r->c.sp_pa[1]);
+		actual(r, PROTO_F_REG1_ACTUAL, core_setpoint(&r->c, 0));
+		actual(r, PROTO_F_REG2_ACTUAL, core_setpoint(&r->c, 1));
 		for (acc += frames_per_tick; acc >= 1.0; acc -= 1.0) {
 			struct proto_adc a = { .seq = (*seq)++ };
 			for (unsigned i = 0; i < 3; i++)
@@ -838,7 +838,7 @@ static void adc_for(struct rig *r, double dt, unsigned skip, uint8_t *seq)
 			if (skip && k % skip == 0)
 				continue; /* lost on the way */
 			feed(r, PROTO_F_ADC_SAMPLES, &a);
-			if (r->c.mode == PROTO_MODE_FAULT)
+			if (core_mode(&r->c) == PROTO_MODE_FAULT)
 				return;
 		}
 		tick(r, 0.01);
@@ -853,15 +853,15 @@ static void test_adc_frames_lost_fault(void **state)
 	struct rig *r = *state;
 	uint8_t seq = 0;
 	adc_for(r, 1.5, 2, &seq); /* half lost, at rest */
-	assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_IDLE);
 	assert_true(r->c.est.loss > 0.3); /* 0.5 (1 - e^-1.5) */
 	adc_for(r, 4.0, 20, &seq);	  /* the last second counts: 5 % */
 	mode_cmd(r, 1, PROTO_MODE_AIR_CUSHION, 0);
 	adc_for(r, 2.0, 20, &seq); /* 5 % */
-	assert_int_not_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_not_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_true(r->c.est.loss > 0.03 && r->c.est.loss < 0.08);
 	adc_for(r, 2.0, 2, &seq); /* 50 % */
-	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_true(r->c.faults & PROTO_FAULT_ADC_SEQ);
 	assert_true(log_has(r, "ADC samples lost: 2"));
 	assert_true(log_has(r, "[limits] adc_loss_max"));
@@ -896,12 +896,12 @@ static void test_program_autostart_and_outside_command_stops_it(void **state)
 	send_measures(r, PROTO_RG_AIR_CUSHION, 0, 0);
 	run_for(r, 0.02, true);
 	assert_int_equal(r->c.mm.target, PROTO_MODE_AUTOVIBRATION);
-	assert_int_equal(r->c.tgt_kind, CORE_TGT_AMP); /* the step's target */
+	assert_int_equal(target_view(&r->c.tgt).kind, TARGET_AMP); /* the step's target */
 	mode_cmd(r, 1, PROTO_MODE_IDLE, 0);
 	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
 	assert_false(prog_running(&r->c.prog));
 	assert_true(log_has(r, "program stopped at step 2"));
-	assert_int_equal(r->c.tgt_kind, CORE_TGT_NONE);
+	assert_int_equal(target_view(&r->c.tgt).kind, TARGET_NONE);
 	/* The start convention: SET_MODE idle with a law runs it again. */
 	mode_cmd(r, 2, PROTO_MODE_IDLE, PROTO_LAW_HARMONIC);
 	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
@@ -916,7 +916,7 @@ static void test_program_start_refused_without_steps(void **state)
 	mode_cmd(r, 1, PROTO_MODE_IDLE, PROTO_LAW_HARMONIC);
 	assert_int_equal(last_reply(r), PROTO_REPLY_UNKNOWN_CMD);
 	assert_true(log_has(r, "[program] has no step"));
-	assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_IDLE);
 }
 
 static void test_reconfigure_only_at_rest(void **state)
@@ -964,7 +964,7 @@ static void test_override_refusal_names_the_side(void **state)
 			fail_msg("log lacks '%s': %s", want[i],
 				 r->out.n_logs ? r->out.log[0].text : "(no log)");
 		assert_false(log_has(r, i == 0 ? "above" : "below"));
-		assert_int_equal(r->c.mode, PROTO_MODE_IDLE);
+		assert_int_equal(core_mode(&r->c), PROTO_MODE_IDLE);
 	}
 }
 

@@ -115,7 +115,7 @@ static void to_air_cushion(struct rig *r)
 			alive(r);
 		tick(r, 0.001);
 	}
-	assert_true(r->c.sp_pa[0] > 0.0 && r->c.sp_pa[1] > 0.0);
+	assert_true(core_setpoint(&r->c, 0) > 0.0 && core_setpoint(&r->c, 1) > 0.0);
 }
 
 static void test_interface_down_faults_and_vents(void **state)
@@ -124,7 +124,7 @@ static void test_interface_down_faults_and_vents(void **state)
 	to_air_cushion(r);
 	clear_out(r);
 	core_on_bus(&r->c, CORE_BUS_DOWN, r->t, &r->out);
-	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_true(r->c.faults & PROTO_FAULT_CAN_ERROR);
 	assert_vented_out(r);
 	assert_true(logged(r, "CAN interface down"));
@@ -140,7 +140,7 @@ static void test_interface_down_faults_and_vents(void **state)
 	struct proto_event ev;
 	assert_true(find(r, PROTO_F_DAEMON_HB, 0, &ev));
 	assert_true(find(r, PROTO_F_REG1_SETPOINT, 0, &ev));
-	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 }
 
 static void test_bus_off_faults_passive_and_overflow_only_warn(void **state)
@@ -153,18 +153,18 @@ static void test_bus_off_faults_passive_and_overflow_only_warn(void **state)
 	assert_true(logged(r, "error passive"));
 	assert_true(logged(r, "receive queue overflowed"));
 	assert_int_equal(r->c.faults, 0);
-	assert_int_not_equal(r->c.mode, PROTO_MODE_FAULT);
-	assert_true(r->c.sp_pa[0] > 0.0);
+	assert_int_not_equal(core_mode(&r->c), PROTO_MODE_FAULT);
+	assert_true(core_setpoint(&r->c, 0) > 0.0);
 	clear_out(r);
 	core_on_bus(&r->c, CORE_BUS_OFF, r->t, &r->out);
-	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_int_equal(r->c.faults, PROTO_FAULT_BUS_OFF);
 	assert_vented_out(r);
 	/* A restarted controller is not a reset: FAULT stays. */
 	clear_out(r);
 	core_on_bus(&r->c, CORE_BUS_RESTARTED, r->t, &r->out);
 	assert_false(logged(r, "CAN interface back")); /* the interface never went down */
-	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 }
 
 static void test_emcy_faults_and_error_reset_does_not(void **state)
@@ -179,7 +179,7 @@ static void test_emcy_faults_and_error_reset_does_not(void **state)
 	clear_out(r);
 	e.code = 0x4210; /* temperature: a code we have no name for */
 	feed(r, PROTO_F_REG2_EMCY, &e);
-	assert_int_equal(r->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_int_equal(r->c.faults, PROTO_FAULT_EMCY_REG2);
 	assert_true(logged(r, "EMCY 0x4210 (unknown code) from node 0x11 (REG2)"));
 	assert_vented_out(r);
@@ -201,7 +201,7 @@ static void test_safe_stop_waits_for_both_vented(void **state)
 	r->t += 0.001;
 	core_request_stop(&r->c, r->t, &r->out);
 	assert_vented_out(r);
-	assert_int_equal(r->c.mode, PROTO_MODE_STOPPING);
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_STOPPING);
 	tick(r, 0.01);
 	assert_false(r->out.stopped);
 	actual(r, 0, r->cfg.vent_tol_pa); /* at the tolerance: vented */
@@ -244,7 +244,7 @@ static void test_safe_stop_times_out(void **state)
 	clear_out(r);
 	core_on_bus(&r->c, CORE_BUS_OFF, r->t, &r->out);
 	assert_true(r->c.faults & PROTO_FAULT_BUS_OFF);
-	assert_true(r->c.sp_pa[0] == 0.0 && r->c.sp_pa[1] == 0.0);
+	assert_true(core_setpoint(&r->c, 0) == 0.0 && core_setpoint(&r->c, 1) == 0.0);
 	assert_int_equal(r->out.n_frames, 0);
 	assert_int_equal(r->out.n_logs, 0);
 }

@@ -155,7 +155,7 @@ static void step(struct world *w)
 	collect(w);
 	if (ms % 500 == 0)
 		measure(w);
-	uint8_t now = w->c.mode;
+	uint8_t now = core_mode(&w->c);
 	if (w->c.mm.pstate == PROTO_STATE_CONFIRMED && now <= PROTO_MODE_LAST_COMMANDABLE &&
 	    (w->n_seen == 0 || w->seen_modes[w->n_seen - 1] != now) && w->n_seen < 32)
 		w->seen_modes[w->n_seen++] = now;
@@ -230,15 +230,15 @@ static void test_heartbeat_lost_mid_program_vents_both(void **state)
 {
 	(void)state;
 	struct world *w = world_new();
-	for (int i = 0; i < 60000 && w->c.mode != PROTO_MODE_AUTOVIBRATION; i++)
+	for (int i = 0; i < 60000 && core_mode(&w->c) != PROTO_MODE_AUTOVIBRATION; i++)
 		step(w);
-	assert_int_equal(w->c.mode, PROTO_MODE_AUTOVIBRATION);
+	assert_int_equal(core_mode(&w->c), PROTO_MODE_AUTOVIBRATION);
 	assert_true(w->pout[1] > 50e3);
 	w->reg2_silent = true;
 	double t0 = w->t;
-	while (w->c.mode != PROTO_MODE_FAULT && w->t - t0 < 2.0)
+	while (core_mode(&w->c) != PROTO_MODE_FAULT && w->t - t0 < 2.0)
 		step(w);
-	assert_int_equal(w->c.mode, PROTO_MODE_FAULT);
+	assert_int_equal(core_mode(&w->c), PROTO_MODE_FAULT);
 	assert_true(w->t - t0 < 0.62); /* 0.5 s consumer timeout + heartbeat phase */
 	assert_true(w->c.faults & PROTO_FAULT_HB_REG2);
 	assert_true(w->sp[0] == 0 && w->sp[1] == 0 && w->vent[0] && w->vent[1]);
@@ -256,9 +256,9 @@ static void test_amplitude_target_step_held_on_the_model(void **state)
 	struct world *w = world_new();
 	w->cfg.prog.step[1].duration_s = 1e3; /* stay in autovibration */
 	w->c.prog.cfg.step[1].duration_s = 1e3;
-	for (int i = 0; i < 60000 && w->c.mode != PROTO_MODE_AUTOVIBRATION; i++)
+	for (int i = 0; i < 60000 && core_mode(&w->c) != PROTO_MODE_AUTOVIBRATION; i++)
 		step(w);
-	assert_int_equal(w->c.mode, PROTO_MODE_AUTOVIBRATION);
+	assert_int_equal(core_mode(&w->c), PROTO_MODE_AUTOVIBRATION);
 	/* The regime is confirmed while the self-excitation still builds up
 	 * (a growing sine is harmonic, not pulsating: wave_envelope_depth);
 	 * the amplitude settles about 6 s after the ramp. */
@@ -276,9 +276,9 @@ static void test_amplitude_target_step_held_on_the_model(void **state)
 	print_message("amplitude %.3f -> %.3f mm (target %.3f), offset %.1f kPa, P %.1f/%.1f kPa\n",
 		      a0 * 1e3, a * 1e3, target * 1e3, w->c.mm.offset_pa / 1e3, w->sp[0] / 1e3,
 		      w->sp[1] / 1e3);
-	assert_int_equal(w->c.mode, PROTO_MODE_AUTOVIBRATION);
+	assert_int_equal(core_mode(&w->c), PROTO_MODE_AUTOVIBRATION);
 	assert_true(fabs(a - target) < 0.02 * target);
-	assert_true(fabs(w->c.hold.err) < 0.02 * target);
+	assert_true(fabs(target_view(&w->c.tgt).err) < 0.02 * target);
 	assert_true(w->c.mm.offset_pa > 1e3);
 }
 
