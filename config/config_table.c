@@ -272,6 +272,10 @@ static const struct config_key config_key_table[] = {
 	  "a frequency error below this counts as settled", OFF(core.hold.freq_tol_hz), 0 },
 	{ "hold", "amp_tol_m", CONFIG_T_F64, "m", 1e-4, NULL, 0, 0.05,
 	  "an amplitude error below this counts as settled", OFF(core.hold.amp_tol_m), 0 },
+	{ "hold", "gap_max_s", CONFIG_T_F64, "s", 2, NULL, 0.1, 600,
+	  "measures further apart than this (observer paused or starved) restart the loop's "
+	  "clock instead of integrating over the gap",
+	  OFF(core.hold.gap_max_s), 0 },
 
 	/* [program] */
 	{ "program", "step", CONFIG_T_STEP, "", 0, NULL, 0, 0,

@@ -7,15 +7,12 @@
 
 #include "protocol/proto.h"
 
-/* A gap between two measures longer than this restarts the PI's clock. */
-#define TARGET_DT_MAX_S 2.0
-
 static int tune(const struct target_cfg *cfg, uint8_t kind, struct hold *h)
 {
 	bool freq = kind != TARGET_AMP;
 	struct hold_cfg hc = { .rate_per_s = cfg->rate_pa_s,
 			       .tol = freq ? cfg->freq_tol_hz : cfg->amp_tol_m,
-			       .dt_max = TARGET_DT_MAX_S };
+			       .dt_max = cfg->gap_max_s };
 	double gain = freq ? cfg->freq_gain_hz_pa : cfg->amp_gain_m_pa;
 	if (hold_tune(gain, cfg->tau_s, cfg->kp_frac, &hc) != 0 || hold_init(h, &hc) != 0)
 		return -EINVAL;

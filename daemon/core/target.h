@@ -27,6 +27,7 @@ struct target_cfg {
 	double kp_frac;		       /* proportional part, fraction of 1/gain */
 	double rate_pa_s;	       /* largest move of the supplies per second */
 	double freq_tol_hz, amp_tol_m; /* |error| below: settled */
+	double gap_max_s;	       /* measures further apart: the PI's clock restarts */
 };
 
 struct target {
