@@ -152,11 +152,11 @@ static void send_setpoints(struct core *c, struct core_out *out)
 	c->due_sp = true;
 }
 
-static void put_setpoints(struct core *c, struct core_out *out)
+static void put_setpoints(struct core *c, const struct mode_view *v, struct core_out *out)
 {
 	for (int r = 0; r < 2; r++) {
-		struct proto_reg_setpoint sp = { .control = mode_control_word(&c->mm),
-						 .setpoint_pa = core_setpoint(c, r) };
+		struct proto_reg_setpoint sp = { .control = v->control,
+						 .setpoint_pa = v->sp_pa[r] };
 		emit(c, out, (enum proto_frame)(PROTO_F_REG1_SETPOINT + r), &sp);
 	}
 	c->next_sp = c->t + c->cfg.setpoint_period_s;
@@ -196,19 +196,18 @@ static struct proto_status_track track_frame(const struct core *c)
 	return st;
 }
 
-static void put_status(struct core *c, struct core_out *out)
+static void put_status(struct core *c, const struct mode_view *v, struct core_out *out)
 {
 	const struct mode_measures *ms = &c->meas;
 	bool mv = c->meas_seen && ms->valid;
-	struct proto_status_mode sm = { .mode = core_mode(c),
-					.target_mode = c->mm.target,
-					.law = c->mm.law,
-					.state = c->mm.pstate,
+	struct proto_status_mode sm = { .mode = v->mode,
+					.target_mode = v->target,
+					.law = v->law,
+					.state = v->pstate,
 					.last_seq = c->rx_seq,
 					.faults = c->faults,
 					.regime = mv ? c->meas.regime : PROTO_RG_UNKNOWN };
-	struct proto_status_pressure sp = { .p1_set_pa = core_setpoint(c, 0),
-					    .p2_set_pa = core_setpoint(c, 1) };
+	struct proto_status_pressure sp = { .p1_set_pa = v->sp_pa[0], .p2_set_pa = v->sp_pa[1] };
 	struct proto_status_motion sm2 = { 0 };
 	struct proto_status_track st = track_frame(c);
 	double pk[2];
@@ -253,10 +252,11 @@ static void put_heartbeat(struct core *c, struct core_out *out)
  * the rate limit, STATUS_TRACK alone), and one EMCY with every fault bit. */
 static void flush(struct core *c, struct core_out *out)
 {
+	const struct mode_view v = mode_view(&c->mm);
 	if ((c->due_hb || c->due_nmt) && !c->sp_sent)
 		c->due_sp = true;
 	if (c->due_sp)
-		put_setpoints(c, out);
+		put_setpoints(c, &v, out);
 	if (c->due_hb)
 		put_heartbeat(c, out);
 	for (unsigned i = 0; i < c->sup.n; i++) {
@@ -266,7 +266,7 @@ static void flush(struct core *c, struct core_out *out)
 		emit(c, out, PROTO_F_NMT, &m);
 	}
 	if (c->due_status) {
-		put_status(c, out);
+		put_status(c, &v, out);
 	} else if (c->due_track) {
 		struct proto_status_track st = track_frame(c);
 		emit(c, out, PROTO_F_STATUS_TRACK, &st);
@@ -1018,20 +1018,20 @@ void core_status_line(const struct core *c, char *buf, size_t len)
 	char names[160], pk[40] = "pk1=n/a pk2=n/a";
 	fault_names(c->faults, c->faults ? c->cause : -1, names, sizeof(names));
 	const struct mode_measures *ms = &c->meas;
+	const struct mode_view v = mode_view(&c->mm);
 	bool mv = c->meas_seen && ms->valid;
 	if (c->meas_seen && ms->pk_valid)
 		snprintf(pk, sizeof(pk), "pk1=%.1fkPa pk2=%.1fkPa", ms->pk_pa[0] / 1e3,
 			 ms->pk_pa[1] / 1e3);
 	snprintf(buf, len,
-		 "mode=%s target=%s%s%s f1=%.1fHz f2=%.1fHz A1=%.2fmm A2=%.2fmm %s "
+		 "mode=%s target=%s%s%s%s f1=%.1fHz f2=%.1fHz A1=%.2fmm A2=%.2fmm %s "
 		 "p1set=%.1fkPa p2set=%.1fkPa fault=%s",
-		 proto_mode_name(core_mode(c)), proto_mode_name(c->mm.target),
-		 c->mm.law == PROTO_LAW_NON_HARMONIC ? ":non_harmonic"
-		 : c->mm.law == PROTO_LAW_HARMONIC   ? ":harmonic"
-						     : "",
+		 proto_mode_name(v.mode), proto_mode_name(v.target),
+		 v.law == PROTO_LAW_DEFAULT ? "" : ":",
+		 v.law == PROTO_LAW_DEFAULT ? "" : proto_law_name(v.law),
 		 prog_running(&c->prog) ? " program" : "", mv ? ms->f_hz[0] : 0.0,
 		 mv ? ms->f_hz[1] : 0.0, mv ? ms->a_m[0] * 1e3 : 0.0, mv ? ms->a_m[1] * 1e3 : 0.0,
-		 pk, core_setpoint(c, 0) / 1e3, core_setpoint(c, 1) / 1e3, names);
+		 pk, v.sp_pa[0] / 1e3, v.sp_pa[1] / 1e3, names);
 }
 
 bool core_healthy(const struct core *c)

@@ -717,3 +717,13 @@ bool mode_ramping(const struct mode *m)
 {
 	return m->st == MODE_S_RAMPING;
 }
+
+struct mode_view mode_view(const struct mode *m)
+{
+	return (struct mode_view){ .mode = mode_reported(m),
+				   .target = m->target,
+				   .law = m->law,
+				   .pstate = m->pstate,
+				   .sp_pa = { m->sp_pa[0], m->sp_pa[1] },
+				   .control = mode_control_word(m) };
+}

@@ -202,6 +202,14 @@ int mode_offset_band(const struct mode *m, double *lo, double *hi);
 uint8_t mode_reported(const struct mode *m); /* enum proto_mode for STATUS_MODE */
 uint16_t mode_control_word(const struct mode *m);
 double mode_setpoint(const struct mode *m, int k); /* regulator k (0, 1), gauge Pa */
+/* What the bus is told of the machine, read at once: the frames of one
+ * core call are built from one view. */
+struct mode_view {
+	uint8_t mode, target, law, pstate; /* enum proto_mode, proto_mode, proto_law, proto_state */
+	double sp_pa[2];		   /* set points commanded now, gauge */
+	uint16_t control;		   /* PROTO_CW_* of the set point frames */
+};
+struct mode_view mode_view(const struct mode *m);
 bool mode_holding(const struct mode *m);
 /* State predicates, so callers never list states themselves. */
 bool mode_resting(const struct mode *m); /* IDLE, FAULT or STOPPING */
