@@ -218,6 +218,18 @@ bool est_pk_carried(const struct est *e, double pk[2])
 	return true;
 }
 
+/* A pressure carried too far is no estimate of the chamber now, but the
+ * overpressure check must not go blind with it (the ADC silent, or its
+ * frames held back past stale_s): it judges an upper bound instead, the
+ * larger of the held estimate and the chamber's supply.  Air reaches a
+ * chamber only through its supply orifice, so its pressure stays below the
+ * supply's (`obs-score --supply-bound`, docs/observer.md 10). */
+static void stale_bound(const struct est *e, double pk[2])
+{
+	for (int k = 0; k < 2; k++)
+		pk[k] = fmax(pk[k], e->obs.u[k] - MODEL_PA);
+}
+
 static void fill(struct est *e, double t, struct mode_measures *ms)
 {
 	struct obs_estimate est;
@@ -245,8 +257,9 @@ static void fill(struct est *e, double t, struct mode_measures *ms)
 	}
 	/* The working body's regime: the livelier of the two elements. */
 	ms->regime = ms->regime_el[0] > ms->regime_el[1] ? ms->regime_el[0] : ms->regime_el[1];
-	/* A pressure carried too far is no estimate to act on. */
-	ms->pk_valid = !e->stale;
+	ms->pk_valid = true;
+	if (e->stale)
+		stale_bound(e, ms->pk_pa);
 }
 
 bool est_due(struct est *e, double t, struct mode_measures *ms)

@@ -15,8 +15,9 @@
  * observer/sclock.h from the frames' arrival times.  What a tick at time t
  * reads (est_at, est_pk, est_due) is the filter's newest instant carried
  * forward to t by the model (obs_pred), at most stale_s: beyond that the
- * estimate is held there and flagged stale (est.stale; the mode machine
- * then gets pk_valid false). */
+ * estimate is held there and flagged stale (est.stale); the mode machine
+ * then gets, to judge overpressure by, the larger of the held estimate and
+ * each chamber's supply (an upper bound: air comes in only from there). */
 #ifndef VIBRO_ESTIMATE_H
 #define VIBRO_ESTIMATE_H
 

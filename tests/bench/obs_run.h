@@ -71,6 +71,9 @@ struct osr_result {
 	 * and the newest instant's estimate held (what they read before). */
 	double rmse_tick[2], rmse_held[2];
 	unsigned long ticks, stale_ticks;
+	/* The most the true chamber pressure rose above the observer's supply
+	 * input over the run [Pa] (the stale estimate's bound, estimate.c). */
+	double over_supply[2];
 	int err;
 };
 
@@ -298,6 +301,9 @@ static void osr_instant(struct osr_ctx *c)
 	c->xh[0][c->nh % OSR_HIST] = tx[MODEL_X1];
 	c->xh[1][c->nh % OSR_HIST] = tx[MODEL_X2];
 	c->nh++;
+	for (int j = 0; j < 2; j++)
+		c->res->over_supply[j] =
+		    fmax(c->res->over_supply[j], tx[MODEL_PK1 + j] - c->ob.u[j]);
 	double e1 = e.x[MODEL_PK1] - tx[MODEL_PK1], e2 = e.x[MODEL_PK2] - tx[MODEL_PK2];
 	double b = (e1 / c->res->gauge[0]) * (e1 / c->res->gauge[0]) +
 		   (e2 / c->res->gauge[1]) * (e2 / c->res->gauge[1]);
@@ -493,6 +499,7 @@ static int osr_run(const struct osr_scn *sc, struct osr_result *res)
 	struct plant_cfg cfg;
 	struct model_params op;
 	memset(res, 0, sizeof(*res));
+	res->over_supply[0] = res->over_supply[1] = -INFINITY;
 	memset(&c, 0, sizeof(c));
 	c.sc = sc;
 	c.res = res;

@@ -474,6 +474,38 @@ static int deliver(void)
 	return 0;
 }
 
+/* ---- the stale estimate's bound -------------------------------------------
+ * A stale estimate is judged for overpressure by the larger of the held
+ * estimate and the chamber's supply (daemon/core/estimate.c): how close
+ * the true chamber pressure comes to its supply, over a grid of supplies
+ * on the default rig, matched and +-15 %. */
+static int supply_bound(void)
+{
+	static const char *const model[] = { "matched", "+-15 %" };
+	printf("| model | supplies P/Pa | runs | most pk1 - supply | most pk2 - supply |\n");
+	printf("|---|---|---|---|---|\n");
+	for (int m = 0; m < 2; m++) {
+		double most[2] = { -INFINITY, -INFINITY };
+		int n = 0;
+		for (int i = 0; i < 10; i++)
+			for (int k = 0; k < 10; k++) {
+				struct osr_scn sc = osr_deliver_scn(m, 0, 0);
+				struct osr_result r;
+				sc.p1 = 1.1 + 0.3 * i;
+				sc.p2 = 1.1 + 0.3 * k;
+				sc.duration = 3.0;
+				if (osr_run(&sc, &r) != 0)
+					continue;
+				n++;
+				for (int j = 0; j < 2; j++)
+					most[j] = fmax(most[j], r.over_supply[j]);
+			}
+		printf("| %s | 1.1..3.8 x 1.1..3.8 | %d | %.2f kPa | %.2f kPa |\n", model[m], n,
+		       most[0] / 1e3, most[1] / 1e3);
+	}
+	return 0;
+}
+
 static double now(void)
 {
 	struct timespec ts;
@@ -657,8 +689,11 @@ int main(int argc, char **argv)
 		return bound();
 	if (argc >= 2 && !strcmp(argv[1], "--deliver"))
 		return deliver();
+	if (argc >= 2 && !strcmp(argv[1], "--supply-bound"))
+		return supply_bound();
 	if (argc >= 2) {
-		fprintf(stderr, "usage: obs-score [--bench N [MASK [FS]] | --bound | --deliver]\n");
+		fprintf(stderr, "usage: obs-score [--bench N [MASK [FS]] | --bound | --deliver | "
+				"--supply-bound]\n");
 		return 2;
 	}
 	return score();

@@ -284,7 +284,9 @@ static void test_stale_flag(void **state)
 	assert_memory_equal(pk, pk_at, sizeof(pk)); /* held at the bound */
 	struct mode_measures ms;
 	assert_true(est_due(&lb.b.est, lb.b.pl.t, &ms));
-	assert_false(ms.pk_valid);
+	/* Stale: the pressures to judge are the upper bound, supply at least. */
+	assert_true(ms.pk_valid);
+	assert_true(ms.pk_pa[0] >= 60e3 - 200.0 && ms.pk_pa[1] >= 100e3 - 200.0);
 	lb.silent = false;
 	for (int i = 0; i < 150; i++)
 		late_step(&lb);
@@ -292,6 +294,51 @@ static void test_stale_flag(void **state)
 	assert_false(lb.b.est.stale);
 	assert_true(est_due(&lb.b.est, lb.b.pl.t, &ms));
 	assert_true(ms.pk_valid);
+}
+
+/* The overpressure check is not skipped while the estimate is stale: the
+ * ADC goes silent in autovibration at 60 / 100 kPa with limits of 90 kPa,
+ * which the chambers (about 20 kPa on average) never reach but the supply
+ * of chamber 2 exceeds.  Fresh: no fault; stale: OVERPRESSURE2, since the
+ * chamber may be anywhere up to its supply; fresh again: none. */
+static void test_stale_estimate_still_judged_for_overpressure(void **state)
+{
+	(void)state;
+	static struct late_bench lb;
+	struct mode_cfg mc;
+	struct mode m;
+	struct mode_measures ms;
+	struct mode_result r = { 0 };
+	memset(&lb, 0, sizeof(lb));
+	setup_bench(&lb.b, 60e3, 100e3, 3u);
+	struct plant_deliver_cfg dc = { 0 };
+	plant_deliver_init(&lb.dl, &dc, 3);
+	mode_cfg_default(&mc);
+	mc.overpressure_pa[0] = mc.overpressure_pa[1] = 90e3;
+	assert_int_equal(mode_init(&m, &mc, 0.0), 0);
+	while (lb.b.pl.t < 1.5 - 1e-9)
+		late_step(&lb);
+	assert_true(est_due(&lb.b.est, lb.b.pl.t, &ms));
+	mode_on_measures(&m, &ms, lb.b.pl.t, &r);
+	assert_int_equal(r.fault, 0);
+	lb.silent = true;
+	double t_quiet = lb.b.pl.t;
+	/* 0.1 s: fewer frames than the 8-bit counter wraps after (0.19 s). */
+	while (lb.b.pl.t < t_quiet + 0.1 - 1e-9)
+		late_step(&lb);
+	assert_true(est_due(&lb.b.est, lb.b.pl.t, &ms));
+	assert_true(lb.b.est.stale);
+	memset(&r, 0, sizeof(r));
+	mode_on_measures(&m, &ms, lb.b.pl.t, &r);
+	assert_int_equal(r.fault, PROTO_FAULT_OVERPRESSURE2);
+	lb.silent = false;
+	for (int i = 0; i < 150; i++)
+		late_step(&lb);
+	assert_true(est_due(&lb.b.est, lb.b.pl.t, &ms));
+	assert_false(lb.b.est.stale);
+	memset(&r, 0, sizeof(r));
+	mode_on_measures(&m, &ms, lb.b.pl.t, &r);
+	assert_int_equal(r.fault, 0);
 }
 
 /* The plant's ADC node clock (--clock-ppm, --clock-jitter): 1000 ppm fast
@@ -355,6 +402,7 @@ int main(void)
 		cmocka_unit_test(test_lost_frames_predicted_through),
 		cmocka_unit_test(test_tick_estimate_bursts_and_drift),
 		cmocka_unit_test(test_stale_flag),
+		cmocka_unit_test(test_stale_estimate_still_judged_for_overpressure),
 		cmocka_unit_test(test_plant_adc_clock),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
