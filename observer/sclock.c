@@ -107,7 +107,13 @@ static void add_point(struct sclock *c, double x, double y)
 		}
 		c->cur_have = 0;
 	}
-	fit(c, c->cur_have && !stalled);
+	/* The block being collected joins the fit once it has lasted half a
+	 * block: until then its minimum is that of a few arrivals, up to a
+	 * whole delivery delay above the edge (its first arrival's), and it
+	 * pulled the line up by up to 0.8 ms at every block start under 2 ms
+	 * of jitter.  Before two minima are stored it is all there is. */
+	int ripe = c->nb < 2 || x - c->cur_x0 >= 0.5 * c->cfg.block_s;
+	fit(c, c->cur_have && !stalled && ripe);
 }
 
 /* Once locked, is this arrival part of a step?  Early: impossible for a
