@@ -35,7 +35,7 @@ int est_init(struct est *e, const struct est_cfg *cfg)
 	    meas_init(&e->meas, &mc) != 0)
 		return -EINVAL;
 	sclock_cfg_default(&kc, 1.0 / cfg->fs);
-	if (!(cfg->stale_s >= 0.0) || sclock_init(&e->clk, &kc) != 0)
+	if (sclock_init(&e->clk, &kc) != 0 || otick_init(&e->tk, cfg->stale_s) != 0)
 		return -EINVAL;
 	e->on = true;
 	return 0;
@@ -65,6 +65,7 @@ static void to_meas(struct est *e)
 	double x[2] = { est.x[MODEL_X1], est.x[MODEL_X2] };
 	for (; e->seen < e->obs.samples; e->seen++)
 		meas_update(&e->meas, x);
+	otick_instant(&e->tk, &e->obs);
 }
 
 /* Channels the observer uses: the samples of one ADC instant it counts. */
@@ -141,34 +142,21 @@ static double newest_t(const struct est *e)
 	return sclock_host(&e->clk, (double)e->obs.samples - 1.0);
 }
 
-/* Carry the newest instant to t, continuing the last tick's prediction while
- * no instant came in between (a tick costs its own period of model time,
- * not the whole gap since the newest sample). */
-static void carry(struct est *e, double t)
+/* Carry the newest instant to t (observer/tick.h), with the period of the
+ * motion the measures see. */
+static int carry(struct est *e, double t, struct obs_estimate *out)
 {
-	double t0 = newest_t(e), reach = t - t0;
-	if (!e->pred_ok || e->pred.samples != e->obs.samples || e->pred.reinits != e->obs.reinits ||
-	    e->pred.dt > reach + 1e-9) {
-		obs_pred_start(&e->obs, &e->pred);
-		e->pred_ok = true;
-	}
-	e->reach = reach;
-	e->stale = reach > e->cfg.stale_s;
-	double want = fmin(reach, e->cfg.stale_s);
-	if (want > e->pred.dt && obs_pred_advance(&e->obs, &e->pred, want - e->pred.dt) != 0) {
-		/* The model failed on the way: the filter's own state, honestly
-		 * flagged as not carried. */
-		obs_pred_start(&e->obs, &e->pred);
-		e->stale = true;
-	}
+	int rc = otick_at(&e->tk, &e->obs, t - newest_t(e), otick_period(&e->meas), out);
+	e->reach = e->tk.reach;
+	e->stale = e->tk.stale != 0;
+	return rc;
 }
 
 bool est_at(struct est *e, double t, struct obs_estimate *out)
 {
 	if (!e->on || e->t_first < 0 || e->obs.samples == 0)
 		return false;
-	carry(e, t);
-	return obs_pred_get(&e->obs, &e->pred, out) == 0;
+	return carry(e, t, out) == 0;
 }
 
 void est_clock(const struct est *e, struct sclock_state *s)
@@ -209,9 +197,10 @@ bool est_pk_carried(const struct est *e, double pk[2])
 	/* The newest there is, computing nothing: the prediction if it was
 	 * carried from the filter's latest update, else that update itself
 	 * (at the last sample instant, under a sample period old). */
-	bool carried =
-	    e->pred_ok && e->pred.samples == e->obs.samples && e->pred.reinits == e->obs.reinits;
-	if (!carried || obs_pred_get(&e->obs, &e->pred, &est) != 0)
+	const struct otick *k = &e->tk;
+	if (k->last_ok && k->last_samples == e->obs.samples && k->last_reinits == e->obs.reinits)
+		est = k->last;
+	else
 		obs_get(&e->obs, &est);
 	pk[0] = est.pk_gauge[0];
 	pk[1] = est.pk_gauge[1];

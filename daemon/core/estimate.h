@@ -14,7 +14,8 @@
  * included, over the channels), mapped to host time by the servo of
  * observer/sclock.h from the frames' arrival times.  What a tick at time t
  * reads (est_at, est_pk, est_due) is the filter's newest instant carried
- * forward to t by the model (obs_pred), at most stale_s: beyond that the
+ * forward to t (observer/tick.h: the model's forecast, blended with the
+ * cycle's where that scored better), at most stale_s: beyond that the
  * estimate is held there and flagged stale (est.stale); the mode machine
  * then gets, to judge overpressure by, the larger of the held estimate and
  * each chamber's supply (an upper bound: air comes in only from there). */
@@ -28,6 +29,7 @@
 #include "observer/measure.h"
 #include "observer/obs.h"
 #include "observer/sclock.h"
+#include "observer/tick.h"
 #include "protocol/proto.h"
 
 struct est_cfg {
@@ -54,10 +56,9 @@ struct est {
 	double loss;	       /* fraction of the samples lost, EMA over EST_LOSS_TAU_S */
 	struct sclock clk;     /* the ADC node's clock on the host's */
 	uint64_t node_samples; /* samples of the observer's channels, lost included */
-	struct obs_pred pred;  /* the newest instant carried to the last tick */
-	bool pred_ok;
-	bool stale;   /* the last tick was beyond stale_s from the newest instant */
-	double reach; /* how far the last tick reached past the newest instant [s] */
+	struct otick tk;       /* the newest instant carried to the last tick */
+	bool stale;	       /* the last tick was beyond stale_s from the newest instant */
+	double reach;	       /* how far the last tick reached past the newest instant [s] */
 };
 
 /* Time constant of est.loss, the fraction of ADC samples lost [s]. */

@@ -22,6 +22,7 @@
 #include "observer/measure.h"
 #include "observer/obs.h"
 #include "observer/sclock.h"
+#include "observer/tick.h"
 #include "observer/waveform.h"
 #include "plant/deliver.h"
 #include "plant/law_rigs.h"
@@ -123,8 +124,7 @@ struct osr_ctx {
 	} q[OSR_QLEN];
 	unsigned qh, qn;
 	struct sclock clk;
-	struct obs_pred pred;
-	int pred_ok;
+	struct otick tk;
 	double se_tick[2], se_held[2];
 };
 
@@ -290,6 +290,7 @@ static void osr_instant(struct osr_ctx *c)
 	const struct osr_scn *sc = c->sc;
 	uint64_t k = c->k0 + (c->ob.samples - c->s0) - 1; /* the instant just completed */
 	obs_update(&c->ol, (const double[OBS_NCH]){ 0.0, 0.0 }, 0);
+	otick_instant(&c->tk, &c->ob);
 	const double *tx = c->truth[k % OSR_TRUTH];
 	struct obs_estimate e, eo;
 	obs_get(&c->ob, &e);
@@ -471,16 +472,9 @@ static void osr_tick(struct osr_ctx *c, double t)
 		return;
 	uint64_t k = c->k0 + (c->ob.samples - c->s0) - 1;
 	double reach = t - sclock_host(&c->clk, (double)k);
-	if (!c->pred_ok || c->pred.samples != c->ob.samples || c->pred.reinits != c->ob.reinits ||
-	    c->pred.dt > reach + 1e-9) {
-		obs_pred_start(&c->ob, &c->pred);
-		c->pred_ok = 1;
-	}
-	double want = fmin(reach, EST_STALE_S);
-	if (want > c->pred.dt && obs_pred_advance(&c->ob, &c->pred, want - c->pred.dt) != 0)
-		obs_pred_start(&c->ob, &c->pred);
 	struct obs_estimate ep, eh;
-	obs_pred_get(&c->ob, &c->pred, &ep);
+	if (otick_at(&c->tk, &c->ob, reach, otick_period(&c->ms), &ep) != 0)
+		obs_get(&c->ob, &ep);
 	obs_get(&c->ob, &eh);
 	for (int j = 0; j < 2; j++) {
 		double tr = c->pl->x[MODEL_PK1 + j];
@@ -489,7 +483,7 @@ static void osr_tick(struct osr_ctx *c, double t)
 		c->se_held[j] += b * b;
 	}
 	c->res->ticks++;
-	c->res->stale_ticks += reach > EST_STALE_S;
+	c->res->stale_ticks += c->tk.stale != 0;
 }
 
 static int osr_run(const struct osr_scn *sc, struct osr_result *res)
@@ -524,7 +518,7 @@ static int osr_run(const struct osr_scn *sc, struct osr_result *res)
 	plant_deliver_init(&c.dl, &sc->deliver, sc->seed + 2);
 	struct sclock_cfg kc;
 	sclock_cfg_default(&kc, 1.0 / sc->fs);
-	if (sclock_init(&c.clk, &kc) != 0)
+	if (sclock_init(&c.clk, &kc) != 0 || otick_init(&c.tk, EST_STALE_S) != 0)
 		return res->err = -2;
 	struct obs_cfg oc;
 	obs_cfg_default(&oc, &op, sc->fs, sc->mask);

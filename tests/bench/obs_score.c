@@ -437,7 +437,7 @@ static int score(void)
  * 1 kHz ticks carried there (what vibrod reads now) and at the ticks held
  * at the newest instant (what it read before); the ratio is the carried
  * figure against the as-sent one, the larger of the two chambers. */
-static int deliver(void)
+static int deliver(uint64_t seed, double p1, double p2)
 {
 	static const double dl[][2] = { { 0, 0 }, { 1, 0 }, { 4, 0 }, { 10, 0 }, { 0, 2 } };
 	static const char *const model[] = { "matched", "+-15 %" };
@@ -450,6 +450,11 @@ static int deliver(void)
 			struct osr_scn sc = osr_deliver_scn(m, dl[i][0], dl[i][1]);
 			struct osr_result r;
 			char name[48];
+			if (seed) {
+				sc.seed = seed;
+				sc.p1 = p1;
+				sc.p2 = p2;
+			}
 			plant_deliver_name(&sc.deliver, name, sizeof(name));
 			if (osr_run(&sc, &r) != 0) {
 				printf("| %s | %s | error %d |\n", model[m], name, r.err);
@@ -688,11 +693,13 @@ int main(int argc, char **argv)
 	if (argc >= 2 && !strcmp(argv[1], "--bound"))
 		return bound();
 	if (argc >= 2 && !strcmp(argv[1], "--deliver"))
-		return deliver();
+		return deliver(argc >= 3 ? strtoull(argv[2], NULL, 10) : 0,
+			       argc >= 5 ? atof(argv[3]) : 1.75, argc >= 5 ? atof(argv[4]) : 2.15);
 	if (argc >= 2 && !strcmp(argv[1], "--supply-bound"))
 		return supply_bound();
 	if (argc >= 2) {
-		fprintf(stderr, "usage: obs-score [--bench N [MASK [FS]] | --bound | --deliver | "
+		fprintf(stderr, "usage: obs-score [--bench N [MASK [FS]] | --bound | --deliver "
+				"[SEED [P1 P2]] | "
 				"--supply-bound]\n");
 		return 2;
 	}
