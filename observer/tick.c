@@ -138,17 +138,10 @@ int otick_at(struct otick *k, const struct obs *o, double reach, double period_s
 	 * read an instant the filter has not reached). */
 	int have = np > d && k->h_to == i + 1 && o->reinits == k->reinits;
 	for (int j = 0; have && j < 2; j++) {
-		double then, ago, sum = 0.0;
-		int m = 0;
-		for (int c = 1; c <= OTICK_NCYC; c++) {
-			if (!hist_at(k, (double)i + d - c * np, j, &then) ||
-			    !hist_at(k, (double)i - c * np, j, &ago))
-				break;
-			sum += then - ago;
-			m++;
-		}
-		have = m > 0;
-		pc[j] = k->hist[i % OTICK_HIST][j] + (m ? sum / m : 0.0);
+		double then, ago;
+		have =
+		    hist_at(k, (double)i + d - np, j, &then) && hist_at(k, (double)i - np, j, &ago);
+		pc[j] = then + k->hist[i % OTICK_HIST][j] - ago;
 	}
 	if (have) {
 		unsigned b = reach_bin(d);

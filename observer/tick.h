@@ -36,7 +36,6 @@
 #define OTICK_NBIN  8	 /* reach bins: [0,1), [1,3), [3,7) ... sample periods */
 #define OTICK_NPEND 64	 /* forecasts waiting for the filter to reach them */
 #define OTICK_MIN_N 8	 /* scores of a bin before its weight is used */
-#define OTICK_NCYC  1	 /* periods the cycle's forecast averages over */
 #define OTICK_TAU_N 256	 /* scores a bin's statistics average over (EMA) */
 
 struct otick_bin {
@@ -45,8 +44,8 @@ struct otick_bin {
 };
 
 struct otick_pend {
-	double at;	   /* filter instant (fractional) the forecast is of */
-	unsigned bin;	   /* its reach bin */
+	double at;	     /* filter instant (fractional) the forecast is of */
+	unsigned bin;	     /* its reach bin */
 	double pm[2], pc[2]; /* the model's and the cycle's pk [Pa] */
 };
 

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "observer/tick.h"
 #include "tests/bench/obs_run.h"
 
 /* The scenarios and seeds are those of obs-score's rows (seed 7 = its
@@ -427,10 +428,12 @@ static void test_health_wrong_sensor_is_gated_then_faults(void **st)
 }
 
 /* The 10 ms burst rows of docs/observer.md's delivery table (obs-score
- * --deliver): the estimate carried to the tick stays near the as-sent
- * figure with a matched model (within 1.2x or 0.1 % of gauge supply, the
- * table's rounding) and within 5 % of gauge with +-15 % mismatch, at most a
- * quarter of the estimate held at the newest instant, never stale; and
+ * --deliver): the estimate carried to the tick stays within 1.2x of the
+ * as-sent figure with +-15 % mismatch (the issue's goal) and with a matched
+ * model within 1.2x or 0.1 % of gauge supply (its as-sent figure, 0.1-0.3 %,
+ * is near the filter's own, and a forecast of up to 10 ms from the
+ * filter's uncertain state adds about 0.05 %: docs/observer.md 10), at most
+ * a quarter of the estimate held at the newest instant, never stale; and
  * as sent, at the tick is within 1.2x of the estimate's own instant. */
 static void test_tick_estimate_under_10ms_bursts(void **st)
 {
@@ -449,9 +452,10 @@ static void test_tick_estimate_under_10ms_bursts(void **st)
 				fail_msg("matched, 10 ms bursts: pk%d %.2f %% at tick vs %.2f %% "
 					 "as sent",
 					 j + 1, 100 * tick / g, 100 * sent / g);
-			if (m == 1 && tick > 0.05 * g)
-				fail_msg("+-15 %%, 10 ms bursts: pk%d %.2f %% at tick", j + 1,
-					 100 * tick / g);
+			if (m == 1 && tick > 1.2 * sent)
+				fail_msg("+-15 %%, 10 ms bursts: pk%d %.2f %% at tick vs %.2f %% "
+					 "as sent",
+					 j + 1, 100 * tick / g, 100 * sent / g);
 			if (tick > 0.25 * rb.rmse_held[j])
 				fail_msg("10 ms bursts: pk%d carried %.2f %%, held %.2f %%", j + 1,
 					 100 * tick / g, 100 * rb.rmse_held[j] / g);
@@ -505,6 +509,61 @@ static void test_pred_consistent(void **st)
 	assert_int_equal(obs_pred_advance(&o, &p, -1.0), -EINVAL);
 }
 
+/* The tick's forecast from the cycle (observer/tick.h): a filter whose
+ * pressures follow an 18 Hz cycle its model knows nothing of (written into
+ * its state after each instant), delivered in 10 ms bursts, read at ticks
+ * 0.5..9.5 ms past the newest instant.  Without a period the tick reads the
+ * model's forecast exactly; with the period, once the bins have scores,
+ * within 1 % of the cycle's swing, against more than 10 % for the model's,
+ * and the mean's drift (5 kPa/s) is followed. */
+static double tick_cycle(double i)
+{
+	return MODEL_PA + 30e3 + 5e3 * i * 5e-4 + 10e3 * sin(2.0 * M_PI * 18.0 * i * 5e-4);
+}
+
+static void test_tick_forecast_from_cycle(void **st)
+{
+	(void)st;
+	static struct obs o;
+	static struct otick k;
+	struct obs_cfg oc;
+	struct model_params mp = model_params_default();
+	obs_cfg_default(&oc, &mp, 2000, 3);
+	assert_int_equal(obs_init(&o, &oc), 0);
+	obs_set_supply_gauge(&o, 0, 0.75e5);
+	obs_set_supply_gauge(&o, 1, 1.15e5);
+	assert_int_equal(otick_init(&k, 0.025), 0);
+	double se_c = 0, se_m = 0, n = 0;
+	for (int burst = 0; burst < 300; burst++) {
+		for (int s = 0; s < 20; s++) {
+			obs_update(&o, (const double[2]){ 0.0, 0.0 }, 0);
+			o.s[MODEL_PK1] = o.s[MODEL_PK2] = tick_cycle((double)(o.samples - 1));
+			otick_instant(&k, &o);
+		}
+		for (int m = 0; m < 10; m++) {
+			struct obs_estimate ec, em;
+			struct obs_pred p;
+			double reach = 0.5e-3 + m * 1e-3,
+			       want = tick_cycle((double)(o.samples - 1) + reach / 5e-4);
+			assert_int_equal(otick_at(&k, &o, reach, 0.0, &em), 0);
+			obs_pred_start(&o, &p);
+			assert_int_equal(obs_pred_advance(&o, &p, reach), 0);
+			for (int j = 0; j < 2; j++)
+				assert_true(fabs(em.x[MODEL_PK1 + j] - p.s[MODEL_PK1 + j]) < 1e-6);
+			assert_int_equal(otick_at(&k, &o, reach, 1.0 / 18.0, &ec), 0);
+			if (burst < 100)
+				continue;
+			se_c += (ec.x[MODEL_PK1] - want) * (ec.x[MODEL_PK1] - want);
+			se_m += (em.x[MODEL_PK1] - want) * (em.x[MODEL_PK1] - want);
+			n++;
+		}
+	}
+	double rc = sqrt(se_c / n), rm = sqrt(se_m / n);
+	if (!(rc < 0.01 * 20e3 && rm > 0.1 * 20e3))
+		fail_msg("cycle %.0f Pa, model %.0f Pa (swing 20 kPa)", rc, rm);
+	assert_false(k.stale);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -523,6 +582,7 @@ int main(void)
 		cmocka_unit_test_setup(test_health_wrong_sensor_is_gated_then_faults, setup_rec),
 		cmocka_unit_test(test_tick_estimate_under_10ms_bursts),
 		cmocka_unit_test(test_pred_consistent),
+		cmocka_unit_test(test_tick_forecast_from_cycle),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

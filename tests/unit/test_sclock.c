@@ -97,6 +97,27 @@ static void test_drift_under_jitter(void **st)
 	assert_true(s.late_s >= -1e-4 && s.late_s < 2.2e-3);
 }
 
+/* The mapping holds at every arrival, not only at the end: under 2 ms of
+ * uniform random delay, from the third block on, within 100 us at each
+ * arrival, block starts included (the block being collected once pulled
+ * the line up by 0.8 ms there with its first arrivals' minimum). */
+static void test_mapping_at_every_arrival(void **st)
+{
+	(void)st;
+	struct sclock_cfg cfg;
+	struct sclock c;
+	sclock_cfg_default(&cfg, T_S);
+	assert_int_equal(sclock_init(&c, &cfg), 0);
+	double n = feed(&c, 0, 1.2, -50.0, 0, 2e-3, NULL), worst = 0.0;
+	for (double n0 = n; (n - n0) * T_S < 8.0; n += PER) {
+		double t = truth(n, -50.0), a = t + 2e-5 + 2e-3 * uni();
+		assert_int_equal(sclock_arrival(&c, n, a), 0);
+		worst = fmax(worst, fabs(sclock_host(&c, n) - t));
+	}
+	if (worst > 100e-6)
+		fail_msg("mapping off by up to %.1f us (tolerance 100 us)", worst * 1e6);
+}
+
 /* The node restarts: its counter jumps back by 10 s of instants.  The step
  * is seen within the hold time, the drift is kept, and the new mapping is
  * right again a block later. */
@@ -165,6 +186,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_drift_under_bursts),
 		cmocka_unit_test(test_drift_under_jitter),
+		cmocka_unit_test(test_mapping_at_every_arrival),
 		cmocka_unit_test(test_step_detected),
 		cmocka_unit_test(test_stall_is_no_step),
 		cmocka_unit_test(test_bad_input),
