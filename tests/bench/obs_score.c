@@ -19,6 +19,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "observer/tick.h"
 #include "tests/bench/obs_run.h"
 
 /* A Table 1 row as a scenario: its masses, lengths, tightening, supplies. */
@@ -550,25 +551,26 @@ static void rec_emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
  * tick period, as a tick that continues its prediction does in a burst. */
 static void bench_tick(struct obs *o, long n, unsigned mask)
 {
-	static struct obs_pred p;
+	static struct otick k;
 	struct obs_estimate e;
-	double sink = 0, t0 = now(), tsum = 0;
+	double sink = 0, tsum = 0;
 	long ticks = 0;
+	otick_init(&k, 0.025);
 	for (long i = 0; i < n; i++) {
 		obs_update(o, bacc[i % BN], mask);
+		otick_instant(&k, o);
 		if (i % 2)
 			continue;
+		/* A tick 1 ms past the newest instant with a period to blend
+		 * with: the model's forecast, the cycle's and the scoring. */
 		double t1 = now();
-		obs_pred_start(o, &p);
-		obs_pred_advance(o, &p, 1e-3);
-		obs_pred_get(o, &p, &e);
+		otick_at(&k, o, 1e-3, 1.0 / 18.0, &e);
 		tsum += now() - t1;
 		sink += e.pk_gauge[0];
 		ticks++;
 	}
-	(void)t0;
-	printf("obs_pred_advance by 1 ms, %s accelerometer(s): %.0f ns per tick (%ld ticks, "
-	       "pk1 mean %.0f Pa)\n",
+	printf("otick_at 1 ms past the newest instant, %s accelerometer(s): %.0f ns per tick (%ld "
+	       "ticks, pk1 mean %.0f Pa)\n",
 	       mask_name(mask), 1e9 * tsum / (double)ticks, ticks, sink / (double)ticks);
 }
 
