@@ -2,8 +2,9 @@
 # Regenerate the three obs-score tables of docs/observer.md from the build in
 # $B (default build): the scenario set (`obs-score`, between the obs-score
 # markers), the floor (`obs-score --bound`, between the obs-bound
-# markers) and the estimate at the tick under regrouped delivery
-# (`obs-score --deliver`, between the obs-deliver markers).  With --check, change nothing and fail if either differs.
+# markers), the estimate at the tick under regrouped delivery
+# (`obs-score --deliver`, between the obs-deliver markers) and the
+# forecasts by horizon (`obs-score --horizon`, obs-horizon markers).  With --check, change nothing and fail if either differs.
 set -u
 B=${B:-build}
 doc=docs/observer.md
@@ -15,6 +16,7 @@ trap 'rm -rf "$tmp"' EXIT
 "$B/obs-score" >"$tmp/score" || { echo "obs-doc: '$B/obs-score' failed"; exit 1; }
 "$B/obs-score" --bound >"$tmp/bound" || { echo "obs-doc: '$B/obs-score --bound' failed"; exit 1; }
 "$B/obs-score" --deliver >"$tmp/deliver" || { echo "obs-doc: '$B/obs-score --deliver' failed"; exit 1; }
+"$B/obs-score" --horizon >"$tmp/horizon" || { echo "obs-doc: '$B/obs-score --horizon' failed"; exit 1; }
 # Replace what lies between <!-- BEGIN name --> and <!-- END name --> by a file.
 splice() {
 	awk -v name="$1" -v file="$2" '
@@ -25,7 +27,8 @@ splice() {
 }
 splice obs-score "$tmp/score" <"$doc" >"$tmp/a" || { echo "obs-doc: $doc has no obs-score markers"; exit 1; }
 splice obs-bound "$tmp/bound" <"$tmp/a" >"$tmp/c" || { echo "obs-doc: $doc has no obs-bound markers"; exit 1; }
-splice obs-deliver "$tmp/deliver" <"$tmp/c" >"$tmp/b" || { echo "obs-doc: $doc has no obs-deliver markers"; exit 1; }
+splice obs-deliver "$tmp/deliver" <"$tmp/c" >"$tmp/d" || { echo "obs-doc: $doc has no obs-deliver markers"; exit 1; }
+splice obs-horizon "$tmp/horizon" <"$tmp/d" >"$tmp/b" || { echo "obs-doc: $doc has no obs-horizon markers"; exit 1; }
 if [ $check = 1 ]; then
 	if ! diff -u "$doc" "$tmp/b" >"$tmp/diff"; then
 		echo "obs-doc: the tables in $doc differ from $B/obs-score's output;" \

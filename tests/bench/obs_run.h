@@ -128,6 +128,12 @@ struct osr_ctx {
 	double se_tick[2], se_held[2];
 };
 
+/* Optional hook after each filter instant k at scenario time t (obs-score
+ * --horizon), and a constant added to every tick's reach [s] (what an
+ * error of the sample clock's mapping costs). */
+static void (*osr_on_instant)(struct osr_ctx *c, uint64_t k, double t);
+static double osr_reach_offset;
+
 /* Optional hook to change the observer's tuning (obs-score's --set). */
 /* The rig of Table 1 row `row` (1..4): supplies, lengths, tightening and
  * masses of both chambers, from model/model_cases.c. */
@@ -299,6 +305,8 @@ static void osr_instant(struct osr_ctx *c)
 	meas_update(&c->ms, xs);
 	meas_update(&c->mt, (double[2]){ tx[MODEL_X1], tx[MODEL_X2] });
 	double t = (double)k / sc->fs - sc->t_start;
+	if (osr_on_instant)
+		osr_on_instant(c, k, t);
 	c->xh[0][c->nh % OSR_HIST] = tx[MODEL_X1];
 	c->xh[1][c->nh % OSR_HIST] = tx[MODEL_X2];
 	c->nh++;
@@ -471,7 +479,7 @@ static void osr_tick(struct osr_ctx *c, double t)
 	if (!c->started || c->ob.samples == c->s0 || t - c->sc->t_start < OSR_SETTLE)
 		return;
 	uint64_t k = c->k0 + (c->ob.samples - c->s0) - 1;
-	double reach = t - sclock_host(&c->clk, (double)k);
+	double reach = t - sclock_host(&c->clk, (double)k) + osr_reach_offset;
 	struct obs_estimate ep, eh;
 	if (otick_at(&c->tk, &c->ob, reach, otick_period(&c->ms), &ep) != 0)
 		obs_get(&c->ob, &ep);

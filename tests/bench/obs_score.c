@@ -480,6 +480,153 @@ static int deliver(uint64_t seed, double p1, double p2)
 	return 0;
 }
 
+/* ---- forecasts by horizon ------------------------------------------------
+ * The delivery run as sent (seed 1, matched and +-15 %): from every filter
+ * instant, the pressures forecast 1..20 sample periods ahead and scored
+ * against the truth there: the model's forecast from the filter's state
+ * (what a tick carries), the plant's own model from the same state, the
+ * observer's model from the true state, and the cycle's forecast of
+ * observer/tick.h (p(n - N + h) + p(n) - p(n - N), N of the online
+ * measures' frequency).  Then the filter's state against the truth, and
+ * the ticks' figure when every reach is 0.25 ms too long. */
+#define HZ_NH 7
+#define HZ_NV 4
+#define HZ_R  1024
+static const int hz_h[HZ_NH] = { 1, 2, 4, 8, 12, 16, 20 };
+static struct {
+	double fc[HZ_R][HZ_NV][HZ_NH][2]; /* forecasts by target instant */
+	uint64_t fk[HZ_R][HZ_NV][HZ_NH];  /* their target instant + 1 */
+	double filt[HZ_R][2];		  /* the filter's pk by instant */
+	double se[HZ_NV][HZ_NH][2], n[HZ_NV][HZ_NH];
+	double ex1, th[2], nb;
+	uint64_t k_first; /* the first instant in filt, + 1 */
+} hz;
+
+static int hz_cycle(uint64_t k, double h, double np, int j, double *v)
+{
+	double b = np - h, a1 = np;
+	if (!(np > h + 1) || np > HZ_R - 40 || !hz.k_first ||
+	    (double)k - np - 1.0 < (double)(hz.k_first - 1))
+		return 0;
+	double f0 = floor(b), f1 = floor(a1);
+	uint64_t i0 = k - (uint64_t)f0, j0 = k - (uint64_t)f1;
+	double then =
+	    (1 - (b - f0)) * hz.filt[i0 % HZ_R][j] + (b - f0) * hz.filt[(i0 - 1) % HZ_R][j];
+	double ago =
+	    (1 - (a1 - f1)) * hz.filt[j0 % HZ_R][j] + (a1 - f1) * hz.filt[(j0 - 1) % HZ_R][j];
+	*v = then + hz.filt[k % HZ_R][j] - ago;
+	return 1;
+}
+
+static void hz_instant(struct osr_ctx *c, uint64_t k, double t)
+{
+	const double *tx = c->truth[k % OSR_TRUTH];
+	if (t < OSR_SETTLE)
+		return;
+	for (int v = 0; v < HZ_NV; v++)
+		for (int h = 0; h < HZ_NH; h++)
+			if (hz.fk[k % HZ_R][v][h] == k + 1) {
+				for (int j = 0; j < 2; j++) {
+					double e = hz.fc[k % HZ_R][v][h][j] - tx[MODEL_PK1 + j];
+					hz.se[v][h][j] += e * e;
+				}
+				hz.n[v][h]++;
+			}
+	hz.ex1 += c->ob.s[MODEL_X1] - tx[MODEL_X1];
+	hz.th[0] += c->ob.s[OBS_TH1];
+	hz.th[1] += c->ob.s[OBS_TH2];
+	hz.nb++;
+	for (int j = 0; j < 2; j++)
+		hz.filt[k % HZ_R][j] = c->ob.s[MODEL_PK1 + j];
+	if (!hz.k_first)
+		hz.k_first = k + 1;
+	double per = otick_period(&c->ms), np = per > 0 ? per * c->sc->fs : 0.0;
+	struct obs_pred p, q;
+	double xp[MODEL_NX], xt[MODEL_NX];
+	obs_pred_start(&c->ob, &p);
+	obs_pred_start(&c->ob, &q);
+	memcpy(q.s, tx, sizeof(xt)); /* the true state, the observer's scales */
+	memcpy(xp, c->ob.s, sizeof(xp));
+	struct integ_model_ctx mc = { .p = &c->pl->cfg.model, .u = { c->ob.u[0], c->ob.u[1] } };
+	int done = 0;
+	for (int h = 0; h < HZ_NH; h++) {
+		for (; done < hz_h[h]; done++) {
+			obs_pred_advance(&c->ob, &p, c->ob.T);
+			obs_pred_advance(&c->ob, &q, c->ob.T);
+			for (unsigned m = 0; m < c->ob.nsub; m++)
+				integ_rk4_step(integ_model_rhs, &mc, 0.0, xp, MODEL_NX, c->ob.h);
+		}
+		uint64_t kk = k + (uint64_t)hz_h[h];
+		for (int j = 0; j < 2; j++) {
+			double cy = 0.0;
+			hz.fc[kk % HZ_R][0][h][j] = p.s[MODEL_PK1 + j];
+			hz.fc[kk % HZ_R][1][h][j] = xp[MODEL_PK1 + j];
+			hz.fc[kk % HZ_R][2][h][j] = q.s[MODEL_PK1 + j];
+			hz.fc[kk % HZ_R][3][h][j] =
+			    hz_cycle(k, hz_h[h], np, j, &cy) ? cy : p.s[MODEL_PK1 + j];
+		}
+		for (int v = 0; v < HZ_NV; v++)
+			hz.fk[kk % HZ_R][v][h] = kk + 1;
+	}
+}
+
+static int horizon(void)
+{
+	static const char *const model[] = { "matched", "+-15 %" };
+	static const char *const fc[] = { "model, from the filter",
+					  "plant's model, from the filter", "model, from the truth",
+					  "cycle" };
+	printf("| model | forecast |");
+	for (int h = 0; h < HZ_NH; h++)
+		printf(" %g ms |", hz_h[h] * 0.5);
+	printf("\n|---|---|");
+	for (int h = 0; h < HZ_NH; h++)
+		printf("---|");
+	printf("\n");
+	double ex1[2], th[2][2];
+	for (int m = 0; m < 2; m++) {
+		struct osr_scn sc = osr_deliver_scn(m, 0, 0);
+		struct osr_result r;
+		memset(&hz, 0, sizeof(hz));
+		osr_on_instant = hz_instant;
+		int rc = osr_run(&sc, &r);
+		osr_on_instant = NULL;
+		if (rc != 0)
+			return 1;
+		for (int v = 0; v < HZ_NV; v++) {
+			printf("| %s | %s |", model[m], fc[v]);
+			for (int h = 0; h < HZ_NH; h++) {
+				double n = hz.n[v][h] > 0 ? hz.n[v][h] : 1;
+				printf(" %.2f / %.2f %% |",
+				       100 * sqrt(hz.se[v][h][0] / n) / r.gauge[0],
+				       100 * sqrt(hz.se[v][h][1] / n) / r.gauge[1]);
+			}
+			printf("\n");
+		}
+		ex1[m] = hz.ex1 / hz.nb;
+		th[m][0] = hz.th[0] / hz.nb;
+		th[m][1] = hz.th[1] / hz.nb;
+	}
+	printf("\n");
+	for (int m = 0; m < 2; m++) {
+		struct osr_scn sc = osr_deliver_scn(m, 0, 0);
+		struct osr_result r;
+		osr_reach_offset = 0.25e-3;
+		int rc = osr_run(&sc, &r);
+		osr_reach_offset = 0.0;
+		if (rc != 0)
+			return 1;
+		printf(
+		    "%s: the filter's x1 - truth %.2f mm on average, exhaust scales %.2f / %.2f; "
+		    "as sent with every reach 0.25 ms too long, pk1 / pk2 at tick %.2f / %.2f "
+		    "%%.\n",
+		    model[m], 1e3 * ex1[m], th[m][0], th[m][1], 100 * r.rmse_tick[0] / r.gauge[0],
+		    100 * r.rmse_tick[1] / r.gauge[1]);
+	}
+	osr_on_instant = NULL;
+	return 0;
+}
+
 /* ---- the stale estimate's bound -------------------------------------------
  * A stale estimate is judged for overpressure by the larger of the held
  * estimate and the chamber's supply (daemon/core/estimate.c): how close
@@ -699,10 +846,12 @@ int main(int argc, char **argv)
 			       argc >= 5 ? atof(argv[3]) : 1.75, argc >= 5 ? atof(argv[4]) : 2.15);
 	if (argc >= 2 && !strcmp(argv[1], "--supply-bound"))
 		return supply_bound();
+	if (argc >= 2 && !strcmp(argv[1], "--horizon"))
+		return horizon();
 	if (argc >= 2) {
 		fprintf(stderr, "usage: obs-score [--bench N [MASK [FS]] | --bound | --deliver "
 				"[SEED [P1 P2]] | "
-				"--supply-bound]\n");
+				"--supply-bound | --horizon]\n");
 		return 2;
 	}
 	return score();
