@@ -438,7 +438,7 @@ static int score(void)
  * 1 kHz ticks carried there (what vibrod reads now) and at the ticks held
  * at the newest instant (what it read before); the ratio is the carried
  * figure against the as-sent one, the larger of the two chambers. */
-static int deliver(uint64_t seed, double p1, double p2)
+static int deliver(uint64_t seed, double p1, double p2, unsigned mask, double fs)
 {
 	static const double dl[][2] = { { 0, 0 }, { 1, 0 }, { 4, 0 }, { 10, 0 }, { 0, 2 } };
 	static const char *const model[] = { "matched", "+-15 %" };
@@ -455,6 +455,8 @@ static int deliver(uint64_t seed, double p1, double p2)
 				sc.seed = seed;
 				sc.p1 = p1;
 				sc.p2 = p2;
+				sc.mask = mask;
+				sc.fs = fs;
 			}
 			plant_deliver_name(&sc.deliver, name, sizeof(name));
 			if (osr_run(&sc, &r) != 0) {
@@ -843,7 +845,9 @@ int main(int argc, char **argv)
 		return bound();
 	if (argc >= 2 && !strcmp(argv[1], "--deliver"))
 		return deliver(argc >= 3 ? strtoull(argv[2], NULL, 10) : 0,
-			       argc >= 5 ? atof(argv[3]) : 1.75, argc >= 5 ? atof(argv[4]) : 2.15);
+			       argc >= 5 ? atof(argv[3]) : 1.75, argc >= 5 ? atof(argv[4]) : 2.15,
+			       argc >= 7 ? (unsigned)atoi(argv[5]) : 3u,
+			       argc >= 7 ? atof(argv[6]) : 2000);
 	if (argc >= 2 && !strcmp(argv[1], "--supply-bound"))
 		return supply_bound();
 	if (argc >= 2 && !strcmp(argv[1], "--horizon"))
