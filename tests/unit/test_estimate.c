@@ -254,6 +254,55 @@ static void test_tick_estimate_bursts_and_drift(void **state)
 	assert_false(sc.clock_flags & PROTO_CLOCK_STALE);
 }
 
+/* The core's ticks against a plant whose springs are 15 % stiffer and
+ * whose seat radii 15 % smaller than the observer's rig (a model that is
+ * not exact, as a real rig's is not): under 10 ms bursts through est, the
+ * RMSE at the ticks from 3 s to 6 s is within 1.2x of the same run as
+ * sent (docs/observer.md 10: the model's forecast blended with the
+ * cycle's; with the model's alone it read 1.89 against 1.07 kPa in pk1).
+ * rms: the RMSE of each chamber at the ticks [Pa]. */
+static void mismatch_run(double burst_s, double rms[2])
+{
+	static struct late_bench lb;
+	memset(&lb, 0, sizeof(lb));
+	setup_bench(&lb.b, 60e3, 100e3, 3u);
+	static const char *const keys[] = { "c1", "c2", "k1", "k2" };
+	for (size_t i = 0; i < sizeof(keys) / sizeof(keys[0]); i++) {
+		double v;
+		assert_int_equal(model_param_get(&lb.b.pl.cfg.model, keys[i], &v), 0);
+		assert_int_equal(model_param_set(&lb.b.pl.cfg.model, keys[i], 1.15 * v), 0);
+	}
+	for (int j = 0; j < 2; j++)
+		lb.b.pl.cfg.model.ch[j].rs *= 0.85;
+	struct plant_deliver_cfg dc = { .burst_s = burst_s };
+	plant_deliver_init(&lb.dl, &dc, 3);
+	while (lb.b.pl.t < 6.0 - 1e-9) {
+		late_step(&lb);
+		double pk[2];
+		if (lb.b.pl.t < 3.0 || !est_pk(&lb.b.est, lb.b.pl.t, pk))
+			continue;
+		for (int k = 0; k < 2; k++) {
+			double e = pk[k] - (lb.b.pl.x[MODEL_PK1 + k] - MODEL_PA);
+			lb.b.se[k] += e * e;
+		}
+		lb.b.n++;
+	}
+	for (int k = 0; k < 2; k++)
+		rms[k] = sqrt(lb.b.se[k] / lb.b.n);
+}
+
+static void test_tick_estimate_mismatch_bursts(void **state)
+{
+	(void)state;
+	double sent[2], burst[2];
+	mismatch_run(0.0, sent);
+	mismatch_run(0.01, burst);
+	for (int k = 0; k < 2; k++)
+		if (burst[k] > 1.2 * sent[k])
+			fail_msg("pk%d: %.2f kPa at the ticks under 10 ms bursts, %.2f kPa as sent",
+				 k + 1, burst[k] / 1e3, sent[k] / 1e3);
+}
+
 /* The ADC goes silent: once a tick lies stale_s past the newest instant
  * the estimate is flagged stale, held where the prediction stopped, and the
  * mode machine gets no pressure; data again, and it is fresh. */
@@ -401,6 +450,7 @@ int main(void)
 		cmocka_unit_test(test_measures_wait_for_warmup_and_period),
 		cmocka_unit_test(test_lost_frames_predicted_through),
 		cmocka_unit_test(test_tick_estimate_bursts_and_drift),
+		cmocka_unit_test(test_tick_estimate_mismatch_bursts),
 		cmocka_unit_test(test_stale_flag),
 		cmocka_unit_test(test_stale_estimate_still_judged_for_overpressure),
 		cmocka_unit_test(test_plant_adc_clock),
