@@ -154,6 +154,27 @@ static void geom_series(const struct model_chamber *c, double x, struct chamber_
 	g->aout = ag > 0.0 ? ag * ap / sqrt(ag * ag + ap * ap) : 0.0;
 }
 
+/* MODEL_V_EQ9LAP: the annulus volume of eq9 with the exhaust overlap of
+ * lap.  Each alone leaves the 10 mm chamber short of the Routh-Hurwitz
+ * margin (eq9: R 1.1 but the damping wins; lap: Table 1 lost), and the two
+ * raise R by independent factors (docs/model.md 7.6). */
+static void geom_eq9lap(const struct model_params *p, const struct model_chamber *c, double x,
+			struct chamber_geom *g)
+{
+	geom_eq9(c, x, g);
+	g->aout = gap_area(c, x - p->lap);
+}
+
+/* MODEL_V_EQ9COVER: the annulus volume of eq9 with the supply port that
+ * the rising element covers (cover). */
+static void geom_eq9cover(const struct model_params *p, const struct model_chamber *c, double x,
+			  struct chamber_geom *g)
+{
+	geom_eq9(c, x, g);
+	double open = 1.0 - (x > 0.0 ? x : 0.0) / p->lcov;
+	g->in_open = open > 0.0 ? open : 0.0;
+}
+
 static void chamber_geom(const struct model_params *p, const struct model_chamber *c, double x,
 			 struct chamber_geom *g)
 {
@@ -169,6 +190,12 @@ static void chamber_geom(const struct model_params *p, const struct model_chambe
 		break;
 	case MODEL_V_SERIES:
 		geom_series(c, x, g);
+		break;
+	case MODEL_V_EQ9LAP:
+		geom_eq9lap(p, c, x, g);
+		break;
+	case MODEL_V_EQ9COVER:
+		geom_eq9cover(p, c, x, g);
 		break;
 	default:
 		geom_seat(c, x, g);
@@ -236,8 +263,9 @@ double model_mech_energy(const struct model_params *p, const double x[MODEL_NX])
 	return e;
 }
 
-static const char *const model_variant_names[MODEL_NVARIANT] = { "seat", "lap", "cover", "eq9",
-								 "series" };
+static const char *const model_variant_names[MODEL_NVARIANT] = { "seat",    "lap",    "cover",
+								 "eq9",	    "series", "eq9lap",
+								 "eq9cover" };
 
 enum model_variant model_variant_of(const struct model_params *p)
 {

@@ -43,19 +43,21 @@ struct model_chamber {
  * exhaust law Psi_2, the supply law Psi_1 and the volume), one code path
  * each in model.c, all on the one parameter table (docs/model.md 7.5). */
 enum model_variant {
-	MODEL_V_SEAT = 0,   /* today's: gap 2 pi rs x, saturating at pi rx^2; V = Sk lk + Sa x */
-	MODEL_V_LAP = 1,    /* the exhaust opens only after an overlap: gap 2 pi rs (x - lap) */
-	MODEL_V_COVER = 2,  /* the lifting element covers the supply port over lcov */
-	MODEL_V_EQ9 = 3,    /* Eq. (9) literally: V = Sk lk + Sa (x - lt), Sa the annulus */
-	MODEL_V_SERIES = 4, /* seat gap in series with the exhaust port (quasi-steady) */
-	MODEL_NVARIANT = 5,
+	MODEL_V_SEAT = 0,     /* today's: gap 2 pi rs x, saturating at pi rx^2; V = Sk lk + Sa x */
+	MODEL_V_LAP = 1,      /* the exhaust opens only after an overlap: gap 2 pi rs (x - lap) */
+	MODEL_V_COVER = 2,    /* the lifting element covers the supply port over lcov */
+	MODEL_V_EQ9 = 3,      /* Eq. (9) literally: V = Sk lk + Sa (x - lt), Sa the annulus */
+	MODEL_V_SERIES = 4,   /* seat gap in series with the exhaust port (quasi-steady) */
+	MODEL_V_EQ9LAP = 5,   /* eq9's volume and lap's exhaust overlap together */
+	MODEL_V_EQ9COVER = 6, /* eq9's volume and cover's covered supply port together */
+	MODEL_NVARIANT = 7,
 };
 
 struct model_params {
 	struct model_chamber ch[2];
 	double variant; /* enum model_variant, a number so that the one table holds it */
-	double lap;	/* exhaust overlap of MODEL_V_LAP, both chambers [m] */
-	double lcov;	/* lift that covers the supply port, MODEL_V_COVER [m] */
+	double lap;	/* exhaust overlap of MODEL_V_LAP and _EQ9LAP, both chambers [m] */
+	double lcov;	/* lift that covers the supply port, MODEL_V_COVER and _EQ9COVER [m] */
 	double c3;	/* synchronising link spring rate [N/m] (0 = independent) */
 	double k3;	/* synchronising link damping [N s/m] */
 	double mu;	/* discharge coefficient of the supply throttles [-] */

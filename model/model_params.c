@@ -12,8 +12,8 @@
 
 static const struct model_param_desc model_param_table[] = {
 	{ "variant", "1", 0.0, 0.0, MODEL_NVARIANT - 1,
-	  "model variant, index or name: 0 seat, 1 lap, 2 cover, 3 eq9, 4 series (docs/model.md "
-	  "7.5)",
+	  "model variant, index or name: 0 seat, 1 lap, 2 cover, 3 eq9, 4 series, 5 eq9lap, "
+	  "6 eq9cover (docs/model.md 7.5)",
 	  OFF(variant) },
 	{ "m1", "kg", 1.0, 0.01, 100.0, "vibrating mass of element 1", OFF(ch[0].m) },
 	{ "m2", "kg", 1.5, 0.01, 100.0, "vibrating mass of element 2", OFF(ch[1].m) },
@@ -47,9 +47,10 @@ static const struct model_param_desc model_param_table[] = {
 	  OFF(ch[0].vd) },
 	{ "vd2", "m^3", 0.0, 0.0, 1e-3, "dead volume of chamber 2 (channel, port) at the seat",
 	  OFF(ch[1].vd) },
-	{ "lap", "m", 0.002, 0.0, 0.05, "exhaust overlap: variant lap vents at x > lap", OFF(lap) },
-	{ "lcov", "m", 0.01, 1e-4, 0.1, "variant cover: a lift of lcov covers the supply port",
-	  OFF(lcov) },
+	{ "lap", "m", 0.002, 0.0, 0.05, "exhaust overlap: variants lap, eq9lap vent at x > lap",
+	  OFF(lap) },
+	{ "lcov", "m", 0.01, 1e-4, 0.1,
+	  "variants cover, eq9cover: a lift of lcov covers the supply", OFF(lcov) },
 	{ "mu", "1", 0.996206, 0.05, 1.0, "discharge coefficient of the supply throttles",
 	  OFF(mu) },
 	{ "mue", "1", 0.324346, 0.05, 1.0, "discharge coefficient of the exhaust gaps", OFF(mue) },

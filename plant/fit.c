@@ -41,8 +41,9 @@ static void fit_dims_for(const struct model_params *p)
 	fit_nd = 0;
 	for (int d = 0; d < NDIM_ALL; d++) {
 		const char *k = fit_dims_all[d].key[0];
-		if ((strcmp(k, "lap") == 0 && v != MODEL_V_LAP) ||
-		    (strcmp(k, "lcov") == 0 && v != MODEL_V_COVER))
+		int has_lap = v == MODEL_V_LAP || v == MODEL_V_EQ9LAP;
+		int has_lcov = v == MODEL_V_COVER || v == MODEL_V_EQ9COVER;
+		if ((strcmp(k, "lap") == 0 && !has_lap) || (strcmp(k, "lcov") == 0 && !has_lcov))
 			continue;
 		fit_dims[fit_nd++] = fit_dims_all[d];
 	}

@@ -5,8 +5,9 @@
 # 10 mm chamber (vibro-plant onset).
 #
 #   B=build sh tests/bench/variants.sh          # the table from the fitted sets below
-#   B=build sh tests/bench/variants.sh --fit    # rerun the fits (the protocol), print
-#                                               # each variant's best set as --set args
+#   B=build sh tests/bench/variants.sh --fit [NAME...]
+#                 # rerun the fits (the protocol), all or the named ones (seat,
+#                 # lap, ..., eq9cover-start2), print each best set as --set args
 #
 # The protocol is the same for every variant: vibro-plant fit --targets with
 # $FIT (start = the table defaults, --local samples around it, then
@@ -33,21 +34,34 @@ if [ "${1:-}" = "--fit" ]; then
 	fit2() { # name variant [start --set args]
 		name=$1 v=$2
 		shift 2
-		s1=$(nice -n 10 "$P" fit --variant "$v" "$@" $FIT | grep '^best' | to_sets)
+		s1=$(nice -n 10 "$P" fit --variant "$v" "$@" $FIT </dev/null | grep '^best' | to_sets)
 		# shellcheck disable=SC2086 # s1 is a word list on purpose
-		best=$(nice -n 10 "$P" fit --variant "$v" $s1 $FIT | grep '^best')
+		best=$(nice -n 10 "$P" fit --variant "$v" $s1 $FIT </dev/null | grep '^best')
 		echo "$name: $best"
 		echo "  $(echo "$best" | to_sets)"
 	}
-	fit2 seat seat
-	fit2 lap lap
-	fit2 cover cover
-	fit2 eq9 eq9
-	fit2 series series
-	# Second starts: the values the linearised argument of docs/model.md
-	# 7.5 asks of the variant's own constant.
-	fit2 lap-start2 lap --set lap=0.014
-	fit2 cover-start2 cover --set lcov=0.005
+	shift
+	want() { [ $# -eq 0 ] && return 0; for w; do [ "$w" = "$name" ] && return 0; done; return 1; }
+	# name variant [start]; second starts: the values the linearised
+	# argument of docs/model.md 7.5 and 7.6 asks of the variant's own
+	# constant (the smallest that puts the 10 mm chamber past the
+	# Routh-Hurwitz margin with the eq9 fit's constants).
+	while read -r name v start; do
+		# shellcheck disable=SC2086 # start is a word list on purpose
+		want "$@" && fit2 "$name" "$v" $start
+	done <<-EOF
+		seat seat
+		lap lap
+		cover cover
+		eq9 eq9
+		series series
+		lap-start2 lap --set lap=0.014
+		cover-start2 cover --set lcov=0.005
+		eq9lap eq9lap
+		eq9cover eq9cover
+		eq9lap-start2 eq9lap --set lap=0.003
+		eq9cover-start2 eq9cover --set lcov=0.007
+	EOF
 	exit 0
 fi
 
