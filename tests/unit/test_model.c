@@ -471,7 +471,9 @@ static void test_variant_code_paths(void **st)
 	double want_eq9 = -an * v * p.beta * pk / (sk * c->lk - an * c->lt);
 	for (int var = 0; var < MODEL_NVARIANT; var++) {
 		double got = variant_dp(p, var, 0.0, v, pk, pk);
-		double want = var == MODEL_V_EQ9 ? want_eq9 : want_seat;
+		int annulus =
+		    var == MODEL_V_EQ9 || var == MODEL_V_EQ9LAP || var == MODEL_V_EQ9COVER;
+		double want = annulus ? want_eq9 : want_seat;
 		assert_near(got, want, 1e-9 * fabs(want));
 	}
 	/* Inside the overlap the lap variant does not vent; seat does. */
@@ -481,9 +483,19 @@ static void test_variant_code_paths(void **st)
 	double supply_only = variant_dp(p, MODEL_V_SEAT, 0.0, 0.0, pk, 2e5);
 	assert_true(lap > seat);
 	assert_near(lap, supply_only * (sk * c->lk) / (sk * c->lk + sa * 0.001), 1e-9 * lap);
-	/* With lap = 0 the lap variant is the seat variant. */
+	/* The combinations take their exhaust or supply from lap or cover and
+	 * their volume from eq9: inside the overlap eq9lap is eq9 without the
+	 * exhaust, so it fills the annulus volume only. */
+	double an_vol = sk * c->lk + an * (0.001 - c->lt);
+	double eq9_in =
+	    variant_dp(p, MODEL_V_EQ9, 0.0, 0.0, pk, 2e5) * (sk * c->lk - an * c->lt) / an_vol;
+	assert_near(variant_dp(p, MODEL_V_EQ9LAP, 0.001, 0.0, pk, 2e5), eq9_in, 1e-9 * eq9_in);
+	assert_true(variant_dp(p, MODEL_V_EQ9, 0.001, 0.0, pk, 2e5) < eq9_in);
+	/* With lap = 0 the lap variant is the seat variant, eq9lap is eq9. */
 	p.lap = 0.0;
 	assert_near(variant_dp(p, MODEL_V_LAP, 0.001, 0.0, pk, 2e5), seat, 1e-12 * fabs(seat));
+	double eq9 = variant_dp(p, MODEL_V_EQ9, 0.001, 0.0, pk, 2e5);
+	assert_near(variant_dp(p, MODEL_V_EQ9LAP, 0.001, 0.0, pk, 2e5), eq9, 1e-12 * fabs(eq9));
 	/* Half-way to lcov the cover variant feeds half the seat's inflow
 	 * (exhaust off, mue = 0, so dp/dt is the inflow alone). */
 	struct model_params q = p;
@@ -494,6 +506,10 @@ static void test_variant_code_paths(void **st)
 	assert_true(in_seat > 0.0);
 	assert_near(in_cover, 0.5 * in_seat, 1e-9 * fabs(in_seat));
 	assert_near(variant_dp(q, MODEL_V_COVER, 0.005, 0.0, pk, 2e5), 0.0, 1e-9);
+	double in_eq9 = variant_dp(q, MODEL_V_EQ9, 0.002, 0.0, pk, 2e5);
+	assert_near(variant_dp(q, MODEL_V_EQ9COVER, 0.002, 0.0, pk, 2e5), 0.5 * in_eq9,
+		    1e-9 * fabs(in_eq9));
+	assert_near(variant_dp(q, MODEL_V_EQ9COVER, 0.005, 0.0, pk, 2e5), 0.0, 1e-9);
 	/* Where the gap area equals the port area, gap and port in series pass
 	 * 1/sqrt(2) of what the saturated seat passes. */
 	double xs = c->rx * c->rx / (2.0 * c->rs);
