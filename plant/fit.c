@@ -73,8 +73,9 @@ static void fit_apply(const double *z, struct model_params *p)
 	}
 }
 
-static int fit_laws;	/* set once by the command line before any search */
-static int fit_targets; /* --targets: the cost of every target of docs/model.md 7.5 */
+static int fit_laws;	      /* set once by the command line before any search */
+static int fit_targets;	      /* --targets: the cost of every target of docs/model.md 7.5 */
+static double fit_hold = 1.0; /* --hold W: Table 1's share of the targets cost, W times */
 
 static double fit_cost(const struct model_params *base, const double *z, int *nok)
 {
@@ -86,7 +87,8 @@ static double fit_cost(const struct model_params *base, const double *z, int *no
 		pen += 100.0 * (fmax(0.0, -z[d]) + fmax(0.0, z[d] - 1.0));
 	if (fit_targets) {
 		struct tgt_row rows[TGT_N];
-		return plant_targets_eval(&p, rows, nok) + pen;
+		double c = plant_targets_eval(&p, rows, nok);
+		return c + (fit_hold - 1.0) * rows[TGT_TABLE1].cost + pen;
 	}
 	if (plant_calib_eval(&p, INTEG_RK4, CALIB_DURATION, &res) < 0) {
 		*nok = 0;
@@ -420,7 +422,7 @@ static int fit_usage(void)
 	fprintf(
 	    stderr,
 	    "usage: vibro-plant fit [--samples N] [--iter N] [--seed S] "
-	    "[--laws] [--targets [--local SD]] [--gauge] [--explore N]\n"
+	    "[--laws] [--targets [--local SD] [--hold W]] [--gauge] [--explore N]\n"
 	    "                       [--preload-grid N [--sigma S] [--min-ok K]]\n"
 	    "                       [--build-scan N [--mtot KG] [--spread S] [--piston]] [--set "
 	    "KEY=VALUE]...\n"
@@ -446,6 +448,8 @@ int plant_fit_main(int argc, char **argv)
 			fit_laws = 1;
 		else if (strcmp(argv[i], "--targets") == 0)
 			fit_targets = 1;
+		else if (strcmp(argv[i], "--hold") == 0 && i + 1 < argc)
+			fit_hold = atof(argv[++i]);
 		else if (strcmp(argv[i], "--local") == 0 && i + 1 < argc)
 			local = atof(argv[++i]);
 		else if (strcmp(argv[i], "--gauge") == 0)

@@ -5,7 +5,8 @@
 # 10 mm chamber (vibro-plant onset).
 #
 #   B=build sh tests/bench/variants.sh          # the table from the fitted sets below
-#   B=build sh tests/bench/variants.sh --fit [NAME...]
+#   B=build sh tests/bench/variants.sh --fit [NAME...]       (protocol A)
+#   B=build sh tests/bench/variants.sh --fit-hold [NAME...]  (protocol B, Table 1 held)
 #                 # rerun the fits (the protocol), all or the named ones (seat,
 #                 # lap, ..., eq9cover-start2), print each best set as --set args
 #
@@ -18,6 +19,10 @@ set -eu
 B=${B:-build}
 P=$B/vibro-plant
 FIT="--targets --local 0.1 --samples 40 --iter 100 --seed 7"
+# Protocol B (--fit-hold): the same, with Table 1's cost counted 4 times,
+# so that one lost Table 1 entry (>= 100) outweighs any three other
+# targets (<= 30 each): what can a variant add while it keeps Table 1?
+HOLD="--hold 4"
 [ -x "$P" ] || { echo "variants.sh: $P not built (make B=$B)" >&2; exit 1; }
 
 # "best cost ... : c=V k=V ..." -> --set arguments (c, k, rs, rx are per chamber).
@@ -29,7 +34,8 @@ to_sets() {
 			printf "--set %s=%s ", $1, $2 }'
 }
 
-if [ "${1:-}" = "--fit" ]; then
+if [ "${1:-}" = "--fit" ] || [ "${1:-}" = "--fit-hold" ]; then
+	[ "$1" = "--fit-hold" ] && FIT="$FIT $HOLD"
 	# Two rounds of the same fit, the second from the first's best.
 	fit2() { # name variant [start --set args]
 		name=$1 v=$2
