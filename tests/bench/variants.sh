@@ -7,6 +7,9 @@
 #   B=build sh tests/bench/variants.sh          # the table from the fitted sets below
 #   B=build sh tests/bench/variants.sh --fit [NAME...]       (protocol A)
 #   B=build sh tests/bench/variants.sh --fit-hold [NAME...]  (protocol B, Table 1 held)
+#   B=build sh tests/bench/variants.sh --stand [--set ...]    # issue 18 item 5: the
+#                 # default model's prediction for the stand at Tests 3-4, both
+#                 # readings of P/Pa, with and without the link (vibro-plant run --json)
 #                 # rerun the fits (the protocol), all or the named ones (seat,
 #                 # lap, ..., eq9cover-start2), print each best set as --set args
 #
@@ -33,6 +36,26 @@ to_sets() {
 		else
 			printf "--set %s=%s ", $1, $2 }'
 }
+
+if [ "${1:-}" = "--stand" ]; then
+	shift
+	# Table 2: m = 1.03 kg (element 1 83 g, Section 3), lk 10/30 mm, the rest
+	# of the build Table 1 row 1's; P1/Pa 2.2 with P2/Pa 6.0 (Test 3) and
+	# 3.0 (Test 4); gauge = the ratio + 1 as the model's absolute ratio.
+	ST="--set lk1=0.010 --set lk2=0.030 --set m1=0.083 --set m2=0.947"
+	for case in "T3 abs 2.2 6.0" "T4 abs 2.2 3.0" "T3 gauge 3.2 7.0" "T4 gauge 3.2 4.0"; do
+		# shellcheck disable=SC2086 # word lists on purpose
+		set -- $case "$@"
+		t=$1 r=$2 p1=$3 p2=$4
+		shift 4
+		for link in "" --no-link; do
+			# shellcheck disable=SC2086
+			printf '%s %s P/Pa %s/%s%s: %s\n' "$t" "$r" "$p1" "$p2" "${link:+ (no link)}" \
+				"$("$P" run --duration 2 --json $ST --set p1="$p1" --set p2="$p2" $link "$@")"
+		done
+	done
+	exit 0
+fi
 
 if [ "${1:-}" = "--fit" ] || [ "${1:-}" = "--fit-hold" ]; then
 	[ "$1" = "--fit-hold" ] && FIT="$FIT $HOLD"
