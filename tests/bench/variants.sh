@@ -7,6 +7,9 @@
 #   B=build sh tests/bench/variants.sh          # the table from the fitted sets below
 #   B=build sh tests/bench/variants.sh --fit [NAME...]       (protocol A)
 #   B=build sh tests/bench/variants.sh --fit-hold [NAME...]  (protocol B, Table 1 held)
+#   B=build sh tests/bench/variants.sh --argue   # the linearised argument of
+#                 # docs/model.md 7.6: the 10 mm chamber's R and Routh-Hurwitz
+#                 # margin per variant and own constant, on the eq9 fit's constants
 #   B=build sh tests/bench/variants.sh --stand [--set ...]    # issue 18 item 5: the
 #                 # default model's prediction for the stand at Tests 3-4, both
 #                 # readings of P/Pa, with and without the link (vibro-plant run --json)
@@ -102,6 +105,37 @@ EQ9_FIT="--set c1=4606.48 --set c2=4606.48 --set k1=14.8446 --set k2=14.8446 --s
 SERIES_FIT="--set c1=5883.74 --set c2=5883.74 --set k1=0.414446 --set k2=0.414446 --set rs1=0.00161509 --set rs2=0.00161509 --set rx1=0.00607083 --set rx2=0.00607083 --set mu=0.92275 --set mue=0.3 --set beta=1.14028 --set cc=1830.56"
 LAP2_FIT="--set c1=4549.47 --set c2=4549.47 --set k1=18.2272 --set k2=18.2272 --set rs1=0.00325792 --set rs2=0.00325792 --set rx1=0.00670623 --set rx2=0.00670623 --set mu=0.863745 --set mue=0.403925 --set beta=1.39347 --set cc=1887.71 --set lap=0.00523004"
 COVER2_FIT="--set c1=3947.31 --set c2=3947.31 --set k1=14.5176 --set k2=14.5176 --set rs1=0.00163146 --set rs2=0.00163146 --set rx1=0.00947783 --set rx2=0.00947783 --set mu=0.916373 --set mue=0.310464 --set beta=1.17064 --set cc=1564.5 --set lcov=0.00441471"
+
+if [ "${1:-}" = "--argue" ]; then
+	# One row per variant and own constant: chamber 1 alone, lk1 10 mm,
+	# P1/Pa 1.5 (vibro-plant onset's first row), then the same with K = 0,
+	# where the small-damping criterion R > 1 is exact.
+	echo "| variant | own constant | x0 mm | R | RH margin | verdict | RH margin, K = 0 |"
+	echo "|---|---|---|---|---|---|---|"
+	while read -r v own; do
+		# shellcheck disable=SC2086 # word lists on purpose
+		row=$("$P" onset --variant "$v" $EQ9_FIT $own | awk -F'|' '$2 + 0 == 10')
+		# shellcheck disable=SC2086
+		k0=$("$P" onset --variant "$v" $EQ9_FIT $own --set k1=0 | awk -F'|' '$2 + 0 == 10 { print $6 }')
+		echo "$row" | awk -F'|' -v v="$v" -v o="${own:--}" -v k0="$k0" \
+			'{ sub(/^--set /, "", o); printf "| %s | %s |%s|%s|%s|%s| %s |\n", v, o, $3, $5, $6, $7, k0 }'
+	done <<-EOF
+		seat
+		eq9
+		lap --set lap=0.003
+		lap --set lap=0.006
+		eq9lap --set lap=0.001
+		eq9lap --set lap=0.002
+		eq9lap --set lap=0.003
+		cover --set lcov=0.007
+		cover --set lcov=0.0044
+		eq9cover --set lcov=0.01
+		eq9cover --set lcov=0.007
+		eq9cover --set lcov=0.005
+		series
+	EOF
+	exit 0
+fi
 
 "$P" targets --header
 "$P" targets --variant seat --row "seat, defaults (today)"
