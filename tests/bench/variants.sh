@@ -7,14 +7,14 @@
 #   B=build sh tests/bench/variants.sh          # the table from the fitted sets below
 #   B=build sh tests/bench/variants.sh --fit [NAME...]       (protocol A)
 #   B=build sh tests/bench/variants.sh --fit-hold [NAME...]  (protocol B, Table 1 held)
+#                 # rerun the fits (the protocol), all or the named ones (seat,
+#                 # lap, ..., eq9cover-start2), print each best set as --set args
 #   B=build sh tests/bench/variants.sh --argue   # the linearised argument of
 #                 # docs/model.md 7.6: the 10 mm chamber's R and Routh-Hurwitz
 #                 # margin per variant and own constant, on the eq9 fit's constants
 #   B=build sh tests/bench/variants.sh --stand [--set ...]    # issue 18 item 5: the
 #                 # default model's prediction for the stand at Tests 3-4, both
 #                 # readings of P/Pa, with and without the link (vibro-plant run --json)
-#                 # rerun the fits (the protocol), all or the named ones (seat,
-#                 # lap, ..., eq9cover-start2), print each best set as --set args
 #
 # The protocol is the same for every variant: vibro-plant fit --targets with
 # $FIT (start = the table defaults, --local samples around it, then
