@@ -13,6 +13,8 @@ trap 'rm -rf "$tmp"' EXIT
 "$PLANT" params --markdown > "$tmp/params"
 "$PLANT" calib > "$tmp/calib"
 B=$B sh tests/bench/variants.sh > "$tmp/variants"
+B=$B sh tests/bench/variants.sh --argue > "$tmp/argue"
+B=$B sh tests/bench/variants.sh --stand > "$tmp/stand"
 # Replace the lines between "<!-- BEGIN name -->" and "<!-- END name -->".
 fill() { # name file
 	awk -v name="$1" -v file="$2" '
@@ -22,7 +24,9 @@ fill() { # name file
 }
 fill "vibro-plant params --markdown" "$tmp/params" "$DOC" > "$tmp/a"
 fill "vibro-plant calib" "$tmp/calib" "$tmp/a" > "$tmp/c"
-fill "tests/bench/variants.sh" "$tmp/variants" "$tmp/c" > "$tmp/b"
+fill "tests/bench/variants.sh" "$tmp/variants" "$tmp/c" > "$tmp/d"
+fill "tests/bench/variants.sh --argue" "$tmp/argue" "$tmp/d" > "$tmp/e"
+fill "tests/bench/variants.sh --stand" "$tmp/stand" "$tmp/e" > "$tmp/b"
 if [ "${1:-}" = "--check" ]; then
 	cmp -s "$tmp/b" "$DOC" || { echo "gen-model-doc: $DOC is stale; run sh tests/bench/gen-model-doc.sh" >&2; exit 1; }
 	echo "gen-model-doc: $DOC up to date"
