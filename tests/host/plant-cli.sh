@@ -69,6 +69,9 @@ grep -q "seat lap cover eq9 series" "$T/err" && [ "$(wc -l <"$T/err")" -eq 1 ] &
 "$P" run --json --duration 1 --variant eq9 >"$T/v1" && "$P" run --json --duration 1 --set variant=3 >"$T/v2" && cmp -s "$T/v1" "$T/v2" && ok "--variant eq9 = --set variant=3" || bad "variant by name and index differ"
 "$P" run --json --duration 1 >"$T/v0"
 cmp -s "$T/v0" "$T/v1" && bad "eq9 runs exactly as seat" || ok "eq9 and seat differ"
+# The combinations (7.6): eq9lap without an overlap is eq9, with one it is not.
+"$P" run --json --duration 1 --variant eq9lap --set lap=0 >"$T/v3" && cmp -s "$T/v1" "$T/v3" && ok "eq9lap with lap 0 runs as eq9" || bad "eq9lap lap=0: $(cat "$T/v3") vs eq9 $(cat "$T/v1")"
+"$P" run --json --duration 1 --variant eq9lap --set lap=0.003 >"$T/v4" && ! cmp -s "$T/v1" "$T/v4" && ok "eq9lap with lap 3 mm differs from eq9" || bad "eq9lap lap=3 mm runs as eq9"
 expect_rc 0 "onset" "$P" onset
 grep -q '^| 10 | 3.777 | .* air cushion (stable) |$' "$T/out" && grep -q '^| 60 | .* self-excites |$' "$T/out" && ok "onset: seat's 10 mm chamber stable, 60 mm self-excites (7.1)" || bad "onset output: $(cat "$T/out")"
 expect_rc 0 "targets" "$P" targets
