@@ -28,6 +28,8 @@ FIT="--targets --local 0.1 --samples 40 --iter 100 --seed 7"
 # Protocol B (--fit-hold): the same, with Table 1's cost counted 4 times,
 # so that one lost Table 1 entry (>= 100) outweighs any three other
 # targets (<= 30 each): what can a variant add while it keeps Table 1?
+# One round (the second round of protocol A did not fit in the time the
+# shared machine allowed).
 HOLD="--hold 4"
 [ -x "$P" ] || { echo "variants.sh: $P not built (make B=$B)" >&2; exit 1; }
 
@@ -61,14 +63,19 @@ if [ "${1:-}" = "--stand" ]; then
 fi
 
 if [ "${1:-}" = "--fit" ] || [ "${1:-}" = "--fit-hold" ]; then
-	[ "$1" = "--fit-hold" ] && FIT="$FIT $HOLD"
-	# Two rounds of the same fit, the second from the first's best.
+	rounds=2
+	[ "$1" = "--fit-hold" ] && FIT="$FIT $HOLD" && rounds=1
+	# Two rounds of the same fit, the second from the first's best
+	# (protocol B: one round, the budget the loaded machine allowed).
 	fit2() { # name variant [start --set args]
 		name=$1 v=$2
 		shift 2
-		s1=$(nice -n 10 "$P" fit --variant "$v" "$@" $FIT </dev/null | grep '^best' | to_sets)
-		# shellcheck disable=SC2086 # s1 is a word list on purpose
-		best=$(nice -n 10 "$P" fit --variant "$v" $s1 $FIT </dev/null | grep '^best')
+		best=$(nice -n 10 "$P" fit --variant "$v" "$@" $FIT </dev/null | grep '^best')
+		if [ "$rounds" -eq 2 ]; then
+			s1=$(echo "$best" | to_sets)
+			# shellcheck disable=SC2086 # s1 is a word list on purpose
+			best=$(nice -n 10 "$P" fit --variant "$v" $s1 $FIT </dev/null | grep '^best')
+		fi
 		echo "$name: $best"
 		echo "  $(echo "$best" | to_sets)"
 	}
@@ -105,6 +112,18 @@ EQ9_FIT="--set c1=4606.48 --set c2=4606.48 --set k1=14.8446 --set k2=14.8446 --s
 SERIES_FIT="--set c1=5883.74 --set c2=5883.74 --set k1=0.414446 --set k2=0.414446 --set rs1=0.00161509 --set rs2=0.00161509 --set rx1=0.00607083 --set rx2=0.00607083 --set mu=0.92275 --set mue=0.3 --set beta=1.14028 --set cc=1830.56"
 LAP2_FIT="--set c1=4549.47 --set c2=4549.47 --set k1=18.2272 --set k2=18.2272 --set rs1=0.00325792 --set rs2=0.00325792 --set rx1=0.00670623 --set rx2=0.00670623 --set mu=0.863745 --set mue=0.403925 --set beta=1.39347 --set cc=1887.71 --set lap=0.00523004"
 COVER2_FIT="--set c1=3947.31 --set c2=3947.31 --set k1=14.5176 --set k2=14.5176 --set rs1=0.00163146 --set rs2=0.00163146 --set rx1=0.00947783 --set rx2=0.00947783 --set mu=0.916373 --set mue=0.310464 --set beta=1.17064 --set cc=1564.5 --set lcov=0.00441471"
+EQ9LAP_FIT="--set c1=4380.07 --set c2=4380.07 --set k1=14.9764 --set k2=14.9764 --set rs1=0.005383 --set rs2=0.005383 --set rx1=0.00769806 --set rx2=0.00769806 --set mu=0.848978 --set mue=0.305356 --set beta=1.23629 --set cc=2280.42 --set lap=0.00105068"
+EQ9COVER_FIT="--set c1=4011.14 --set c2=4011.14 --set k1=14.8283 --set k2=14.8283 --set rs1=0.00340266 --set rs2=0.00340266 --set rx1=0.00819309 --set rx2=0.00819309 --set mu=0.990051 --set mue=0.323023 --set beta=1.28098 --set cc=1679.06 --set lcov=0.0130308"
+EQ9COVER2_FIT="--set c1=3972.19 --set c2=3972.19 --set k1=17.369 --set k2=17.369 --set rs1=0.00334201 --set rs2=0.00334201 --set rx1=0.0077161 --set rx2=0.0077161 --set mu=0.978844 --set mue=0.304821 --set beta=1.29951 --set cc=1203.51 --set lcov=0.00886981"
+EQ9LAP2_FIT="--set c1=4666.19 --set c2=4666.19 --set k1=15.9268 --set k2=15.9268 --set rs1=0.00322257 --set rs2=0.00322257 --set rx1=0.00776102 --set rx2=0.00776102 --set mu=0.946445 --set mue=0.312045 --set beta=1.20068 --set cc=2984.74 --set lap=0"
+# Protocol B (--fit-hold, one round from the table defaults).
+SEAT_HOLD="--set c1=4449.04 --set c2=4449.04 --set k1=11.6554 --set k2=11.6554 --set rs1=0.00279712 --set rs2=0.00279712 --set rx1=0.00747002 --set rx2=0.00747002 --set mu=0.993978 --set mue=0.324226 --set beta=1.24459 --set cc=1660.95"
+LAP_HOLD="--set c1=4449.44 --set c2=4449.44 --set k1=14.3708 --set k2=14.3708 --set rs1=0.0024354 --set rs2=0.0024354 --set rx1=0.0070757 --set rx2=0.0070757 --set mu=1 --set mue=0.3 --set beta=1.28199 --set cc=1069.64 --set lap=0.00171968"
+COVER_HOLD="--set c1=4492.25 --set c2=4492.25 --set k1=24.4706 --set k2=24.4706 --set rs1=0.001 --set rs2=0.001 --set rx1=0.00626039 --set rx2=0.00626039 --set mu=1 --set mue=0.300006 --set beta=1.26612 --set cc=1545.99 --set lcov=0.0110901"
+EQ9_HOLD="--set c1=4610.94 --set c2=4610.94 --set k1=15.2127 --set k2=15.2127 --set rs1=0.00314176 --set rs2=0.00314176 --set rx1=0.00793698 --set rx2=0.00793698 --set mu=0.911995 --set mue=0.3 --set beta=1.22031 --set cc=2592.91"
+SERIES_HOLD="--set c1=5873.67 --set c2=5873.67 --set k1=0.042259 --set k2=0.042259 --set rs1=0.00131893 --set rs2=0.00131893 --set rx1=0.00595958 --set rx2=0.00595958 --set mu=0.886789 --set mue=0.303455 --set beta=1.14072 --set cc=1876.48"
+EQ9LAP_HOLD="--set c1=4202.51 --set c2=4202.51 --set k1=12.9888 --set k2=12.9888 --set rs1=0.00381933 --set rs2=0.00381933 --set rx1=0.0116577 --set rx2=0.0116577 --set mu=0.945978 --set mue=0.32856 --set beta=1.24287 --set cc=1498.11 --set lap=0"
+EQ9COVER_HOLD="--set c1=4208.45 --set c2=4208.45 --set k1=18.357 --set k2=18.357 --set rs1=0.00273847 --set rs2=0.00273847 --set rx1=0.00837996 --set rx2=0.00837996 --set mu=0.965074 --set mue=0.316013 --set beta=1.24958 --set cc=2450.5 --set lcov=0.0163231"
 
 if [ "${1:-}" = "--argue" ]; then
 	# One row per variant and own constant: chamber 1 alone, lk1 10 mm,
@@ -148,12 +167,24 @@ fi
 	"$P" targets --variant series $SERIES_FIT --row "series, fitted"
 	"$P" targets --variant lap $LAP2_FIT --row "lap, fitted from lap 14 mm"
 	"$P" targets --variant cover $COVER2_FIT --row "cover, fitted from lcov 5 mm"
+	"$P" targets --variant eq9lap $EQ9LAP_FIT --row "eq9lap, fitted"
+	"$P" targets --variant eq9cover $EQ9COVER_FIT --row "eq9cover, fitted"
+	"$P" targets --variant eq9lap $EQ9LAP2_FIT --row "eq9lap, fitted from lap 3 mm"
+	"$P" targets --variant eq9cover $EQ9COVER2_FIT --row "eq9cover, fitted from lcov 7 mm"
+	"$P" targets --variant seat $SEAT_HOLD --row "seat, Table 1 held (B)"
+	"$P" targets --variant lap $LAP_HOLD --row "lap, Table 1 held (B)"
+	"$P" targets --variant cover $COVER_HOLD --row "cover, Table 1 held (B)"
+	"$P" targets --variant eq9 $EQ9_HOLD --row "eq9, Table 1 held (B)"
+	"$P" targets --variant series $SERIES_HOLD --row "series, Table 1 held (B)"
+	"$P" targets --variant eq9lap $EQ9LAP_HOLD --row "eq9lap, Table 1 held (B)"
+	"$P" targets --variant eq9cover $EQ9COVER_HOLD --row "eq9cover, Table 1 held (B)"
 }
 echo
 echo "Linearised onset of chamber 1 alone (vibro-plant onset; defaults, then the fitted sets):"
 # shellcheck disable=SC2086
 for v in "seat" "seat $SEAT_FIT" "lap $LAP_FIT" "cover $COVER_FIT" "eq9 $EQ9_FIT" \
-	"series $SERIES_FIT" "lap $LAP2_FIT" "cover $COVER2_FIT"; do
+	"series $SERIES_FIT" "lap $LAP2_FIT" "cover $COVER2_FIT" "eq9lap $EQ9LAP_FIT" \
+	"eq9cover $EQ9COVER_FIT" "eq9lap $EQ9LAP2_FIT" "eq9cover $EQ9COVER2_FIT"; do
 	echo
 	"$P" onset --variant $v
 done
