@@ -8,6 +8,18 @@ B=${B:-build}
 T=${T:-$(mktemp -d)}
 IF=${VIBRO_TEST_IFACE:-vcan0}
 PIDS=""
+# Harness timeouts.  On a loaded host the emulated VM can get no CPU for a
+# second or more: the plant's heartbeats and vibrod's own then really are
+# late, and the real timeouts (vibrod's [nodes] *_timeout_ms 500 ms, the
+# regulators' 1 s master timeout) fault the rig, which fails a test about
+# something else.  So the plant and vibrod of a test get these, unless the
+# test gives its own: a test OF a timeout passes the real one for what it
+# tests (REAL_HB_TIMEOUT_MS, REAL_MASTER_TIMEOUT_S) and judges detection
+# on the bus (detect_check), from the last frame of the silenced node.
+TEST_HB_TIMEOUT_MS=${VIBRO_TEST_HB_TIMEOUT_MS:-5000}
+TEST_MASTER_TIMEOUT_S=${VIBRO_TEST_MASTER_TIMEOUT_S:-10}
+REAL_HB_TIMEOUT_MS=500   # [nodes] *_timeout_ms default
+REAL_MASTER_TIMEOUT_S=1  # vibro-plant --master-timeout default
 # Whatever a test started dies with it, pass or fail, and is gone before
 # the next test starts: a vibrod told to stop keeps sending status frames
 # for up to its safe-stop timeout, which the next test would read.
@@ -35,8 +47,13 @@ wait_for() {
 	return 1
 }
 
-# The plant with a control FIFO and a trace; extra arguments go to it.
+# The plant with a control FIFO and a trace; extra arguments go to it
+# (--master-timeout: TEST_MASTER_TIMEOUT_S unless given).
 start_plant() {
+	case " $* " in
+	*" --master-timeout "*) set -- "$@" ;;
+	*) set -- --master-timeout "$TEST_MASTER_TIMEOUT_S" "$@" ;;
+	esac
 	"$B/vibro-plant" bus -i "$IF" --control "$T/plant.fifo" --trace "$T/trace.csv" "$@" \
 		>"$T/plant.log" 2>&1 &
 	PLANT=$!
@@ -52,8 +69,36 @@ start_dump() {
 	PIDS="$PIDS $DUMP"
 }
 
-# The daemon, logging to $T/vibrod.err; extra arguments go to it.
+# harness_conf FILE: appends to FILE a [nodes] section with
+# TEST_HB_TIMEOUT_MS for each node timeout FILE does not set itself.  A test
+# that rewrites its configuration (and sends SIGHUP) calls it again.
+harness_conf() {
+	_add=""
+	for _n in reg1 reg2 adc; do
+		grep -Eq "^[[:space:]]*${_n}_timeout_ms[[:space:]]*=" "$1" 2>/dev/null ||
+			_add="$_add${_n}_timeout_ms = $TEST_HB_TIMEOUT_MS\n"
+	done
+	[ -z "$_add" ] && return 0
+	# shellcheck disable=SC2059
+	printf "\n; test harness (tests/integration/lib.sh): timeouts a starved VM cannot trip\n[nodes]\n$_add" >>"$1"
+}
+
+# The daemon, logging to $T/vibrod.err; extra arguments go to it.  Its
+# configuration (-c FILE, or $T/harness.conf when none is given, so that
+# no /etc/vibrod/vibrod.conf of the host is read) gets harness_conf.
 start_daemon() {
+	_conf=""
+	_prev=""
+	for _a in "$@"; do
+		case "$_prev" in -c | --config) _conf=$_a ;; esac
+		_prev=$_a
+	done
+	if [ -z "$_conf" ]; then
+		_conf=$T/harness.conf
+		[ -e "$_conf" ] || echo "; built-in defaults but for the harness timeouts" >"$_conf"
+		set -- -c "$_conf" "$@"
+	fi
+	harness_conf "$_conf"
 	"$B/vibrod" -i "$IF" "$@" >"$T/vibrod.out" 2>"$T/vibrod.err" &
 	DAEMON=$!
 	PIDS="$PIDS $DAEMON"
@@ -72,11 +117,35 @@ bus_lines() {
 	wc -l <"$T/bus.log"
 }
 
+# bus_sync: until candump has logged everything sent so far: a marker frame
+# (0x5A5, an identifier no node of the rig uses) and its own line in
+# bus.log.  A loaded machine delays candump by seconds; judging bus.log
+# right after an event must not depend on its luck.
+BUS_SYNC_N=0
+bus_sync() {
+	BUS_SYNC_N=$((BUS_SYNC_N + 1))
+	_m=$(printf '5A5#%08X' "$BUS_SYNC_N")
+	cansend "$IF" "$_m" || fail "cansend $_m failed"
+	wait_for "$T/bus.log" " $_m\$" 60 || fail "candump did not log the marker $_m within 60 s"
+}
+
+# detect_check HB_ID TIMEOUT_MS [N0]: the heartbeat timeout of node HB_ID
+# (e.g. 711) judged on the bus since line N0 (detect.py): vibrod's fault
+# EMCY not before TIMEOUT_MS after that node's last heartbeat, and not later
+# than 500 ms past it but for the time vibrod itself was silent.
+detect_check() {
+	bus_sync
+	tail -n +"${3:-1}" "$T/bus.log" >"$T/detect-bus.log"
+	/usr/bin/python3 tests/integration/detect.py "$T/detect-bus.log" "$1" "$2" 500 ||
+		fail "heartbeat timeout of 0x$1 judged on the bus: see the line above"
+}
+
 # expect_safe_fault N0 NAMES: vibrod reports FAULT with exactly the fault
 # names NAMES (as in its JSON status, e.g. '"hb_reg2"'), and the last set
 # points to both regulators since line N0 of bus.log are 0 Pa with the vent
 # bit (0x0002).
 expect_safe_fault() {
+	bus_sync
 	"$B/vibroctl" -i "$IF" --timeout 10 status --json >"$T/status.log" 2>&1 ||
 		fail "vibroctl status failed"
 	grep -q '"mode":"FAULT"' "$T/status.log" || fail "status is not FAULT: $(cat "$T/status.log")"

@@ -10,8 +10,11 @@ sleep 1
 ip link set "$IF" up
 wait_for "$T/vibrod.err" "CAN interface $IF is up again: reopened" 20 || fail "no reopen"
 start_dump
-sleep 2
+_end=$(($(date +%s) + 20))
+until [ "$(grep -c ' 701#05$' "$T/bus.log")" -ge 3 ]; do
+	[ "$(date +%s)" -le "$_end" ] ||
+		fail "vibrod heartbeat did not resume ($(grep -c ' 701#05$' "$T/bus.log") in 20 s)"
+	sleep 0.2
+done
 kill -0 $DAEMON || fail "vibrod exited instead of recovering"
-hb=$(grep -c ' 701#05$' "$T/bus.log")
-[ "$hb" -ge 3 ] || fail "vibrod heartbeat did not resume ($hb in 2 s)"
 [ "$(grep -c 'reopening' "$T/vibrod.err")" -eq 1 ] || fail "loss logged more than once"

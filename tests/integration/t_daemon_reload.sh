@@ -10,11 +10,13 @@ start_plant
 NOTIFY_SOCKET=$T/notify.sock start_daemon -c "$T/vibrod.conf"
 wait_for "$T/notify.log" '^READY=1' 30 || fail "no READY=1"
 printf '[control]\nstatus_period_ms = 200\n' >"$T/vibrod.conf"
+harness_conf "$T/vibrod.conf"
 kill -HUP $DAEMON
 wait_for "$T/vibrod.err" 'reload: configuration reloaded' 20 || fail "valid reload not done"
 grep -q '^RELOADING=1' "$T/notify.log" || fail "no RELOADING=1"
 [ "$(grep -c '^READY=1' "$T/notify.log")" -ge 2 ] || fail "no READY=1 after the reload"
 printf '[control]\nstatus_period_ms = 200\n\n[bogus]\nx = 1\n' >"$T/vibrod.conf"
+harness_conf "$T/vibrod.conf"
 kill -HUP $DAEMON
 wait_for "$T/vibrod.err" 'reload: keeping the running configuration' 20 || fail "bad reload not refused"
 grep -q 'vibrod.conf:4: unknown section \[bogus\]' "$T/vibrod.err" || fail "bad reload message lacks file:line"

@@ -2,11 +2,13 @@
 # the regulators vent on the lost heartbeat; when vibrod comes back, its
 # 0/vent set points must be on the bus before its first heartbeat and any
 # NMT start, or a regulator that resumes its last set point on the
-# master's return pressurises the rig.  Both regulator behaviours.
+# master's return pressurises the rig.  Both regulator behaviours.  The
+# regulators' master timeout is 3 s, not 1 s: what is tested is the restart,
+# and a starved VM must not vent the rig before the SIGKILL.
 . tests/integration/lib.sh
 last_row() { tail -n 2 "$T/trace.csv" | head -n 1; }
 for back in resume vent; do
-	start_plant --master-back "$back"
+	start_plant --master-back "$back" --master-timeout 3
 	start_daemon
 	wait_for "$T/vibrod.err" 'ready' 30 || fail "$back: vibrod not ready"
 	echo "$back: $(date +%T) ready, commanding 250 kPa"
@@ -23,7 +25,7 @@ for back in resume vent; do
 	echo "$back: $(date +%T) at pressure: SIGKILL"
 	kill -KILL $DAEMON
 	wait $DAEMON 2>/dev/null
-	# The regulators vent themselves after their 1 s master timeout.
+	# The regulators vent themselves after their master timeout.
 	down=0
 	for i in $(seq 1 60); do
 		last_row | awk -F, '{ exit !(NF >= 12 && $9 < 101000 && $10 < 101000) }' && { down=1; break; }
