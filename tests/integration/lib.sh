@@ -130,13 +130,14 @@ bus_sync() {
 }
 
 # detect_check HB_ID TIMEOUT_MS [N0]: the heartbeat timeout of node HB_ID
-# (e.g. 711) judged on the bus since line N0 (detect.py): vibrod's fault
-# EMCY not before TIMEOUT_MS after that node's last heartbeat, and not later
-# than 500 ms past it but for the time vibrod itself was silent.
+# (e.g. 711) judged on the bus (detect.py): vibrod's first fault EMCY after
+# line N0 of bus.log not before TIMEOUT_MS after that node's last heartbeat
+# (which may come before line N0), and not later than 500 ms past it but for
+# the time vibrod itself was silent.
 detect_check() {
 	bus_sync
-	tail -n +"${3:-1}" "$T/bus.log" >"$T/detect-bus.log"
-	/usr/bin/python3 tests/integration/detect.py "$T/detect-bus.log" "$1" "$2" 500 ||
+	_after=$(sed -n "${3:-1}s/^(\([0-9.]*\)).*/\1/p" "$T/bus.log")
+	/usr/bin/python3 tests/integration/detect.py "$T/bus.log" "$1" "$2" 500 --after "${_after:-0}" ||
 		fail "heartbeat timeout of 0x$1 judged on the bus: see the line above"
 }
 
