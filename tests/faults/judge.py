@@ -2,7 +2,7 @@
 """tests/faults/judge.py -- what the bus shows about one fault scenario.
 
 usage: judge.py VIBROCTL BUS.LOG T_FAULT [--injected FILE]... [--after T]
-                [--sp-max PA,PA]
+                [--sp-max PA,PA] [--last-of HEXID]
 
 BUS.LOG is candump -L of the whole scenario, T_FAULT the CLOCK_REALTIME
 second the fault was injected (candump stamps frames on the same clock).
@@ -21,6 +21,11 @@ judged.  Prints one JSON object:
   vented_ms   first instant both regulators report the vented status bit
   first_sp_after  with --after T: the first set point frame of each
               regulator after T, as "ID#DATA"
+  last_ms     with --last-of ID: the last frame of ID (the heartbeat of the
+              node silenced or killed) before the first of detect_ms and
+              reg_emcy_ms, ms after T_FAULT: the fault as the bus shows it
+  from_last_ms  that first event, ms after last_ms: a timeout measured on
+              the bus alone, whenever the plant or the script ran
   ours, bad   frames of vibrod judged, and the reasons of those that failed
 """
 import json
@@ -48,7 +53,7 @@ def parse_line(line):
 
 def main(argv):
     vibroctl, bus, t_fault = argv[0], argv[1], float(argv[2])
-    injected, after, sp_max = [], None, [800000.0, 800000.0]
+    injected, after, sp_max, last_of = [], None, [800000.0, 800000.0], None
     i = 3
     while i < len(argv):
         if argv[i] == "--injected":
@@ -57,6 +62,8 @@ def main(argv):
             after = float(argv[i + 1])
         elif argv[i] == "--sp-max":
             sp_max = [float(x) for x in argv[i + 1].split(",")]
+        elif argv[i] == "--last-of":
+            last_of = int(argv[i + 1], 16)
         i += 2
     foreign = Counter()
     for path in injected:
@@ -65,7 +72,7 @@ def main(argv):
                 p = parse_line(line)
                 if p and p[1] in OURS:
                     foreign[(p[1], p[2])] += 1
-    keep, others = [], []
+    keep, others, last_times = [], [], []
     with open(bus, errors="replace") as f:
         for line in f:
             p = parse_line(line)
@@ -78,6 +85,8 @@ def main(argv):
                 keep.append(line)
             elif p[1] in REG_ACTUAL or p[1] in REG_EMCY:
                 others.append(line)
+            if last_of is not None and p[1] == last_of:
+                last_times.append(p[0])
     dec = subprocess.run([vibroctl, "decode", "-", "--json"], input="".join(keep + others),
                          capture_output=True, text=True, check=False).stdout.splitlines()
     res = {"ours": 0, "bad": [], "detect_ms": None, "safe_ms": None,
@@ -130,6 +139,14 @@ def main(argv):
         if res["detect_ms"] is not None:  # vented before the FAULT: safe at it
             since = max(since, t_fault + res["detect_ms"] / 1e3)
         res["safe_ms"] = ms(since)
+    res["last_ms"] = res["from_last_ms"] = None
+    events = [v for v in (res["detect_ms"], res["reg_emcy_ms"]) if v is not None]
+    if last_of is not None and events:
+        t_ev = t_fault + min(events) / 1e3
+        before = [t for t in last_times if t <= t_ev]
+        if before:
+            res["last_ms"] = ms(before[-1])
+            res["from_last_ms"] = round((t_ev - before[-1]) * 1e3, 1)
     res["bad_n"] = len(res["bad"])
     res["bad"] = res["bad"][:10]
     print(json.dumps(res))

@@ -10,11 +10,19 @@ NAME=$1
 # accepted up to this much after the configured timeout (the figure printed
 # is the measured one).
 SLACK_MS=${VIBRO_FAULT_SLACK_MS:-500}
-HB_TIMEOUT_MS=500 # [nodes] *_timeout_ms default
-MASTER_TIMEOUT_MS=1000 # vibro-plant --master-timeout default
+# The timeouts a scenario tests are the real ones, given explicitly; every
+# other node timeout is the harness's (lib.sh), which a starved VM does not
+# trip, so a fault seen is the one injected.
+HB_TIMEOUT_MS=$REAL_HB_TIMEOUT_MS                  # [nodes] *_timeout_ms default
+MASTER_TIMEOUT_MS=$((REAL_MASTER_TIMEOUT_S * 1000)) # vibro-plant --master-timeout default
 TRACK_MS=1000 # [limits] track_time_s default
 : >"$T/inject.log"
 printf '[modes]\nconfirm_timeout_s = 120\n' >"$T/vibrod.conf"
+
+# real_timeout NODE: NODE's heartbeat timeout in vibrod.conf is the real one.
+real_timeout() {
+	printf '[nodes]\n%s_timeout_ms = %s\n' "$1" "$HB_TIMEOUT_MS" >>"$T/vibrod.conf"
+}
 
 now_s() { date +%s.%N; }
 
@@ -57,12 +65,18 @@ status() {
 # judge [ARGS]: judge.py over the bus so far; sets J (its JSON), DET, SAFE,
 # REG_EMCY, VENTED (ms or null) and fails on any bad frame of ours.
 judge() {
+	bus_sync
 	/usr/bin/python3 tests/faults/judge.py "$B/vibroctl" "${BUS:-$T/bus.log}" "$t0" \
 		--injected "$T/inject.log" "$@" >"$T/judge.json" || fail "judge.py failed"
 	J=$(cat "$T/judge.json")
 	echo "judge: $J"
 	DET=$(jval detect_ms)
 	SAFE=$(jval safe_ms)
+	FROM_LAST=$(jval from_last_ms)
+	LAST=$(jval last_ms)
+	# The safe state, ms after the node's last heartbeat (the table's figure
+	# for the timeout scenarios).
+	SAFE_FROM_LAST=$(since_last "$SAFE")
 	REG_EMCY=$(jval reg_emcy_ms)
 	VENTED=$(jval vented_ms)
 	[ "$(jval bad_n)" = 0 ] || fail "frames of ours that fail the decoder or [limits]: $J"
@@ -84,6 +98,10 @@ le() {
 # same burst of frames).
 expect_detect_safe() {
 	le "$DET" "$1" || fail "detection $DET ms, want <= $1 ms"
+	expect_safe_at_detect
+}
+
+expect_safe_at_detect() {
 	le "$SAFE" "$(awk -v d="$DET" 'BEGIN { print d + 1.5 }')" ||
 		fail "safe state at $SAFE ms, detection at $DET ms: want within a tick"
 }
@@ -126,20 +144,42 @@ row() { # detect safe endstate ("null": none on the bus)
 
 # ---- scenarios -------------------------------------------------------------
 
+# A heartbeat timeout of TIMEOUT ms judged on the bus alone (judge
+# --last-of): the event (vibrod's FAULT, or the regulators' EMCY) not before
+# the timeout after the node's last heartbeat, nor later than SLACK_MS past
+# it; whenever the plant read its FIFO or the script ran.
+expect_timeout_on_bus() { # TIMEOUT_MS
+	[ "$FROM_LAST" != null ] || fail "no last heartbeat before the event on the bus: $J"
+	le "$(($1 - 2))" "$FROM_LAST" || fail "event $FROM_LAST ms after the last heartbeat: before the $1 ms timeout"
+	le "$FROM_LAST" $(($1 + SLACK_MS)) || fail "event $FROM_LAST ms after the last heartbeat, want <= $1 + $SLACK_MS ms"
+}
+
+# Both regulators report vented, within SLACK_MS of their EMCY.
+expect_vented() {
+	[ "$VENTED" != null ] && le "$VENTED" "$(awk -v e="$REG_EMCY" -v s="$SLACK_MS" 'BEGIN { print e + s }')" ||
+		fail "regulators vented at $VENTED ms, their EMCY at $REG_EMCY ms"
+}
+
+# since_last MS: MS (after t0) as ms after the last heartbeat judged.
+since_last() {
+	awk -v s="$1" -v l="$LAST" 'BEGIN { if (s == "null" || l == "null") print "-"; else printf "%.1f", s - l }'
+}
+
 node_silent() { # NODE HEXID FAULT
+	real_timeout "$1"
 	base
 	pressurize
 	t0=$(now_s)
 	plant_cmd "silent $1"
 	wait_for "$T/vibrod.err" "FAULT: heartbeat of node $2" 20 || fail "no fault for the silent $1"
-	sleep 1
-	judge
-	expect_detect_safe $((HB_TIMEOUT_MS + SLACK_MS))
+	judge --last-of "7${2#0x}"
+	expect_timeout_on_bus "$HB_TIMEOUT_MS"
+	expect_safe_at_detect
 	expect_fault "$3"
 	plant_cmd "talk $1"
 	expect_recovery
 	stop_daemon
-	row "$DET" "$SAFE" "FAULT [$FLIST]"
+	row "$FROM_LAST" "$SAFE_FROM_LAST" "FAULT [$FLIST]"
 }
 
 sc_adc_silent() { node_silent adc 0x20 hb_adc; }
@@ -337,26 +377,27 @@ sc_busoff() {
 
 # vibrod killed: the regulators vent on their own heartbeat consumer.
 sc_sigkill() {
-	base
+	base --master-timeout "$REAL_MASTER_TIMEOUT_S"
 	pressurize
 	t0=$(now_s)
 	kill -KILL "$DAEMON"
 	wait "$DAEMON" 2>/dev/null
-	sleep $((MASTER_TIMEOUT_MS / 1000 + 2))
-	judge
-	le "$REG_EMCY" $((MASTER_TIMEOUT_MS + SLACK_MS)) || fail "regulators' EMCY at $REG_EMCY ms"
-	le "$VENTED" $((MASTER_TIMEOUT_MS + SLACK_MS + 100)) || fail "regulators vented at $VENTED ms"
+	wait_for "$T/bus.log" ' 09[01]#3081' 30 || fail "no regulator EMCY 0x8130 within 30 s of the SIGKILL"
+	sleep 1
+	judge --last-of 701
+	expect_timeout_on_bus "$MASTER_TIMEOUT_MS"
+	expect_vented
 	start_daemon -c "$T/vibrod.conf"
 	wait_for "$T/vibrod.err" 'ready' 60 || fail "a new vibrod not ready"
 	status
 	stop_daemon
-	row "$REG_EMCY (regulators)" "$VENTED (vented)" "vented; restart: $MODE"
+	row "$FROM_LAST (regulators)" "$(since_last "$VENTED") (vented)" "vented; restart: $MODE"
 }
 
 # SIGSTOP for 3 s: the regulators vent on their own; on SIGCONT vibrod's
 # first set points are 0/vent and it is in FAULT.
 sc_sigstop() {
-	base
+	base --master-timeout "$REAL_MASTER_TIMEOUT_S"
 	pressurize
 	t0=$(now_s)
 	kill -STOP "$DAEMON"
@@ -364,8 +405,9 @@ sc_sigstop() {
 	t_cont=$(now_s)
 	kill -CONT "$DAEMON"
 	sleep 2
-	judge --after "$t_cont"
-	le "$REG_EMCY" $((MASTER_TIMEOUT_MS + SLACK_MS)) || fail "regulators' EMCY at $REG_EMCY ms"
+	judge --after "$t_cont" --last-of 701
+	expect_timeout_on_bus "$MASTER_TIMEOUT_MS"
+	expect_vented
 	for id in 0x210 0x211; do
 		jval first_sp_after | grep -q "'$id': '${id#0x}#02000000'" ||
 			fail "first set point $id after SIGCONT is not 0/vent: $J"
@@ -373,7 +415,7 @@ sc_sigstop() {
 	expect_fault
 	expect_recovery
 	stop_daemon
-	row "$REG_EMCY (regulators)" "$VENTED (vented)" "FAULT [$FLIST], 0/vent first"
+	row "$FROM_LAST (regulators)" "$(since_last "$VENTED") (vented)" "FAULT [$FLIST], 0/vent first"
 }
 
 # The configuration replaced by garbage, then SIGHUP: refused, the running
@@ -395,11 +437,13 @@ sc_garbage_config() {
 # No space left where vibrod's log goes: it keeps controlling (a node
 # silenced on top of that still gives FAULT and the safe state on the bus).
 sc_disk_full() {
+	real_timeout reg1
 	mkdir -p "$T/full"
 	mount -t tmpfs -o size=16k tmpfs "$T/full" || fail "cannot mount a small tmpfs"
 	dd if=/dev/zero of="$T/full/fill" bs=1k count=64 2>/dev/null
 	start_dump
 	start_plant
+	harness_conf "$T/vibrod.conf"
 	"$B/vibrod" -i "$IF" -c "$T/vibrod.conf" >"$T/full/vibrod.out" 2>"$T/full/vibrod.err" &
 	DAEMON=$!
 	PIDS="$PIDS $DAEMON"
@@ -411,9 +455,15 @@ sc_disk_full() {
 	done
 	t0=$(now_s)
 	plant_cmd "silent reg1"
-	sleep 2
-	judge
-	expect_detect_safe $((HB_TIMEOUT_MS + SLACK_MS))
+	# Its log is what is full: the status says when the fault is there.
+	_end=$(($(date +%s) + 20))
+	until status && [ "$MODE" = FAULT ]; do
+		[ "$(date +%s)" -le "$_end" ] || fail "no FAULT 20 s after 'silent reg1': $(cat "$T/status.log")"
+		sleep 0.5
+	done
+	judge --last-of 710
+	expect_timeout_on_bus "$HB_TIMEOUT_MS"
+	expect_safe_at_detect
 	expect_fault hb_reg1
 	plant_cmd "talk reg1"
 	sleep 1
@@ -422,7 +472,7 @@ sc_disk_full() {
 	wait "$DAEMON" || fail "vibrod exited with $? on SIGTERM"
 	umount "$T/full"
 	REFUSED="-"
-	row "$DET" "$SAFE" "FAULT [hb_reg1], reset: IDLE"
+	row "$FROM_LAST" "$SAFE_FROM_LAST" "FAULT [hb_reg1], reset: IDLE"
 }
 
 "sc_$NAME"
