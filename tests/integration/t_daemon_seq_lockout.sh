@@ -39,11 +39,18 @@ logged=$(tail -n +"$((l0 + 1))" "$T/vibrod.err" | grep -c 'command frame rejecte
 [ "$logged" -le 40 ] || fail "$logged refusals logged one by one for a flood of 400"
 # Every refusal is answered: STATUS_TRACK with reply_result BAD_FRAME (byte
 # 6 = 01) and the frame's byte 0 as reply_seq (byte 5), 256 values here.
-answered=$(frames_after "$n0" ' 481#' | sed -n 's/.* 481#\(..........\)\(..\)01..$/\2/p' | sort -u | wc -l)
-modes=$(frames_after "$n0" ' 181#' | wc -l)
+bus_sync
+tail -n +"$n0" "$T/bus.log" >"$T/flood-bus.log"
+answered=$(grep ' 481#' "$T/flood-bus.log" | sed -n 's/.* 481#\(..........\)\(..\)01..$/\2/p' | sort -u | wc -l)
+modes=$(grep -c ' 181#' "$T/flood-bus.log")
 echo "flood of 400: $logged log lines, $answered of 256 counters answered, $modes STATUS_MODE"
 [ "$answered" -ge 200 ] || fail "only $answered of 256 counters answered (candump may lose some, not this many)"
-# The periodic status (10/s over the ~1-2 s here) plus at most a few
-# refusal bursts: not one burst per refusal.
-[ "$modes" -le 100 ] || fail "$modes status bursts for 400 refusals"
+# The periodic status (10/s) plus the refusal bursts the rate limit lets
+# through (10/s after a bucket of 10), over the bus time this took (a
+# loaded VM takes longer): not one burst per refusal.
+span=$(sed -n 's/^(\([0-9.]*\)).*/\1/p' "$T/flood-bus.log" | sed -n '1p;$p' | tr '\n' ' ')
+max_modes=$(echo "$span" | awk '{ printf "%d", 20 * ($2 - $1) + 12 }')
+echo "over $(echo "$span" | awk '{ printf "%.1f", $2 - $1 }') s of bus time: at most $max_modes STATUS_MODE"
+[ "$max_modes" -lt 400 ] || fail "the flood took so long ($span) that the burst bound says nothing"
+[ "$modes" -le "$max_modes" ] || fail "$modes status bursts for 400 refusals (at most $max_modes)"
 kill -0 $DAEMON || fail "vibrod died"
