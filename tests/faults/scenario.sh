@@ -15,13 +15,18 @@ SLACK_MS=${VIBRO_FAULT_SLACK_MS:-500}
 # trip, so a fault seen is the one injected.
 HB_TIMEOUT_MS=$REAL_HB_TIMEOUT_MS                  # [nodes] *_timeout_ms default
 MASTER_TIMEOUT_MS=$((REAL_MASTER_TIMEOUT_S * 1000)) # vibro-plant --master-timeout default
-TRACK_MS=1000 # [limits] track_time_s default
+TRACK_MS=$((REAL_TRACK_TIME_S * 1000)) # [limits] track_time_s default
 : >"$T/inject.log"
 printf '[modes]\nconfirm_timeout_s = 120\n' >"$T/vibrod.conf"
 
-# real_timeout NODE: NODE's heartbeat timeout in vibrod.conf is the real one.
+# real_timeout NODE: NODE's heartbeat timeout in vibrod.conf is the real
+# one; real_track: [limits] track_time_s is.
 real_timeout() {
 	printf '[nodes]\n%s_timeout_ms = %s\n' "$1" "$HB_TIMEOUT_MS" >>"$T/vibrod.conf"
+}
+
+real_track() {
+	printf '[limits]\ntrack_time_s = %s\n' "$REAL_TRACK_TIME_S" >>"$T/vibrod.conf"
 }
 
 now_s() { date +%s.%N; }
@@ -186,6 +191,7 @@ sc_adc_silent() { node_silent adc 0x20 hb_adc; }
 sc_reg1_silent() { node_silent reg1 0x10 hb_reg1; }
 
 sc_reg_stuck() {
+	real_track
 	base
 	pressurize
 	t0=$(now_s)
@@ -204,6 +210,7 @@ sc_reg_stuck() {
 # A regulator 20 times slower reaches 400 kPa after about 4 s, twice the
 # 2 s ramp: it does not follow its set point, FAULT.
 sc_reg_late() {
+	real_track
 	base --fault 'late reg1 20'
 	t0=$(now_s)
 	ctl mode air_cushion_high

@@ -16,10 +16,14 @@ PIDS=""
 # test gives its own: a test OF a timeout passes the real one for what it
 # tests (REAL_HB_TIMEOUT_MS, REAL_MASTER_TIMEOUT_S) and judges detection
 # on the bus (detect_check), from the last frame of the silenced node.
+# The same for [limits] track_time_s: a starved plant's regulators lag the
+# set point ramp for over the real 1 s (FAULT track_reg1,track_reg2 seen).
 TEST_HB_TIMEOUT_MS=${VIBRO_TEST_HB_TIMEOUT_MS:-5000}
 TEST_MASTER_TIMEOUT_S=${VIBRO_TEST_MASTER_TIMEOUT_S:-10}
+TEST_TRACK_TIME_S=${VIBRO_TEST_TRACK_TIME_S:-10}
 REAL_HB_TIMEOUT_MS=500   # [nodes] *_timeout_ms default
 REAL_MASTER_TIMEOUT_S=1  # vibro-plant --master-timeout default
+REAL_TRACK_TIME_S=1      # [limits] track_time_s default
 # Whatever a test started dies with it, pass or fail, and is gone before
 # the next test starts: a vibrod told to stop keeps sending status frames
 # for up to its safe-stop timeout, which the next test would read.
@@ -69,18 +73,30 @@ start_dump() {
 	PIDS="$PIDS $DUMP"
 }
 
-# harness_conf FILE: appends to FILE a [nodes] section with
-# TEST_HB_TIMEOUT_MS for each node timeout FILE does not set itself.  A test
-# that rewrites its configuration (and sends SIGHUP) calls it again.
+# harness_conf FILE: appends to FILE the harness's value of each node
+# timeout (TEST_HB_TIMEOUT_MS) and of track_time_s (TEST_TRACK_TIME_S) that
+# FILE does not set itself.  A test that rewrites its configuration (and
+# sends SIGHUP) calls it again.
 harness_conf() {
-	_add=""
+	_nodes=""
 	for _n in reg1 reg2 adc; do
-		grep -Eq "^[[:space:]]*${_n}_timeout_ms[[:space:]]*=" "$1" 2>/dev/null ||
-			_add="$_add${_n}_timeout_ms = $TEST_HB_TIMEOUT_MS\n"
+		_has_key "$1" "${_n}_timeout_ms" || _nodes="$_nodes${_n}_timeout_ms = $TEST_HB_TIMEOUT_MS\n"
 	done
-	[ -z "$_add" ] && return 0
-	# shellcheck disable=SC2059
-	printf "\n; test harness (tests/integration/lib.sh): timeouts a starved VM cannot trip\n[nodes]\n$_add" >>"$1"
+	_limits=""
+	_has_key "$1" track_time_s || _limits="track_time_s = $TEST_TRACK_TIME_S\n"
+	[ -z "$_nodes$_limits" ] && return 0
+	{
+		printf '\n; test harness (tests/integration/lib.sh): timeouts a starved VM cannot trip\n'
+		# shellcheck disable=SC2059
+		[ -n "$_nodes" ] && printf "[nodes]\n$_nodes"
+		# shellcheck disable=SC2059
+		[ -n "$_limits" ] && printf "[limits]\n$_limits"
+	} >>"$1"
+	return 0
+}
+
+_has_key() {
+	grep -Eq "^[[:space:]]*$2[[:space:]]*=" "$1" 2>/dev/null
 }
 
 # The daemon, logging to $T/vibrod.err; extra arguments go to it.  Its
