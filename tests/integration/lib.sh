@@ -21,6 +21,9 @@ PIDS=""
 TEST_HB_TIMEOUT_MS=${VIBRO_TEST_HB_TIMEOUT_MS:-5000}
 TEST_MASTER_TIMEOUT_S=${VIBRO_TEST_MASTER_TIMEOUT_S:-10}
 TEST_TRACK_TIME_S=${VIBRO_TEST_TRACK_TIME_S:-10}
+# And [modes] confirm_timeout_s (8 s): the observer confirms a regime from
+# the samples' own clock, but a starved vibrod reads them late.
+TEST_CONFIRM_TIMEOUT_S=${VIBRO_TEST_CONFIRM_TIMEOUT_S:-30}
 REAL_HB_TIMEOUT_MS=500   # [nodes] *_timeout_ms default
 REAL_MASTER_TIMEOUT_S=1  # vibro-plant --master-timeout default
 REAL_TRACK_TIME_S=1      # [limits] track_time_s default
@@ -84,13 +87,17 @@ harness_conf() {
 	done
 	_limits=""
 	_has_key "$1" track_time_s || _limits="track_time_s = $TEST_TRACK_TIME_S\n"
-	[ -z "$_nodes$_limits" ] && return 0
+	_modes=""
+	_has_key "$1" confirm_timeout_s || _modes="confirm_timeout_s = $TEST_CONFIRM_TIMEOUT_S\n"
+	[ -z "$_nodes$_limits$_modes" ] && return 0
 	{
 		printf '\n; test harness (tests/integration/lib.sh): timeouts a starved VM cannot trip\n'
 		# shellcheck disable=SC2059
 		[ -n "$_nodes" ] && printf "[nodes]\n$_nodes"
 		# shellcheck disable=SC2059
 		[ -n "$_limits" ] && printf "[limits]\n$_limits"
+		# shellcheck disable=SC2059
+		[ -n "$_modes" ] && printf "[modes]\n$_modes"
 	} >>"$1"
 	return 0
 }
