@@ -77,8 +77,8 @@ start_dump() {
 }
 
 # harness_conf FILE: appends to FILE the harness's value of each node
-# timeout (TEST_HB_TIMEOUT_MS) and of track_time_s (TEST_TRACK_TIME_S) that
-# FILE does not set itself.  A test that rewrites its configuration (and
+# timeout (TEST_HB_TIMEOUT_MS), of track_time_s (TEST_TRACK_TIME_S) and of
+# confirm_timeout_s (TEST_CONFIRM_TIMEOUT_S) that FILE does not set itself.  A test that rewrites its configuration (and
 # sends SIGHUP) calls it again.
 harness_conf() {
 	_nodes=""
