@@ -22,6 +22,7 @@
 #include "observer/measure.h"
 #include "observer/obs.h"
 #include "observer/sclock.h"
+#include "observer/tick.h"
 #include "observer/waveform.h"
 #include "plant/deliver.h"
 #include "plant/law_rigs.h"
@@ -71,6 +72,9 @@ struct osr_result {
 	 * and the newest instant's estimate held (what they read before). */
 	double rmse_tick[2], rmse_held[2];
 	unsigned long ticks, stale_ticks;
+	/* The most the true chamber pressure rose above the observer's supply
+	 * input over the run [Pa] (the stale estimate's bound, estimate.c). */
+	double over_supply[2];
 	int err;
 };
 
@@ -120,10 +124,15 @@ struct osr_ctx {
 	} q[OSR_QLEN];
 	unsigned qh, qn;
 	struct sclock clk;
-	struct obs_pred pred;
-	int pred_ok;
+	struct otick tk;
 	double se_tick[2], se_held[2];
 };
+
+/* Optional hook after each filter instant k at scenario time t (obs-score
+ * --horizon), and a constant added to every tick's reach [s] (what an
+ * error of the sample clock's mapping costs). */
+static void (*osr_on_instant)(struct osr_ctx *c, uint64_t k, double t);
+static double osr_reach_offset;
 
 /* Optional hook to change the observer's tuning (obs-score's --set). */
 /* The rig of Table 1 row `row` (1..4): supplies, lengths, tightening and
@@ -287,6 +296,7 @@ static void osr_instant(struct osr_ctx *c)
 	const struct osr_scn *sc = c->sc;
 	uint64_t k = c->k0 + (c->ob.samples - c->s0) - 1; /* the instant just completed */
 	obs_update(&c->ol, (const double[OBS_NCH]){ 0.0, 0.0 }, 0);
+	otick_instant(&c->tk, &c->ob);
 	const double *tx = c->truth[k % OSR_TRUTH];
 	struct obs_estimate e, eo;
 	obs_get(&c->ob, &e);
@@ -295,9 +305,14 @@ static void osr_instant(struct osr_ctx *c)
 	meas_update(&c->ms, xs);
 	meas_update(&c->mt, (double[2]){ tx[MODEL_X1], tx[MODEL_X2] });
 	double t = (double)k / sc->fs - sc->t_start;
+	if (osr_on_instant)
+		osr_on_instant(c, k, t);
 	c->xh[0][c->nh % OSR_HIST] = tx[MODEL_X1];
 	c->xh[1][c->nh % OSR_HIST] = tx[MODEL_X2];
 	c->nh++;
+	for (int j = 0; j < 2; j++)
+		c->res->over_supply[j] =
+		    fmax(c->res->over_supply[j], tx[MODEL_PK1 + j] - c->ob.u[j]);
 	double e1 = e.x[MODEL_PK1] - tx[MODEL_PK1], e2 = e.x[MODEL_PK2] - tx[MODEL_PK2];
 	double b = (e1 / c->res->gauge[0]) * (e1 / c->res->gauge[0]) +
 		   (e2 / c->res->gauge[1]) * (e2 / c->res->gauge[1]);
@@ -464,17 +479,10 @@ static void osr_tick(struct osr_ctx *c, double t)
 	if (!c->started || c->ob.samples == c->s0 || t - c->sc->t_start < OSR_SETTLE)
 		return;
 	uint64_t k = c->k0 + (c->ob.samples - c->s0) - 1;
-	double reach = t - sclock_host(&c->clk, (double)k);
-	if (!c->pred_ok || c->pred.samples != c->ob.samples || c->pred.reinits != c->ob.reinits ||
-	    c->pred.dt > reach + 1e-9) {
-		obs_pred_start(&c->ob, &c->pred);
-		c->pred_ok = 1;
-	}
-	double want = fmin(reach, EST_STALE_S);
-	if (want > c->pred.dt && obs_pred_advance(&c->ob, &c->pred, want - c->pred.dt) != 0)
-		obs_pred_start(&c->ob, &c->pred);
+	double reach = t - sclock_host(&c->clk, (double)k) + osr_reach_offset;
 	struct obs_estimate ep, eh;
-	obs_pred_get(&c->ob, &c->pred, &ep);
+	if (otick_at(&c->tk, &c->ob, reach, otick_period(&c->ms), &ep) != 0)
+		obs_get(&c->ob, &ep);
 	obs_get(&c->ob, &eh);
 	for (int j = 0; j < 2; j++) {
 		double tr = c->pl->x[MODEL_PK1 + j];
@@ -483,7 +491,7 @@ static void osr_tick(struct osr_ctx *c, double t)
 		c->se_held[j] += b * b;
 	}
 	c->res->ticks++;
-	c->res->stale_ticks += reach > EST_STALE_S;
+	c->res->stale_ticks += c->tk.stale != 0;
 }
 
 static int osr_run(const struct osr_scn *sc, struct osr_result *res)
@@ -493,6 +501,7 @@ static int osr_run(const struct osr_scn *sc, struct osr_result *res)
 	struct plant_cfg cfg;
 	struct model_params op;
 	memset(res, 0, sizeof(*res));
+	res->over_supply[0] = res->over_supply[1] = -INFINITY;
 	memset(&c, 0, sizeof(c));
 	c.sc = sc;
 	c.res = res;
@@ -517,7 +526,7 @@ static int osr_run(const struct osr_scn *sc, struct osr_result *res)
 	plant_deliver_init(&c.dl, &sc->deliver, sc->seed + 2);
 	struct sclock_cfg kc;
 	sclock_cfg_default(&kc, 1.0 / sc->fs);
-	if (sclock_init(&c.clk, &kc) != 0)
+	if (sclock_init(&c.clk, &kc) != 0 || otick_init(&c.tk, EST_STALE_S) != 0)
 		return res->err = -2;
 	struct obs_cfg oc;
 	obs_cfg_default(&oc, &op, sc->fs, sc->mask);

@@ -19,6 +19,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "observer/tick.h"
 #include "tests/bench/obs_run.h"
 
 /* A Table 1 row as a scenario: its masses, lengths, tightening, supplies. */
@@ -437,7 +438,7 @@ static int score(void)
  * 1 kHz ticks carried there (what vibrod reads now) and at the ticks held
  * at the newest instant (what it read before); the ratio is the carried
  * figure against the as-sent one, the larger of the two chambers. */
-static int deliver(void)
+static int deliver(uint64_t seed, double p1, double p2, unsigned mask, double fs)
 {
 	static const double dl[][2] = { { 0, 0 }, { 1, 0 }, { 4, 0 }, { 10, 0 }, { 0, 2 } };
 	static const char *const model[] = { "matched", "+-15 %" };
@@ -450,6 +451,13 @@ static int deliver(void)
 			struct osr_scn sc = osr_deliver_scn(m, dl[i][0], dl[i][1]);
 			struct osr_result r;
 			char name[48];
+			if (seed) {
+				sc.seed = seed;
+				sc.p1 = p1;
+				sc.p2 = p2;
+				sc.mask = mask;
+				sc.fs = fs;
+			}
 			plant_deliver_name(&sc.deliver, name, sizeof(name));
 			if (osr_run(&sc, &r) != 0) {
 				printf("| %s | %s | error %d |\n", model[m], name, r.err);
@@ -470,6 +478,185 @@ static int deliver(void)
 			       model[m], name, own[0], tick[0], held[0], own[1], tick[1], held[1],
 			       ratio, r.stale_ticks);
 		}
+	}
+	return 0;
+}
+
+/* ---- forecasts by horizon ------------------------------------------------
+ * The delivery run as sent (seed 1, matched and +-15 %): from every filter
+ * instant, the pressures forecast 1..20 sample periods ahead and scored
+ * against the truth there: the model's forecast from the filter's state
+ * (what a tick carries), the plant's own model from the same state, the
+ * observer's model from the true state, and the cycle's forecast of
+ * observer/tick.h (p(n - N + h) + p(n) - p(n - N), N of the online
+ * measures' frequency).  Then the filter's state against the truth, and
+ * the ticks' figure when every reach is 0.25 ms too long. */
+#define HZ_NH 7
+#define HZ_NV 4
+#define HZ_R  1024
+static const int hz_h[HZ_NH] = { 1, 2, 4, 8, 12, 16, 20 };
+static struct {
+	double fc[HZ_R][HZ_NV][HZ_NH][2]; /* forecasts by target instant */
+	uint64_t fk[HZ_R][HZ_NV][HZ_NH];  /* their target instant + 1 */
+	double filt[HZ_R][2];		  /* the filter's pk by instant */
+	double se[HZ_NV][HZ_NH][2], n[HZ_NV][HZ_NH];
+	double ex1, th[2], nb;
+	uint64_t k_first; /* the first instant in filt, + 1 */
+} hz;
+
+static int hz_cycle(uint64_t k, double h, double np, int j, double *v)
+{
+	double b = np - h, a1 = np;
+	if (!(np > h + 1) || np > HZ_R - 40 || !hz.k_first ||
+	    (double)k - np - 1.0 < (double)(hz.k_first - 1))
+		return 0;
+	double f0 = floor(b), f1 = floor(a1);
+	uint64_t i0 = k - (uint64_t)f0, j0 = k - (uint64_t)f1;
+	double then =
+	    (1 - (b - f0)) * hz.filt[i0 % HZ_R][j] + (b - f0) * hz.filt[(i0 - 1) % HZ_R][j];
+	double ago =
+	    (1 - (a1 - f1)) * hz.filt[j0 % HZ_R][j] + (a1 - f1) * hz.filt[(j0 - 1) % HZ_R][j];
+	*v = then + hz.filt[k % HZ_R][j] - ago;
+	return 1;
+}
+
+static void hz_instant(struct osr_ctx *c, uint64_t k, double t)
+{
+	const double *tx = c->truth[k % OSR_TRUTH];
+	if (t < OSR_SETTLE)
+		return;
+	for (int v = 0; v < HZ_NV; v++)
+		for (int h = 0; h < HZ_NH; h++)
+			if (hz.fk[k % HZ_R][v][h] == k + 1) {
+				for (int j = 0; j < 2; j++) {
+					double e = hz.fc[k % HZ_R][v][h][j] - tx[MODEL_PK1 + j];
+					hz.se[v][h][j] += e * e;
+				}
+				hz.n[v][h]++;
+			}
+	hz.ex1 += c->ob.s[MODEL_X1] - tx[MODEL_X1];
+	hz.th[0] += c->ob.s[OBS_TH1];
+	hz.th[1] += c->ob.s[OBS_TH2];
+	hz.nb++;
+	for (int j = 0; j < 2; j++)
+		hz.filt[k % HZ_R][j] = c->ob.s[MODEL_PK1 + j];
+	if (!hz.k_first)
+		hz.k_first = k + 1;
+	double per = otick_period(&c->ms), np = per > 0 ? per * c->sc->fs : 0.0;
+	struct obs_pred p, q;
+	double xp[MODEL_NX], xt[MODEL_NX];
+	obs_pred_start(&c->ob, &p);
+	obs_pred_start(&c->ob, &q);
+	memcpy(q.s, tx, sizeof(xt)); /* the true state, the observer's scales */
+	memcpy(xp, c->ob.s, sizeof(xp));
+	struct integ_model_ctx mc = { .p = &c->pl->cfg.model, .u = { c->ob.u[0], c->ob.u[1] } };
+	int done = 0;
+	for (int h = 0; h < HZ_NH; h++) {
+		for (; done < hz_h[h]; done++) {
+			obs_pred_advance(&c->ob, &p, c->ob.T);
+			obs_pred_advance(&c->ob, &q, c->ob.T);
+			for (unsigned m = 0; m < c->ob.nsub; m++)
+				integ_rk4_step(integ_model_rhs, &mc, 0.0, xp, MODEL_NX, c->ob.h);
+		}
+		uint64_t kk = k + (uint64_t)hz_h[h];
+		for (int j = 0; j < 2; j++) {
+			double cy = 0.0;
+			hz.fc[kk % HZ_R][0][h][j] = p.s[MODEL_PK1 + j];
+			hz.fc[kk % HZ_R][1][h][j] = xp[MODEL_PK1 + j];
+			hz.fc[kk % HZ_R][2][h][j] = q.s[MODEL_PK1 + j];
+			hz.fc[kk % HZ_R][3][h][j] =
+			    hz_cycle(k, hz_h[h], np, j, &cy) ? cy : p.s[MODEL_PK1 + j];
+		}
+		for (int v = 0; v < HZ_NV; v++)
+			hz.fk[kk % HZ_R][v][h] = kk + 1;
+	}
+}
+
+static int horizon(void)
+{
+	static const char *const model[] = { "matched", "+-15 %" };
+	static const char *const fc[] = { "model, from the filter",
+					  "plant's model, from the filter", "model, from the truth",
+					  "cycle" };
+	printf("| model | forecast |");
+	for (int h = 0; h < HZ_NH; h++)
+		printf(" %g ms |", hz_h[h] * 0.5);
+	printf("\n|---|---|");
+	for (int h = 0; h < HZ_NH; h++)
+		printf("---|");
+	printf("\n");
+	double ex1[2], th[2][2];
+	for (int m = 0; m < 2; m++) {
+		struct osr_scn sc = osr_deliver_scn(m, 0, 0);
+		struct osr_result r;
+		memset(&hz, 0, sizeof(hz));
+		osr_on_instant = hz_instant;
+		int rc = osr_run(&sc, &r);
+		osr_on_instant = NULL;
+		if (rc != 0)
+			return 1;
+		for (int v = 0; v < HZ_NV; v++) {
+			printf("| %s | %s |", model[m], fc[v]);
+			for (int h = 0; h < HZ_NH; h++) {
+				double n = hz.n[v][h] > 0 ? hz.n[v][h] : 1;
+				printf(" %.2f / %.2f %% |",
+				       100 * sqrt(hz.se[v][h][0] / n) / r.gauge[0],
+				       100 * sqrt(hz.se[v][h][1] / n) / r.gauge[1]);
+			}
+			printf("\n");
+		}
+		ex1[m] = hz.ex1 / hz.nb;
+		th[m][0] = hz.th[0] / hz.nb;
+		th[m][1] = hz.th[1] / hz.nb;
+	}
+	printf("\n");
+	for (int m = 0; m < 2; m++) {
+		struct osr_scn sc = osr_deliver_scn(m, 0, 0);
+		struct osr_result r;
+		osr_reach_offset = 0.25e-3;
+		int rc = osr_run(&sc, &r);
+		osr_reach_offset = 0.0;
+		if (rc != 0)
+			return 1;
+		printf(
+		    "%s: the filter's x1 - truth %.2f mm on average, exhaust scales %.2f / %.2f; "
+		    "as sent with every reach 0.25 ms too long, pk1 / pk2 at tick %.2f / %.2f "
+		    "%%.\n",
+		    model[m], 1e3 * ex1[m], th[m][0], th[m][1], 100 * r.rmse_tick[0] / r.gauge[0],
+		    100 * r.rmse_tick[1] / r.gauge[1]);
+	}
+	osr_on_instant = NULL;
+	return 0;
+}
+
+/* ---- the stale estimate's bound -------------------------------------------
+ * A stale estimate is judged for overpressure by the larger of the held
+ * estimate and the chamber's supply (daemon/core/estimate.c): how close
+ * the true chamber pressure comes to its supply, over a grid of supplies
+ * on the default rig, matched and +-15 %. */
+static int supply_bound(void)
+{
+	static const char *const model[] = { "matched", "+-15 %" };
+	printf("| model | supplies P/Pa | runs | most pk1 - supply | most pk2 - supply |\n");
+	printf("|---|---|---|---|---|\n");
+	for (int m = 0; m < 2; m++) {
+		double most[2] = { -INFINITY, -INFINITY };
+		int n = 0;
+		for (int i = 0; i < 10; i++)
+			for (int k = 0; k < 10; k++) {
+				struct osr_scn sc = osr_deliver_scn(m, 0, 0);
+				struct osr_result r;
+				sc.p1 = 1.1 + 0.3 * i;
+				sc.p2 = 1.1 + 0.3 * k;
+				sc.duration = 3.0;
+				if (osr_run(&sc, &r) != 0)
+					continue;
+				n++;
+				for (int j = 0; j < 2; j++)
+					most[j] = fmax(most[j], r.over_supply[j]);
+			}
+		printf("| %s | 1.1..3.8 x 1.1..3.8 | %d | %.2f kPa | %.2f kPa |\n", model[m], n,
+		       most[0] / 1e3, most[1] / 1e3);
 	}
 	return 0;
 }
@@ -513,25 +700,26 @@ static void rec_emit(void *ctx, double t, const struct canfd_frame *f, bool fd)
  * tick period, as a tick that continues its prediction does in a burst. */
 static void bench_tick(struct obs *o, long n, unsigned mask)
 {
-	static struct obs_pred p;
+	static struct otick k;
 	struct obs_estimate e;
-	double sink = 0, t0 = now(), tsum = 0;
+	double sink = 0, tsum = 0;
 	long ticks = 0;
+	otick_init(&k, 0.025);
 	for (long i = 0; i < n; i++) {
 		obs_update(o, bacc[i % BN], mask);
+		otick_instant(&k, o);
 		if (i % 2)
 			continue;
+		/* A tick 1 ms past the newest instant with a period to blend
+		 * with: the model's forecast, the cycle's and the scoring. */
 		double t1 = now();
-		obs_pred_start(o, &p);
-		obs_pred_advance(o, &p, 1e-3);
-		obs_pred_get(o, &p, &e);
+		otick_at(&k, o, 1e-3, 1.0 / 18.0, &e);
 		tsum += now() - t1;
 		sink += e.pk_gauge[0];
 		ticks++;
 	}
-	(void)t0;
-	printf("obs_pred_advance by 1 ms, %s accelerometer(s): %.0f ns per tick (%ld ticks, "
-	       "pk1 mean %.0f Pa)\n",
+	printf("otick_at 1 ms past the newest instant, %s accelerometer(s): %.0f ns per tick (%ld "
+	       "ticks, pk1 mean %.0f Pa)\n",
 	       mask_name(mask), 1e9 * tsum / (double)ticks, ticks, sink / (double)ticks);
 }
 
@@ -656,9 +844,18 @@ int main(int argc, char **argv)
 	if (argc >= 2 && !strcmp(argv[1], "--bound"))
 		return bound();
 	if (argc >= 2 && !strcmp(argv[1], "--deliver"))
-		return deliver();
+		return deliver(argc >= 3 ? strtoull(argv[2], NULL, 10) : 0,
+			       argc >= 5 ? atof(argv[3]) : 1.75, argc >= 5 ? atof(argv[4]) : 2.15,
+			       argc >= 7 ? (unsigned)atoi(argv[5]) : 3u,
+			       argc >= 7 ? atof(argv[6]) : 2000);
+	if (argc >= 2 && !strcmp(argv[1], "--supply-bound"))
+		return supply_bound();
+	if (argc >= 2 && !strcmp(argv[1], "--horizon"))
+		return horizon();
 	if (argc >= 2) {
-		fprintf(stderr, "usage: obs-score [--bench N [MASK [FS]] | --bound | --deliver]\n");
+		fprintf(stderr, "usage: obs-score [--bench N [MASK [FS]] | --bound | --deliver "
+				"[SEED [P1 P2]] | "
+				"--supply-bound | --horizon]\n");
 		return 2;
 	}
 	return score();

@@ -8,6 +8,25 @@ B=${B:-build}
 T=${T:-$(mktemp -d)}
 IF=${VIBRO_TEST_IFACE:-vcan0}
 PIDS=""
+# Harness timeouts.  On a loaded host the emulated VM can get no CPU for a
+# second or more: the plant's heartbeats and vibrod's own then really are
+# late, and the real timeouts (vibrod's [nodes] *_timeout_ms 500 ms, the
+# regulators' 1 s master timeout) fault the rig, which fails a test about
+# something else.  So the plant and vibrod of a test get these, unless the
+# test gives its own: a test OF a timeout passes the real one for what it
+# tests (REAL_HB_TIMEOUT_MS, REAL_MASTER_TIMEOUT_S) and judges detection
+# on the bus (detect_check), from the last frame of the silenced node.
+# The same for [limits] track_time_s: a starved plant's regulators lag the
+# set point ramp for over the real 1 s (FAULT track_reg1,track_reg2 seen).
+TEST_HB_TIMEOUT_MS=${VIBRO_TEST_HB_TIMEOUT_MS:-5000}
+TEST_MASTER_TIMEOUT_S=${VIBRO_TEST_MASTER_TIMEOUT_S:-10}
+TEST_TRACK_TIME_S=${VIBRO_TEST_TRACK_TIME_S:-10}
+# And [modes] confirm_timeout_s (8 s): the observer confirms a regime from
+# the samples' own clock, but a starved vibrod reads them late.
+TEST_CONFIRM_TIMEOUT_S=${VIBRO_TEST_CONFIRM_TIMEOUT_S:-30}
+REAL_HB_TIMEOUT_MS=500   # [nodes] *_timeout_ms default
+REAL_MASTER_TIMEOUT_S=1  # vibro-plant --master-timeout default
+REAL_TRACK_TIME_S=1      # [limits] track_time_s default
 # Whatever a test started dies with it, pass or fail, and is gone before
 # the next test starts: a vibrod told to stop keeps sending status frames
 # for up to its safe-stop timeout, which the next test would read.
@@ -35,8 +54,13 @@ wait_for() {
 	return 1
 }
 
-# The plant with a control FIFO and a trace; extra arguments go to it.
+# The plant with a control FIFO and a trace; extra arguments go to it
+# (--master-timeout: TEST_MASTER_TIMEOUT_S unless given).
 start_plant() {
+	case " $* " in
+	*" --master-timeout "*) set -- "$@" ;;
+	*) set -- --master-timeout "$TEST_MASTER_TIMEOUT_S" "$@" ;;
+	esac
 	"$B/vibro-plant" bus -i "$IF" --control "$T/plant.fifo" --trace "$T/trace.csv" "$@" \
 		>"$T/plant.log" 2>&1 &
 	PLANT=$!
@@ -52,8 +76,52 @@ start_dump() {
 	PIDS="$PIDS $DUMP"
 }
 
-# The daemon, logging to $T/vibrod.err; extra arguments go to it.
+# harness_conf FILE: appends to FILE the harness's value of each node
+# timeout (TEST_HB_TIMEOUT_MS), of track_time_s (TEST_TRACK_TIME_S) and of
+# confirm_timeout_s (TEST_CONFIRM_TIMEOUT_S) that FILE does not set itself.  A test that rewrites its configuration (and
+# sends SIGHUP) calls it again.
+harness_conf() {
+	_nodes=""
+	for _n in reg1 reg2 adc; do
+		_has_key "$1" "${_n}_timeout_ms" || _nodes="$_nodes${_n}_timeout_ms = $TEST_HB_TIMEOUT_MS\n"
+	done
+	_limits=""
+	_has_key "$1" track_time_s || _limits="track_time_s = $TEST_TRACK_TIME_S\n"
+	_modes=""
+	_has_key "$1" confirm_timeout_s || _modes="confirm_timeout_s = $TEST_CONFIRM_TIMEOUT_S\n"
+	[ -z "$_nodes$_limits$_modes" ] && return 0
+	{
+		printf '\n; test harness (tests/integration/lib.sh): timeouts a starved VM cannot trip\n'
+		# shellcheck disable=SC2059
+		[ -n "$_nodes" ] && printf "[nodes]\n$_nodes"
+		# shellcheck disable=SC2059
+		[ -n "$_limits" ] && printf "[limits]\n$_limits"
+		# shellcheck disable=SC2059
+		[ -n "$_modes" ] && printf "[modes]\n$_modes"
+	} >>"$1"
+	return 0
+}
+
+_has_key() {
+	grep -Eq "^[[:space:]]*$2[[:space:]]*=" "$1" 2>/dev/null
+}
+
+# The daemon, logging to $T/vibrod.err; extra arguments go to it.  Its
+# configuration (-c FILE, or $T/harness.conf when none is given, so that
+# no /etc/vibrod/vibrod.conf of the host is read) gets harness_conf.
 start_daemon() {
+	_conf=""
+	_prev=""
+	for _a in "$@"; do
+		case "$_prev" in -c | --config) _conf=$_a ;; esac
+		_prev=$_a
+	done
+	if [ -z "$_conf" ]; then
+		_conf=$T/harness.conf
+		[ -e "$_conf" ] || echo "; built-in defaults but for the harness timeouts" >"$_conf"
+		set -- -c "$_conf" "$@"
+	fi
+	harness_conf "$_conf"
 	"$B/vibrod" -i "$IF" "$@" >"$T/vibrod.out" 2>"$T/vibrod.err" &
 	DAEMON=$!
 	PIDS="$PIDS $DAEMON"
@@ -72,11 +140,36 @@ bus_lines() {
 	wc -l <"$T/bus.log"
 }
 
+# bus_sync: until candump has logged everything sent so far: a marker frame
+# (0x5A5, an identifier no node of the rig uses) and its own line in
+# bus.log.  A loaded machine delays candump by seconds; judging bus.log
+# right after an event must not depend on its luck.
+BUS_SYNC_N=0
+bus_sync() {
+	BUS_SYNC_N=$((BUS_SYNC_N + 1))
+	_m=$(printf '5A5#%08X' "$BUS_SYNC_N")
+	cansend "$IF" "$_m" || fail "cansend $_m failed"
+	wait_for "$T/bus.log" " $_m\$" 60 || fail "candump did not log the marker $_m within 60 s"
+}
+
+# detect_check HB_ID TIMEOUT_MS [N0]: the heartbeat timeout of node HB_ID
+# (e.g. 711) judged on the bus (detect.py): vibrod's first fault EMCY after
+# line N0 of bus.log not before TIMEOUT_MS after that node's last heartbeat
+# (which may come before line N0), and not later than 500 ms past it but for
+# the time vibrod itself was silent.
+detect_check() {
+	bus_sync
+	_after=$(sed -n "${3:-1}s/^(\([0-9.]*\)).*/\1/p" "$T/bus.log")
+	/usr/bin/python3 tests/integration/detect.py "$T/bus.log" "$1" "$2" 500 --after "${_after:-0}" ||
+		fail "heartbeat timeout of 0x$1 judged on the bus: see the line above"
+}
+
 # expect_safe_fault N0 NAMES: vibrod reports FAULT with exactly the fault
 # names NAMES (as in its JSON status, e.g. '"hb_reg2"'), and the last set
 # points to both regulators since line N0 of bus.log are 0 Pa with the vent
 # bit (0x0002).
 expect_safe_fault() {
+	bus_sync
 	"$B/vibroctl" -i "$IF" --timeout 10 status --json >"$T/status.log" 2>&1 ||
 		fail "vibroctl status failed"
 	grep -q '"mode":"FAULT"' "$T/status.log" || fail "status is not FAULT: $(cat "$T/status.log")"

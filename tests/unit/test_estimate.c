@@ -255,6 +255,55 @@ static void test_tick_estimate_bursts_and_drift(void **state)
 	assert_false(sc.clock_flags & PROTO_CLOCK_STALE);
 }
 
+/* The core's ticks against a plant whose springs are 15 % stiffer and
+ * whose seat radii 15 % smaller than the observer's rig (a model that is
+ * not exact, as a real rig's is not): under 10 ms bursts through est, the
+ * RMSE at the ticks from 3 s to 6 s is within 1.2x of the same run as
+ * sent (docs/observer.md 10: the model's forecast blended with the
+ * cycle's; with the model's alone it read 1.89 against 1.07 kPa in pk1).
+ * rms: the RMSE of each chamber at the ticks [Pa]. */
+static void mismatch_run(double burst_s, double rms[2])
+{
+	static struct late_bench lb;
+	memset(&lb, 0, sizeof(lb));
+	setup_bench(&lb.b, 60e3, 100e3, 3u);
+	static const char *const keys[] = { "c1", "c2", "k1", "k2" };
+	for (size_t i = 0; i < sizeof(keys) / sizeof(keys[0]); i++) {
+		double v;
+		assert_int_equal(model_param_get(&lb.b.pl.cfg.model, keys[i], &v), 0);
+		assert_int_equal(model_param_set(&lb.b.pl.cfg.model, keys[i], 1.15 * v), 0);
+	}
+	for (int j = 0; j < 2; j++)
+		lb.b.pl.cfg.model.ch[j].rs *= 0.85;
+	struct plant_deliver_cfg dc = { .burst_s = burst_s };
+	plant_deliver_init(&lb.dl, &dc, 3);
+	while (lb.b.pl.t < 6.0 - 1e-9) {
+		late_step(&lb);
+		double pk[2];
+		if (lb.b.pl.t < 3.0 || !est_pk(&lb.b.est, lb.b.pl.t, pk))
+			continue;
+		for (int k = 0; k < 2; k++) {
+			double e = pk[k] - (lb.b.pl.x[MODEL_PK1 + k] - MODEL_PA);
+			lb.b.se[k] += e * e;
+		}
+		lb.b.n++;
+	}
+	for (int k = 0; k < 2; k++)
+		rms[k] = sqrt(lb.b.se[k] / lb.b.n);
+}
+
+static void test_tick_estimate_mismatch_bursts(void **state)
+{
+	(void)state;
+	double sent[2], burst[2];
+	mismatch_run(0.0, sent);
+	mismatch_run(0.01, burst);
+	for (int k = 0; k < 2; k++)
+		if (burst[k] > 1.2 * sent[k])
+			fail_msg("pk%d: %.2f kPa at the ticks under 10 ms bursts, %.2f kPa as sent",
+				 k + 1, burst[k] / 1e3, sent[k] / 1e3);
+}
+
 /* The ADC goes silent: once a tick lies stale_s past the newest instant
  * the estimate is flagged stale, held where the prediction stopped, and the
  * mode machine gets no pressure; data again, and it is fresh. */
@@ -285,7 +334,9 @@ static void test_stale_flag(void **state)
 	assert_memory_equal(pk, pk_at, sizeof(pk)); /* held at the bound */
 	struct mode_measures ms;
 	assert_true(est_due(&lb.b.est, lb.b.pl.t, &ms));
-	assert_false(ms.pk_valid);
+	/* Stale: the pressures to judge are the upper bound, supply at least. */
+	assert_true(ms.pk_valid);
+	assert_true(ms.pk_pa[0] >= 60e3 - 200.0 && ms.pk_pa[1] >= 100e3 - 200.0);
 	lb.silent = false;
 	for (int i = 0; i < 150; i++)
 		late_step(&lb);
@@ -293,6 +344,51 @@ static void test_stale_flag(void **state)
 	assert_false(lb.b.est.stale);
 	assert_true(est_due(&lb.b.est, lb.b.pl.t, &ms));
 	assert_true(ms.pk_valid);
+}
+
+/* The overpressure check is not skipped while the estimate is stale: the
+ * ADC goes silent in autovibration at 60 / 100 kPa with limits of 90 kPa,
+ * which the chambers (about 20 kPa on average) never reach but the supply
+ * of chamber 2 exceeds.  Fresh: no fault; stale: OVERPRESSURE2, since the
+ * chamber may be anywhere up to its supply; fresh again: none. */
+static void test_stale_estimate_still_judged_for_overpressure(void **state)
+{
+	(void)state;
+	static struct late_bench lb;
+	struct mode_cfg mc;
+	struct mode m;
+	struct mode_measures ms;
+	struct mode_result r = { 0 };
+	memset(&lb, 0, sizeof(lb));
+	setup_bench(&lb.b, 60e3, 100e3, 3u);
+	struct plant_deliver_cfg dc = { 0 };
+	plant_deliver_init(&lb.dl, &dc, 3);
+	mode_cfg_default(&mc);
+	mc.overpressure_pa[0] = mc.overpressure_pa[1] = 90e3;
+	assert_int_equal(mode_init(&m, &mc, 0.0), 0);
+	while (lb.b.pl.t < 1.5 - 1e-9)
+		late_step(&lb);
+	assert_true(est_due(&lb.b.est, lb.b.pl.t, &ms));
+	mode_on_measures(&m, &ms, lb.b.pl.t, &r);
+	assert_int_equal(r.fault, 0);
+	lb.silent = true;
+	double t_quiet = lb.b.pl.t;
+	/* 0.1 s: fewer frames than the 8-bit counter wraps after (0.19 s). */
+	while (lb.b.pl.t < t_quiet + 0.1 - 1e-9)
+		late_step(&lb);
+	assert_true(est_due(&lb.b.est, lb.b.pl.t, &ms));
+	assert_true(lb.b.est.stale);
+	memset(&r, 0, sizeof(r));
+	mode_on_measures(&m, &ms, lb.b.pl.t, &r);
+	assert_int_equal(r.fault, PROTO_FAULT_OVERPRESSURE2);
+	lb.silent = false;
+	for (int i = 0; i < 150; i++)
+		late_step(&lb);
+	assert_true(est_due(&lb.b.est, lb.b.pl.t, &ms));
+	assert_false(lb.b.est.stale);
+	memset(&r, 0, sizeof(r));
+	mode_on_measures(&m, &ms, lb.b.pl.t, &r);
+	assert_int_equal(r.fault, 0);
 }
 
 /* The plant's ADC node clock (--clock-ppm, --clock-jitter): 1000 ppm fast
@@ -355,7 +451,9 @@ int main(void)
 		cmocka_unit_test(test_measures_wait_for_warmup_and_period),
 		cmocka_unit_test(test_lost_frames_predicted_through),
 		cmocka_unit_test(test_tick_estimate_bursts_and_drift),
+		cmocka_unit_test(test_tick_estimate_mismatch_bursts),
 		cmocka_unit_test(test_stale_flag),
+		cmocka_unit_test(test_stale_estimate_still_judged_for_overpressure),
 		cmocka_unit_test(test_plant_adc_clock),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
