@@ -363,7 +363,7 @@ static void test_stale_estimate_still_judged_for_overpressure(void **state)
 	setup_bench(&lb.b, 60e3, 100e3, 3u);
 	struct plant_deliver_cfg dc = { 0 };
 	plant_deliver_init(&lb.dl, &dc, 3);
-	mode_cfg_default(&mc);
+	test_mode_cfg(&mc);
 	mc.overpressure_pa[0] = mc.overpressure_pa[1] = 90e3;
 	assert_int_equal(mode_init(&m, &mc, 0.0), 0);
 	while (lb.b.pl.t < 1.5 - 1e-9)
