@@ -28,8 +28,6 @@ FIT="--targets --local 0.1 --samples 40 --iter 100 --seed 7"
 # Protocol B (--fit-hold): the same, with Table 1's cost counted 4 times,
 # so that one lost Table 1 entry (>= 100) outweighs any three other
 # targets (<= 30 each): what can a variant add while it keeps Table 1?
-# One round (the second round of protocol A did not fit in the time the
-# shared machine allowed).
 HOLD="--hold 4"
 [ -x "$P" ] || { echo "variants.sh: $P not built (make B=$B)" >&2; exit 1; }
 
@@ -63,19 +61,14 @@ if [ "${1:-}" = "--stand" ]; then
 fi
 
 if [ "${1:-}" = "--fit" ] || [ "${1:-}" = "--fit-hold" ]; then
-	rounds=2
-	[ "$1" = "--fit-hold" ] && FIT="$FIT $HOLD" && rounds=1
-	# Two rounds of the same fit, the second from the first's best
-	# (protocol B: one round, the budget the loaded machine allowed).
+	[ "$1" = "--fit-hold" ] && FIT="$FIT $HOLD"
+	# Two rounds of the same fit, the second from the first's best.
 	fit2() { # name variant [start --set args]
 		name=$1 v=$2
 		shift 2
-		best=$(nice -n 10 "$P" fit --variant "$v" "$@" $FIT </dev/null | grep '^best')
-		if [ "$rounds" -eq 2 ]; then
-			s1=$(echo "$best" | to_sets)
-			# shellcheck disable=SC2086 # s1 is a word list on purpose
-			best=$(nice -n 10 "$P" fit --variant "$v" $s1 $FIT </dev/null | grep '^best')
-		fi
+		s1=$(nice -n 10 "$P" fit --variant "$v" "$@" $FIT </dev/null | grep '^best' | to_sets)
+		# shellcheck disable=SC2086 # s1 is a word list on purpose
+		best=$(nice -n 10 "$P" fit --variant "$v" $s1 $FIT </dev/null | grep '^best')
 		echo "$name: $best"
 		echo "  $(echo "$best" | to_sets)"
 	}
@@ -116,14 +109,14 @@ EQ9LAP_FIT="--set c1=4380.07 --set c2=4380.07 --set k1=14.9764 --set k2=14.9764 
 EQ9COVER_FIT="--set c1=4011.14 --set c2=4011.14 --set k1=14.8283 --set k2=14.8283 --set rs1=0.00340266 --set rs2=0.00340266 --set rx1=0.00819309 --set rx2=0.00819309 --set mu=0.990051 --set mue=0.323023 --set beta=1.28098 --set cc=1679.06 --set lcov=0.0130308"
 EQ9COVER2_FIT="--set c1=3972.19 --set c2=3972.19 --set k1=17.369 --set k2=17.369 --set rs1=0.00334201 --set rs2=0.00334201 --set rx1=0.0077161 --set rx2=0.0077161 --set mu=0.978844 --set mue=0.304821 --set beta=1.29951 --set cc=1203.51 --set lcov=0.00886981"
 EQ9LAP2_FIT="--set c1=4666.19 --set c2=4666.19 --set k1=15.9268 --set k2=15.9268 --set rs1=0.00322257 --set rs2=0.00322257 --set rx1=0.00776102 --set rx2=0.00776102 --set mu=0.946445 --set mue=0.312045 --set beta=1.20068 --set cc=2984.74 --set lap=0"
-# Protocol B (--fit-hold, one round from the table defaults).
-SEAT_HOLD="--set c1=4449.04 --set c2=4449.04 --set k1=11.6554 --set k2=11.6554 --set rs1=0.00279712 --set rs2=0.00279712 --set rx1=0.00747002 --set rx2=0.00747002 --set mu=0.993978 --set mue=0.324226 --set beta=1.24459 --set cc=1660.95"
-LAP_HOLD="--set c1=4449.44 --set c2=4449.44 --set k1=14.3708 --set k2=14.3708 --set rs1=0.0024354 --set rs2=0.0024354 --set rx1=0.0070757 --set rx2=0.0070757 --set mu=1 --set mue=0.3 --set beta=1.28199 --set cc=1069.64 --set lap=0.00171968"
-COVER_HOLD="--set c1=4492.25 --set c2=4492.25 --set k1=24.4706 --set k2=24.4706 --set rs1=0.001 --set rs2=0.001 --set rx1=0.00626039 --set rx2=0.00626039 --set mu=1 --set mue=0.300006 --set beta=1.26612 --set cc=1545.99 --set lcov=0.0110901"
-EQ9_HOLD="--set c1=4610.94 --set c2=4610.94 --set k1=15.2127 --set k2=15.2127 --set rs1=0.00314176 --set rs2=0.00314176 --set rx1=0.00793698 --set rx2=0.00793698 --set mu=0.911995 --set mue=0.3 --set beta=1.22031 --set cc=2592.91"
-SERIES_HOLD="--set c1=5873.67 --set c2=5873.67 --set k1=0.042259 --set k2=0.042259 --set rs1=0.00131893 --set rs2=0.00131893 --set rx1=0.00595958 --set rx2=0.00595958 --set mu=0.886789 --set mue=0.303455 --set beta=1.14072 --set cc=1876.48"
-EQ9LAP_HOLD="--set c1=4202.51 --set c2=4202.51 --set k1=12.9888 --set k2=12.9888 --set rs1=0.00381933 --set rs2=0.00381933 --set rx1=0.0116577 --set rx2=0.0116577 --set mu=0.945978 --set mue=0.32856 --set beta=1.24287 --set cc=1498.11 --set lap=0"
-EQ9COVER_HOLD="--set c1=4208.45 --set c2=4208.45 --set k1=18.357 --set k2=18.357 --set rs1=0.00273847 --set rs2=0.00273847 --set rx1=0.00837996 --set rx2=0.00837996 --set mu=0.965074 --set mue=0.316013 --set beta=1.24958 --set cc=2450.5 --set lcov=0.0163231"
+# Protocol B (--fit-hold, two rounds from the table defaults).
+SEAT_HOLD="--set c1=4460.88 --set c2=4460.88 --set k1=11.631 --set k2=11.631 --set rs1=0.00280085 --set rs2=0.00280085 --set rx1=0.00744594 --set rx2=0.00744594 --set mu=0.992688 --set mue=0.322429 --set beta=1.24231 --set cc=1640.17"
+LAP_HOLD="--set c1=4452.8 --set c2=4452.8 --set k1=14.4104 --set k2=14.4104 --set rs1=0.00242713 --set rs2=0.00242713 --set rx1=0.00720241 --set rx2=0.00720241 --set mu=0.998887 --set mue=0.3006 --set beta=1.28366 --set cc=1277.28 --set lap=0.00174699"
+COVER_HOLD="--set c1=4556.94 --set c2=4556.94 --set k1=23.8539 --set k2=23.8539 --set rs1=0.001 --set rs2=0.001 --set rx1=0.00400045 --set rx2=0.00400045 --set mu=0.989782 --set mue=0.3 --set beta=1.24416 --set cc=2308.4 --set lcov=0.0108743"
+EQ9_HOLD="--set c1=4609.89 --set c2=4609.89 --set k1=15.2402 --set k2=15.2402 --set rs1=0.00314792 --set rs2=0.00314792 --set rx1=0.0079332 --set rx2=0.0079332 --set mu=0.91221 --set mue=0.300286 --set beta=1.21202 --set cc=2593.51"
+SERIES_HOLD="--set c1=5792.31 --set c2=5792.31 --set k1=0.357176 --set k2=0.357176 --set rs1=0.00130233 --set rs2=0.00130233 --set rx1=0.00603779 --set rx2=0.00603779 --set mu=0.885643 --set mue=0.30812 --set beta=1.14335 --set cc=1891.44"
+EQ9LAP_HOLD="--set c1=4217.02 --set c2=4217.02 --set k1=13.2427 --set k2=13.2427 --set rs1=0.00358311 --set rs2=0.00358311 --set rx1=0.0129625 --set rx2=0.0129625 --set mu=0.922498 --set mue=0.334997 --set beta=1.24347 --set cc=1714.05 --set lap=0"
+EQ9COVER_HOLD="--set c1=4228.24 --set c2=4228.24 --set k1=18.1005 --set k2=18.1005 --set rs1=0.00281631 --set rs2=0.00281631 --set rx1=0.010081 --set rx2=0.010081 --set mu=0.944297 --set mue=0.316181 --set beta=1.23745 --set cc=2997.17 --set lcov=0.016656"
 
 if [ "${1:-}" = "--argue" ]; then
 	# One row per variant and own constant: chamber 1 alone, lk1 10 mm,
