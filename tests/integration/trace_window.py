@@ -11,6 +11,9 @@ import sys
 path, t0, t1 = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
 t, x, p1, p2 = [], [], [], []
 for r in csv.DictReader(open(path)):
+    # The plant may still be writing: its last line can be cut short.
+    if any(r.get(k) in (None, "") for k in ("t_unix", "x2_m", "p1_pa", "p2_pa")):
+        continue
     tu = float(r["t_unix"])
     if t0 <= tu <= t1:
         t.append(tu)
