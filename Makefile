@@ -103,6 +103,7 @@ TEST_LIBS_test_mode_edges := $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A
 TEST_LIBS_test_hold := $(CORE_A)
 TEST_LIBS_test_plant_nodes := $(PLANT_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 TEST_LIBS_test_model := $(OBS_A) $(MODEL_A)
+TEST_LIBS_test_model_rigs := $(MODEL_A)
 TEST_LIBS_test_waveform := $(OBS_A) $(MODEL_A)
 TEST_LIBS_test_obs := $(PLANT_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 TEST_LIBS_test_measure := $(OBS_A) $(MODEL_A)

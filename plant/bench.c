@@ -28,7 +28,8 @@ int plant_bench_main(int argc, char **argv)
 				return 2;
 		} else {
 			fprintf(stderr,
-				"usage: vibro-plant bench [--seconds S] [--set KEY=VALUE]...\n");
+				"usage: vibro-plant bench [--seconds S] [--rig NAME] [--set "
+				"KEY=VALUE]...\n");
 			return 2;
 		}
 	}

@@ -99,7 +99,8 @@ static int map_usage(void)
 {
 	fprintf(stderr,
 		"usage: vibro-plant map --p1 A:B:N --p2 A:B:N [--out DIR | --csv F --png F]\n"
-		"                       [--duration S] [--set KEY=VALUE]... [--no-link]\n");
+		"                       [--duration S] [--rig NAME] [--set KEY=VALUE]... "
+		"[--no-link]\n");
 	return 2;
 }
 

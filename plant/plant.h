@@ -20,6 +20,7 @@ int plant_analyse_main(int argc, char **argv);
 int plant_targets_main(int argc, char **argv);
 int plant_onset_main(int argc, char **argv);
 int plant_regroup_main(int argc, char **argv);
+int plant_rigs_main(int argc, char **argv);
 
 /* A rig: model parameters plus the supply pressures as ratios P/Pa. */
 struct plant_rig {
@@ -30,8 +31,14 @@ struct plant_rig {
 #define PLANT_FS   2000.0 /* sample rate of the analysed record [Hz] */
 #define PLANT_PMAX 10.0	  /* largest supply ratio accepted on the command line */
 
-/* Default rig: Table 1 row 1 with the synchronising link (docs/model.md). */
+/* Default rig: the selected preset (plant_rig_preset), without one Table 1
+ * row 1 with the synchronising link (docs/model.md); supplies of row 1. */
 void plant_rig_default(struct plant_rig *r);
+
+/* Select the rig preset (model/model_rigs.c) that plant_rig_default starts
+ * from, for the whole process: 0, or -ENOENT after one line listing the
+ * presets on stderr.  main.c calls it for --rig NAME. */
+int plant_rig_preset(const char *name);
 
 /* Absolute supply pressures of the rig [Pa]; ratios below 1 mean the supply
  * is shut and the chamber sees the atmosphere. */

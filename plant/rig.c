@@ -1,4 +1,4 @@
-/* rig.c — the plant's rig: defaults, --set parsing, one measured run. */
+/* rig.c — the plant's rig: defaults, --rig and --set parsing, one measured run. */
 #include "plant/plant.h"
 
 #include <errno.h>
@@ -7,9 +7,30 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "model/model_rigs.h"
+
+/* The preset every subcommand's rig starts from.  main.c selects it (--rig)
+ * before the subcommand parses its options, so --set always lands on top
+ * of the preset, whatever the order on the command line. */
+static const char *plant_preset = "default";
+
+int plant_rig_preset(const char *name)
+{
+	if (!model_rig_find(name)) {
+		fprintf(stderr, "vibro-plant: --rig %s: unknown rig preset; the presets are", name);
+		for (size_t i = 0; model_rig_at(i); i++)
+			fprintf(stderr, " %s", model_rig_at(i)->name);
+		fprintf(stderr, " (vibro-plant rigs)\n");
+		return -ENOENT;
+	}
+	plant_preset = name;
+	return 0;
+}
+
 void plant_rig_default(struct plant_rig *r)
 {
-	r->p = model_params_default();
+	if (model_rig_preset(plant_preset, &r->p) != 0)
+		r->p = model_params_default(); /* not reached: plant_rig_preset checked the name */
 	r->p1 = model_cases[0].ch[0].p;
 	r->p2 = model_cases[0].ch[1].p;
 }

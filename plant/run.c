@@ -25,14 +25,16 @@ static int run_usage(FILE *out, int rc)
 {
 	fprintf(
 	    out,
-	    "usage: vibro-plant run [--variant NAME] [--set KEY=VALUE]... [--no-link] [--duration "
-	    "S]\n"
+	    "usage: vibro-plant run [--rig NAME] [--variant NAME] [--set KEY=VALUE]... "
+	    "[--no-link]\n"
+	    "                       [--duration S]\n"
 	    "                       [--json]\n"
 	    "                       [--trace FILE.csv] [--candump FILE.log] [--schedule FILE.csv]\n"
 	    "                       [--method rk4|dp45] [--noise SIGMA] [--seed N]\n"
 	    "                       [--deliver burst=MS|jitter=MS]... [--clock-ppm PPM]\n"
 	    "                       [--clock-jitter US]\n"
-	    "  Simulates the rig from rest (default: Table 1 row 1 with the link) and prints\n"
+	    "  Simulates the rig from rest (default: Table 1 row 1 with the link; --rig: a\n"
+	    "  preset of vibro-plant rigs, --set on top of it) and prints\n"
 	    "  amplitude, frequency, character and law of each element.  Keys: vibro-plant "
 	    "params\n"
 	    "  --candump writes the frames the rig's CAN nodes send (regulator actual values,\n"

@@ -19,12 +19,12 @@
 
 #include "daemon/core/estimate.h" /* EST_STALE_S only: the bench does not link the core */
 #include "model/integrate.h"
+#include "model/model_rigs.h"
 #include "observer/measure.h"
 #include "observer/obs.h"
 #include "observer/sclock.h"
 #include "observer/waveform.h"
 #include "plant/deliver.h"
-#include "plant/law_rigs.h"
 #include "plant/nodes.h"
 
 /* Parameters perturbed in the plant (the observer keeps the defaults).
@@ -38,20 +38,20 @@ static const char *const osr_keys2[] = { "m1", "m2", "rk1", "rk2", "ra1", "ra2" 
 
 struct osr_scn {
 	const char *name;
-	double p1, p2;		   /* supply ratios P/Pa (below 1: shut) */
-	double lk1, lk2;	   /* chamber lengths [m], 0 = default */
-	double lt1, lt2;	   /* tightening [m], 0 = default */
-	double m1, m2;		   /* masses [kg], 0 = default */
-	const struct law_rig *rig; /* a law rig (plant/law_rigs.h), or NULL */
-	int link;		   /* 1 link on (default rig), 0 off */
-	int perturb;		   /* 0: none, 1: calibrated constants, 2: and masses/radii */
-	unsigned mask;		   /* accelerometer channels: 3 both, 2 working body only */
-	double noise;		   /* accelerometer noise [m/s^2] */
-	uint64_t seed;		   /* perturbation signs and noise */
-	double t_start;		   /* observer start [s] (the plant runs from rest at 0) */
-	double duration;	   /* plant run [s] */
-	double fs;		   /* ADC rate per channel [Hz] */
-	double drop;		   /* probability that a frame is lost on the way */
+	double p1, p2;	 /* supply ratios P/Pa (below 1: shut) */
+	double lk1, lk2; /* chamber lengths [m], 0 = default */
+	double lt1, lt2; /* tightening [m], 0 = default */
+	double m1, m2;	 /* masses [kg], 0 = default */
+	const char *rig; /* a rig preset (model/model_rigs.c), or NULL: the default */
+	int link;	 /* 1 link on (default rig), 0 off */
+	int perturb;	 /* 0: none, 1: calibrated constants, 2: and masses/radii */
+	unsigned mask;	 /* accelerometer channels: 3 both, 2 working body only */
+	double noise;	 /* accelerometer noise [m/s^2] */
+	uint64_t seed;	 /* perturbation signs and noise */
+	double t_start;	 /* observer start [s] (the plant runs from rest at 0) */
+	double duration; /* plant run [s] */
+	double fs;	 /* ADC rate per channel [Hz] */
+	double drop;	 /* probability that a frame is lost on the way */
 	struct plant_deliver_cfg deliver; /* receive times regrouped (plant/deliver.h) */
 };
 
@@ -176,14 +176,12 @@ static uint64_t osr_rng(uint64_t *s)
 /* Rig of the scenario, unperturbed (the observer's) and perturbed (the plant's). */
 static int osr_rigs(const struct osr_scn *sc, struct model_params *obs_p, struct model_params *pl_p)
 {
-	struct model_params p = model_params_default();
-	int rc = 0;
+	struct model_params p;
+	int rc = model_rig_preset(sc->rig ? sc->rig : "default", &p);
 	if (!sc->link) {
 		p.c3 = 0.0;
 		p.k3 = 0.0;
 	}
-	if (sc->rig)
-		rc |= law_rig_apply(sc->rig, &p);
 	if (sc->lk1 > 0)
 		rc |= model_param_set(&p, "lk1", sc->lk1);
 	if (sc->lk2 > 0)

@@ -74,17 +74,17 @@ static size_t scenarios(struct osr_scn *out)
 		  .p1 = 4.2,
 		  .p2 = 3.8,
 		  .link = 1,
-		  .rig = &law_rig_a },
+		  .rig = "two_exciters" },
 		{ .name = "law rig B non-harm. 2.7/5.8",
 		  .p1 = 2.7,
 		  .p2 = 5.8,
 		  .link = 1,
-		  .rig = &law_rig_b },
+		  .rig = "stand_build" },
 		{ .name = "law rig B pulsating 2.0/3.5",
 		  .p1 = 2.0,
 		  .p2 = 3.5,
 		  .link = 1,
-		  .rig = &law_rig_b },
+		  .rig = "stand_build" },
 	};
 	size_t n = 0;
 	struct osr_scn all[24];

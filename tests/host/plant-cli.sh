@@ -73,5 +73,22 @@ expect_rc 0 "onset" "$P" onset
 grep -q '^| 10 | 3.777 | .* air cushion (stable) |$' "$T/out" && grep -q '^| 60 | .* self-excites |$' "$T/out" && ok "onset: seat's 10 mm chamber stable, 60 mm self-excites (7.1)" || bad "onset output: $(cat "$T/out")"
 expect_rc 0 "targets" "$P" targets
 grep -q '^Table 1 rows 1-4 *ok *16/16' "$T/out" && ok "targets: default keeps Table 1 16/16" || bad "targets output: $(head -n 3 "$T/out")"
+# Rig presets (model/model_rigs.c): --rig is the same rig as its --set
+# options (as vibro-plant rigs prints them), --set lands on top of it
+# wherever it stands, and an unknown name is one line listing the presets.
+sets=$("$P" rigs | sed -n '/^stand_build$/,/^[a-z]/{/--set/p}')
+[ -n "$sets" ] && ok "rigs lists stand_build's keys" || bad "rigs output: $("$P" rigs)"
+# shellcheck disable=SC2086
+"$P" run --json --duration 1 $sets --set p1=2 >"$T/r1"
+"$P" run --json --duration 1 --rig stand_build --set p1=2 >"$T/r2"
+"$P" run --json --duration 1 --set p1=2 --rig=stand_build >"$T/r3"
+cmp -s "$T/r1" "$T/r2" && cmp -s "$T/r1" "$T/r3" && ok "--rig stand_build = its --set options, in any order" || bad "--rig differs from its --set options: $(cat "$T/r1" "$T/r2" "$T/r3")"
+cmp -s "$T/r1" "$T/v0" && bad "stand_build runs exactly as the default" || ok "stand_build and the default rig differ"
+"$P" run --json --duration 1 --rig stand_build --set lk1=0.04 >"$T/r4"
+cmp -s "$T/r4" "$T/r2" && bad "--set lk1 on top of --rig changed nothing" || ok "--set on top of --rig applies"
+expect_rc 2 "unknown rig preset" "$P" run --rig nosuch
+grep -q "default two_exciters stand_build" "$T/err" && [ "$(wc -l <"$T/err")" -eq 1 ] && ok "unknown preset: one line listing them" || bad "preset message: $(cat "$T/err")"
+expect_rc 2 "--rig given twice" "$P" map --rig default --rig stand_build --p1 1:2:2 --p2 1:2:2
+expect_rc 2 "params takes no --rig" "$P" params --rig default
 echo "cli-test: $fails failed"
 [ "$fails" -eq 0 ]

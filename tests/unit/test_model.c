@@ -12,7 +12,7 @@
 #include "model/integrate.h"
 #include "model/model.h"
 #include "observer/waveform.h"
-#include "plant/law_rigs.h"
+#include "model/model_rigs.h"
 
 #define FS  2000.0
 #define DUR 2.0
@@ -327,28 +327,48 @@ static void test_harmonic_law(void **st)
  * resulting vibration ... may replicate the vibrations of another
  * separately operating vibrator"). */
 /* B1 and B2: chamber-1 builds on the Section 4.4 non-harmonic geometry
- * (docs/model.md 7.2 (f)); rig A and rig B: plant/law_rigs.h. */
-static const struct law_rig build_b1 = {
-	{ "lk1", "rk1", "ra1", "r1", "lt1", "lt2" },
-	{ 0.010, 0.038975, 0.013157, 0.0021354, 0.020076, 0.013297 },
+ * (docs/model.md 7.2 (f)); rig A and rig B: the presets two_exciters and
+ * stand_build (model/model_rigs.c). */
+static const struct model_rig build_b1 = {
+	"B1",
+	"",
+	"",
+	{ { "lk1", 0.010 },
+	  { "rk1", 0.038975 },
+	  { "ra1", 0.013157 },
+	  { "r1", 0.0021354 },
+	  { "lt1", 0.020076 },
+	  { "lt2", 0.013297 },
+	  { NULL, 0.0 } },
 };
-static const struct law_rig build_b2 = {
-	{ "lk1", "rk1", "ra1", "r1", "lt1", "lt2" },
-	{ 0.010, 0.037374, 0.020603, 0.0010997, 0.029299, 0.0045965 },
+static const struct model_rig build_b2 = {
+	"B2",
+	"",
+	"",
+	{ { "lk1", 0.010 },
+	  { "rk1", 0.037374 },
+	  { "ra1", 0.020603 },
+	  { "r1", 0.0010997 },
+	  { "lt1", 0.029299 },
+	  { "lt2", 0.0045965 },
+	  { NULL, 0.0 } },
 };
 
 struct law_case {
 	const char *name;
-	const struct law_rig *rig;
+	const char *preset;	     /* a rig preset, or NULL: */
+	const struct model_rig *rig; /* a build on the default rig */
 	double q1, q2;
 	enum wave_law law;
 };
 
 static const struct law_case law_cases[] = {
-	{ "B1, Section 4.4 non-harmonic point", &build_b1, 1.5, 1.6, WAVE_NON_HARMONIC },
-	{ "law rig A, the vcan non-harmonic rig", &law_rig_a, 4.2, 3.8, WAVE_NON_HARMONIC },
-	{ "stand build ST (law rig B), Table 2 Test 14", &law_rig_b, 2.0, 3.5, WAVE_PULSATING },
-	{ "B2, Section 4.4 non-harmonic geometry", &build_b2, 1.5, 1.6, WAVE_PULSATING },
+	{ "B1, Section 4.4 non-harmonic point", NULL, &build_b1, 1.5, 1.6, WAVE_NON_HARMONIC },
+	{ "law rig A, the vcan non-harmonic rig", "two_exciters", NULL, 4.2, 3.8,
+	  WAVE_NON_HARMONIC },
+	{ "stand build ST (law rig B), Table 2 Test 14", "stand_build", NULL, 2.0, 3.5,
+	  WAVE_PULSATING },
+	{ "B2, Section 4.4 non-harmonic geometry", NULL, &build_b2, 1.5, 1.6, WAVE_PULSATING },
 };
 
 static void test_non_harmonic_and_pulsating_laws(void **st)
@@ -357,7 +377,10 @@ static void test_non_harmonic_and_pulsating_laws(void **st)
 	for (size_t i = 0; i < sizeof(law_cases) / sizeof(law_cases[0]); i++) {
 		const struct law_case *lr = &law_cases[i];
 		struct model_params p = model_params_default();
-		assert_int_equal(law_rig_apply(lr->rig, &p), 0);
+		if (lr->preset)
+			assert_int_equal(model_rig_preset(lr->preset, &p), 0);
+		else
+			assert_int_equal(model_rig_apply(lr->rig, &p), 0);
 		struct wave_result w[2];
 		measure_for(&p, lr->q1, lr->q2, INTEG_RK4, 4.0, w);
 		if (w[1].law != lr->law)
@@ -386,8 +409,8 @@ static void test_non_harmonic_and_pulsating_laws(void **st)
 static void test_pulsating_over_section_4_4_range(void **st)
 {
 	(void)st;
-	struct model_params p = model_params_default();
-	assert_int_equal(law_rig_apply(&law_rig_b, &p), 0);
+	struct model_params p;
+	assert_int_equal(model_rig_preset("stand_build", &p), 0);
 	static const double p2s[] = { 4.0, 4.5, 5.0, 6.0 };
 	for (size_t i = 0; i < sizeof(p2s) / sizeof(p2s[0]); i++) {
 		struct wave_result w[2];

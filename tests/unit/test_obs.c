@@ -88,7 +88,7 @@ static void test_targets_one_accelerometer(void **st)
 	assert_targets(&s, 6.0);
 }
 
-/* The three laws on the law rigs (plant/law_rigs.h) without
+/* The three laws on the law rigs (presets, model/model_rigs.c) without
  * mismatch, as obs-score's "exact" rows (seeds 20-22): the plant shows the
  * law the rig was built for, and the observer must read it in 95 % of the
  * windows, with the pressures within 1 % of gauge supply after 100 ms.
@@ -98,14 +98,14 @@ static void test_laws_without_mismatch(void **st)
 	(void)st;
 	static const struct {
 		const char *name;
-		const struct law_rig *rig;
+		const char *rig;
 		double p1, p2;
 		enum wave_law law;
 		uint64_t seed;
 	} rows[] = {
-		{ "law rig A non-harmonic", &law_rig_a, 4.2, 3.8, WAVE_NON_HARMONIC, 20 },
-		{ "law rig B non-harmonic", &law_rig_b, 2.7, 5.8, WAVE_NON_HARMONIC, 21 },
-		{ "law rig B pulsating", &law_rig_b, 2.0, 3.5, WAVE_PULSATING, 22 },
+		{ "law rig A non-harmonic", "two_exciters", 4.2, 3.8, WAVE_NON_HARMONIC, 20 },
+		{ "law rig B non-harmonic", "stand_build", 2.7, 5.8, WAVE_NON_HARMONIC, 21 },
+		{ "law rig B pulsating", "stand_build", 2.0, 3.5, WAVE_PULSATING, 22 },
 	};
 	for (size_t i = 0; i < sizeof(rows) / sizeof(*rows); i++)
 		for (unsigned mask = 3; mask >= 2; mask--) {
