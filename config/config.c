@@ -9,6 +9,7 @@
  * without touching libinih's process-wide settings.
  */
 #include "config/config.h"
+#include "model/model_rigs.h"
 #include "model/model_rules.h"
 #include "config/config_impl.h"
 
@@ -533,8 +534,46 @@ static bool first_time(struct cfg_parse *p, size_t idx, const char *section, con
 	return true;
 }
 
+/* [rig] preset = NAME replaces the whole rig, so it must come before the
+ * file's other [rig] keys: after one it would silently undo that line. */
+static void set_rig_preset(struct cfg_parse *p, const char *value)
+{
+	size_t base = config_key_count();
+	const char *before = NULL;
+	unsigned line = 0;
+	for (size_t i = 0; i < model_param_count() && base + i < MAX_TRACKED; i++) {
+		unsigned l = p->key_line[base + i];
+		if (l && (!line || l < line)) {
+			line = l;
+			before = model_param_at(i)->key;
+		}
+	}
+	if (before) {
+		perr(p, CONFIG_E_KEY,
+		     "[rig] preset = %s: comes after [rig] %s on line %u; move the preset line "
+		     "above every other [rig] key (the keys after it change the preset)",
+		     value, before, line);
+		return;
+	}
+	if (!first_time(p, base + model_param_count(), "rig", "preset", value))
+		return;
+	if (model_rig_preset(value, &p->cfg->core.est.rig) != 0) {
+		char names[200] = "";
+		for (size_t i = 0, n = 0; model_rig_at(i) && n < sizeof(names); i++)
+			n += (size_t)snprintf(names + n, sizeof(names) - n, "%s%s", i ? ", " : "",
+					      model_rig_at(i)->name);
+		perr(p, CONFIG_E_VALUE,
+		     "[rig] preset = %s: unknown rig preset; write one of %s (vibro-plant rigs)",
+		     value, names);
+	}
+}
+
 static void set_rig(struct cfg_parse *p, const char *name, const char *value)
 {
+	if (strcmp(name, "preset") == 0) {
+		set_rig_preset(p, value);
+		return;
+	}
 	const struct model_param_desc *d = model_param_find(name);
 	if (!d) {
 		perr(p, CONFIG_E_KEY,

@@ -2,6 +2,7 @@
  * all generated from the key table and the model's parameter table. */
 #include "config/config.h"
 #include "config/config_impl.h"
+#include "model/model_rigs.h"
 
 #include <stdarg.h>
 #include <stdio.h>
@@ -84,9 +85,22 @@ static void ini_key(const struct vibro_config *cfg, const struct vibro_config *d
 	putf(put, ctx, "%s%s =%s%s\n", val[0] ? "" : ";", k->key, val[0] == ';' ? "" : " ", val);
 }
 
+/* What [rig] preset does, for the example and the man page. */
+#define PRESET_DOC                                                                                 \
+	"a named rig (vibro-plant rigs lists them): the whole rig of the preset, then the "        \
+	"[rig] keys after it on top; it must come before every other [rig] key"
+
+/* The preset is not kept: the rig is written as its expanded keys, which
+ * read back as the same rig. */
 static void ini_rig(const struct vibro_config *cfg, bool docs, config_sink put, void *ctx)
 {
 	char val[32], lo[32], hi[32], dv[32];
+	if (docs) {
+		putf(put, ctx, "; %s\n; one of", PRESET_DOC);
+		for (size_t i = 0; model_rig_at(i); i++)
+			putf(put, ctx, "%s %s", i ? "," : "", model_rig_at(i)->name);
+		putf(put, ctx, "; the keys below are the default rig\n;preset = default\n");
+	}
 	for (size_t i = 0; i < model_param_count(); i++) {
 		const struct model_param_desc *d = model_param_at(i);
 		config_rig_str(cfg, d, val, sizeof(val));
@@ -176,6 +190,23 @@ static void man_item(config_sink put, void *ctx, const char *key, const char *de
 	put(ctx, "\\fR.\n");
 }
 
+static void man_presets(config_sink put, void *ctx)
+{
+	put(ctx, ".TP\n.B preset\n");
+	roff(put, ctx, PRESET_DOC);
+	put(ctx, ".\nNot set by default: the keys below are the default rig.  The presets:\n");
+	for (size_t i = 0; model_rig_at(i); i++) {
+		const struct model_rig *r = model_rig_at(i);
+		put(ctx, ".br\n\\fB");
+		roff(put, ctx, r->name);
+		put(ctx, "\\fR: ");
+		roff(put, ctx, r->doc);
+		put(ctx, " (");
+		roff(put, ctx, r->source);
+		put(ctx, ").\n");
+	}
+}
+
 static void man_section(config_sink put, void *ctx, const struct vibro_config *def, size_t s)
 {
 	const char *sec = config_sections[s];
@@ -184,6 +215,7 @@ static void man_section(config_sink put, void *ctx, const struct vibro_config *d
 	roff(put, ctx, section_doc[s]);
 	put(ctx, ".\n");
 	if (strcmp(sec, "rig") == 0) {
+		man_presets(put, ctx);
 		for (size_t i = 0; i < model_param_count(); i++) {
 			const struct model_param_desc *d = model_param_at(i);
 			config_num_str(d->min, lo, sizeof(lo));

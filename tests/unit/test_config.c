@@ -18,6 +18,7 @@
 #include "model/model_rules.h"
 #include "config/config_impl.h"
 #include "daemon/core/core.h"
+#include "model/model_rigs.h"
 
 #define NAME "t.conf"
 
@@ -385,6 +386,50 @@ static void test_rig_keys_from_model_table(void **state)
 }
 
 /* ---- errors ---------------------------------------------------------------------- */
+
+/* [rig] preset = NAME: the preset of model/model_rigs.c, then the file's
+ * other [rig] keys on top; a preset after one of them is refused (it would
+ * undo that line), and the written file round-trips as expanded keys. */
+static void test_rig_preset(void **state)
+{
+	(void)state;
+	struct vibro_config c, back;
+	struct model_params want;
+	static struct text a, b;
+	assert_true(config_key_count() + model_param_count() < 160); /* lines tracked */
+	assert_int_equal(model_rig_preset("stand_build", &want), 0);
+	assert_int_equal(load("[rig]\npreset = stand_build\n", &c), CONFIG_OK);
+	assert_memory_equal(&c.core.est.rig, &want, sizeof(want));
+	/* the law the default rig cannot show is fine on the preset */
+	assert_int_equal(load("[rig]\npreset = stand_build\n[modes]\nautovibration_law = "
+			      "non_harmonic\n",
+			      &c),
+			 CONFIG_OK);
+	assert_int_equal(load("[modes]\nramp_pa_s = 100000\n[rig]\n; the stand\npreset = "
+			      "stand_build\nlk1 = 0.02\nc3 = 0\n",
+			      &c),
+			 CONFIG_OK);
+	assert_true(c.core.est.rig.ch[0].lk == 0.02 && c.core.est.rig.c3 == 0.0);
+	assert_true(c.core.est.rig.ch[1].lk == want.ch[1].lk &&
+		    c.core.est.rig.ch[0].r == want.ch[0].r);
+	ini_of(&c, &a);
+	if (load(a.buf, &back) != CONFIG_OK)
+		fail_msg("%s\n-> %s", a.buf, err);
+	assert_memory_equal(&back.core.est.rig, &c.core.est.rig, sizeof(want));
+	ini_of(&back, &b);
+	assert_same_text(a.buf, b.buf);
+	assert_int_equal(load("[rig]\npreset = default\n", &c), CONFIG_OK);
+	want = model_params_default();
+	assert_memory_equal(&c.core.est.rig, &want, sizeof(want));
+	expect_error("[rig]\nm1 = 2\nlk1 = 0.02\npreset = stand_build\n", CONFIG_E_KEY,
+		     NAME ":4:", "after [rig] m1 on line 2");
+	expect_error("[rig]\nlk1 = 0.02\n[modes]\nramp_pa_s = 1e5\n[rig]\npreset = default\n",
+		     CONFIG_E_KEY, NAME ":6:", "lk1 on line 2");
+	expect_error("[rig]\npreset = law_c\n", CONFIG_E_VALUE,
+		     NAME ":2:", "write one of default, two_exciters, stand_build");
+	expect_error("[rig]\npreset = default\npreset = stand_build\n", CONFIG_E_KEY,
+		     NAME ":3:", "first on line 2");
+}
 
 static void test_error_message_format(void **state)
 {
@@ -971,6 +1016,7 @@ int main(void)
 		cmocka_unit_test(test_keys_land_in_their_fields),
 		cmocka_unit_test(test_program_steps),
 		cmocka_unit_test(test_rig_keys_from_model_table),
+		cmocka_unit_test(test_rig_preset),
 		cmocka_unit_test(test_error_message_format),
 		cmocka_unit_test(test_unknown_section_and_key),
 		cmocka_unit_test(test_bad_values),
