@@ -23,8 +23,10 @@ if [ "${1:-}" = --inner ]; then
 	# The recording goes to the guest's RAM and is copied out at the end:
 	# the shared folder is 9p, and writing it in the VM costs the guest.
 	mkdir -p "$T/rec"
-	# The plant plays the rig the daemon is configured for: [rig] as --set.
-	rig=$(awk '/^\[/ { s = $0 } s == "[rig]" && /=/ { gsub(/ /, ""); printf " --set %s", $0 }' \
+	# The plant plays the rig the daemon is configured for: [rig] as --rig
+	# (preset = NAME) and --set (the other keys).
+	rig=$(awk '/^\[/ { s = $0 } s == "[rig]" && /=/ { gsub(/ /, "");
+		if (sub(/^preset=/, "")) printf " --rig %s", $0; else printf " --set %s", $0 }' \
 		tests/demo.conf)
 	# shellcheck disable=SC2086
 	"$B/vibro-plant" bus -i vcan0 --trace "$OUT/trace.csv" --trace-rate 1000 $rig \

@@ -90,13 +90,14 @@ expect_safe_fault() {
 	return 0
 }
 
-# rig_conf "KEY=VALUE ...": prints the [rig] section of those model keys and
-# sets RIG_SETS to the same as vibro-plant --set options, so the plant plays
-# the rig the daemon is configured for.
+# rig_conf PRESET ["KEY=VALUE ..."]: prints the [rig] section of that rig
+# preset (vibro-plant rigs) and those model keys on top, and sets RIG_SETS to
+# the same as vibro-plant --rig/--set options, so the plant plays the rig the
+# daemon is configured for.
 rig_conf() {
-	RIG_SETS=""
-	echo "[rig]"
-	for _kv in $1; do
+	RIG_SETS="--rig $1"
+	printf '[rig]\npreset = %s\n' "$1"
+	for _kv in ${2:-}; do
 		echo "${_kv%%=*} = ${_kv#*=}"
 		RIG_SETS="$RIG_SETS --set $_kv"
 	done

@@ -12,8 +12,7 @@
 # Test 14, P1/Pa 2.0 and P2/Pa 3.5, where the stand pulsated.
 . tests/integration/lib.sh
 {
-	rig_conf "lk1=0.010 lk2=0.030 m1=0.4489 m2=1.1211 rk1=0.038241 ra1=0.014733
-		  r1=0.0027052 lt1=0.036553 lt2=0.0093571"
+	rig_conf stand_build
 	cat <<'CONF'
 [modes]
 air_cushion_p1_pa = 10000

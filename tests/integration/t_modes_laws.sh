@@ -12,8 +12,7 @@
 # linked, the working body carries both: the non-harmonic law of Section 4.4.
 . tests/integration/lib.sh
 {
-	rig_conf "lk1=0.048517 lk2=0.032509 lt1=0.001033 lt2=0.0078806 m1=2.14816 m2=0.5
-		  rk1=0.02195 rk2=0.017674 ra1=0.03 ra2=0.03"
+	rig_conf two_exciters
 	cat <<'CONF'
 [modes]
 air_cushion_p1_pa = 40000
