@@ -90,5 +90,9 @@ expect_rc 2 "unknown rig preset" "$P" run --rig nosuch
 grep -q "default two_exciters stand_build" "$T/err" && [ "$(wc -l <"$T/err")" -eq 1 ] && ok "unknown preset: one line listing them" || bad "preset message: $(cat "$T/err")"
 expect_rc 2 "--rig given twice" "$P" map --rig default --rig stand_build --p1 1:2:2 --p2 1:2:2
 expect_rc 2 "params takes no --rig" "$P" params --rig default
+# docs/modes.md carries the presets as vibro-plant rigs --markdown prints them.
+"$P" rigs --markdown >"$T/rigs.md"
+sed -n '/^<!-- rigs begin -->$/,/^<!-- rigs end -->$/{/^<!--/d;p}' docs/modes.md >"$T/rigs.doc"
+cmp -s "$T/rigs.md" "$T/rigs.doc" && ok "docs/modes.md preset table is vibro-plant rigs --markdown" || bad "docs/modes.md preset table differs from '$P rigs --markdown': $(diff "$T/rigs.doc" "$T/rigs.md" | head -n 5)"
 echo "cli-test: $fails failed"
 [ "$fails" -eq 0 ]
