@@ -6,6 +6,9 @@
 #   observer/*.c          -> $(B)/libobserver.a  estimator, clock servo, measures (pure)
 #   daemon/core/*.c       -> $(B)/libcore.a      control core: supervision, modes (pure)
 #   config/*.c            -> $(B)/libconfig.a    configuration (inih)
+#   gen/*.c               -> $(B)/libgen.a       doc generators: DBC, protocol.md,
+#                                                  example config, man page, mode table
+#   gen/vibro-gen.c       -> $(B)/vibro-gen      prints any of them (make docs)
 #   daemon/*.c (no main)  -> $(B)/libshell.a     I/O shell helpers (sockets, logs, ...)
 #   daemon/vibrod.c       -> $(B)/vibrod
 #   daemon/vibroctl.c     -> $(B)/vibroctl
@@ -39,6 +42,7 @@ MAINS     := daemon/vibrod.c daemon/vibroctl.c
 SHELL_SRC := $(filter-out $(MAINS),$(wildcard daemon/*.c))
 CORE_SRC  := $(wildcard daemon/core/*.c)
 CONFIG_SRC := $(wildcard config/*.c)
+GEN_SRC   := $(filter-out gen/vibro-gen.c,$(wildcard gen/*.c))
 PLANT_SRC := $(wildcard plant/*.c)
 TEST_SRC  := $(wildcard tests/unit/test_*.c)
 
@@ -49,14 +53,15 @@ OBS_A   := $(B)/libobserver.a
 SHELL_A := $(B)/libshell.a
 CORE_A  := $(B)/libcore.a
 CONFIG_A := $(B)/libconfig.a
+GEN_A   := $(B)/libgen.a
 PLANT_A := $(B)/libplant.a
 TESTSUP_A := $(B)/libtestsupport.a
-ALL_A   := $(SHELL_A) $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
+ALL_A   := $(GEN_A) $(SHELL_A) $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 
 PROGS := $(if $(wildcard daemon/vibrod.c),$(B)/vibrod) \
          $(if $(wildcard daemon/vibroctl.c),$(B)/vibroctl) \
          $(if $(PLANT_SRC),$(B)/vibro-plant)
-PROGS += $(if $(wildcard tests/host/config_gen.c),$(B)/config-gen)
+PROGS += $(if $(wildcard gen/vibro-gen.c),$(B)/vibro-gen)
 PROGS += $(if $(wildcard tests/bench/obs_score.c),$(B)/obs-score)
 TESTS := $(patsubst tests/unit/%.c,$(B)/tests/%,$(TEST_SRC)) $(B)/tests/malloc_count.so
 
@@ -76,6 +81,7 @@ $(OBS_A): $(call obj,$(OBS_SRC))
 $(SHELL_A): $(call obj,$(SHELL_SRC))
 $(CORE_A): $(call obj,$(CORE_SRC))
 $(CONFIG_A): $(call obj,$(CONFIG_SRC))
+$(GEN_A): $(call obj,$(GEN_SRC))
 $(PLANT_A): $(call obj,$(filter-out plant/main.c,$(PLANT_SRC)))
 $(TESTSUP_A): $(call obj,tests/unit/support.c)
 $(ALL_A) $(PLANT_A) $(TESTSUP_A):
@@ -83,22 +89,22 @@ $(ALL_A) $(PLANT_A) $(TESTSUP_A):
 	rm -f $@ && $(AR) rcs $@ $^
 
 $(B)/vibrod: $(call obj,daemon/vibrod.c) $(ALL_A)
-$(B)/vibroctl: $(call obj,daemon/vibroctl.c) $(SHELL_A) $(PROTO_A)
+$(B)/vibroctl: $(call obj,daemon/vibroctl.c) $(SHELL_A) $(GEN_A) $(PROTO_A)
 $(B)/vibro-plant: $(call obj,plant/main.c) $(PLANT_A) $(ALL_A)
-$(B)/config-gen: $(call obj,tests/host/config_gen.c) $(CONFIG_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
+$(B)/vibro-gen: $(call obj,gen/vibro-gen.c) $(GEN_A) $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 $(B)/obs-score: $(call obj,tests/bench/obs_score.c) $(PLANT_A) $(ALL_A)
 $(PROGS):
 	$(CC) $(LDFLAGS) -o $@ $(filter %.o,$^) $(filter %.a,$^) $(LDLIBS)
 
 # Unit tests: each links the archives named in TEST_LIBS_<name> (default all),
 # so a test of the codec does not need the observer to build.
-TEST_LIBS_test_proto := $(PROTO_A)
+TEST_LIBS_test_proto := $(GEN_A) $(PROTO_A)
 TEST_LIBS_test_proto_fuzz := $(PROTO_A)
 TEST_LIBS_test_supervise := $(CORE_A)
 TEST_LIBS_test_core := $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 TEST_LIBS_test_core_edges := $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 TEST_LIBS_test_estimate := $(CONFIG_A) $(CORE_A) $(PLANT_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
-TEST_LIBS_test_mode := $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
+TEST_LIBS_test_mode := $(GEN_A) $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 TEST_LIBS_test_mode_edges := $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 TEST_LIBS_test_hold := $(CORE_A)
 TEST_LIBS_test_plant_nodes := $(PLANT_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
@@ -108,7 +114,7 @@ TEST_LIBS_test_waveform := $(OBS_A) $(MODEL_A)
 TEST_LIBS_test_obs := $(PLANT_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 TEST_LIBS_test_measure := $(OBS_A) $(MODEL_A)
 TEST_LIBS_test_sclock := $(OBS_A) $(MODEL_A)
-TEST_LIBS_test_config := $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
+TEST_LIBS_test_config := $(GEN_A) $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 $(B)/vibro-plant $(B)/vibrod $(B)/tests/test_record: LDLIBS += -pthread
 define test_rule
 $(B)/tests/$(1): $(call obj,tests/unit/$(1).c) $(TESTSUP_A) $$(or $$(TEST_LIBS_$(1)),$(ALL_A))

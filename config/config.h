@@ -22,6 +22,7 @@
 #include <stdint.h>
 
 #include "daemon/core/core.h"
+#include "gen/sink.h"
 #include "model/model.h"
 #include "protocol/proto.h"
 
@@ -115,16 +116,11 @@ const char *config_strerror(int status);
 
 /* ---- output -------------------------------------------------------------------- */
 
-typedef void (*config_sink)(void *ctx, const char *text);
-
 /* The config as INI text that config_load() reads back to the same values.
  * With docs, every key is preceded by its doc, unit, range and default as
- * comments: config_write_ini(defaults, true) is config/vibrod.conf.example. */
-void config_write_ini(const struct vibro_config *cfg, bool docs, config_sink put, void *ctx);
-/* config/vibrod.conf.example: the defaults, documented. */
-void config_write_example(config_sink put, void *ctx);
-/* docs/vibrod.conf.5: the man page in man(7) roff. */
-void config_write_man(config_sink put, void *ctx);
+ * comments: config_write_ini(defaults, true) is config/vibrod.conf.example
+ * (gen/config_doc.c writes it and the man page). */
+void config_write_ini(const struct vibro_config *cfg, bool docs, gen_sink put, void *ctx);
 
 /* ---- the key table ------------------------------------------------------------- */
 

@@ -1,4 +1,5 @@
-/* config_impl.h — helpers shared by the config sources; not for other modules. */
+/* config_impl.h — helpers shared by the config sources and the generators of
+ * the example config and man page (gen/config_doc.c); not for other modules. */
 #ifndef VIBRO_CONFIG_IMPL_H
 #define VIBRO_CONFIG_IMPL_H
 
@@ -21,5 +22,11 @@ void config_rig_str(const struct vibro_config *cfg, const struct model_param_des
 void config_step_str(const struct prog_step *s, char *buf, size_t len);
 /* Accepted values of key k in words: "100..10000", "true or false", ... */
 void config_range_str(const struct config_key *k, char *buf, size_t len);
+/* The doc line of config_sections[s] ("" beyond). */
+const char *config_section_doc(size_t s);
+/* A unit as the docs print it: "" for the model table's "1" (dimensionless). */
+const char *config_unit_text(const char *unit);
+/* What [rig] preset = NAME does, for the example config and the man page. */
+extern const char config_preset_doc[];
 
 #endif

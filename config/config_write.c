@@ -1,5 +1,6 @@
-/* config_write.c — the config as INI text, the example file and the man page,
- * all generated from the key table and the model's parameter table. */
+/* config_write.c — the config as INI text, from the key table and the model's
+ * parameter table: what vibrod writes at run time, and with docs the example
+ * file (gen/config_doc.c has the example and the man page). */
 #include "config/config.h"
 #include "config/config_impl.h"
 #include "model/model_rigs.h"
@@ -8,10 +9,10 @@
 #include <stdio.h>
 #include <string.h>
 
-static void putf(config_sink put, void *ctx, const char *fmt, ...)
+static void putf(gen_sink put, void *ctx, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
-static void putf(config_sink put, void *ctx, const char *fmt, ...)
+static void putf(gen_sink put, void *ctx, const char *fmt, ...)
 {
 	char buf[512];
 	va_list ap;
@@ -21,8 +22,7 @@ static void putf(config_sink put, void *ctx, const char *fmt, ...)
 	put(ctx, buf);
 }
 
-/* The model table writes "1" for dimensionless parameters; say nothing. */
-static const char *unit_text(const char *unit)
+const char *config_unit_text(const char *unit)
 {
 	return strcmp(unit, "1") == 0 ? "" : unit;
 }
@@ -39,6 +39,7 @@ static const char *const step_examples[] = {
 #define N_STEP_EXAMPLES (sizeof(step_examples) / sizeof(step_examples[0]))
 
 static const char *const section_doc[] = {
+	/* config_sections order */
 	"the CAN interface",
 	"CANopen nodes on the bus and their supervision",
 	"the control loop",
@@ -53,8 +54,13 @@ static const char *const section_doc[] = {
 	"metrics for Prometheus' node_exporter textfile collector (off by default)",
 };
 
+const char *config_section_doc(size_t s)
+{
+	return s < sizeof(section_doc) / sizeof(section_doc[0]) ? section_doc[s] : "";
+}
+
 static void ini_key(const struct vibro_config *cfg, const struct vibro_config *def,
-		    const struct config_key *k, bool docs, config_sink put, void *ctx)
+		    const struct config_key *k, bool docs, gen_sink put, void *ctx)
 {
 	char val[CONFIG_PATH_LEN], dv[CONFIG_PATH_LEN], range[80];
 	if (k->type == CONFIG_T_STEP) {
@@ -85,18 +91,17 @@ static void ini_key(const struct vibro_config *cfg, const struct vibro_config *d
 	putf(put, ctx, "%s%s =%s%s\n", val[0] ? "" : ";", k->key, val[0] == ';' ? "" : " ", val);
 }
 
-/* What [rig] preset does, for the example and the man page. */
-#define PRESET_DOC                                                                                 \
-	"a named rig (vibro-plant rigs lists them): the whole rig of the preset, then the "        \
-	"[rig] keys after it on top; it must come before every other [rig] key"
+const char config_preset_doc[] =
+    "a named rig (vibro-plant rigs lists them): the whole rig of the preset, then the "
+    "[rig] keys after it on top; it must come before every other [rig] key";
 
 /* The preset is not kept: the rig is written as its expanded keys, which
  * read back as the same rig. */
-static void ini_rig(const struct vibro_config *cfg, bool docs, config_sink put, void *ctx)
+static void ini_rig(const struct vibro_config *cfg, bool docs, gen_sink put, void *ctx)
 {
 	char val[32], lo[32], hi[32], dv[32];
 	if (docs) {
-		putf(put, ctx, "; %s\n; one of", PRESET_DOC);
+		putf(put, ctx, "; %s\n; one of", config_preset_doc);
 		for (size_t i = 0; model_rig_at(i); i++)
 			putf(put, ctx, "%s %s", i ? "," : "", model_rig_at(i)->name);
 		putf(put, ctx, "; the keys below are the default rig\n;preset = default\n");
@@ -109,13 +114,13 @@ static void ini_rig(const struct vibro_config *cfg, bool docs, config_sink put, 
 			config_num_str(d->max, hi, sizeof(hi));
 			config_num_str(d->def, dv, sizeof(dv));
 			putf(put, ctx, "; %s\n; %s..%s%s%s, default %s\n", d->doc, lo, hi,
-			     *unit_text(d->unit) ? " " : "", unit_text(d->unit), dv);
+			     *config_unit_text(d->unit) ? " " : "", config_unit_text(d->unit), dv);
 		}
 		putf(put, ctx, "%s = %s\n", d->key, val);
 	}
 }
 
-void config_write_ini(const struct vibro_config *cfg, bool docs, config_sink put, void *ctx)
+void config_write_ini(const struct vibro_config *cfg, bool docs, gen_sink put, void *ctx)
 {
 	struct vibro_config def;
 	config_defaults(&def);
@@ -129,7 +134,7 @@ void config_write_ini(const struct vibro_config *cfg, bool docs, config_sink put
 	for (size_t s = 0; config_sections[s]; s++) {
 		const char *sec = config_sections[s];
 		if (docs)
-			putf(put, ctx, "\n; ---- %s\n", section_doc[s]);
+			putf(put, ctx, "\n; ---- %s\n", config_section_doc(s));
 		putf(put, ctx, "%s[%s]\n", docs ? "" : (s ? "\n" : ""), sec);
 		if (strcmp(sec, "rig") == 0) {
 			ini_rig(cfg, docs, put, ctx);
@@ -141,216 +146,4 @@ void config_write_ini(const struct vibro_config *cfg, bool docs, config_sink put
 				ini_key(cfg, &def, k, docs, put, ctx);
 		}
 	}
-}
-
-void config_write_example(config_sink put, void *ctx)
-{
-	struct vibro_config def;
-	config_defaults(&def);
-	config_write_ini(&def, true, put, ctx);
-}
-
-/* ---- man page ----------------------------------------------------------------- */
-
-/* Text for roff: backslashes and minus signs escaped, no control character
- * at the start of a line. */
-static void roff(config_sink put, void *ctx, const char *s)
-{
-	char buf[1024];
-	size_t n = 0;
-	if (*s == '.' || *s == '\'')
-		buf[n++] = '\\', buf[n++] = '&';
-	for (; *s && n + 3 < sizeof(buf); s++) {
-		if (*s == '\\')
-			buf[n++] = '\\', buf[n++] = 'e';
-		else if (*s == '-')
-			buf[n++] = '\\', buf[n++] = '-';
-		else
-			buf[n++] = *s;
-	}
-	buf[n] = 0;
-	put(ctx, buf);
-}
-
-static void man_item(config_sink put, void *ctx, const char *key, const char *def, const char *doc,
-		     const char *range, const char *unit)
-{
-	put(ctx, ".TP\n.B ");
-	roff(put, ctx, key);
-	put(ctx, "\n");
-	roff(put, ctx, doc);
-	put(ctx, ".\n.br\nRange ");
-	roff(put, ctx, range);
-	if (*unit) {
-		put(ctx, " ");
-		roff(put, ctx, unit);
-	}
-	put(ctx, "; default \\fB");
-	roff(put, ctx, def[0] ? def : "empty");
-	put(ctx, "\\fR.\n");
-}
-
-static void man_presets(config_sink put, void *ctx)
-{
-	put(ctx, ".TP\n.B preset\n");
-	roff(put, ctx, PRESET_DOC);
-	put(ctx, ".\nNot set by default: the keys below are the default rig.  The presets:\n");
-	for (size_t i = 0; model_rig_at(i); i++) {
-		const struct model_rig *r = model_rig_at(i);
-		put(ctx, ".br\n\\fB");
-		roff(put, ctx, r->name);
-		put(ctx, "\\fR: ");
-		roff(put, ctx, r->doc);
-		put(ctx, " (");
-		roff(put, ctx, r->source);
-		put(ctx, ").\n");
-	}
-}
-
-static void man_section(config_sink put, void *ctx, const struct vibro_config *def, size_t s)
-{
-	const char *sec = config_sections[s];
-	char dv[64], range[80], lo[32], hi[32];
-	putf(put, ctx, ".SS [%s]\n", sec);
-	roff(put, ctx, section_doc[s]);
-	put(ctx, ".\n");
-	if (strcmp(sec, "rig") == 0) {
-		man_presets(put, ctx);
-		for (size_t i = 0; i < model_param_count(); i++) {
-			const struct model_param_desc *d = model_param_at(i);
-			config_num_str(d->min, lo, sizeof(lo));
-			config_num_str(d->max, hi, sizeof(hi));
-			config_num_str(d->def, dv, sizeof(dv));
-			snprintf(range, sizeof(range), "%s..%s", lo, hi);
-			man_item(put, ctx, d->key, dv, d->doc, range, unit_text(d->unit));
-		}
-		return;
-	}
-	for (size_t i = 0; i < config_key_count(); i++) {
-		const struct config_key *k = config_key_at(i);
-		if (strcmp(k->section, sec) != 0)
-			continue;
-		config_range_str(k, range, sizeof(range));
-		if (k->type == CONFIG_T_STEP)
-			snprintf(dv, sizeof(dv), "none (empty program)");
-		else
-			config_value_str(def, k, dv, sizeof(dv));
-		man_item(put, ctx, k->key, dv, k->doc, range, k->unit);
-	}
-}
-
-#define STR_(x)		     #x
-#define STR(x)		     STR_(x)
-#define CONFIG_MAX_LINE_TEXT STR(CONFIG_MAX_LINE)
-
-static const char man_head[] =
-    ".TH VIBROD.CONF 5 \"\" \"vibrod\" \"File Formats\"\n"
-    ".SH NAME\n"
-    "vibrod.conf \\- configuration file of vibrod, the pneumatic vibroactuator daemon\n"
-    ".SH SYNOPSIS\n"
-    ".B " CONFIG_DEFAULT_PATH "\n"
-    ".SH DESCRIPTION\n"
-    ".B vibrod\n"
-    "reads this file at start (or the file given with\n"
-    ".BR \\-c )\n"
-    "and again on SIGHUP.\n"
-    "Without a file, the built\\-in defaults listed below apply; they let\n"
-    ".B vibrod \\-i vcan0\n"
-    "run against the simulated plant\n"
-    ".BR \"vibro\\-plant bus \\-i vcan0\" .\n"
-    ".PP\n"
-    "The file is INI: lines\n"
-    ".BI [ section ]\n"
-    "and\n"
-    ".IB key \" = \" value\\fR,\n"
-    "comments start with ; or # at the beginning of a line, and a ; preceded\n"
-    "by a blank starts a comment after a value.\n"
-    "Leading blanks are ignored; a value never continues on the next line.\n"
-    "A line may have up to " CONFIG_MAX_LINE_TEXT " characters.\n"
-    "The file is text: a NUL byte or a control character other than a tab\n"
-    "(or a CR ending the line) is an error, and so is an empty file; a file\n"
-    "of comments only gives the defaults.\n"
-    "Unknown sections and keys are errors, so a misspelt key cannot pass\n"
-    "silently, and each key may appear once (except\n"
-    ".BR step ).\n"
-    "Booleans are true or false (also yes/no, on/off, 1/0); integers are\n"
-    "decimal or 0x hexadecimal; numbers may use exponents (1e5).\n"
-    ".PP\n"
-    "Pressures are \\fIgauge\\fR pressures in Pa, as on the bus: 0 is vented to\n"
-    "the atmosphere, absolute = gauge + 100000 Pa, and the paper's supply ratio\n"
-    "P/Pa equals 1 + gauge/100000.\n"
-    "The [rig] section uses SI units.\n"
-    ".SH KEYS\n";
-
-static const char man_tail[] =
-    ".SH PROGRAM STEPS\n"
-    "Each\n"
-    ".B step\n"
-    "line of [program] appends one step (at most 32):\n"
-    ".PP\n"
-    ".RS\n"
-    ".B step =\n"
-    ".IR MODE [: LAW ]\n"
-    ".IR DURATION \\fBs\\fR| \\fBuntil_confirmed\\fR\n"
-    ".RB [ freq= \\fIHZ\\fR]\n"
-    ".RB [ amp= \\fIM\\fR]\n"
-    ".RE\n"
-    ".PP\n"
-    ".I MODE\n"
-    "is idle, air_cushion, autovibration, pulsating or air_cushion_high;\n"
-    ".I LAW\n"
-    "(autovibration only) is harmonic or non_harmonic, else the\n"
-    ".B autovibration_law\n"
-    "of [modes].\n"
-    "Every step first ramps to the mode's supply pressures and waits until\n"
-    "the observer confirms the regime (within\n"
-    ".BR confirm_timeout_s ,\n"
-    "else one retry, then FAULT); it then holds the mode for\n"
-    ".I DURATION\n"
-    "seconds (the s is optional; 0 < DURATION <= 86400), or moves on at once with\n"
-    ".BR until_confirmed .\n"
-    ".B freq=\n"
-    "and\n"
-    ".B amp=\n"
-    "(autovibration only) ask the outer loop to hold a frequency in Hz or an\n"
-    "amplitude in m.\n"
-    "A law the configured rig cannot show is refused when the file is loaded:\n"
-    "the non\\-harmonic law needs chambers of different length (lk1 and lk2\n"
-    "differ by at least 5%).\n"
-    ".SH ERRORS\n"
-    "Any error stops the load; the running configuration stays as it was.\n"
-    "The message is one line naming the file, the line, the key and what to do:\n"
-    ".PP\n"
-    ".RS\n"
-    ".nf\n"
-    "/etc/vibrod/vibrod.conf:12: [control] tick_hz = 50: out of range\n"
-    "  100..10000 (Hz); set a value in range or remove the key for the default 1000\n"
-    ".fi\n"
-    ".RE\n"
-    ".PP\n"
-    "Conflicts between keys (two nodes with one ID, a mode pressure above its\n"
-    "regulator's limit) name the key that has to change.\n"
-    "At start an invalid file makes vibrod exit with status 78 (EX_CONFIG);\n"
-    ".B vibrod \\-\\-check\\-config\n"
-    ".I FILE\n"
-    "checks a file and exits 0 or 78.\n"
-    ".SH FILES\n"
-    ".TP\n"
-    ".I " CONFIG_DEFAULT_PATH "\n"
-    "the configuration file\n"
-    ".TP\n"
-    ".I /etc/vibrod/vibrod.conf.example\n"
-    "every key with its default and documentation (the same text as this page)\n"
-    ".SH SEE ALSO\n"
-    ".BR vibrod (8),\n"
-    ".BR vibroctl (1)\n";
-
-void config_write_man(config_sink put, void *ctx)
-{
-	struct vibro_config def;
-	config_defaults(&def);
-	put(ctx, man_head);
-	for (size_t s = 0; config_sections[s]; s++)
-		man_section(put, ctx, &def, s);
-	put(ctx, man_tail);
 }

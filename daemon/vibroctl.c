@@ -13,6 +13,7 @@
 
 #include "daemon/canbus.h"
 #include "daemon/plot.h"
+#include "gen/gen.h"
 #include "protocol/proto.h"
 
 #ifndef VIBRO_VERSION
@@ -925,7 +926,7 @@ static int cmd_dbc(const struct ctl *c, int argc, char **argv)
 	(void)argv;
 	if (argc > 1)
 		return ctl_usage("dbc: takes no arguments (IDs come from --node/--cob)");
-	proto_write_dbc(&c->cfg, put_stdout, NULL);
+	gen_dbc(&c->cfg, put_stdout, NULL);
 	return 0;
 }
 
@@ -933,7 +934,7 @@ static int cmd_doc(const struct ctl *c, int argc, char **argv)
 {
 	if (argc > 2 || (argc == 2 && strcmp(argv[1], "--markdown")))
 		return ctl_usage("doc: only --markdown is supported");
-	proto_write_markdown(&c->cfg, put_stdout, NULL);
+	gen_protocol_md(&c->cfg, put_stdout, NULL);
 	return 0;
 }
 

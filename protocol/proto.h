@@ -494,13 +494,7 @@ void proto_describe_error(const struct proto_config *cfg, const struct proto_eve
 void proto_signal_limits(const struct proto_config *cfg, enum proto_frame f,
 			 const struct proto_signal *s, int64_t *lo, int64_t *hi);
 
-/* ---- generators ---------------------------------------------------------- */
-
-typedef void (*proto_sink)(void *ctx, const char *text);
-/* DBC (Vector format) of every frame under cfg. */
-void proto_write_dbc(const struct proto_config *cfg, proto_sink put, void *ctx);
-/* docs/protocol.md: byte-level tables with defaults. */
-void proto_write_markdown(const struct proto_config *cfg, proto_sink put, void *ctx);
+/* The DBC and docs/protocol.md are generated from these tables by gen/. */
 
 /* ---- candump log lines --------------------------------------------------- */
 

@@ -6,7 +6,7 @@
  *   from-states x event -> guard -> to-state, action
  * and mode_event() only looks rows up; nothing else changes the state.  The
  * same table writes the transition table of docs/modes.md
- * (mode_table_markdown), and tests/unit/test_mode.c checks that the file
+ * (gen_mode_table, gen/mode_doc.c), and tests/unit/test_mode.c checks that the file
  * matches it.
  *
  * What the machine does NOT do: decide that something is a fault.  Its
@@ -216,8 +216,5 @@ uint8_t mode_regime_of(uint8_t mode, uint8_t law);
 const char *mode_state_name(uint8_t st);
 const char *mode_event_name(uint8_t ev);
 const char *mode_regime_name(uint8_t rg);
-/* The transition table in markdown (docs/modes.md between its markers);
- * returns the length it needed (like snprintf). */
-size_t mode_table_markdown(char *buf, size_t len);
 
 #endif

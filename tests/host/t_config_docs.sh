@@ -1,11 +1,12 @@
 #!/bin/sh
 # t_config_docs.sh — config/vibrod.conf.example and docs/vibrod.conf.5 are
-# generated from the config key table (and the model's parameter table); this
+# generated from the config key table (and the model's tables) by
+# gen/config_doc.c; this
 # fails, with a diff, when the committed copies differ from what the table
 # gives now.  Fix: regenerate them with the commands printed below.
 set -u
 B=${B:-build}
-gen=$B/config-gen
+gen=$B/vibro-gen
 if [ ! -x "$gen" ]; then
 	echo "t_config_docs: $gen not built; run 'make B=$B $gen'"
 	exit 1
@@ -25,8 +26,8 @@ check() { # what committed-file
 		rc=1
 	fi
 }
-check example config/vibrod.conf.example
-check man docs/vibrod.conf.5
+check config-example config/vibrod.conf.example
+check config-man docs/vibrod.conf.5
 # The man page must be valid roff for man(1): no warnings from groff.
 if command -v groff >/dev/null 2>&1; then
 	warn=$(groff -man -Tutf8 -ww -z docs/vibrod.conf.5 2>&1)

@@ -12,7 +12,7 @@ lines=${COV_LINES:-90}
 branches=${COV_BRANCHES:-80}
 command -v gcovr >/dev/null || { echo "coverage: gcovr is missing (apt-get install gcovr)"; exit 1; }
 set -- -r . --object-directory "$COV_B/obj" \
-	--filter 'protocol/' --filter 'observer/' --filter 'model/' --filter 'config/' --filter 'daemon/core/' \
+	--filter 'protocol/' --filter 'observer/' --filter 'model/' --filter 'config/' --filter 'gen/' --filter 'daemon/core/' \
 	--exclude-unreachable-branches --exclude-throw-branches
 gcovr "$@" --txt "$COV_B/coverage.txt" --html-details "$COV_B/coverage.html" \
 	--json-summary "$COV_B/coverage.json" >/dev/null || exit 1

@@ -18,6 +18,7 @@
 #include "model/model_rules.h"
 #include "config/config_impl.h"
 #include "daemon/core/core.h"
+#include "gen/gen.h"
 #include "model/model_rigs.h"
 
 #define NAME "t.conf"
@@ -879,7 +880,7 @@ static void test_example_text_loads_as_defaults(void **state)
 	(void)state;
 	static struct text ex, a, b;
 	struct vibro_config c, d;
-	config_write_example(put_text, &ex);
+	gen_config_example(put_text, &ex);
 	if (load(ex.buf, &c) != CONFIG_OK)
 		fail_msg("example -> %s", err);
 	config_defaults(&d);
@@ -922,7 +923,7 @@ static void test_man_page_has_every_key(void **state)
 {
 	(void)state;
 	static struct text man;
-	config_write_man(put_text, &man);
+	gen_config_man(put_text, &man);
 	assert_non_null(strstr(man.buf, ".TH VIBROD.CONF 5"));
 	char want[128];
 	for (size_t i = 0; i < config_key_count(); i++) {

@@ -20,6 +20,7 @@
 #include "tests/unit/support.h"
 #include "daemon/core/mode.h"
 #include "daemon/core/prog.h"
+#include "gen/gen.h"
 #include "protocol/proto.h"
 
 static unsigned row_hits[64];
@@ -654,12 +655,28 @@ static void test_every_row_taken(void **state)
 				 mode_table[i].action_name, mode_event_name(mode_table[i].event));
 }
 
+struct text {
+	char buf[16384];
+	size_t n;
+};
+
+static void put_text(void *ctx, const char *s)
+{
+	struct text *t = ctx;
+	size_t l = strlen(s);
+	assert_true(t->n + l < sizeof(t->buf));
+	memcpy(t->buf + t->n, s, l + 1);
+	t->n += l;
+}
+
 static void test_docs_match_table(void **state)
 {
 	(void)state;
-	static char gen[16384], doc[65536];
-	size_t n = mode_table_markdown(gen, sizeof(gen));
-	assert_true(n < sizeof(gen));
+	static struct text t;
+	static char doc[65536];
+	gen_mode_table(put_text, &t);
+	const char *gen = t.buf;
+	size_t n = t.n;
 	FILE *f = fopen("docs/modes.md", "r");
 	if (!f)
 		fail_msg("docs/modes.md not found: run the unit tests from the top of the tree");
@@ -673,17 +690,11 @@ static void test_docs_match_table(void **state)
 	begin += strlen("<!-- mode table begin -->\n");
 	if ((size_t)(end - begin) != n || memcmp(begin, gen, n) != 0)
 		fail_msg("docs/modes.md: the transition table differs from mode_table[]; "
-			 "regenerate it: build-mode/tests/test_mode --print-table");
+			 "regenerate it: build/vibro-gen modes-table");
 }
 
-int main(int argc, char **argv)
+int main(void)
 {
-	if (argc > 1 && strcmp(argv[1], "--print-table") == 0) {
-		static char buf[16384];
-		mode_table_markdown(buf, sizeof(buf));
-		fputs(buf, stdout);
-		return 0;
-	}
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_every_state_event_pair),
 		cmocka_unit_test(test_invalid_commands_refused_in_every_live_state),

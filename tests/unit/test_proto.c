@@ -9,6 +9,7 @@
 
 #include <cmocka.h>
 
+#include "gen/gen.h"
 #include "protocol/proto.h"
 #include "tests/unit/proto_test_util.h"
 
@@ -571,14 +572,14 @@ static void test_generators(void **state)
 	static char big[200000];
 	struct textbuf b = { big, sizeof(big), 0 };
 	big[0] = 0;
-	proto_write_dbc(&cfg, sink, &b);
+	gen_dbc(&cfg, sink, &b);
 	assert_non_null(strstr(big, "BO_ 400 REG1_ACTUAL: 6 REG1"));
 	assert_non_null(strstr(big, " SG_ setpoint : 16|16@1- (100,0) [0|800000] \"Pa\" REG1"));
 	assert_non_null(strstr(big, "BO_ 672 ADC_SAMPLES_FD: 64 ADC"));
 	assert_non_null(strstr(big, "BA_ \"VFrameFormat\" BO_ 672 14;"));
 	assert_non_null(strstr(big, "VAL_ 513 mode 0 \"IDLE\""));
 	b.off = 0;
-	proto_write_markdown(&cfg, sink, &b);
+	gen_protocol_md(&cfg, sink, &b);
 	assert_non_null(strstr(big, "| REG1_SETPOINT | 0x210 |"));
 	assert_non_null(strstr(big, "### STATUS_TRACK (0x481, 8 bytes)"));
 }

@@ -1,4 +1,4 @@
-/* proto_gen.c — the DBC file and docs/protocol.md, generated from the frame
+/* proto_doc.c — the DBC file and docs/protocol.md, generated from the frame
  * table so that neither can drift from the codec. */
 #include <inttypes.h>
 #include <stdbool.h>
@@ -6,10 +6,10 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "protocol/proto.h"
+#include "gen/gen.h"
 
 struct sink {
-	proto_sink put;
+	gen_sink put;
 	void *ctx;
 };
 
@@ -104,7 +104,7 @@ static void dbc_values(const struct sink *o, const struct proto_config *cfg)
 	}
 }
 
-void proto_write_dbc(const struct proto_config *cfg, proto_sink put, void *ctx)
+void gen_dbc(const struct proto_config *cfg, gen_sink put, void *ctx)
 {
 	const struct sink o = { put, ctx };
 	emit(&o, "VERSION \"vibrod protocol\"\n\n\n");
@@ -389,7 +389,7 @@ static void md_config(const struct sink *o)
 	     "options to `vibroctl dbc` for a DBC of a non-default rig.\n\n");
 }
 
-void proto_write_markdown(const struct proto_config *cfg, proto_sink put, void *ctx)
+void gen_protocol_md(const struct proto_config *cfg, gen_sink put, void *ctx)
 {
 	const struct sink o = { put, ctx };
 	md_intro(&o, cfg);
