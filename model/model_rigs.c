@@ -30,7 +30,8 @@ static const struct model_rig model_rig_table[] = {
 	{ "stand_build",
 	  "law rig B: the stand's chambers 10 / 30 mm, 1.57 kg in all, a chamber-1 build of its "
 	  "own; harmonic, non-harmonic and pulsating",
-	  "docs/model.md 7.2 (f) and 7.4 (build ST), docs/modes.md \"Rigs for the laws\", law rig B",
+	  "docs/model.md 7.2 (f) and 7.4 (build ST), docs/modes.md \"Rigs for the laws\", "
+	  "law rig B",
 	  { { "lk1", 0.010 },
 	    { "lk2", 0.030 },
 	    { "m1", 0.4489 },
@@ -79,7 +80,8 @@ int model_rig_preset(const char *name, struct model_params *p)
 	if (!r)
 		return -ENOENT;
 	struct model_params q = model_params_default();
-	int rc = model_rig_apply(r, &q); /* != 0 only for a typo in the table: see test_model_rigs */
+	/* != 0 only for a typo in the table, which test_model_rigs rules out */
+	int rc = model_rig_apply(r, &q);
 	if (rc == 0)
 		*p = q;
 	return rc;

@@ -23,7 +23,8 @@ struct model_rig {
 	const char *name;   /* what --rig and [rig] preset take */
 	const char *doc;    /* one line: what the rig is for */
 	const char *source; /* where its numbers come from (docs) */
-	struct model_rig_value set[MODEL_RIG_MAXKEYS]; /* on top of the default; key NULL ends */
+	/* the keys set on top of the default rig; a NULL key ends the list */
+	struct model_rig_value set[MODEL_RIG_MAXKEYS];
 };
 
 /* The presets: index 0 .. model_rig_count()-1 (0 is "default"), NULL beyond. */

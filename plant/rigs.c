@@ -34,7 +34,8 @@ int plant_rigs_main(int argc, char **argv)
 		return rigs_usage(stderr, 2);
 	char v[32];
 	if (md)
-		printf("| preset | rig | source | keys on top of the default |\n|---|---|---|---|\n");
+		printf(
+		    "| preset | rig | source | keys on top of the default |\n|---|---|---|---|\n");
 	for (size_t i = 0; model_rig_at(i); i++) {
 		const struct model_rig *r = model_rig_at(i);
 		if (md)
