@@ -65,7 +65,7 @@ PROGS += $(if $(wildcard gen/vibro-gen.c),$(B)/vibro-gen)
 PROGS += $(if $(wildcard tests/bench/obs_score.c),$(B)/obs-score)
 TESTS := $(patsubst tests/unit/%.c,$(B)/tests/%,$(TEST_SRC)) $(B)/tests/malloc_count.so
 
-.PHONY: all check unit integration faults demo install clean format format-check deps bench
+.PHONY: all check unit integration faults demo install clean format format-check deps bench docs
 .DEFAULT_GOAL := all
 
 all: $(PROGS) $(TESTS)
@@ -171,6 +171,19 @@ format:
 
 # Benchmarks (not timed tests): model speed, vibrod's footprint, the
 # observer's scenario set with its floor and its cost per sample.
+# Rewrites every file generated from a table (gen/gen.h lists them; the
+# drift tests in tests/host and tests/unit fail until this ran after a
+# table changed).  Each file is written whole or not at all.
+GEN_FILES := dbc:protocol/vibro.dbc protocol:docs/protocol.md \
+             config-example:config/vibrod.conf.example config-man:docs/vibrod.conf.5
+docs: $(B)/vibro-gen $(B)/vibro-plant
+	@for o in $(GEN_FILES); do \
+		$(B)/vibro-gen $${o%%:*} >$(B)/gen.tmp && mv $(B)/gen.tmp $${o#*:} || exit 1; \
+		echo "docs: $${o#*:}"; \
+	done
+	$(B)/vibro-gen modes-table | sh gen/splice.sh "mode table" docs/modes.md
+	$(B)/vibro-plant rigs --markdown | sh gen/splice.sh rigs docs/modes.md
+
 bench: all
 	@B=$(B) sh tests/bench/model.sh
 	@B=$(B) sh tests/bench/footprint.sh
