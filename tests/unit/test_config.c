@@ -430,6 +430,13 @@ static void test_rig_preset(void **state)
 		     NAME ":2:", "write one of default, two_exciters, stand_build");
 	expect_error("[rig]\npreset = default\npreset = stand_build\n", CONFIG_E_KEY,
 		     NAME ":3:", "first on line 2");
+	/* one setting on its own (config_set) replaces the whole rig */
+	config_defaults(&c);
+	c.core.est.rig.c3 = 0.0;
+	assert_int_equal(config_set(&c, "rig", "preset", "stand_build", err, sizeof(err)),
+			 CONFIG_OK);
+	assert_int_equal(model_rig_preset("stand_build", &want), 0);
+	assert_memory_equal(&c.core.est.rig, &want, sizeof(want));
 }
 
 static void test_error_message_format(void **state)
