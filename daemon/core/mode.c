@@ -629,66 +629,6 @@ const char *mode_event_name(uint8_t ev)
 	return ev < MODE_EV_COUNT ? n[ev] : "?";
 }
 
-/* ---- documentation ---------------------------------------------------------------- */
-
-struct buf {
-	char *p;
-	size_t len, used;
-};
-
-static void put(struct buf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void put(struct buf *b, const char *fmt, ...)
-{
-	va_list ap;
-	va_start(ap, fmt);
-	size_t room = b->used < b->len ? b->len - b->used : 0;
-	int n = vsnprintf(room ? b->p + b->used : NULL, room, fmt, ap);
-	va_end(ap);
-	if (n > 0)
-		b->used += (size_t)n;
-}
-
-static void put_states(struct buf *b, uint16_t mask)
-{
-	if (mask == LIVE) {
-		put(b, "any live state");
-		return;
-	}
-	if (mask == (LIVE | BIT(MODE_S_FAULT))) {
-		put(b, "any but STOPPING");
-		return;
-	}
-	bool first = true;
-	for (unsigned s = 0; s < MODE_S_COUNT; s++)
-		if (mask & BIT(s)) {
-			put(b, "%s%s", first ? "" : ", ", mode_state_name((uint8_t)s));
-			first = false;
-		}
-}
-
-size_t mode_table_markdown(char *p, size_t len)
-{
-	struct buf b = { p, len, 0 };
-	if (p && len)
-		p[0] = '\0';
-	put(&b, "| # | from | event | guard | to | action | meaning |\n");
-	put(&b, "|---|------|-------|-------|----|--------|---------|\n");
-	for (unsigned i = 0; i < mode_table_len; i++) {
-		const struct mode_row *r = &mode_table[i];
-		put(&b, "| %u | ", i);
-		put_states(&b, r->from);
-		put(&b, " | %s | %s | %s | %s | %s |\n", mode_event_name(r->event), r->guard_name,
-		    r->to == MODE_TO_SAME     ? "(same)"
-		    : r->to == MODE_TO_TARGET ? "(target mode)"
-					      : mode_state_name((uint8_t)r->to),
-		    r->action_name, r->doc);
-	}
-	put(&b, "\nLive states: IDLE, AIR_CUSHION, AUTOVIBRATION, PULSATING, AIR_CUSHION_HIGH, "
-		"RAMPING, CONFIRMING.  Any other (state, event) pair is ignored: the state is "
-		"kept.\n");
-	return b.used;
-}
-
 double mode_setpoint(const struct mode *m, int k)
 {
 	return m->sp_pa[k ? 1 : 0];
