@@ -5,8 +5,10 @@
 . tests/systemd/lib.sh
 mkdir -p /etc/vibrod
 calm_conf >/etc/vibrod/$IF.conf
+# The regulators' real master timeout (tests/integration/lib.sh gives the
+# plant a starvation-proof 10 s unless told): their vent is what is tested.
 # shellcheck disable=SC2086
-start_plant $CALM_ADC
+start_plant $CALM_ADC --master-timeout "$REAL_MASTER_TIMEOUT_S"
 start_dump
 sd_start "$UNIT"
 pressurise
