@@ -404,6 +404,11 @@ sc_sigkill() {
 # SIGSTOP for 3 s: the regulators vent on their own; on SIGCONT vibrod's
 # first set points are 0/vent and it is in FAULT.
 sc_sigstop() {
+	# vibrod's real node timeouts too: its stall detection is relative to
+	# the shortest, and a 3 s stop must be a stall (0/vent first).
+	real_timeout reg1
+	real_timeout reg2
+	real_timeout adc
 	base --master-timeout "$REAL_MASTER_TIMEOUT_S"
 	pressurize
 	t0=$(now_s)
