@@ -11,12 +11,18 @@ import sys
 path, t0, t1 = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
 t, x, p1, p2 = [], [], [], []
 for r in csv.DictReader(open(path)):
-    tu = float(r["t_unix"])
+    # The plant writes its trace in blocks while this reads it: the last
+    # row may be cut short (a missing field reads as None).
+    try:
+        tu = float(r["t_unix"])
+        row = (float(r["x2_m"]), float(r["p1_pa"]) - 1e5, float(r["p2_pa"]) - 1e5)
+    except (TypeError, ValueError):
+        continue
     if t0 <= tu <= t1:
         t.append(tu)
-        x.append(float(r["x2_m"]))
-        p1.append(float(r["p1_pa"]) - 1e5)
-        p2.append(float(r["p2_pa"]) - 1e5)
+        x.append(row[0])
+        p1.append(row[1])
+        p2.append(row[2])
 if len(t) < 100:
     sys.exit("trace_window: only %d samples between %.3f and %.3f" % (len(t), t0, t1))
 mean = sum(x) / len(x)
