@@ -38,6 +38,7 @@ struct rec_tick {
 struct rec_entry {
 	uint8_t kind; /* enum rec_kind */
 	bool fd;
+	uint64_t seq; /* the writer's: order of arrival in the ring */
 	struct timespec ts;
 	union {
 		struct canfd_frame frame;
@@ -62,6 +63,9 @@ struct rec_metrics {
 };
 
 #define METRICS_SLOTS 4
+#define HOLD_LEN      4096  /* frames held for time order: seconds of this bus */
+#define HOLD_MAX_S    0.5   /* ... at most this long past their stamp */
+#define HOLD_MARGIN_S 0.005 /* a stamp taken before its frame reached the queue */
 #define FILE_BUF      (64 * 1024)
 #define PRUNE_MAX     4096
 
@@ -84,14 +88,27 @@ struct recorder {
 	_Atomic size_t mhead, mtail;
 	/* ---- the loop's own */
 	struct rec_metrics acc; /* counters and last tick, snapshotted each second */
+	struct obs_pred pred;	/* the estimate carried to each tick (est_pk_view) */
+	double t_tick;		/* the last tick, CLOCK_MONOTONIC s */
 	_Atomic unsigned long ring_drops;
+	/* Every frame received with a kernel stamp before this (CLOCK_REALTIME
+	 * ns) is in the ring: set at a tick whose read emptied the queue. */
+	_Atomic int64_t rx_done_ns;
 	/* ---- the writer's own */
 	pthread_t thread;
 	bool started;
 	_Atomic bool stop, flush_req;
 	_Atomic unsigned long disk_drops;
+	unsigned long n_frames, n_ticks; /* entries drained */
 	bool disk_err;
 	struct rfile log, csv;
+	/* Frames held back to be written in time order (a min-heap on their
+	 * stamps): the loop records a received frame when it reads it, with
+	 * the kernel's stamp, after frames it sent meanwhile when it ran
+	 * behind its queue. */
+	struct rec_entry *held;
+	size_t n_held;
+	uint64_t seq; /* ties in the heap keep ring order */
 	double file_t0;
 	char (*names)[128];
 };
@@ -165,25 +182,29 @@ void record_frame(struct recorder *r, const struct canfd_frame *f, bool fd, bool
 	ring_commit(r);
 }
 
-static void fill_tick(const struct core *c, struct rec_tick *k)
+/* The row of a tick at t (CLOCK_MONOTONIC s): what the core's view says,
+ * and the estimate carried to t, the value a status frame sent at t
+ * carries (core.c send_status).  Carrying every tick costs about one tick
+ * period of model prediction (docs/observer.md 10): only while recording,
+ * and once a second for the metrics. */
+static void fill_tick(struct recorder *r, const struct core *c, double t, struct rec_tick *k)
 {
-	const struct mode_measures *ms = &c->meas;
-	k->mode = c->mode;
-	k->target = c->mm.target;
-	k->law = c->mm.law;
-	k->meas_valid = c->meas_seen && ms->valid;
-	k->regime = k->meas_valid ? ms->regime : MODE_RG_UNKNOWN;
-	k->faults = c->faults;
+	struct core_tick_view v;
+	core_tick_view(c, &v);
+	k->mode = v.mode;
+	k->target = v.target;
+	k->law = v.law;
+	k->meas_valid = v.meas_valid;
+	k->regime = v.regime;
+	k->faults = v.faults;
 	for (int i = 0; i < 2; i++) {
-		k->sp_pa[i] = c->sp_pa[i];
-		k->actual_pa[i] = c->reg[i].seen ? c->reg[i].actual_pa : 0;
-		k->f_hz[i] = k->meas_valid ? ms->f_hz[i] : 0;
-		k->a_m[i] = k->meas_valid ? ms->a_m[i] : 0;
+		k->sp_pa[i] = v.sp_pa[i];
+		k->actual_pa[i] = v.actual_pa[i];
+		k->f_hz[i] = v.f_hz[i];
+		k->a_m[i] = v.a_m[i];
 	}
-	/* What a status frame sent at this tick carries (core.c send_status):
-	 * the estimate the core's tick carried to its own instant. */
-	k->pk_valid = est_pk_carried(&c->est, k->pk_pa);
-	k->hold_pa = c->hold.u;
+	k->pk_valid = est_pk_view(core_est(c), &r->pred, t, k->pk_pa);
+	k->hold_pa = v.hold_pa;
 }
 
 void record_tick(struct recorder *r, const struct core *c, double t_mono, double late_s,
@@ -200,9 +221,15 @@ void record_tick(struct recorder *r, const struct core *c, double t_mono, double
 	a->ticks++;
 	a->now.t_unix = t_mono + rt_offset;
 	a->now.late_s = late_s;
+	r->t_tick = t_mono;
 	if (!r->cfg.enabled)
 		return; /* metrics only: record_second reads the core once a second */
-	fill_tick(c, &a->now);
+	struct core_tick_view v;
+	core_tick_view(c, &v);
+	if (!v.rx_behind) /* the tick read the queue empty after t_mono */
+		atomic_store_explicit(&r->rx_done_ns, (int64_t)(a->now.t_unix * 1e9),
+				      memory_order_release);
+	fill_tick(r, c, t_mono, &a->now);
 	struct rec_entry *e = ring_slot(r);
 	if (!e)
 		return;
@@ -217,25 +244,26 @@ void record_second(struct recorder *r, const struct core *c, const struct record
 		return;
 	struct rec_metrics *a = &r->acc;
 	double t_unix = a->now.t_unix, late = a->now.late_s;
-	fill_tick(c, &a->now);
+	fill_tick(r, c, r->t_tick, &a->now);
 	a->now.t_unix = t_unix;
 	a->now.late_s = late;
-	a->phase = (uint8_t)c->phase;
-	a->rx_bad = 0;
-	for (unsigned i = 0; i < sizeof(c->rx_bad) / sizeof(c->rx_bad[0]); i++)
-		a->rx_bad += c->rx_bad[i];
-	a->rx_foreign = c->rx_foreign;
+	struct core_tick_view v;
+	core_tick_view(c, &v);
+	a->phase = v.phase;
+	a->rx_bad = v.rx_bad;
+	a->rx_foreign = v.rx_foreign;
 	a->overruns = sh->overruns;
 	a->rx_kernel_drops = sh->rx_kernel_drops;
 	a->tx_errors = sh->tx_errors;
 	a->ring_drops = atomic_load_explicit(&r->ring_drops, memory_order_relaxed);
-	a->nis = c->est.obs.nis;
-	a->obs_faults = c->est.obs.faults;
-	a->obs_reinits = c->est.obs.reinits;
-	a->obs_samples = c->est.obs.samples;
-	a->obs_gated = c->est.obs.gated;
-	a->adc_loss = c->est.loss;
-	a->adc_seq_gaps = c->est.seq_gaps;
+	const struct est *est = core_est(c);
+	a->nis = est->obs.nis;
+	a->obs_faults = est->obs.faults;
+	a->obs_reinits = est->obs.reinits;
+	a->obs_samples = est->obs.samples;
+	a->obs_gated = est->obs.gated;
+	a->adc_loss = est->loss;
+	a->adc_seq_gaps = est->seq_gaps;
 	struct timespec ts;
 	clock_gettime(CLOCK_REALTIME, &ts);
 	a->t_unix = (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
@@ -471,16 +499,91 @@ static void put_tick(struct recorder *r, const struct rec_tick *k)
 		file_put(r, &r->csv, line, (size_t)n);
 }
 
+/* ---- the writer: frames in time order ----------------------------------------------- */
+
+static int64_t ts_ns(const struct timespec *ts)
+{
+	return (int64_t)ts->tv_sec * 1000000000LL + ts->tv_nsec;
+}
+
+static bool held_before(const struct rec_entry *a, const struct rec_entry *b)
+{
+	int64_t d = ts_ns(&a->ts) - ts_ns(&b->ts);
+	return d < 0 || (d == 0 && a->seq < b->seq);
+}
+
+static void held_swap(struct rec_entry *h, size_t i, size_t j)
+{
+	struct rec_entry t = h[i];
+	h[i] = h[j];
+	h[j] = t;
+}
+
+static void held_push(struct recorder *r, const struct rec_entry *e)
+{
+	struct rec_entry *h = r->held;
+	size_t i = r->n_held++;
+	h[i] = *e;
+	h[i].seq = r->seq++;
+	while (i > 0 && held_before(&h[i], &h[(i - 1) / 2])) {
+		held_swap(h, i, (i - 1) / 2);
+		i = (i - 1) / 2;
+	}
+}
+
+/* Writes the oldest held frame and takes it out of the heap. */
+static void held_pop(struct recorder *r)
+{
+	struct rec_entry *h = r->held;
+	put_frame(r, &h[0]);
+	h[0] = h[--r->n_held];
+	for (size_t i = 0;;) {
+		size_t l = 2 * i + 1, m = i;
+		if (l < r->n_held && held_before(&h[l], &h[m]))
+			m = l;
+		if (l + 1 < r->n_held && held_before(&h[l + 1], &h[m]))
+			m = l + 1;
+		if (m == i)
+			break;
+		held_swap(h, i, m);
+		i = m;
+	}
+}
+
+/* Writes the held frames no earlier one can still come before: stamped
+ * before the loop last read its queue empty, or older than HOLD_MAX_S (a
+ * loop that stalls holds up the file at most that long); all of them
+ * with all (stop, SIGHUP). */
+static void held_write(struct recorder *r, bool all)
+{
+	struct timespec now;
+	clock_gettime(CLOCK_REALTIME, &now);
+	int64_t done = atomic_load_explicit(&r->rx_done_ns, memory_order_acquire) -
+		       (int64_t)(HOLD_MARGIN_S * 1e9);
+	int64_t old = ts_ns(&now) - (int64_t)(HOLD_MAX_S * 1e9);
+	while (r->n_held > 0) {
+		int64_t t = ts_ns(&r->held[0].ts);
+		if (!all && t > done && t > old)
+			break;
+		held_pop(r);
+	}
+}
+
 static void drain(struct recorder *r)
 {
 	size_t t = atomic_load_explicit(&r->tail, memory_order_relaxed);
 	size_t h = atomic_load_explicit(&r->head, memory_order_acquire);
 	for (; t != h; t++) {
 		const struct rec_entry *e = &r->ring[t % RECORD_RING_LEN];
-		if (e->kind == REC_TICK)
+		if (e->kind == REC_TICK) {
 			put_tick(r, &e->u.tick);
-		else
-			put_frame(r, e);
+			r->n_ticks++;
+		} else {
+			if (r->n_held == HOLD_LEN)
+				held_pop(r);
+			held_push(r, e);
+			r->n_frames++;
+		}
 		atomic_store_explicit(&r->tail, t + 1, memory_order_release);
 	}
 }
@@ -683,6 +786,7 @@ static void *writer_main(void *arg)
 		bool stop = atomic_load(&r->stop);
 		bool flush = atomic_exchange(&r->flush_req, false);
 		drain(r);
+		held_write(r, stop || flush);
 		drain_metrics(r);
 		if (!r->cfg.enabled) {
 			if (stop)
@@ -721,8 +825,9 @@ int record_open(struct recorder **out, const struct record_cfg *cfg)
 	r->ring = calloc(RECORD_RING_LEN, sizeof(*r->ring));
 	r->mslot = calloc(METRICS_SLOTS, sizeof(*r->mslot));
 	r->names = calloc(PRUNE_MAX, sizeof(*r->names));
+	r->held = calloc(HOLD_LEN, sizeof(*r->held));
 	r->log.fd = r->csv.fd = -1;
-	if (!r->ring || !r->mslot || !r->names) {
+	if (!r->ring || !r->mslot || !r->names || !r->held) {
 		record_close(r);
 		return -ENOMEM;
 	}
@@ -788,6 +893,14 @@ void record_close(struct recorder *r)
 	}
 	file_close(r, &r->log);
 	file_close(r, &r->csv);
+	/* The recording's completeness at a glance (t_record_frames reads it). */
+	if (r->started && r->cfg.enabled)
+		log_msg(LOG_L_INFO,
+			"recording in %s closed: %lu frames and %lu ticks taken, %lu entries "
+			"dropped (ring full), %lu records dropped (disk)",
+			r->cfg.dir, r->n_frames, r->n_ticks, record_ring_drops(r),
+			record_disk_drops(r));
+	free(r->held);
 	free(r->names);
 	free(r->mslot);
 	free(r->ring);

@@ -1142,3 +1142,33 @@ bool core_healthy(const struct core *c)
 {
 	return c->phase != CORE_PH_STOPPED;
 }
+
+void core_tick_view(const struct core *c, struct core_tick_view *v)
+{
+	const struct mode_measures *ms = &c->meas;
+	memset(v, 0, sizeof(*v));
+	v->mode = c->mode;
+	v->target = c->mm.target;
+	v->law = c->mm.law;
+	v->meas_valid = c->meas_seen && ms->valid;
+	v->regime = v->meas_valid ? ms->regime : MODE_RG_UNKNOWN;
+	v->phase = (uint8_t)c->phase;
+	v->rx_behind = c->rx_behind;
+	v->faults = c->faults;
+	v->t = c->t;
+	v->hold_pa = c->hold.u;
+	v->rx_foreign = c->rx_foreign;
+	for (unsigned i = 0; i < sizeof(c->rx_bad) / sizeof(c->rx_bad[0]); i++)
+		v->rx_bad += c->rx_bad[i];
+	for (int i = 0; i < 2; i++) {
+		v->sp_pa[i] = c->sp_pa[i];
+		v->actual_pa[i] = c->reg[i].seen ? c->reg[i].actual_pa : 0;
+		v->f_hz[i] = v->meas_valid ? ms->f_hz[i] : 0;
+		v->a_m[i] = v->meas_valid ? ms->a_m[i] : 0;
+	}
+}
+
+const struct est *core_est(const struct core *c)
+{
+	return &c->est;
+}

@@ -218,4 +218,25 @@ void core_status_line(const struct core *c, char *buf, size_t len);
 bool core_healthy(const struct core *c);
 const char *core_mode_name(uint8_t mode);
 
+/* What the shell's recorder and metrics read of the core, as a copy: they
+ * depend on this, not on the core's fields. */
+struct core_tick_view {
+	uint8_t mode, target, law; /* enum proto_mode, proto_mode, proto_law */
+	uint8_t regime;		   /* the observer's, MODE_RG_UNKNOWN without measures */
+	uint8_t phase;		   /* enum core_phase */
+	bool meas_valid;	   /* f_hz, a_m and regime come from measures */
+	bool rx_behind;		   /* the shell left frames queued before this tick */
+	uint32_t faults;	   /* enum proto_fault bits */
+	double t;		   /* the core's time: its last tick or frame [s] */
+	double sp_pa[2];	   /* set points commanded, gauge */
+	double actual_pa[2];	   /* the regulators' reports, 0 before the first */
+	double f_hz[2], a_m[2];	   /* per element, 0 without measures */
+	double hold_pa;		   /* the hold loop's offset to both supplies */
+	unsigned long rx_bad;	   /* frames refused, every reason */
+	unsigned long rx_foreign;  /* frames not for us */
+};
+void core_tick_view(const struct core *c, struct core_tick_view *v);
+/* The observer, read-only (est_pk_view, its counters). */
+const struct est *core_est(const struct core *c);
+
 #endif

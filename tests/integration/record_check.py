@@ -5,19 +5,26 @@ saw on the same bus in the same run.
       Over the recording's span (0.2 s trimmed at each end, where one of
       the two had not started or had already stopped), every frame candump
       saw is in the recording and nothing else: received frames with the
-      very same kernel timestamp, vibrod's own within 50 ms of the kernel's
-      loopback stamp (vibrod stamps them after send() returns; a starved
-      VM can run it tens of ms later).  The only differences allowed are frames the kernel
-      dropped before either read them: at most VIBROD_DROPS (what vibrod
-      counted, SO_RXQ_OVFL) missing from the recording, at most candump's
-      own DROPCOUNT (candump -d) missing from its log.  Prints the counts;
-      exits 1 on any other difference.
+      very same kernel timestamp, vibrod's own (stamped after send()
+      returns, so a little later than the kernel's loopback stamp; a
+      starved VM can be tens of ms late) matched to the nearest earlier
+      copy of the same content.  The only differences allowed are frames
+      the kernel dropped before either read them: at most VIBROD_DROPS
+      (what vibrod counted, SO_RXQ_OVFL) received frames missing from the
+      recording, none of vibrod's own, at most candump's own DROPCOUNT
+      (candump -d) missing from its log.  Prints the counts; exits 1 on
+      any other difference.
   record_check.py last REC.log REC.csv T_KILL
       Prints how far before T_KILL (Unix s) the last frame and the last
       tick row are; exits 1 when either is more than 1 s.
 """
+import bisect
 import csv
 import sys
+
+# How much later than the kernel vibrod may stamp its own frame: a
+# starved VM can stall it between send() and clock_gettime().
+MAX_DELAY = 0.5
 
 
 def frames(path):
@@ -50,10 +57,10 @@ def cmd_frames(rec_path, dump_path, vibrod_drops):
     t0, t1 = rec[0][0] + 0.2, rec[-1][0] - 0.2
     rec = [f for f in rec if t0 <= f[0] <= t1]
     # candump's copies a little wider than the recording's: vibrod stamps
-    # its own frames up to 50 ms after the kernel does, so near the window's
-    # edges one copy may fall inside and the other outside.  Differences
-    # count only EDGE inside the window.
-    dump = [f for f in dump if t0 - 0.06 <= f[0] <= t1 + 0.06]
+    # its own frames after the kernel does, so near the window's edges one
+    # copy may fall inside and the other outside.  Differences count only
+    # EDGE inside the window.
+    dump = [f for f in dump if t0 - MAX_DELAY <= f[0] <= t1 + 0.06]
     # Exact stamps first: the frames vibrod received.
     by_stamp = {}
     for t, c in dump:
@@ -67,38 +74,48 @@ def cmd_frames(rec_path, dump_path, vibrod_drops):
         else:
             rest.append((t, c))
     left = sorted((ts[0], k[1]) for k, ts in by_stamp.items() for _ in ts)
-    # Then vibrod's own frames: the same content within 50 ms, in order.
-    sent, unmatched = 0, []
+    # Then vibrod's own frames, each to the copy candump saw of it: the
+    # nearest one of the same content stamped before it.  vibrod stamps a
+    # frame after its send() returned and sends the next one after that,
+    # so the kernel stamps k <= recorded k <= kernel k+1 whatever the
+    # delay: the nearest earlier copy is its own.  (Matching each to the
+    # earliest copy within a window instead chains by one period from a
+    # copy at the window's start and leaves one unmatched well inside it:
+    # the "missing" set points of issue 17.)
+    sent, unmatched, delay = 0, [], 0.0
+    by_content = {}
+    for j, (t, c) in enumerate(left):
+        by_content.setdefault(c, ([], []))
+        by_content[c][0].append(t)
+        by_content[c][1].append(j)
     used = [False] * len(left)
-    j0 = 0
     for t, c in rest:
-        while j0 < len(left) and left[j0][0] < t - 0.05:
-            j0 += 1
-        hit = None
-        j = j0
-        while j < len(left) and left[j][0] <= t + 0.05:
-            if not used[j] and left[j][1] == c:
-                hit = j
-                break
-            j += 1
-        if hit is None:
+        ts, js = by_content.get(c, ([], []))
+        k = bisect.bisect_right(ts, t + 0.5e-6) - 1
+        if k < 0 or used[js[k]] or t - ts[k] > MAX_DELAY:
             unmatched.append((t, c))
         else:
-            used[hit] = True
+            used[js[k]] = True
             sent += 1
+            delay = max(delay, t - ts[k])
     edge = 0.06
     unmatched = [f for f in unmatched if t0 + edge <= f[0] <= t1 - edge]
     missing = [left[j] for j in range(len(left))
                if not used[j] and t0 + edge <= left[j][0] <= t1 - edge]
+    # vibrod's own frames never pass its receive queue: none may be missing.
+    ours = set(c for _, c in rest)
+    missing_ours = [f for f in missing if f[1] in ours]
     print("record_check: %.1f s compared; recorded %d frames = %d received (same "
           "kernel stamp) + %d sent; candump saw %d; %d recorded not seen (candump's "
-          "kernel drops %d), %d seen not recorded (vibrod's kernel drops %d)" %
+          "kernel drops %d), %d seen not recorded (%d of them vibrod's own; vibrod's "
+          "kernel drops %d); vibrod stamped its own at most %.1f ms after the kernel" %
           (t1 - t0, len(rec), exact, sent, exact + sent + len(missing), len(unmatched),
-           candump_drops, len(missing), vibrod_drops))
+           candump_drops, len(missing), len(missing_ours), vibrod_drops, delay * 1e3))
     for f in (unmatched[:5] + missing[:5]):
         print("  differs: %.6f %s (%.3f s into the window, %.3f s before its end)" %
               (f[0], f[1], f[0] - t0, t1 - f[0]))
-    ok = len(unmatched) <= candump_drops and len(missing) <= vibrod_drops
+    ok = (len(unmatched) <= candump_drops and len(missing) <= vibrod_drops
+          and not missing_ours)
     return 0 if ok and exact > 0 and sent > 0 else 1
 
 

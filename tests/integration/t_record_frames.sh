@@ -1,6 +1,7 @@
 # The recorder (daemon/record.c) against an independent candump in the same
 # run: every frame candump saw while vibrod recorded is in the recording,
-# received ones with the same kernel timestamp, vibrod's own within 50 ms;
+# received ones with the same kernel timestamp, vibrod's own matched to the
+# nearest earlier copy, and the recorder dropped nothing;
 # the log replays (vibrod --replay) and decodes (vibroctl decode); the CSV
 # has one row per tick; recording goes on through a SIGHUP.
 . tests/integration/lib.sh
@@ -39,6 +40,12 @@ sleep 0.5
 kill $DUMP
 drops=$(sed -n 's/.*stopped (\([0-9]*\) received frames dropped.*/\1/p' "$T/vibrod.err")
 [ -n "$drops" ] || fail "vibrod did not say how many frames the kernel dropped"
+# The recorder's own losses: none, or the comparison below would have to
+# excuse them (a ring of 16384 entries drained every 20 ms has room for
+# seconds of this bus).
+closed=$(grep 'recording in .* closed' "$T/vibrod.err")
+echo "$closed" | grep -q ', 0 entries dropped (ring full), 0 records dropped (disk)' ||
+	fail "the recorder lost entries: ${closed:-no closing line}"
 /usr/bin/python3 tests/integration/record_check.py frames "$log" "$T/bus.log" "$drops" \
 	>"$T/check.log" 2>&1
 rc=$?

@@ -2,6 +2,7 @@
  * ticks pushed as the loop pushes them, then the files read back. */
 #include <dirent.h>
 #include <errno.h>
+#include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -10,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <cmocka.h>
@@ -17,6 +19,13 @@
 #include "daemon/record.h"
 
 static struct core core;
+
+static double clock_s(clockid_t id)
+{
+	struct timespec ts;
+	clock_gettime(id, &ts);
+	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
 
 static void make_dir(char *dir, size_t len)
 {
@@ -138,8 +147,12 @@ static void test_rotation_and_total(void **state)
 	for (unsigned i = 0; i < 12000; i++) {
 		frame(&f, i);
 		record_frame(r, &f, false, false, NULL);
-		if (i % 200 == 0)
+		if (i % 200 == 0) {
+			/* a tick, as the loop's: the frames before it may go out */
+			double t = clock_s(CLOCK_MONOTONIC);
+			record_tick(r, &core, t, 0, clock_s(CLOCK_REALTIME) - t);
 			usleep(30000); /* let the writer drain and rotate */
+		}
 	}
 	record_close(r);
 	unsigned files;
@@ -227,6 +240,136 @@ static void test_default_dir_from_systemd(void **state)
 	assert_string_equal(record_default_dir(buf, sizeof(buf)), "/var/log/vibrod");
 }
 
+/* The loop behind its queue (a stall): it records received frames with
+ * their old kernel stamps after frames it sent since, and ticks with
+ * rx_behind.  The log still comes out in time order, every frame once. */
+static void test_frames_written_in_time_order(void **state)
+{
+	(void)state;
+	char dir[64], path[600], line[256];
+	struct record_cfg rc;
+	struct recorder *r;
+	make_dir(dir, sizeof(dir));
+	cfg_for(&rc, dir);
+	assert_int_equal(record_open(&r, &rc), 0);
+	struct canfd_frame f;
+	double t0 = clock_s(CLOCK_REALTIME);
+	unsigned n = 0;
+	core_rx_behind(&core, true);
+	for (unsigned i = 0; i < 6; i++) {
+		frame(&f, n++);
+		record_frame(r, &f, false, true, NULL);
+		for (unsigned j = 0; j < 5; j++) {
+			double ts = t0 - 0.2 + i * 0.01 + j * 0.001;
+			struct timespec k = { (time_t)ts, (long)((ts - floor(ts)) * 1e9) };
+			frame(&f, n++);
+			record_frame(r, &f, false, false, &k);
+		}
+		double t = clock_s(CLOCK_MONOTONIC);
+		record_tick(r, &core, t, 0, clock_s(CLOCK_REALTIME) - t);
+		usleep(30000); /* the writer drains meanwhile */
+	}
+	core_rx_behind(&core, false);
+	for (unsigned i = 0; i < 3; i++) {
+		frame(&f, n++);
+		record_frame(r, &f, false, false, NULL);
+		double t = clock_s(CLOCK_MONOTONIC);
+		record_tick(r, &core, t, 0, clock_s(CLOCK_REALTIME) - t);
+		usleep(30000);
+	}
+	record_close(r);
+	DIR *d = opendir(dir);
+	struct dirent *de;
+	unsigned lines = 0;
+	while ((de = readdir(d))) {
+		size_t l = strlen(de->d_name);
+		if (l < 4 || strcmp(de->d_name + l - 4, ".log"))
+			continue;
+		snprintf(path, sizeof(path), "%s/%s", dir, de->d_name);
+		FILE *fp = fopen(path, "r");
+		double last = 0;
+		while (fgets(line, sizeof(line), fp)) {
+			double t = atof(line + 1);
+			if (t < last)
+				fail_msg("%s: %.6f after %.6f: not in time order", path, t, last);
+			last = t;
+			lines++;
+		}
+		fclose(fp);
+	}
+	closedir(d);
+	assert_int_equal(lines, n);
+	clean(dir);
+}
+
+/* The tick row's estimate is the status frame's (est_pk at the tick's
+ * instant), carried past the newest sample, and recording it leaves the
+ * core's observer as it was. */
+static void test_tick_row_carries_the_estimate(void **state)
+{
+	(void)state;
+	static struct est before, copy;
+	struct est *e = &core.est;
+	est_supply(e, 0, 0.75e5);
+	est_supply(e, 1, 1.15e5);
+	double t = 0;
+	for (unsigned k = 0; k < 400; k++) {
+		struct proto_adc a = { .seq = (uint8_t)k, .n = 3 };
+		for (unsigned i = 0; i < 3; i++)
+			a.chan[i] = (uint8_t)((3 * k + i) % 2);
+		t = (double)(3 * k + 2) / 2.0 / 2000.0;
+		est_adc(e, &a, t);
+	}
+	/* A supply step after the newest sample: the carried estimate moves. */
+	est_supply(e, 0, 2.0e5);
+	double newest[2], want[20][2];
+	assert_true(est_pk_carried(e, newest));
+	char dir[64], path[600], line[512];
+	struct record_cfg rc;
+	struct recorder *r;
+	make_dir(dir, sizeof(dir));
+	cfg_for(&rc, dir);
+	assert_int_equal(record_open(&r, &rc), 0);
+	for (unsigned i = 0; i < 20; i++) {
+		double tick = t + (i + 1) * 1e-3;
+		before = *e;
+		record_tick(r, &core, tick, 0, 0);
+		assert_memory_equal(e, &before, sizeof(*e));
+		copy = *e;
+		assert_true(est_pk(&copy, tick, want[i]));
+	}
+	record_close(r);
+	DIR *d = opendir(dir);
+	struct dirent *de;
+	unsigned rows = 0;
+	while ((de = readdir(d))) {
+		size_t l = strlen(de->d_name);
+		if (l < 4 || strcmp(de->d_name + l - 4, ".csv"))
+			continue;
+		snprintf(path, sizeof(path), "%s/%s", dir, de->d_name);
+		FILE *fp = fopen(path, "r");
+		assert_non_null(fgets(line, sizeof(line), fp)); /* header */
+		while (fgets(line, sizeof(line), fp) && rows < 20) {
+			char *c = line;
+			for (int k = 0; k < 10; k++) /* to pk1_pa, the 11th column */
+				c = strchr(c, ',') + 1;
+			double pk1 = strtod(c, &c) - 1e5, pk2 = strtod(c + 1, NULL) - 1e5;
+			if (fabs(pk1 - want[rows][0]) > 1.0 || fabs(pk2 - want[rows][1]) > 1.0)
+				fail_msg(
+				    "tick +%u ms: recorded %.1f/%.1f Pa, status frame %.1f/%.1f",
+				    rows + 1, pk1, pk2, want[rows][0], want[rows][1]);
+			rows++;
+		}
+		fclose(fp);
+	}
+	closedir(d);
+	assert_int_equal(rows, 20);
+	print_message("P_k at the newest sample %.0f/%.0f Pa, carried 20 ms %.0f/%.0f Pa\n",
+		      newest[0], newest[1], want[19][0], want[19][1]);
+	assert_true(fabs(want[19][0] - newest[0]) + fabs(want[19][1] - newest[1]) > 100.0);
+	clean(dir);
+}
+
 int main(void)
 {
 	struct core_cfg cc;
@@ -238,6 +381,8 @@ int main(void)
 		cmocka_unit_test(test_rotation_and_total),
 		cmocka_unit_test(test_metrics_textfile),
 		cmocka_unit_test(test_default_dir_from_systemd),
+		cmocka_unit_test(test_frames_written_in_time_order),
+		cmocka_unit_test(test_tick_row_carries_the_estimate),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
