@@ -2,8 +2,9 @@
 saw on the same bus in the same run.
 
   record_check.py frames REC.log DUMP.log VIBROD_DROPS
-      Over the recording's span (0.2 s trimmed at each end, where one of
-      the two had not started or had already stopped), every frame candump
+      Over the recording's span (from its first to its newest received
+      frame, 0.2 s trimmed at each end, where one of the two had not
+      started or had already stopped), every frame candump
       saw is in the recording and nothing else: received frames with the
       very same kernel timestamp, vibrod's own (stamped after send()
       returns, so a little later than the kernel's loopback stamp; a
@@ -54,7 +55,17 @@ def cmd_frames(rec_path, dump_path, vibrod_drops):
     if not rec:
         print("record_check: no frames in", rec_path)
         return 1
-    t0, t1 = rec[0][0] + 0.2, rec[-1][0] - 0.2
+    # The window: where vibrod had read the bus.  A loop far behind its
+    # queue (a starved VM) stops with seconds of frames unread, which it
+    # never received: the window ends at the newest frame it did receive
+    # (one candump saw with the same stamp), not at its last own frame.
+    stamps = set((round(t * 1e6), c) for t, c in dump)
+    rx = [t for t, c in rec if (round(t * 1e6), c) in stamps]
+    if not rx:
+        print("record_check: no received frame of", rec_path, "is in", dump_path)
+        return 1
+    t0 = max(rec[0][0], rx[0]) + 0.2
+    t1 = min(rec[-1][0], max(rx)) - 0.2
     rec = [f for f in rec if t0 <= f[0] <= t1]
     # candump's copies a little wider than the recording's: vibrod stamps
     # its own frames after the kernel does, so near the window's edges one
