@@ -63,9 +63,11 @@ struct rec_metrics {
 };
 
 #define METRICS_SLOTS 4
-#define HOLD_LEN      4096  /* frames held for time order: seconds of this bus */
-#define HOLD_MAX_S    0.5   /* ... at most this long past their stamp */
-#define HOLD_MARGIN_S 0.005 /* a stamp taken before its frame reached the queue */
+#define HOLD_LEN      4096 /* frames held for time order: seconds of this bus */
+#define HOLD_MAX_S    0.5  /* ... at most this long past their stamp */
+/* How long before its frame reached the socket the kernel may have stamped
+ * it: in a starved VM the softirq that queues it runs >0.1 s later. */
+#define HOLD_MARGIN_S 0.2
 #define FILE_BUF      (64 * 1024)
 #define PRUNE_MAX     4096
 
@@ -551,9 +553,10 @@ static void held_pop(struct recorder *r)
 }
 
 /* Writes the held frames no earlier one can still come before: stamped
- * before the loop last read its queue empty, or older than HOLD_MAX_S (a
- * loop that stalls holds up the file at most that long); all of them
- * with all (stop, SIGHUP). */
+ * HOLD_MARGIN_S before the loop last read its queue empty, or older than
+ * HOLD_MAX_S (a loop that stalls holds up the file at most that long);
+ * all of them with all (stop, SIGHUP).  A frame later than that is
+ * written when it comes, out of order. */
 static void held_write(struct recorder *r, bool all)
 {
 	struct timespec now;
@@ -566,6 +569,9 @@ static void held_write(struct recorder *r, bool all)
 		if (!all && t > done && t > old)
 			break;
 		held_pop(r);
+		/* A long stretch let go at once still rotates at its size. */
+		if (r->log.size + r->log.len >= r->cfg.rotate_bytes)
+			maybe_rotate(r, mono_s());
 	}
 }
 

@@ -256,7 +256,9 @@ static void test_frames_written_in_time_order(void **state)
 	double t0 = clock_s(CLOCK_REALTIME);
 	unsigned n = 0;
 	core_rx_behind(&core, true);
-	for (unsigned i = 0; i < 6; i++) {
+	/* 0.3 s: longer than the margin for the kernel's queueing, shorter
+	 * than the longest hold (record.c HOLD_*). */
+	for (unsigned i = 0; i < 10; i++) {
 		frame(&f, n++);
 		record_frame(r, &f, false, true, NULL);
 		for (unsigned j = 0; j < 5; j++) {
