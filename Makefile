@@ -267,6 +267,7 @@ INSTALLED = 755:$(B)/vibrod:$(SBINDIR)/vibrod \
 	644:$(B)/systemd/vibrod.service:$(SYSTEMDUNITDIR)/vibrod.service \
 	644:systemd/vibrod.tmpfiles:$(TMPFILESDIR)/vibrod.conf \
 	644:systemd/vibrod@.service.d/realtime.conf.example:$(DOCDIR)/realtime.conf.example \
+	644:systemd/vibrod@.service.d/metrics.conf.example:$(DOCDIR)/metrics.conf.example \
 	644:systemd/80-vibrod-can.network.example:$(DOCDIR)/80-vibrod-can.network.example \
 	644:config/vibrod.conf.example:$(DOCDIR)/vibrod.conf.example \
 	644:$(B)/man/vibrod.8:$(MANDIR)/man8/vibrod.8 \

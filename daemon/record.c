@@ -102,7 +102,7 @@ struct recorder {
 	_Atomic bool stop, flush_req;
 	_Atomic unsigned long disk_drops;
 	unsigned long n_frames, n_ticks; /* entries drained */
-	bool disk_err;
+	bool disk_err, metrics_err;
 	struct rfile log, csv;
 	/* Frames held back to be written in time order (a min-heap on their
 	 * stamps): the loop records a received frame when it reads it, with
@@ -757,8 +757,23 @@ static void write_metrics(struct recorder *r, const struct rec_metrics *m)
 	/* node_exporter reads *.prom only: the half-written file is invisible. */
 	snprintf(tmp, sizeof(tmp), "%s/.vibrod_%s.prom.tmp", r->cfg.metrics_dir, r->cfg.iface);
 	FILE *fp = fopen(tmp, "we");
-	if (!fp)
+	if (!fp) {
+		if (!r->metrics_err)
+			log_msg(LOG_L_ERR,
+				"metrics: cannot write %s: %s; no metrics until it can (under "
+				"vibrod@.service the sandbox allows textfile_dir = "
+				"/run/vibrod/%s with the drop-in metrics.conf.example, "
+				"docs/vibrod.md \"Metrics\")",
+				tmp, strerror(errno), r->cfg.iface);
+		r->metrics_err = true;
 		return;
+	}
+	if (r->metrics_err)
+		log_msg(LOG_L_NOTICE, "metrics: writing %s again", path);
+	r->metrics_err = false;
+	/* Readable by node_exporter's user whatever the umask (the unit's is
+	 * 0077): the metrics are no secret. */
+	fchmod(fileno(fp), 0644);
 	struct prom p = { fp, r->cfg.iface };
 	prom_state(&p, m);
 	prom_frames(&p, m);

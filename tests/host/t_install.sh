@@ -18,6 +18,7 @@ tmpfilesdir=$(pkg-config --variable=tmpfilesdir systemd 2>/dev/null || echo /usr
 for f in /usr/sbin/vibrod /usr/bin/vibroctl /usr/bin/vibro-plant \
 	"$unitdir/vibrod@.service" "$unitdir/vibrod.service" "$tmpfilesdir/vibrod.conf" \
 	/usr/share/doc/vibrod/vibrod.conf.example /usr/share/doc/vibrod/realtime.conf.example \
+	/usr/share/doc/vibrod/metrics.conf.example \
 	/usr/share/doc/vibrod/80-vibrod-can.network.example \
 	/usr/share/man/man8/vibrod.8 /usr/share/man/man1/vibroctl.1 \
 	/usr/share/man/man1/vibro-plant.1 /usr/share/man/man5/vibrod.conf.5; do
