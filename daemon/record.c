@@ -104,12 +104,12 @@ struct recorder {
 	unsigned long n_frames, n_ticks; /* entries drained */
 	bool disk_err, metrics_err;
 	struct rfile log, csv;
-	/* Frames held back to be written in time order (a min-heap on their
-	 * stamps): the loop records a received frame when it reads it, with
-	 * the kernel's stamp, after frames it sent meanwhile when it ran
-	 * behind its queue. */
+	/* Frames held back to be written in time order (a ring sorted on
+	 * their stamps, h0 the oldest): the loop records a received frame
+	 * when it reads it, with the kernel's stamp, after frames it sent
+	 * meanwhile when it ran behind its queue. */
 	struct rec_entry *held;
-	size_t n_held;
+	size_t h0, n_held;
 	uint64_t seq; /* ties in the heap keep ring order */
 	double file_t0;
 	char (*names)[128];
@@ -514,41 +514,35 @@ static bool held_before(const struct rec_entry *a, const struct rec_entry *b)
 	return d < 0 || (d == 0 && a->seq < b->seq);
 }
 
-static void held_swap(struct rec_entry *h, size_t i, size_t j)
+static struct rec_entry *held_at(struct recorder *r, size_t i)
 {
-	struct rec_entry t = h[i];
-	h[i] = h[j];
-	h[j] = t;
+	return &r->held[(r->h0 + i) % HOLD_LEN];
 }
 
-static void held_push(struct recorder *r, const struct rec_entry *e)
-{
-	struct rec_entry *h = r->held;
-	size_t i = r->n_held++;
-	h[i] = *e;
-	h[i].seq = r->seq++;
-	while (i > 0 && held_before(&h[i], &h[(i - 1) / 2])) {
-		held_swap(h, i, (i - 1) / 2);
-		i = (i - 1) / 2;
-	}
-}
-
-/* Writes the oldest held frame and takes it out of the heap. */
+/* Writes the oldest held frame and takes it out. */
 static void held_pop(struct recorder *r)
 {
-	struct rec_entry *h = r->held;
-	put_frame(r, &h[0]);
-	h[0] = h[--r->n_held];
-	for (size_t i = 0;;) {
-		size_t l = 2 * i + 1, m = i;
-		if (l < r->n_held && held_before(&h[l], &h[m]))
-			m = l;
-		if (l + 1 < r->n_held && held_before(&h[l + 1], &h[m]))
-			m = l + 1;
-		if (m == i)
-			break;
-		held_swap(h, i, m);
-		i = m;
+	put_frame(r, held_at(r, 0));
+	r->h0 = (r->h0 + 1) % HOLD_LEN;
+	r->n_held--;
+}
+
+/* Into its place from the newest end: frames come nearly in order, so
+ * most go straight to the end and a late one passes only the few frames
+ * sent since. */
+static void held_push(struct recorder *r, const struct rec_entry *e)
+{
+	if (r->n_held == HOLD_LEN)
+		held_pop(r);
+	size_t i = r->n_held++;
+	struct rec_entry *slot = held_at(r, i);
+	*slot = *e;
+	slot->seq = r->seq++;
+	for (; i > 0 && held_before(slot, held_at(r, i - 1)); i--) {
+		struct rec_entry t = *held_at(r, i - 1);
+		*held_at(r, i - 1) = *slot;
+		*slot = t;
+		slot = held_at(r, i - 1);
 	}
 }
 
@@ -565,7 +559,7 @@ static void held_write(struct recorder *r, bool all)
 		       (int64_t)(HOLD_MARGIN_S * 1e9);
 	int64_t old = ts_ns(&now) - (int64_t)(HOLD_MAX_S * 1e9);
 	while (r->n_held > 0) {
-		int64_t t = ts_ns(&r->held[0].ts);
+		int64_t t = ts_ns(&held_at(r, 0)->ts);
 		if (!all && t > done && t > old)
 			break;
 		held_pop(r);
@@ -585,8 +579,6 @@ static void drain(struct recorder *r)
 			put_tick(r, &e->u.tick);
 			r->n_ticks++;
 		} else {
-			if (r->n_held == HOLD_LEN)
-				held_pop(r);
 			held_push(r, e);
 			r->n_frames++;
 		}
