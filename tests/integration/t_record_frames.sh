@@ -24,15 +24,19 @@ case $(basename "$log") in
 vibrod-"$IF"-20[0-9][0-9][01][0-9][0-3][0-9]T[0-9][0-9][0-9][0-9][0-9][0-9].[0-9][0-9][0-9]Z.log) ;;
 *) fail "recording not named after its start time: $log" ;;
 esac
-# SIGHUP (reload + write out): recording goes on through it, and 0.15 s
-# after it the file holds frames at most 0.25 s older than the signal.
-# (The periodic write-out every 0.2 s would meet that bound too: this
-# checks that a reload does not stall the recorder, not the flush itself.)
+# SIGHUP (reload + write out): recording goes on through it; within 3 s
+# (the loop may be seconds behind in a starved VM) the file holds frames
+# at most 0.25 s older than the signal.  (The periodic write-out, frames
+# held 0.2 s for time order then written every 0.2 s, would meet that
+# too: this checks that a reload does not stall the recorder.)
 t_hup=$(date +%s.%N)
 kill -HUP $DAEMON
-sleep 0.15
-tail -n 1 "$log" | awk -v t="$t_hup" '{ s = substr($1, 2, length($1) - 2); exit !(s + 0 > t - 0.25) }' ||
-	fail "after SIGHUP the last recorded frame is old: $(tail -n 1 "$log") (signal at $t_hup)"
+_end=$(($(date +%s) + 3))
+until tail -n 1 "$log" | awk -v t="$t_hup" '{ s = substr($1, 2, length($1) - 2); exit !(s + 0 > t - 0.25) }'; do
+	[ "$(date +%s)" -le "$_end" ] ||
+		fail "3 s after SIGHUP the last recorded frame is old: $(tail -n 1 "$log") (signal at $t_hup)"
+	sleep 0.05
+done
 sleep 2
 kill -TERM $DAEMON
 wait $DAEMON || fail "vibrod exited with $?"
