@@ -14,6 +14,7 @@
 #define SETTLE_S   1.0	  /* a mode's first second is its transition: not scored */
 #define N_GROUPS   8
 #define LAG_MAX_MS 20
+#define LAG_STEP_S 1e-4
 
 struct tick {
 	double t, pk[2], late;
@@ -332,19 +333,22 @@ static double pct(const struct score *s, int c)
 }
 
 /* The lag (estimate behind truth, s) with the least squared error over
- * the vibrating modes, in 0.5 ms steps. */
-static double best_lag(struct plot *p, const bool *use, int chamber)
+ * the vibrating modes, per chamber, in LAG_STEP_S steps (the demo's goal
+ * is 1 ms: steps well below it). */
+static void best_lags(struct plot *p, const bool *use, double lag[2])
 {
-	double best = 0, best_se = INFINITY;
-	for (int l = -2 * LAG_MAX_MS; l <= 2 * LAG_MAX_MS; l++) {
+	double best_se[2] = { INFINITY, INFINITY };
+	int n = (int)lround(LAG_MAX_MS * 1e-3 / LAG_STEP_S);
+	lag[0] = lag[1] = 0;
+	for (int l = -n; l <= n; l++) {
 		struct score s;
-		score(p, use, l * 0.5e-3, -2, &s);
-		if (s.n && s.se[chamber] < best_se) {
-			best_se = s.se[chamber];
-			best = l * 0.5e-3;
-		}
+		score(p, use, l * LAG_STEP_S, -2, &s);
+		for (int c = 0; c < 2; c++)
+			if (s.n && s.se[c] < best_se[c]) {
+				best_se[c] = s.se[c];
+				lag[c] = l * LAG_STEP_S;
+			}
 	}
-	return best;
 }
 
 /* ---- plots ------------------------------------------------------------------------- */
@@ -631,9 +635,11 @@ static void report(struct plot *p, const bool *use, char *label, size_t len)
 		printf("lag: no vibrating mode long enough to align on\n");
 		return;
 	}
-	double l1 = best_lag(p, use, 0), l2 = best_lag(p, use, 1);
+	double lag[2];
+	best_lags(p, use, lag);
+	double l1 = lag[0], l2 = lag[1];
 	printf(
-	    "lag of the estimate behind the truth that fits best: P_k1 %+.1f ms, P_k2 %+.1f ms\n",
+	    "lag of the estimate behind the truth that fits best: P_k1 %+.2f ms, P_k2 %+.2f ms\n",
 	    l1 * 1e3, l2 * 1e3);
 	if (off < len)
 		snprintf(label + off, len - off,

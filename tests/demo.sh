@@ -108,7 +108,13 @@ awk 'FNR == 1 { f++ } /^rmse/ { m[$2] = 1; v[f, $2] = $4 " " $7 }
 		ok = (a[1] <= 2 * b[1] && a[2] <= 2 * b[2]) ? "yes" : "NO"
 		printf "  %-28s %5.1f %% / %5.1f %%      %5.1f %% / %5.1f %%      %s\n", k, a[1], a[2], b[1], b[2], ok
 	}
-	print "  live:   " lag[1]; print "  replay: " lag[2]
+	print "  live:   " lag[1] lagok(lag[1]); print "  replay: " lag[2]
+     }
+     # The live estimate against the truth on bus time: goal |lag| <= 1 ms.
+     function lagok(l,   w, x, y) {
+	if (!match(l, /P_k1 [-+0-9.]+ ms, P_k2 [-+0-9.]+/)) return ""
+	split(substr(l, RSTART, RLENGTH), w, " "); x = w[2] + 0; y = w[5] + 0
+	return (x <= 1 && x >= -1 && y <= 1 && y >= -1) ? " (goal |lag| <= 1 ms: met)" : " (goal |lag| <= 1 ms: MISSED)"
      }' "$OUT/score-live.txt" "$OUT/score-replay.txt" | tee "$OUT/summary.txt"
 echo
 echo "demo: done.  In $OUT:"
