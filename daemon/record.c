@@ -110,7 +110,7 @@ struct recorder {
 	 * meanwhile when it ran behind its queue. */
 	struct rec_entry *held;
 	size_t h0, n_held;
-	uint64_t seq; /* ties in the heap keep ring order */
+	uint64_t seq; /* ties in the hold keep ring order */
 	double file_t0;
 	char (*names)[128];
 };
