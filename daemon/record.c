@@ -32,6 +32,7 @@ struct rec_tick {
 	uint8_t mode, target, law, regime;
 	uint32_t faults;
 	bool pk_valid, meas_valid;
+	bool rx_done; /* the read before this tick emptied the queue (record.c hold) */
 	double sp_pa[2], actual_pa[2], pk_pa[2], f_hz[2], a_m[2], hold_pa;
 };
 
@@ -93,9 +94,6 @@ struct recorder {
 	struct obs_pred pred;	/* the estimate carried to each tick (est_pk_view) */
 	double t_tick;		/* the last tick, CLOCK_MONOTONIC s */
 	_Atomic unsigned long ring_drops;
-	/* Every frame received with a kernel stamp before this (CLOCK_REALTIME
-	 * ns) is in the ring: set at a tick whose read emptied the queue. */
-	_Atomic int64_t rx_done_ns;
 	/* ---- the writer's own */
 	pthread_t thread;
 	bool started;
@@ -110,7 +108,9 @@ struct recorder {
 	 * meanwhile when it ran behind its queue. */
 	struct rec_entry *held;
 	size_t h0, n_held;
-	uint64_t seq; /* ties in the hold keep ring order */
+	uint64_t seq;	 /* ties in the hold keep ring order */
+	int64_t done_ns; /* every frame stamped before it is in the hold (tick rx_done) */
+	int64_t loop_ns; /* the newest tick taken from the ring */
 	double file_t0;
 	char (*names)[128];
 };
@@ -228,10 +228,10 @@ void record_tick(struct recorder *r, const struct core *c, double t_mono, double
 		return; /* metrics only: record_second reads the core once a second */
 	struct core_tick_view v;
 	core_tick_view(c, &v);
-	if (!v.rx_behind) /* the tick read the queue empty after t_mono */
-		atomic_store_explicit(&r->rx_done_ns, (int64_t)(a->now.t_unix * 1e9),
-				      memory_order_release);
 	fill_tick(r, c, t_mono, &a->now);
+	/* The tick read the queue empty after t_mono: every frame stamped
+	 * before is in the ring ahead of this entry. */
+	a->now.rx_done = !v.rx_behind;
 	struct rec_entry *e = ring_slot(r);
 	if (!e)
 		return;
@@ -547,17 +547,17 @@ static void held_push(struct recorder *r, const struct rec_entry *e)
 }
 
 /* Writes the held frames no earlier one can still come before: stamped
- * HOLD_MARGIN_S before the loop last read its queue empty, or older than
- * HOLD_MAX_S (a loop that stalls holds up the file at most that long);
- * all of them with all (stop, SIGHUP).  A frame later than that is
- * written when it comes, out of order. */
+ * HOLD_MARGIN_S before a tick whose read emptied the queue, or HOLD_MAX_S
+ * before the newest tick (a loop behind its queue holds up the file at
+ * most that long; a stalled one, whose ticks stop, holds it until it
+ * runs again); all of them with all (stop, SIGHUP).  Both come from the
+ * tick entries in the ring, so they never get ahead of the frames the
+ * loop put there before them.  A frame later than that is written when
+ * it comes, out of order. */
 static void held_write(struct recorder *r, bool all)
 {
-	struct timespec now;
-	clock_gettime(CLOCK_REALTIME, &now);
-	int64_t done = atomic_load_explicit(&r->rx_done_ns, memory_order_acquire) -
-		       (int64_t)(HOLD_MARGIN_S * 1e9);
-	int64_t old = ts_ns(&now) - (int64_t)(HOLD_MAX_S * 1e9);
+	int64_t done = r->done_ns - (int64_t)(HOLD_MARGIN_S * 1e9);
+	int64_t old = r->loop_ns - (int64_t)(HOLD_MAX_S * 1e9);
 	while (r->n_held > 0) {
 		int64_t t = ts_ns(&held_at(r, 0)->ts);
 		if (!all && t > done && t > old)
@@ -578,6 +578,9 @@ static void drain(struct recorder *r)
 		if (e->kind == REC_TICK) {
 			put_tick(r, &e->u.tick);
 			r->n_ticks++;
+			r->loop_ns = (int64_t)(e->u.tick.t_unix * 1e9);
+			if (e->u.tick.rx_done)
+				r->done_ns = r->loop_ns;
 		} else {
 			held_push(r, e);
 			r->n_frames++;

@@ -304,6 +304,57 @@ static void test_frames_written_in_time_order(void **state)
 	clean(dir);
 }
 
+/* A loop that stalls (no ticks for 0.7 s, longer than the hold's 0.5 s)
+ * and then reads a frame stamped before one it sent: still in order, the
+ * hold's age is the loop's clock, not the writer's. */
+static void test_stalled_loop_keeps_order(void **state)
+{
+	(void)state;
+	char dir[64], path[600], line[256];
+	struct record_cfg rc;
+	struct recorder *r;
+	make_dir(dir, sizeof(dir));
+	cfg_for(&rc, dir);
+	assert_int_equal(record_open(&r, &rc), 0);
+	struct canfd_frame f;
+	core_rx_behind(&core, true);
+	double t = clock_s(CLOCK_MONOTONIC), off = clock_s(CLOCK_REALTIME) - t;
+	frame(&f, 1);
+	record_frame(r, &f, false, true, NULL);
+	record_tick(r, &core, t, 0, off);
+	usleep(700000);
+	double ts = t + off - 0.1;
+	struct timespec k = { (time_t)ts, (long)((ts - floor(ts)) * 1e9) };
+	frame(&f, 2);
+	record_frame(r, &f, false, false, &k);
+	core_rx_behind(&core, false);
+	t = clock_s(CLOCK_MONOTONIC);
+	record_tick(r, &core, t, 0, off);
+	record_close(r);
+	DIR *d = opendir(dir);
+	struct dirent *de;
+	unsigned lines = 0;
+	while ((de = readdir(d))) {
+		size_t l = strlen(de->d_name);
+		if (l < 4 || strcmp(de->d_name + l - 4, ".log"))
+			continue;
+		snprintf(path, sizeof(path), "%s/%s", dir, de->d_name);
+		FILE *fp = fopen(path, "r");
+		double last = 0;
+		while (fgets(line, sizeof(line), fp)) {
+			double tl = atof(line + 1);
+			if (tl < last)
+				fail_msg("%s: %.6f after %.6f: not in time order", path, tl, last);
+			last = tl;
+			lines++;
+		}
+		fclose(fp);
+	}
+	closedir(d);
+	assert_int_equal(lines, 2);
+	clean(dir);
+}
+
 /* The tick row's estimate is the status frame's (est_pk at the tick's
  * instant), carried past the newest sample, and recording it leaves the
  * core's observer as it was. */
@@ -384,6 +435,7 @@ int main(void)
 		cmocka_unit_test(test_metrics_textfile),
 		cmocka_unit_test(test_default_dir_from_systemd),
 		cmocka_unit_test(test_frames_written_in_time_order),
+		cmocka_unit_test(test_stalled_loop_keeps_order),
 		cmocka_unit_test(test_tick_row_carries_the_estimate),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
