@@ -91,10 +91,20 @@ VIBRO_DEMO_OUT=$OUT tests/vm/run -- sh tests/demo.sh --inner || {
 echo "demo: scoring and plotting (vibroctl plot)"
 # The batch replay of the very frames vibrod recorded: the figure the live
 # estimate is held against (issue 14: within 2x per mode).
-"$B/vibrod" --replay "$OUT/frames.log" --out "$OUT/replay.csv" -c tests/demo.conf 2>/dev/null
+"$B/vibrod" --replay "$OUT/frames.log" --out "$OUT/replay.csv" -c tests/demo.conf 2>"$OUT/replay.log"
 "$B/vibroctl" plot -o "$OUT" --trace "$OUT/trace.csv" "$OUT/frames.log" "$OUT/ticks.csv" \
 	>"$OUT/score-live.txt"
-"$B/vibroctl" plot --no-plots --trace "$OUT/trace.csv" "$OUT/frames.log" "$OUT/replay.csv" \
+# The replay's own program runs on ideal ticks and may part from the live
+# one (a starved VM skips ticks, so set points ramp otherwise and the
+# replay's tracking check can FAULT), but its estimates come from the
+# frames alone: score them over the live run's modes (ticks.csv, by time).
+awk -F, -v OFS=, 'NR == FNR { if (FNR == 1) { t0 = substr($1, 2, length($1) - 2) + 0 }; next }
+	FILENAME ~ /ticks.csv$/ { if (FNR > 1) { n++; T[n] = $1 + 0; M[n] = $2; L[n] = $4 }; next }
+	FNR == 1 { print; next }
+	{ t = $1 + t0; while (j < n && T[j + 1] <= t) j++
+	  $2 = j ? M[j] : "IDLE"; $3 = j ? L[j] : "default"; print }' \
+	"$OUT/frames.log" "$OUT/ticks.csv" "$OUT/replay.csv" >"$OUT/replay-live-modes.csv"
+"$B/vibroctl" plot --no-plots --trace "$OUT/trace.csv" "$OUT/frames.log" "$OUT/replay-live-modes.csv" \
 	>"$OUT/score-replay.txt"
 echo
 echo "demo: chamber pressure estimates against the plant's truth, aligned on bus time"
