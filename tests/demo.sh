@@ -93,10 +93,20 @@ VIBRO_DEMO_OUT=$OUT tests/vm/run -- sh tests/demo.sh --inner || {
 echo "demo: scoring and plotting (vibroctl plot)"
 # The batch replay of the very frames vibrod recorded: the figure the live
 # estimate is held against (issue 14: within 2x per mode).
-"$B/vibrod" --replay "$OUT/frames.log" --out "$OUT/replay.csv" -c tests/demo.conf 2>/dev/null
+"$B/vibrod" --replay "$OUT/frames.log" --out "$OUT/replay.csv" -c tests/demo.conf 2>"$OUT/replay.log"
 "$B/vibroctl" plot -o "$OUT" --trace "$OUT/trace.csv" "$OUT/frames.log" "$OUT/ticks.csv" \
 	>"$OUT/score-live.txt"
-"$B/vibroctl" plot --no-plots --trace "$OUT/trace.csv" "$OUT/frames.log" "$OUT/replay.csv" \
+# The replay's own program runs on ideal ticks and may part from the live
+# one (a starved VM skips ticks, so set points ramp otherwise and the
+# replay's tracking check can FAULT), but its estimates come from the
+# frames alone: score them over the live run's modes (ticks.csv, by time).
+awk -F, -v OFS=, 'NR == FNR { if (FNR == 1) { t0 = substr($1, 2, length($1) - 2) + 0 }; next }
+	FILENAME ~ /ticks.csv$/ { if (FNR > 1) { n++; T[n] = $1 + 0; M[n] = $2; L[n] = $4 }; next }
+	FNR == 1 { print; next }
+	{ t = $1 + t0; while (j < n && T[j + 1] <= t) j++
+	  $2 = j ? M[j] : "IDLE"; $3 = j ? L[j] : "default"; print }' \
+	"$OUT/frames.log" "$OUT/ticks.csv" "$OUT/replay.csv" >"$OUT/replay-live-modes.csv"
+"$B/vibroctl" plot --no-plots --trace "$OUT/trace.csv" "$OUT/frames.log" "$OUT/replay-live-modes.csv" \
 	>"$OUT/score-replay.txt"
 echo
 echo "demo: chamber pressure estimates against the plant's truth, aligned on bus time"
@@ -110,7 +120,13 @@ awk 'FNR == 1 { f++ } /^rmse/ { m[$2] = 1; v[f, $2] = $4 " " $7 }
 		ok = (a[1] <= 2 * b[1] && a[2] <= 2 * b[2]) ? "yes" : "NO"
 		printf "  %-28s %5.1f %% / %5.1f %%      %5.1f %% / %5.1f %%      %s\n", k, a[1], a[2], b[1], b[2], ok
 	}
-	print "  live:   " lag[1]; print "  replay: " lag[2]
+	print "  live:   " lag[1] lagok(lag[1]); print "  replay: " lag[2]
+     }
+     # The live estimate against the truth on bus time: goal |lag| <= 1 ms.
+     function lagok(l,   w, x, y) {
+	if (!match(l, /P_k1 [-+0-9.]+ ms, P_k2 [-+0-9.]+/)) return ""
+	split(substr(l, RSTART, RLENGTH), w, " "); x = w[2] + 0; y = w[5] + 0
+	return (x <= 1 && x >= -1 && y <= 1 && y >= -1) ? " (goal |lag| <= 1 ms: met)" : " (goal |lag| <= 1 ms: MISSED)"
      }' "$OUT/score-live.txt" "$OUT/score-replay.txt" | tee "$OUT/summary.txt"
 echo
 echo "demo: done.  In $OUT:"

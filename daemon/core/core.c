@@ -1055,3 +1055,34 @@ bool core_on_error_frame(struct core *c, const struct canfd_frame *f, double t,
 		core_on_bus(c, CORE_BUS_RX_OVERFLOW, t, out);
 	return off;
 }
+
+void core_tick_view(const struct core *c, struct core_tick_view *v)
+{
+	const struct mode_measures *ms = &c->meas;
+	const struct mode_view mv = mode_view(&c->mm);
+	memset(v, 0, sizeof(*v));
+	v->mode = mv.mode;
+	v->target = mv.target;
+	v->law = mv.law;
+	v->meas_valid = c->meas_seen && ms->valid;
+	v->regime = v->meas_valid ? ms->regime : PROTO_RG_UNKNOWN;
+	v->phase = (uint8_t)c->phase;
+	v->rx_behind = c->rx_behind;
+	v->faults = c->faults;
+	v->t = c->t;
+	v->hold_pa = target_view(&c->tgt).u;
+	v->rx_foreign = c->rx_foreign;
+	for (unsigned i = 0; i < sizeof(c->rx_bad) / sizeof(c->rx_bad[0]); i++)
+		v->rx_bad += c->rx_bad[i];
+	for (int i = 0; i < 2; i++) {
+		v->sp_pa[i] = mv.sp_pa[i];
+		v->actual_pa[i] = c->reg[i].seen ? c->reg[i].actual_pa : 0;
+		v->f_hz[i] = v->meas_valid ? ms->f_hz[i] : 0;
+		v->a_m[i] = v->meas_valid ? ms->a_m[i] : 0;
+	}
+}
+
+const struct est *core_est(const struct core *c)
+{
+	return &c->est;
+}

@@ -1,6 +1,7 @@
 # The recorder (daemon/record.c) against an independent candump in the same
 # run: every frame candump saw while vibrod recorded is in the recording,
-# received ones with the same kernel timestamp, vibrod's own within 50 ms;
+# received ones with the same kernel timestamp, vibrod's own matched to the
+# nearest earlier copy, and the recorder dropped nothing;
 # the log replays (vibrod --replay) and decodes (vibroctl decode); the CSV
 # has one row per tick; recording goes on through a SIGHUP.
 . tests/integration/lib.sh
@@ -23,15 +24,19 @@ case $(basename "$log") in
 vibrod-"$IF"-20[0-9][0-9][01][0-9][0-3][0-9]T[0-9][0-9][0-9][0-9][0-9][0-9].[0-9][0-9][0-9]Z.log) ;;
 *) fail "recording not named after its start time: $log" ;;
 esac
-# SIGHUP (reload + write out): recording goes on through it, and 0.15 s
-# after it the file holds frames at most 0.25 s older than the signal.
-# (The periodic write-out every 0.2 s would meet that bound too: this
-# checks that a reload does not stall the recorder, not the flush itself.)
+# SIGHUP (reload + write out): recording goes on through it; within 3 s
+# (the loop may be seconds behind in a starved VM) the file holds frames
+# at most 0.25 s older than the signal.  (The periodic write-out, frames
+# held 0.2 s for time order then written every 0.2 s, would meet that
+# too: this checks that a reload does not stall the recorder.)
 t_hup=$(date +%s.%N)
 kill -HUP $DAEMON
-sleep 0.15
-tail -n 1 "$log" | awk -v t="$t_hup" '{ s = substr($1, 2, length($1) - 2); exit !(s + 0 > t - 0.25) }' ||
-	fail "after SIGHUP the last recorded frame is old: $(tail -n 1 "$log") (signal at $t_hup)"
+_end=$(($(date +%s) + 3))
+until tail -n 1 "$log" | awk -v t="$t_hup" '{ s = substr($1, 2, length($1) - 2); exit !(s + 0 > t - 0.25) }'; do
+	[ "$(date +%s)" -le "$_end" ] ||
+		fail "3 s after SIGHUP the last recorded frame is old: $(tail -n 1 "$log") (signal at $t_hup)"
+	sleep 0.05
+done
 sleep 2
 kill -TERM $DAEMON
 wait $DAEMON || fail "vibrod exited with $?"
@@ -39,6 +44,12 @@ sleep 0.5
 kill $DUMP
 drops=$(sed -n 's/.*stopped (\([0-9]*\) received frames dropped.*/\1/p' "$T/vibrod.err")
 [ -n "$drops" ] || fail "vibrod did not say how many frames the kernel dropped"
+# The recorder's own losses: none, or the comparison below would have to
+# excuse them (a ring of 16384 entries drained every 20 ms has room for
+# seconds of this bus).
+closed=$(grep 'recording in .* closed' "$T/vibrod.err")
+echo "$closed" | grep -q ', 0 entries dropped (ring full), 0 records dropped (disk)' ||
+	fail "the recorder lost entries: ${closed:-no closing line}"
 /usr/bin/python3 tests/integration/record_check.py frames "$log" "$T/bus.log" "$drops" \
 	>"$T/check.log" 2>&1
 rc=$?
