@@ -138,10 +138,11 @@ int otick_at(struct otick *k, const struct obs *o, double reach, double period_s
 	 * read an instant the filter has not reached). */
 	int have = np > d && k->h_to == i + 1 && o->reinits == k->reinits;
 	for (int j = 0; have && j < 2; j++) {
-		double then, ago;
+		double then = 0.0, ago = 0.0;
 		have =
 		    hist_at(k, (double)i + d - np, j, &then) && hist_at(k, (double)i - np, j, &ago);
-		pc[j] = then + k->hist[i % OTICK_HIST][j] - ago;
+		if (have)
+			pc[j] = then + k->hist[i % OTICK_HIST][j] - ago;
 	}
 	if (have) {
 		unsigned b = reach_bin(d);
