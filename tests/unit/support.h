@@ -14,4 +14,16 @@ void test_mode_cfg(struct mode_cfg *mc);
 /* The observer's. */
 void test_est_cfg(struct est_cfg *ec);
 
+/* A core under test, fed frames it decodes as from the bus. */
+struct test_rig {
+	struct core_cfg cfg;
+	struct core c;
+	struct core_out out;
+	double t;
+};
+void test_rig_clear(struct test_rig *r); /* forget what the last calls put out */
+/* Encode msg as frame f and hand it to the core at r->t (the test fails
+ * when msg does not encode). */
+void test_rig_feed(struct test_rig *r, enum proto_frame f, const void *msg);
+
 #endif

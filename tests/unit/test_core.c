@@ -14,39 +14,20 @@
 #include "tests/unit/support.h"
 #include "daemon/core/core.h"
 
-struct rig {
-	struct core_cfg cfg;
-	struct core c;
-	struct core_out out;
-	double t;
-};
-
-static void clear_out(struct rig *r)
-{
-	memset(&r->out, 0, sizeof(r->out));
-}
-
-static void feed(struct rig *r, enum proto_frame f, const void *msg)
-{
-	struct canfd_frame fr;
-	assert_true(proto_encode(&r->cfg.proto, f, msg, &fr) >= 0);
-	core_on_frame(&r->c, &fr, proto_frames[f].layout->fd, r->t, &r->out);
-}
-
-static void hb(struct rig *r, enum proto_frame f, uint8_t state)
+static void hb(struct test_rig *r, enum proto_frame f, uint8_t state)
 {
 	struct proto_heartbeat h = { .state = state };
-	feed(r, f, &h);
+	test_rig_feed(r, f, &h);
 }
 
-static void tick(struct rig *r, double dt)
+static void tick(struct test_rig *r, double dt)
 {
 	r->t += dt;
 	core_on_tick(&r->c, r->t, &r->out);
 }
 
 /* Finds the n-th output frame of kind f, decoded; false if absent. */
-static bool find(const struct rig *r, enum proto_frame f, unsigned nth, struct proto_event *ev)
+static bool find(const struct test_rig *r, enum proto_frame f, unsigned nth, struct proto_event *ev)
 {
 	for (unsigned i = 0; i < r->out.n_frames; i++) {
 		if (proto_decode(&r->cfg.proto, &r->out.frame[i], r->out.fd[i], ev) < 0)
@@ -57,7 +38,7 @@ static bool find(const struct rig *r, enum proto_frame f, unsigned nth, struct p
 	return false;
 }
 
-static void all_operational(struct rig *r)
+static void all_operational(struct test_rig *r)
 {
 	hb(r, PROTO_F_REG1_HB, PROTO_HB_OPERATIONAL);
 	hb(r, PROTO_F_REG2_HB, PROTO_HB_OPERATIONAL);
@@ -66,7 +47,7 @@ static void all_operational(struct rig *r)
 
 static int setup(void **state)
 {
-	static struct rig r;
+	static struct test_rig r;
 	memset(&r, 0, sizeof(r));
 	test_core_cfg(&r.cfg);
 	r.cfg.mode.confirm_timeout_s = 3.0; /* the timelines below step through 3 s attempts */
@@ -77,13 +58,13 @@ static int setup(void **state)
 
 static void test_bootup_starts_node_and_ready_waits(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct proto_event ev;
 	hb(r, PROTO_F_REG2_HB, PROTO_HB_BOOTUP);
 	assert_true(find(r, PROTO_F_NMT, 0, &ev));
 	assert_int_equal(ev.u.nmt.cs, PROTO_NMT_START);
 	assert_int_equal(ev.u.nmt.node, r->cfg.proto.node[PROTO_NODE_REG2]);
-	clear_out(r);
+	test_rig_clear(r);
 	hb(r, PROTO_F_REG1_HB, PROTO_HB_OPERATIONAL);
 	hb(r, PROTO_F_REG2_HB, PROTO_HB_OPERATIONAL);
 	tick(r, 0.001);
@@ -91,18 +72,18 @@ static void test_bootup_starts_node_and_ready_waits(void **state)
 	hb(r, PROTO_F_ADC_HB, PROTO_HB_OPERATIONAL);
 	tick(r, 0.001);
 	assert_true(r->out.ready);
-	clear_out(r);
+	test_rig_clear(r);
 	tick(r, 0.001);
 	assert_false(r->out.ready); /* once */
 }
 
 static void test_heartbeat_and_setpoints_are_periodic(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct proto_event ev;
 	unsigned hbs = 0, sps = 0;
 	for (int i = 0; i < 1000; i++) { /* 1 s of 1 kHz ticks */
-		clear_out(r);
+		test_rig_clear(r);
 		all_operational(r);
 		tick(r, 0.001);
 		hbs += find(r, PROTO_F_DAEMON_HB, 0, &ev);
@@ -114,19 +95,19 @@ static void test_heartbeat_and_setpoints_are_periodic(void **state)
 
 static void test_lost_node_faults_within_one_tick(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct proto_event ev;
 	all_operational(r);
 	tick(r, 0.001);
 	/* REG1 and the ADC keep talking, REG2 falls silent. */
 	for (int i = 0; i < 490; i++) { /* to t = 0.491 s */
-		clear_out(r);
+		test_rig_clear(r);
 		hb(r, PROTO_F_REG1_HB, PROTO_HB_OPERATIONAL);
 		hb(r, PROTO_F_ADC_HB, PROTO_HB_OPERATIONAL);
 		tick(r, 0.001);
 		assert_int_not_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	}
-	clear_out(r);
+	test_rig_clear(r);
 	tick(r, 0.010); /* now 0.501 s after the last REG2 heartbeat */
 	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_true(find(r, PROTO_F_REG1_SETPOINT, 0, &ev));
@@ -148,14 +129,14 @@ static void test_lost_node_faults_within_one_tick(void **state)
  * points, status and EMCY all fit one output (16 frames did not). */
 static void test_all_nodes_lost_in_one_tick_fit_one_output(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct proto_event ev;
 	all_operational(r);
 	tick(r, 0.001);
 	/* Regular ticks (a single 2 s step would be a stall, a cause of its
 	 * own): the three heartbeats, last seen together, time out together. */
 	for (int i = 0; i < 300 && core_mode(&r->c) != PROTO_MODE_FAULT; i++) {
-		clear_out(r);
+		test_rig_clear(r);
 		tick(r, 0.01);
 	}
 	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
@@ -172,7 +153,7 @@ static void test_all_nodes_lost_in_one_tick_fit_one_output(void **state)
  * frame read; once caught up, a node really silent is lost at once. */
 static void test_nodes_judged_at_the_frames_read_when_behind(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	all_operational(r);
 	tick(r, 0.001);
 	core_rx_behind(&r->c, true);
@@ -188,57 +169,57 @@ static void test_nodes_judged_at_the_frames_read_when_behind(void **state)
 
 static void test_reset_leaves_fault_only_when_node_back(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct proto_event ev;
 	struct proto_mode_cmd m = { .seq = 1, .cmd = PROTO_CMD_RESET, .mode = PROTO_MODE_IDLE };
 	all_operational(r);
 	tick(r, 0.001);
-	clear_out(r);
-	feed(r, PROTO_F_MODE_CMD, &m);
+	test_rig_clear(r);
+	test_rig_feed(r, PROTO_F_MODE_CMD, &m);
 	assert_true(find(r, PROTO_F_STATUS_TRACK, 0, &ev));
 	assert_int_equal(ev.u.status_track.reply_result, PROTO_REPLY_NOT_IN_FAULT);
 	for (int i = 0; i < 100; i++) /* everyone lost */
 		tick(r, 0.01);
 	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	m.seq = 2;
-	clear_out(r);
-	feed(r, PROTO_F_MODE_CMD, &m);
+	test_rig_clear(r);
+	test_rig_feed(r, PROTO_F_MODE_CMD, &m);
 	assert_true(find(r, PROTO_F_STATUS_TRACK, 0, &ev));
 	assert_int_equal(ev.u.status_track.reply_result, PROTO_REPLY_IN_FAULT);
 	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	all_operational(r);
 	m.seq = 3;
-	feed(r, PROTO_F_MODE_CMD, &m);
+	test_rig_feed(r, PROTO_F_MODE_CMD, &m);
 	assert_int_equal(core_mode(&r->c), PROTO_MODE_IDLE);
 	assert_int_equal(r->c.faults, 0);
 }
 
 static void test_stale_and_repeated_sequence_ignored(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct proto_event ev;
 	/* A reset (not in FAULT: refused, but counted) is no idle command,
 	 * which is never stale (test_malformed_frame_cannot_lock_out). */
 	struct proto_mode_cmd m = { .seq = 10, .cmd = PROTO_CMD_RESET, .mode = PROTO_MODE_IDLE };
-	feed(r, PROTO_F_MODE_CMD, &m);
+	test_rig_feed(r, PROTO_F_MODE_CMD, &m);
 	unsigned n0 = r->c.reject_count;
-	clear_out(r);
-	feed(r, PROTO_F_MODE_CMD, &m); /* repeat */
+	test_rig_clear(r);
+	test_rig_feed(r, PROTO_F_MODE_CMD, &m); /* repeat */
 	assert_true(find(r, PROTO_F_STATUS_TRACK, 0, &ev));
 	assert_int_equal(ev.u.status_track.reply_result, PROTO_REPLY_STALE_SEQ);
 	m.seq = 9; /* older */
-	feed(r, PROTO_F_MODE_CMD, &m);
+	test_rig_feed(r, PROTO_F_MODE_CMD, &m);
 	assert_int_equal(r->c.reject_count, n0 + 2);
 	assert_int_equal(r->c.reply_result, PROTO_REPLY_STALE_SEQ);
 	m.seq = 11;
-	feed(r, PROTO_F_MODE_CMD, &m);
+	test_rig_feed(r, PROTO_F_MODE_CMD, &m);
 	assert_int_not_equal(r->c.reply_result, PROTO_REPLY_STALE_SEQ);
 	assert_int_equal(r->c.rx_seq, 11);
 }
 
 static void test_bad_command_frame_rejected_state_kept(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct proto_event ev;
 	struct canfd_frame fr;
 	struct proto_mode_cmd m = { .seq = 1, .cmd = PROTO_CMD_SET_MODE, .mode = PROTO_MODE_IDLE };
@@ -252,19 +233,19 @@ static void test_bad_command_frame_rejected_state_kept(void **state)
 	assert_int_equal(ev.u.status_track.reply_result, PROTO_REPLY_BAD_FRAME);
 }
 
-static void actual(struct rig *r, enum proto_frame f, double pa)
+static void actual(struct test_rig *r, enum proto_frame f, double pa)
 {
 	struct proto_reg_actual a = { .status = PROTO_SW_READY, .actual_pa = pa };
-	feed(r, f, &a);
+	test_rig_feed(r, f, &a);
 }
 
 static void test_safe_stop_waits_for_vent(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct proto_event ev;
 	all_operational(r);
 	tick(r, 0.001);
-	clear_out(r);
+	test_rig_clear(r);
 	core_request_stop(&r->c, r->t, &r->out);
 	assert_true(find(r, PROTO_F_REG1_SETPOINT, 0, &ev));
 	assert_true(ev.u.setpoint.setpoint_pa == 0.0);
@@ -281,7 +262,7 @@ static void test_safe_stop_waits_for_vent(void **state)
 
 static void test_safe_stop_times_out(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	core_request_stop(&r->c, r->t, &r->out);
 	tick(r, 1.9);
 	assert_false(r->out.stopped);
@@ -294,21 +275,21 @@ static void test_safe_stop_times_out(void **state)
 static int setup_running(void **state)
 {
 	setup(state);
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	all_operational(r);
 	tick(r, 0.001);
 	assert_int_equal(r->c.phase, CORE_PH_RUNNING);
-	clear_out(r);
+	test_rig_clear(r);
 	return 0;
 }
 
 /* dt seconds of 10 ms ticks with heartbeats (and regulator values that
  * follow the set points when follow is set); the output of the last tick
  * stays in r->out. */
-static void run_for(struct rig *r, double dt, bool follow)
+static void run_for(struct test_rig *r, double dt, bool follow)
 {
 	for (double t = 0; t < dt - 1e-9; t += 0.01) {
-		clear_out(r);
+		test_rig_clear(r);
 		all_operational(r);
 		if (follow) {
 			actual(r, PROTO_F_REG1_ACTUAL, core_setpoint(&r->c, 0));
@@ -318,16 +299,16 @@ static void run_for(struct rig *r, double dt, bool follow)
 	}
 }
 
-static void mode_cmd(struct rig *r, uint8_t seq, uint8_t mode, uint8_t law)
+static void mode_cmd(struct test_rig *r, uint8_t seq, uint8_t mode, uint8_t law)
 {
 	struct proto_mode_cmd m = {
 		.seq = seq, .cmd = PROTO_CMD_SET_MODE, .mode = mode, .law = law
 	};
-	clear_out(r);
-	feed(r, PROTO_F_MODE_CMD, &m);
+	test_rig_clear(r);
+	test_rig_feed(r, PROTO_F_MODE_CMD, &m);
 }
 
-static uint8_t last_reply(const struct rig *r)
+static uint8_t last_reply(const struct test_rig *r)
 {
 	struct proto_event ev;
 	if (!find(r, PROTO_F_STATUS_TRACK, 0, &ev))
@@ -335,7 +316,7 @@ static uint8_t last_reply(const struct rig *r)
 	return ev.u.status_track.reply_result;
 }
 
-static void send_measures(struct rig *r, uint8_t regime, double f, double a)
+static void send_measures(struct test_rig *r, uint8_t regime, double f, double a)
 {
 	struct mode_measures ms = { .valid = true,
 				    .regime = regime,
@@ -343,11 +324,11 @@ static void send_measures(struct rig *r, uint8_t regime, double f, double a)
 				    .a_m = { a, a },
 				    .pk_valid = true,
 				    .pk_pa = { 50e3, 80e3 } };
-	clear_out(r);
+	test_rig_clear(r);
 	core_on_measures(&r->c, &ms, r->t, &r->out);
 }
 
-static bool log_has(const struct rig *r, const char *s)
+static bool log_has(const struct test_rig *r, const char *s)
 {
 	for (unsigned i = 0; i < r->out.n_logs; i++)
 		if (strstr(r->out.log[i].text, s))
@@ -357,7 +338,7 @@ static bool log_has(const struct rig *r, const char *s)
 
 /* The last STATUS_MODE.last_seq in the output: the operator's tool sends
  * that + 1 (daemon/vibroctl.c, learn_seq). */
-static uint8_t status_last_seq(const struct rig *r)
+static uint8_t status_last_seq(const struct test_rig *r)
 {
 	struct proto_event ev;
 	if (!find(r, PROTO_F_STATUS_MODE, 0, &ev))
@@ -372,11 +353,11 @@ static uint8_t status_last_seq(const struct rig *r)
  * the reference itself, and idle is never stale. */
 static void test_malformed_frame_cannot_lock_out(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct proto_event ev;
 	struct canfd_frame fr = { .can_id = 0x201, .len = 8, .data = { 0x64, 0x01 } };
 	core_on_frame(&r->c, &fr, false, r->t, &r->out); /* SET_MODE IDLE, seq 0x64 */
-	clear_out(r);
+	test_rig_clear(r);
 	fr = (struct canfd_frame){ .can_id = 0x201, .len = 1, .data = { 0x0A } };
 	core_on_frame(&r->c, &fr, false, r->t, &r->out);
 	assert_true(find(r, PROTO_F_STATUS_TRACK, 0, &ev));
@@ -390,19 +371,19 @@ static void test_malformed_frame_cannot_lock_out(void **state)
 	assert_int_equal(r->c.rx_seq, 0x64); /* an old idle does not move the reference */
 	/* A reset with last_seq + 1 is counted (NOT_IN_FAULT here), not stale. */
 	struct proto_mode_cmd m = { .seq = next, .cmd = PROTO_CMD_RESET };
-	clear_out(r);
-	feed(r, PROTO_F_MODE_CMD, &m);
+	test_rig_clear(r);
+	test_rig_feed(r, PROTO_F_MODE_CMD, &m);
 	assert_int_equal(last_reply(r), PROTO_REPLY_NOT_IN_FAULT);
 	/* A flood of frames that do not decode changes none of it. */
 	for (unsigned i = 0; i < 300; i++) {
 		fr = (struct canfd_frame){ .can_id = 0x201, .len = 1, .data = { (uint8_t)i } };
 		core_on_frame(&r->c, &fr, false, r->t, &r->out);
-		clear_out(r);
+		test_rig_clear(r);
 	}
 	assert_int_equal(r->c.rx_seq, next);
 }
 
-static int frame_index(const struct rig *r, enum proto_frame f)
+static int frame_index(const struct test_rig *r, enum proto_frame f)
 {
 	struct proto_event ev;
 	for (unsigned i = 0; i < r->out.n_frames; i++)
@@ -417,7 +398,7 @@ static int frame_index(const struct rig *r, enum proto_frame f)
  * us first: the very first heartbeat and NMT start come after a set point. */
 static void test_setpoints_before_first_heartbeat_and_nmt(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	hb(r, PROTO_F_REG1_HB, PROTO_HB_BOOTUP); /* before the first tick */
 	int nmt = frame_index(r, PROTO_F_NMT), sp = frame_index(r, PROTO_F_REG1_SETPOINT);
 	assert_true(nmt >= 0);
@@ -429,7 +410,7 @@ static void test_setpoints_before_first_heartbeat_and_nmt(void **state)
 	assert_true(ev.u.setpoint.control & PROTO_CW_VENT);
 	/* A fresh core's first tick: set points, then the heartbeat. */
 	assert_int_equal(core_init(&r->c, &r->cfg, r->t), 0);
-	clear_out(r);
+	test_rig_clear(r);
 	tick(r, 0.001);
 	int hbi = frame_index(r, PROTO_F_DAEMON_HB);
 	sp = frame_index(r, PROTO_F_REG1_SETPOINT);
@@ -443,15 +424,15 @@ static void test_setpoints_before_first_heartbeat_and_nmt(void **state)
  * every fault bit. */
 static void test_three_faults_in_one_tick_lose_nothing(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct proto_event ev;
 	for (int i = 0; i < 100; i++) {
-		clear_out(r);
+		test_rig_clear(r);
 		all_operational(r);
 		tick(r, 0.001);
 	}
 	for (int i = 0; i < 600 && !r->c.faults; i++) { /* all three fall silent at once */
-		clear_out(r);
+		test_rig_clear(r);
 		tick(r, 0.001);
 	}
 	uint32_t hb3 = PROTO_FAULT_HB_REG1 | PROTO_FAULT_HB_REG2 | PROTO_FAULT_HB_ADC;
@@ -474,9 +455,9 @@ static void test_three_faults_in_one_tick_lose_nothing(void **state)
  * they were alive: the daemon's own stall is the cause. */
 static void test_stall_is_the_cause_not_the_nodes(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	run_for(r, 0.5, true);
-	clear_out(r);
+	test_rig_clear(r);
 	tick(r, 2.0); /* not scheduled for 2 s; the nodes kept talking */
 	assert_true(r->c.faults & PROTO_FAULT_STALL);
 	assert_int_equal(
@@ -488,9 +469,9 @@ static void test_stall_is_the_cause_not_the_nodes(void **state)
 	/* The regulators' "master heartbeat lost", queued during the stall,
 	 * is its effect: the stall stays named first. */
 	struct proto_emcy e = { .code = PROTO_EMCY_HEARTBEAT, .reg = 0x11, .detail = 0x01 };
-	clear_out(r);
+	test_rig_clear(r);
 	r->t -= 0.5; /* received during the stall */
-	feed(r, PROTO_F_REG1_EMCY, &e);
+	test_rig_feed(r, PROTO_F_REG1_EMCY, &e);
 	r->t += 0.5;
 	assert_true(r->c.faults & PROTO_FAULT_EMCY_REG1);
 	char line[256];
@@ -503,7 +484,7 @@ static void test_stall_is_the_cause_not_the_nodes(void **state)
 		r->t = t_now - 1.5;
 		all_operational(r);
 		r->t = t_now;
-		clear_out(r);
+		test_rig_clear(r);
 		tick(r, 0.01);
 	}
 	assert_int_equal(
@@ -511,10 +492,10 @@ static void test_stall_is_the_cause_not_the_nodes(void **state)
 	run_for(r, 1.0, true);
 	assert_int_equal(r->c.faults, PROTO_FAULT_STALL | PROTO_FAULT_EMCY_REG1);
 	/* A node that is really gone after a stall is still lost. */
-	clear_out(r);
+	test_rig_clear(r);
 	tick(r, 2.0);
 	for (int i = 0; i < 60; i++) {
-		clear_out(r);
+		test_rig_clear(r);
 		hb(r, PROTO_F_REG1_HB, PROTO_HB_OPERATIONAL);
 		hb(r, PROTO_F_ADC_HB, PROTO_HB_OPERATIONAL);
 		tick(r, 0.01);
@@ -523,7 +504,7 @@ static void test_stall_is_the_cause_not_the_nodes(void **state)
 	assert_false(r->c.faults & PROTO_FAULT_HB_REG1);
 }
 
-static unsigned count_frames(const struct rig *r, enum proto_frame f)
+static unsigned count_frames(const struct test_rig *r, enum proto_frame f)
 {
 	struct proto_event ev;
 	unsigned n = 0;
@@ -537,11 +518,11 @@ static unsigned count_frames(const struct rig *r, enum proto_frame f)
  * the log counts what it left out. */
 static void test_refusals_rate_limited(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	unsigned bursts = 0, tracks = 0, logs = 0;
 	unsigned long told = 0, k;
 	for (unsigned i = 0; i < 400; i++) { /* 400 malformed commands in 0.4 s */
-		clear_out(r);
+		test_rig_clear(r);
 		r->t += 0.001;
 		struct canfd_frame fr = { .can_id = 0x201, .len = 1, .data = { (uint8_t)i } };
 		core_on_frame(&r->c, &fr, false, r->t, &r->out);
@@ -564,7 +545,7 @@ static void test_refusals_rate_limited(void **state)
 	/* A quiet second later one line says how many were not logged. */
 	bool said = false;
 	for (int i = 0; i < 150 && !said; i++) {
-		clear_out(r);
+		test_rig_clear(r);
 		tick(r, 0.01);
 		said = log_has(r, "refused commands not logged");
 	}
@@ -575,7 +556,7 @@ static void test_refusals_rate_limited(void **state)
 
 static void test_mode_command_ramps_and_reports(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct proto_event ev;
 	mode_cmd(r, 1, PROTO_MODE_AIR_CUSHION, 0);
 	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
@@ -609,7 +590,7 @@ static void test_mode_command_ramps_and_reports(void **state)
  * points 0 and vented, EMCY, within the tick that saw the second timeout. */
 static void test_no_measures_ends_in_fault_with_reason(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct proto_event ev;
 	mode_cmd(r, 1, PROTO_MODE_AIR_CUSHION, 0);
 	run_for(r, 6.0, true);
@@ -633,8 +614,8 @@ static void test_no_measures_ends_in_fault_with_reason(void **state)
 	assert_int_equal(ev.u.status_mode.mode, PROTO_MODE_FAULT);
 	/* Reset leads back to IDLE, which the vented regulators confirm. */
 	struct proto_mode_cmd m = { .seq = 2, .cmd = PROTO_CMD_RESET };
-	clear_out(r);
-	feed(r, PROTO_F_MODE_CMD, &m);
+	test_rig_clear(r);
+	test_rig_feed(r, PROTO_F_MODE_CMD, &m);
 	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
 	assert_int_equal(core_mode(&r->c), PROTO_MODE_IDLE);
 	assert_int_equal(r->c.faults, 0);
@@ -646,7 +627,7 @@ static void test_no_measures_ends_in_fault_with_reason(void **state)
 
 static void test_refusals_are_answered_and_change_nothing(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct proto_event ev;
 	/* Non-harmonic on the default rig (lk1 == lk2). */
 	mode_cmd(r, 1, PROTO_MODE_AUTOVIBRATION, PROTO_LAW_NON_HARMONIC);
@@ -664,7 +645,7 @@ static void test_refusals_are_answered_and_change_nothing(void **state)
 	struct proto_config wide = r->cfg.proto;
 	struct canfd_frame fr;
 	assert_true(proto_encode(&wide, PROTO_F_MODE_CMD, &m, &fr) >= 0);
-	clear_out(r);
+	test_rig_clear(r);
 	core_on_frame(&r->c, &fr, false, r->t, &r->out);
 	assert_int_equal(last_reply(r), PROTO_REPLY_PRESSURE_LIMIT);
 	assert_true(find(r, PROTO_F_STATUS_TRACK, 0, &ev));
@@ -673,14 +654,14 @@ static void test_refusals_are_answered_and_change_nothing(void **state)
 	assert_int_equal(core_mode(&r->c), PROTO_MODE_IDLE);
 	/* A target outside autovibration. */
 	struct proto_target_cmd t = { .seq = 3, .freq_valid = true, .freq_hz = 16 };
-	clear_out(r);
-	feed(r, PROTO_F_TARGET_CMD, &t);
+	test_rig_clear(r);
+	test_rig_feed(r, PROTO_F_TARGET_CMD, &t);
 	assert_int_equal(last_reply(r), PROTO_REPLY_BAD_TARGET);
 	assert_int_equal(target_view(&r->c.tgt).kind, TARGET_NONE);
 	assert_int_equal(r->c.reject_count, 3);
 	/* A repeated target counter is stale, shared with MODE_CMD. */
-	clear_out(r);
-	feed(r, PROTO_F_TARGET_CMD, &t);
+	test_rig_clear(r);
+	test_rig_feed(r, PROTO_F_TARGET_CMD, &t);
 	assert_int_equal(last_reply(r), PROTO_REPLY_STALE_SEQ);
 	/* Stopping: BUSY. */
 	core_request_stop(&r->c, r->t, &r->out);
@@ -689,7 +670,7 @@ static void test_refusals_are_answered_and_change_nothing(void **state)
 	assert_int_equal(core_mode(&r->c), PROTO_MODE_STOPPING);
 }
 
-static void reach_autovibration(struct rig *r)
+static void reach_autovibration(struct test_rig *r)
 {
 	mode_cmd(r, 1, PROTO_MODE_AUTOVIBRATION, 0);
 	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
@@ -703,12 +684,12 @@ static void reach_autovibration(struct rig *r)
  * tuned for 6e-8: a plant 1.7 times stronger than assumed must still settle). */
 static void test_amplitude_target_held(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct proto_event ev;
 	reach_autovibration(r);
 	struct proto_target_cmd t = { .seq = 2, .amp_valid = true, .amp_m = 8e-3 };
-	clear_out(r);
-	feed(r, PROTO_F_TARGET_CMD, &t);
+	test_rig_clear(r);
+	test_rig_feed(r, PROTO_F_TARGET_CMD, &t);
 	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
 	double a = 7e-3;
 	for (int i = 0; i < 120; i++) { /* 30 s of measures at 4 Hz */
@@ -729,25 +710,25 @@ static void test_amplitude_target_held(void **state)
 	assert_true(fabs(ev.u.status_track.amp_err_m) < 0.1e-3);
 	/* Both at once is refused; release is accepted. */
 	struct proto_target_cmd both = { .seq = 3, .amp_valid = true, .freq_valid = true };
-	clear_out(r);
-	feed(r, PROTO_F_TARGET_CMD, &both);
+	test_rig_clear(r);
+	test_rig_feed(r, PROTO_F_TARGET_CMD, &both);
 	assert_int_equal(last_reply(r), PROTO_REPLY_BAD_TARGET);
 	struct proto_target_cmd rel = { .seq = 4 };
-	clear_out(r);
-	feed(r, PROTO_F_TARGET_CMD, &rel);
+	test_rig_clear(r);
+	test_rig_feed(r, PROTO_F_TARGET_CMD, &rel);
 	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
 	assert_int_equal(target_view(&r->c.tgt).kind, TARGET_NONE);
 }
 
 static void test_track_fault_from_regulator_values(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct proto_event ev;
 	mode_cmd(r, 1, PROTO_MODE_AIR_CUSHION, 0);
 	run_for(r, 0.5, true);
 	bool faulted = false;
 	for (int i = 0; i < 150 && !faulted; i++) { /* REG1 stuck at 60 kPa */
-		clear_out(r);
+		test_rig_clear(r);
 		all_operational(r);
 		actual(r, PROTO_F_REG1_ACTUAL, 60e3);
 		actual(r, PROTO_F_REG2_ACTUAL, core_setpoint(&r->c, 1));
@@ -766,19 +747,19 @@ static void test_track_fault_from_regulator_values(void **state)
 
 static void test_overpressure_and_observer_fault_in_same_call(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct proto_event ev;
 	reach_autovibration(r);
 	struct mode_measures ms = {
 		.valid = true, .regime = PROTO_RG_HARMONIC, .pk_valid = true, .pk_pa = { NAN, 10e3 }
 	};
 	/* NaN estimates are no estimates: neither a fault nor a status value. */
-	clear_out(r);
+	test_rig_clear(r);
 	core_on_measures(&r->c, &ms, r->t, &r->out);
 	assert_int_equal(core_mode(&r->c), PROTO_MODE_AUTOVIBRATION);
 	assert_false(r->c.meas.pk_valid);
 	ms.pk_pa[0] = 950e3;
-	clear_out(r);
+	test_rig_clear(r);
 	core_on_measures(&r->c, &ms, r->t, &r->out);
 	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_true(r->c.faults & PROTO_FAULT_OVERPRESSURE1);
@@ -787,7 +768,7 @@ static void test_overpressure_and_observer_fault_in_same_call(void **state)
 	assert_true(find(r, PROTO_F_DAEMON_EMCY, 0, &ev));
 	ms.pk_valid = false;
 	ms.observer_fault = true;
-	clear_out(r);
+	test_rig_clear(r);
 	core_on_measures(&r->c, &ms, r->t, &r->out);
 	assert_true(r->c.faults & PROTO_FAULT_OBSERVER);
 	assert_true(find(r, PROTO_F_DAEMON_EMCY, 0, &ev)); /* a new bit: told again */
@@ -795,7 +776,7 @@ static void test_overpressure_and_observer_fault_in_same_call(void **state)
 
 static void test_measures_that_stop_are_an_observer_fault(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	reach_autovibration(r);
 	run_for(r, 1.9, true);
 	send_measures(r, PROTO_RG_HARMONIC, 16.3, 7e-3);
@@ -811,8 +792,8 @@ static void test_measures_that_stop_are_an_observer_fault(void **state)
 	assert_true(log_has(r, "they stopped"));
 	/* In IDLE a silent observer is no fault. */
 	struct proto_mode_cmd m = { .seq = 9, .cmd = PROTO_CMD_RESET };
-	clear_out(r);
-	feed(r, PROTO_F_MODE_CMD, &m);
+	test_rig_clear(r);
+	test_rig_feed(r, PROTO_F_MODE_CMD, &m);
 	assert_int_equal(last_reply(r), PROTO_REPLY_ACCEPTED);
 	run_for(r, 3.0, true);
 	assert_int_equal(core_mode(&r->c), PROTO_MODE_IDLE);
@@ -821,12 +802,12 @@ static void test_measures_that_stop_are_an_observer_fault(void **state)
 /* ADC frames for dt seconds at the default 2 kHz on channels 0 and 1
  * (classic frames, 3 samples), every skip-th frame lost (0: none), with
  * 10 ms ticks, heartbeats and regulators that follow. */
-static void adc_for(struct rig *r, double dt, unsigned skip, uint8_t *seq)
+static void adc_for(struct test_rig *r, double dt, unsigned skip, uint8_t *seq)
 {
 	static unsigned k;
 	double frames_per_tick = 2000.0 * 2 / 3 * 0.01, acc = 0.0;
 	for (double t = 0; t < dt - 1e-9; t += 0.01) {
-		clear_out(r);
+		test_rig_clear(r);
 		all_operational(r);
 		actual(r, PROTO_F_REG1_ACTUAL, core_setpoint(&r->c, 0));
 		actual(r, PROTO_F_REG2_ACTUAL, core_setpoint(&r->c, 1));
@@ -837,7 +818,7 @@ static void adc_for(struct rig *r, double dt, unsigned skip, uint8_t *seq)
 			k++;
 			if (skip && k % skip == 0)
 				continue; /* lost on the way */
-			feed(r, PROTO_F_ADC_SAMPLES, &a);
+			test_rig_feed(r, PROTO_F_ADC_SAMPLES, &a);
 			if (core_mode(&r->c) == PROTO_MODE_FAULT)
 				return;
 		}
@@ -850,7 +831,7 @@ static void adc_for(struct rig *r, double dt, unsigned skip, uint8_t *seq)
  * with the rate and what to check in the log.  In IDLE nothing is judged. */
 static void test_adc_frames_lost_fault(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	uint8_t seq = 0;
 	adc_for(r, 1.5, 2, &seq); /* half lost, at rest */
 	assert_int_equal(core_mode(&r->c), PROTO_MODE_IDLE);
@@ -869,7 +850,7 @@ static void test_adc_frames_lost_fault(void **state)
 
 static int setup_program(void **state)
 {
-	static struct rig r;
+	static struct test_rig r;
 	memset(&r, 0, sizeof(r));
 	test_core_cfg(&r.cfg);
 	r.cfg.prog.n = 2;
@@ -887,7 +868,7 @@ static int setup_program(void **state)
 
 static void test_program_autostart_and_outside_command_stops_it(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	run_for(r, 0.02, true); /* READY, then the first step */
 	assert_true(prog_running(&r->c.prog));
 	assert_int_equal(r->c.mm.target, PROTO_MODE_AIR_CUSHION);
@@ -912,7 +893,7 @@ static void test_program_autostart_and_outside_command_stops_it(void **state)
 
 static void test_program_start_refused_without_steps(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	mode_cmd(r, 1, PROTO_MODE_IDLE, PROTO_LAW_HARMONIC);
 	assert_int_equal(last_reply(r), PROTO_REPLY_UNKNOWN_CMD);
 	assert_true(log_has(r, "[program] has no step"));
@@ -921,7 +902,7 @@ static void test_program_start_refused_without_steps(void **state)
 
 static void test_reconfigure_only_at_rest(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct core_cfg cc = r->cfg;
 	cc.mode.ramp_pa_s = 12345.0;
 	cc.consumer_timeout_s[0] = 9.0; /* supervision stays as it started */
@@ -940,7 +921,7 @@ static void test_reconfigure_only_at_rest(void **state)
  * negative one is below the lowest set point, not "above" the maximum. */
 static void test_override_refusal_names_the_side(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct proto_config wide = r->cfg.proto;
 	wide.sp_min[0] = wide.sp_min[1] = -2e5;
 	wide.sp_max[0] = wide.sp_max[1] = 2e6;
@@ -957,7 +938,7 @@ static void test_override_refusal_names_the_side(void **state)
 					    .p1_pa = p[i] };
 		struct canfd_frame fr;
 		assert_int_equal(proto_encode(&wide, PROTO_F_MODE_CMD, &m, &fr), PROTO_OK);
-		clear_out(r);
+		test_rig_clear(r);
 		core_on_frame(&r->c, &fr, false, r->t, &r->out);
 		assert_int_equal(last_reply(r), PROTO_REPLY_PRESSURE_LIMIT);
 		if (!log_has(r, want[i]))

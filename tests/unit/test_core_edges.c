@@ -15,48 +15,29 @@
 #include "tests/unit/support.h"
 #include "daemon/core/core.h"
 
-struct rig {
-	struct core_cfg cfg;
-	struct core c;
-	struct core_out out;
-	double t;
-};
-
-static void clear_out(struct rig *r)
-{
-	memset(&r->out, 0, sizeof(r->out));
-}
-
-static void feed(struct rig *r, enum proto_frame f, const void *msg)
-{
-	struct canfd_frame fr;
-	assert_true(proto_encode(&r->cfg.proto, f, msg, &fr) >= 0);
-	core_on_frame(&r->c, &fr, proto_frames[f].layout->fd, r->t, &r->out);
-}
-
-static void tick(struct rig *r, double dt)
+static void tick(struct test_rig *r, double dt)
 {
 	r->t += dt;
 	core_on_tick(&r->c, r->t, &r->out);
 }
 
-static void alive(struct rig *r)
+static void alive(struct test_rig *r)
 {
 	static const enum proto_frame hb[3] = { PROTO_F_REG1_HB, PROTO_F_REG2_HB, PROTO_F_ADC_HB };
 	for (int i = 0; i < 3; i++) {
 		struct proto_heartbeat h = { .state = PROTO_HB_OPERATIONAL };
-		feed(r, hb[i], &h);
+		test_rig_feed(r, hb[i], &h);
 	}
 }
 
-static void actual(struct rig *r, int reg, double pa)
+static void actual(struct test_rig *r, int reg, double pa)
 {
 	struct proto_reg_actual a = { .status = PROTO_SW_READY, .actual_pa = pa };
-	feed(r, (enum proto_frame)(PROTO_F_REG1_ACTUAL + reg), &a);
+	test_rig_feed(r, (enum proto_frame)(PROTO_F_REG1_ACTUAL + reg), &a);
 }
 
 /* The n-th output frame of kind f, decoded; false if absent. */
-static bool find(const struct rig *r, enum proto_frame f, unsigned nth, struct proto_event *ev)
+static bool find(const struct test_rig *r, enum proto_frame f, unsigned nth, struct proto_event *ev)
 {
 	for (unsigned i = 0; i < r->out.n_frames; i++) {
 		if (proto_decode(&r->cfg.proto, &r->out.frame[i], r->out.fd[i], ev) < 0)
@@ -67,7 +48,7 @@ static bool find(const struct rig *r, enum proto_frame f, unsigned nth, struct p
 	return false;
 }
 
-static bool logged(const struct rig *r, const char *text)
+static bool logged(const struct test_rig *r, const char *text)
 {
 	for (unsigned i = 0; i < r->out.n_logs; i++)
 		if (strstr(r->out.log[i].text, text))
@@ -76,7 +57,7 @@ static bool logged(const struct rig *r, const char *text)
 }
 
 /* Both regulators' last set point in this output is 0 with the vent bit. */
-static void assert_vented_out(const struct rig *r)
+static void assert_vented_out(const struct test_rig *r)
 {
 	for (int k = 0; k < 2; k++) {
 		struct proto_event ev;
@@ -91,7 +72,7 @@ static void assert_vented_out(const struct rig *r)
 
 static int setup(void **state)
 {
-	static struct rig r;
+	static struct test_rig r;
 	memset(&r, 0, sizeof(r));
 	test_core_cfg(&r.cfg);
 	assert_int_equal(core_init(&r.c, &r.cfg, 0.0), 0);
@@ -104,12 +85,12 @@ static int setup(void **state)
 
 /* Air cushion commanded and its supplies (10 / 10 kPa by default) reached;
  * without measures it waits for confirmation (reported RAMPING). */
-static void to_air_cushion(struct rig *r)
+static void to_air_cushion(struct test_rig *r)
 {
 	struct proto_mode_cmd m = { .seq = 1,
 				    .cmd = PROTO_CMD_SET_MODE,
 				    .mode = PROTO_MODE_AIR_CUSHION };
-	feed(r, PROTO_F_MODE_CMD, &m);
+	test_rig_feed(r, PROTO_F_MODE_CMD, &m);
 	for (int i = 0; i < 200; i++) {
 		if (i % 50 == 0)
 			alive(r);
@@ -120,22 +101,22 @@ static void to_air_cushion(struct rig *r)
 
 static void test_interface_down_faults_and_vents(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	to_air_cushion(r);
-	clear_out(r);
+	test_rig_clear(r);
 	core_on_bus(&r->c, CORE_BUS_DOWN, r->t, &r->out);
 	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_true(r->c.faults & PROTO_FAULT_CAN_ERROR);
 	assert_vented_out(r);
 	assert_true(logged(r, "CAN interface down"));
 	/* Nothing more goes out while the interface is down ... */
-	clear_out(r);
+	test_rig_clear(r);
 	tick(r, 0.2);
 	assert_int_equal(r->out.n_frames, 0);
 	/* ... and it says so when it is back, still in FAULT. */
 	core_on_bus(&r->c, CORE_BUS_UP, r->t, &r->out);
 	assert_true(logged(r, "CAN interface back"));
-	clear_out(r);
+	test_rig_clear(r);
 	tick(r, 0.001);
 	struct proto_event ev;
 	assert_true(find(r, PROTO_F_DAEMON_HB, 0, &ev));
@@ -145,9 +126,9 @@ static void test_interface_down_faults_and_vents(void **state)
 
 static void test_bus_off_faults_passive_and_overflow_only_warn(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	to_air_cushion(r);
-	clear_out(r);
+	test_rig_clear(r);
 	core_on_bus(&r->c, CORE_BUS_PASSIVE, r->t, &r->out);
 	core_on_bus(&r->c, CORE_BUS_RX_OVERFLOW, r->t, &r->out);
 	assert_true(logged(r, "error passive"));
@@ -155,13 +136,13 @@ static void test_bus_off_faults_passive_and_overflow_only_warn(void **state)
 	assert_int_equal(r->c.faults, 0);
 	assert_int_not_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_true(core_setpoint(&r->c, 0) > 0.0);
-	clear_out(r);
+	test_rig_clear(r);
 	core_on_bus(&r->c, CORE_BUS_OFF, r->t, &r->out);
 	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_int_equal(r->c.faults, PROTO_FAULT_BUS_OFF);
 	assert_vented_out(r);
 	/* A restarted controller is not a reset: FAULT stays. */
-	clear_out(r);
+	test_rig_clear(r);
 	core_on_bus(&r->c, CORE_BUS_RESTARTED, r->t, &r->out);
 	assert_false(logged(r, "CAN interface back")); /* the interface never went down */
 	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
@@ -169,16 +150,16 @@ static void test_bus_off_faults_passive_and_overflow_only_warn(void **state)
 
 static void test_emcy_faults_and_error_reset_does_not(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	to_air_cushion(r);
-	clear_out(r);
+	test_rig_clear(r);
 	struct proto_emcy e = { .code = PROTO_EMCY_NONE };
-	feed(r, PROTO_F_REG2_EMCY, &e);
+	test_rig_feed(r, PROTO_F_REG2_EMCY, &e);
 	assert_true(logged(r, "EMCY error reset from node 0x11"));
 	assert_int_equal(r->c.faults, 0);
-	clear_out(r);
+	test_rig_clear(r);
 	e.code = 0x4210; /* temperature: a code we have no name for */
-	feed(r, PROTO_F_REG2_EMCY, &e);
+	test_rig_feed(r, PROTO_F_REG2_EMCY, &e);
 	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
 	assert_int_equal(r->c.faults, PROTO_FAULT_EMCY_REG2);
 	assert_true(logged(r, "EMCY 0x4210 (unknown code) from node 0x11 (REG2)"));
@@ -193,11 +174,11 @@ static void test_emcy_faults_and_error_reset_does_not(void **state)
  * after the stop began, not before, and not on one of them. */
 static void test_safe_stop_waits_for_both_vented(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	to_air_cushion(r);
 	actual(r, 0, 1e3); /* before the stop: does not count */
 	actual(r, 1, 1e3);
-	clear_out(r);
+	test_rig_clear(r);
 	r->t += 0.001;
 	core_request_stop(&r->c, r->t, &r->out);
 	assert_vented_out(r);
@@ -210,28 +191,28 @@ static void test_safe_stop_waits_for_both_vented(void **state)
 	actual(r, 1, r->cfg.vent_tol_pa + 100.0);
 	tick(r, 0.01);
 	assert_false(r->out.stopped);
-	clear_out(r);
+	test_rig_clear(r);
 	actual(r, 1, 0.0);
 	tick(r, 0.01);
 	assert_true(r->out.stopped);
 	assert_true(logged(r, "safe stop: both regulators vented"));
 	assert_false(core_healthy(&r->c));
 	/* A second stop request changes nothing. */
-	clear_out(r);
+	test_rig_clear(r);
 	core_request_stop(&r->c, r->t, &r->out);
 	assert_int_equal(r->out.n_frames, 0);
 }
 
 static void test_safe_stop_times_out(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	to_air_cushion(r);
-	clear_out(r);
+	test_rig_clear(r);
 	r->t = 1.0; /* exact binary times from here: the timeout is met exactly */
 	core_request_stop(&r->c, r->t, &r->out);
 	double t0 = r->t;
 	while (!r->out.stopped && r->t - t0 < 10.0) {
-		clear_out(r);
+		test_rig_clear(r);
 		actual(r, 0, 50e3);
 		actual(r, 1, 50e3);
 		tick(r, 0.25);
@@ -241,7 +222,7 @@ static void test_safe_stop_times_out(void **state)
 	/* At safe_stop_timeout_s exactly, not one tick later. */
 	assert_true(r->t - t0 == r->cfg.safe_stop_timeout_s);
 	/* A fault after the stop is latched, and nothing more is said. */
-	clear_out(r);
+	test_rig_clear(r);
 	core_on_bus(&r->c, CORE_BUS_OFF, r->t, &r->out);
 	assert_true(r->c.faults & PROTO_FAULT_BUS_OFF);
 	assert_true(core_setpoint(&r->c, 0) == 0.0 && core_setpoint(&r->c, 1) == 0.0);
@@ -253,16 +234,16 @@ static void test_safe_stop_times_out(void **state)
  * a new cause is logged and sent (with its EMCY) at once. */
 static void test_repeated_fault_is_quiet(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	to_air_cushion(r);
-	clear_out(r);
+	test_rig_clear(r);
 	core_on_bus(&r->c, CORE_BUS_OFF, r->t, &r->out);
 	assert_int_equal(r->out.n_logs, 1);
-	clear_out(r);
+	test_rig_clear(r);
 	core_on_bus(&r->c, CORE_BUS_OFF, r->t, &r->out);
 	assert_int_equal(r->out.n_logs, 0);
 	assert_int_equal(r->out.n_frames, 0);
-	clear_out(r);
+	test_rig_clear(r);
 	core_on_bus(&r->c, CORE_BUS_DOWN, r->t, &r->out);
 	assert_true(logged(r, "faults: bus_off,can_error"));
 	struct proto_event ev;
@@ -274,12 +255,12 @@ static void test_repeated_fault_is_quiet(void **state)
  * stay millimetres), clamped to what the frame can carry. */
 static void test_status_motion_reports_measures(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	struct mode_measures ms = { .valid = true,
 				    .regime = PROTO_RG_HARMONIC,
 				    .f_hz = { 16.25, 700.0 },
 				    .a_m = { 2.5e-3, 0.5 } };
-	clear_out(r);
+	test_rig_clear(r);
 	core_on_measures(&r->c, &ms, r->t, &r->out);
 	r->t += 0.2;
 	alive(r);
@@ -295,7 +276,7 @@ static void test_status_motion_reports_measures(void **state)
 
 static void test_status_line_and_names(void **state)
 {
-	struct rig *r = *state;
+	struct test_rig *r = *state;
 	char line[400];
 	to_air_cushion(r);
 	core_status_line(&r->c, line, sizeof(line));
