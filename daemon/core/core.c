@@ -115,9 +115,10 @@ int core_reconfigure(struct core *c, const struct core_cfg *cfg)
 		return -EBUSY;
 	struct mode_cfg mc;
 	core_mode_cfg(cfg, &c->cfg.proto, &mc);
-	struct mode probe = c->mm;
-	if (mode_reconfigure(&probe, &mc) != 0 || prog_init(&prog, &cfg->prog) != 0 ||
-	    target_init(&tgt, &cfg->hold) != 0)
+	/* The parts built aside first, the mode machine last: it changes
+	 * nothing when it refuses, so a refusal anywhere keeps all as it was. */
+	if (prog_init(&prog, &cfg->prog) != 0 || target_init(&tgt, &cfg->hold) != 0 ||
+	    mode_reconfigure(&c->mm, &mc) != 0)
 		return -EINVAL;
 	/* What supervision and the codec were built from stays. */
 	struct core_cfg keep = c->cfg;
@@ -126,7 +127,6 @@ int core_reconfigure(struct core *c, const struct core_cfg *cfg)
 	memcpy(c->cfg.consumer_timeout_s, keep.consumer_timeout_s, sizeof(keep.consumer_timeout_s));
 	memcpy(c->cfg.required, keep.required, sizeof(keep.required));
 	c->cfg.restart_hold_s = keep.restart_hold_s;
-	mode_reconfigure(&c->mm, &mc);
 	c->prog = prog;
 	c->tgt = tgt;
 	return 0;

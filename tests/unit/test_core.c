@@ -917,6 +917,24 @@ static void test_reconfigure_only_at_rest(void **state)
 	assert_true(r->c.mm.cfg.ramp_pa_s == 12345.0);
 }
 
+/* A configuration one part refuses changes no part: the new [modes] ramp
+ * does not take effect when [hold] or [modes] cannot be used. */
+static void test_refused_reconfigure_changes_nothing(void **state)
+{
+	struct test_rig *r = *state;
+	struct core_cfg cc = r->cfg;
+	double ramp = r->c.mm.cfg.ramp_pa_s;
+	cc.mode.ramp_pa_s = 12345.0;
+	cc.hold.freq_gain_hz_pa = 0.0; /* the hold loop cannot be tuned */
+	assert_int_equal(core_reconfigure(&r->c, &cc), -EINVAL);
+	assert_true(r->c.mm.cfg.ramp_pa_s == ramp);
+	cc = r->cfg;
+	cc.mode.ramp_pa_s = 12345.0;
+	cc.mode.confirm_n = 0; /* the mode machine refuses it */
+	assert_int_equal(core_reconfigure(&r->c, &cc), -EINVAL);
+	assert_true(r->c.mm.cfg.ramp_pa_s == ramp);
+}
+
 /* An override the codec refuses is a PRESSURE_LIMIT with its true reason: a
  * negative one is below the lowest set point, not "above" the maximum. */
 static void test_override_refusal_names_the_side(void **state)
@@ -977,6 +995,7 @@ int main(void)
 				       setup_program),
 		cmocka_unit_test_setup(test_program_start_refused_without_steps, setup_running),
 		cmocka_unit_test_setup(test_reconfigure_only_at_rest, setup_running),
+		cmocka_unit_test_setup(test_refused_reconfigure_changes_nothing, setup_running),
 		cmocka_unit_test_setup(test_override_refusal_names_the_side, setup_running),
 		cmocka_unit_test_setup(test_malformed_frame_cannot_lock_out, setup_running),
 		cmocka_unit_test_setup(test_setpoints_before_first_heartbeat_and_nmt, setup),
