@@ -13,8 +13,15 @@ printf '[control]\nstatus_period_ms = 200\n' >"$T/vibrod.conf"
 harness_conf "$T/vibrod.conf"
 kill -HUP $DAEMON
 wait_for "$T/vibrod.err" 'reload: configuration reloaded' 20 || fail "valid reload not done"
+# READY=1 follows the log line; the listener may write it a moment later.
+n=0
+until [ "$(grep -c '^READY=1' "$T/notify.log")" -ge 2 ]; do
+	n=$((n + 1))
+	[ $n -le 100 ] || fail "no READY=1 within 20 s of the reload"
+	sleep 0.2
+done
+# The listener writes in arrival order, so RELOADING=1 is in by now.
 grep -q '^RELOADING=1' "$T/notify.log" || fail "no RELOADING=1"
-[ "$(grep -c '^READY=1' "$T/notify.log")" -ge 2 ] || fail "no READY=1 after the reload"
 printf '[control]\nstatus_period_ms = 200\n\n[bogus]\nx = 1\n' >"$T/vibrod.conf"
 harness_conf "$T/vibrod.conf"
 kill -HUP $DAEMON

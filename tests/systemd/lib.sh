@@ -48,6 +48,18 @@ wait_journal() {
 	return 1
 }
 
+# wait_journal_n UNIT ERE N SECONDS: until the pattern has been logged N
+# times, for a message a test makes happen more than once (the first copy
+# would satisfy wait_journal at once).
+wait_journal_n() {
+	_end=$(($(date +%s) + $4))
+	while [ "$(date +%s)" -le "$_end" ]; do
+		[ "$(journal "$1" | grep -Ec "$2")" -ge "$3" ] && return 0
+		sleep 0.3
+	done
+	return 1
+}
+
 # wait_prop UNIT PROPERTY VALUE SECONDS
 wait_prop() {
 	_end=$(($(date +%s) + $4))

@@ -13,7 +13,7 @@ systemctl reload "$UNIT" || fail "systemctl reload failed"
 wait_journal "$UNIT" 'reload: configuration reloaded' 20 || fail "the changed file was not reloaded"
 run_prog() {
 	"$B/vibroctl" -i "$IF" --timeout 30 program >"$T/ctl.log" 2>&1 || fail "vibroctl program: $(cat "$T/ctl.log")"
-	wait_journal "$UNIT" "program done" 30 || fail "the program did not end"
+	wait_journal_n "$UNIT" "program done" "$1" 30 || fail "program run $1 did not end"
 	[ "$(journal "$UNIT" | grep -c "program done")" -eq "$1" ] || fail "program runs: $(journal "$UNIT" | grep -c 'program done'), want $1"
 }
 run_prog 1
