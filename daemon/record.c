@@ -91,8 +91,6 @@ struct recorder {
 	_Atomic size_t mhead, mtail;
 	/* ---- the loop's own */
 	struct rec_metrics acc; /* counters and last tick, snapshotted each second */
-	struct obs_pred pred;	/* the estimate carried to each tick (est_pk_view) */
-	double t_tick;		/* the last tick, CLOCK_MONOTONIC s */
 	_Atomic unsigned long ring_drops;
 	/* ---- the writer's own */
 	pthread_t thread;
@@ -184,12 +182,11 @@ void record_frame(struct recorder *r, const struct canfd_frame *f, bool fd, bool
 	ring_commit(r);
 }
 
-/* The row of a tick at t (CLOCK_MONOTONIC s): what the core's view says,
- * and the estimate carried to t, the value a status frame sent at t
- * carries (core.c send_status).  Carrying every tick costs about one tick
- * period of model prediction (docs/observer.md 10): only while recording,
- * and once a second for the metrics. */
-static void fill_tick(struct recorder *r, const struct core *c, double t, struct rec_tick *k)
+/* The row of a tick: what the core's view says, with the estimate the
+ * core carried to this tick, the value a status frame sent now carries
+ * (record_start asks the core for it every tick while recording; for the
+ * metrics alone it is the latest status frame's). */
+static void fill_tick(const struct core *c, struct rec_tick *k)
 {
 	struct core_tick_view v;
 	core_tick_view(c, &v);
@@ -205,7 +202,9 @@ static void fill_tick(struct recorder *r, const struct core *c, double t, struct
 		k->f_hz[i] = v.f_hz[i];
 		k->a_m[i] = v.a_m[i];
 	}
-	k->pk_valid = est_pk_view(core_est(c), &r->pred, t, k->pk_pa);
+	k->pk_valid = v.pk_valid;
+	k->pk_pa[0] = v.pk_pa[0];
+	k->pk_pa[1] = v.pk_pa[1];
 	k->hold_pa = v.hold_pa;
 }
 
@@ -223,12 +222,11 @@ void record_tick(struct recorder *r, const struct core *c, double t_mono, double
 	a->ticks++;
 	a->now.t_unix = t_mono + rt_offset;
 	a->now.late_s = late_s;
-	r->t_tick = t_mono;
 	if (!r->cfg.enabled)
 		return; /* metrics only: record_second reads the core once a second */
 	struct core_tick_view v;
 	core_tick_view(c, &v);
-	fill_tick(r, c, t_mono, &a->now);
+	fill_tick(c, &a->now);
 	/* The tick read the queue empty after t_mono: every frame stamped
 	 * before is in the ring ahead of this entry. */
 	a->now.rx_done = !v.rx_behind;
@@ -246,7 +244,7 @@ void record_second(struct recorder *r, const struct core *c, const struct record
 		return;
 	struct rec_metrics *a = &r->acc;
 	double t_unix = a->now.t_unix, late = a->now.late_s;
-	fill_tick(r, c, r->t_tick, &a->now);
+	fill_tick(c, &a->now);
 	a->now.t_unix = t_unix;
 	a->now.late_s = late;
 	struct core_tick_view v;
@@ -890,6 +888,11 @@ int record_start(struct recorder **out, const struct vibro_config *c, const char
 	snprintf(rc.metrics_dir, sizeof(rc.metrics_dir), "%s", c->metrics.textfile_dir);
 	snprintf(rc.iface, sizeof(rc.iface), "%s", c->can.interface);
 	return record_open(out, &rc);
+}
+
+bool record_ticks(const struct recorder *r)
+{
+	return r && r->cfg.enabled;
 }
 
 void record_close(struct recorder *r)

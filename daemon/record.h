@@ -79,6 +79,8 @@ void record_second(struct recorder *r, const struct core *c, const struct record
 void record_flush(struct recorder *r);
 /* Drains the ring, syncs, closes, joins and frees.  NULL is fine. */
 void record_close(struct recorder *r);
+/* Tick rows are being recorded (each carries the core's tick estimate). */
+bool record_ticks(const struct recorder *r);
 /* Entries the ring had no room for, and records the disk refused. */
 unsigned long record_ring_drops(const struct recorder *r);
 unsigned long record_disk_drops(const struct recorder *r);

@@ -628,6 +628,7 @@ static int start(struct daemon *d)
 	rc = record_start(&d->rec, &d->cfg, d->record_dir);
 	if (rc != 0)
 		return rc == -ENOMEM ? 1 : EX_CONFIG;
+	core_estimate_every_tick(&d->core, record_ticks(d->rec));
 	rc = open_bus(d);
 	if (rc != 0) {
 		char why[256];

@@ -196,6 +196,18 @@ static struct proto_status_track track_frame(const struct core *c)
 	return st;
 }
 
+/* The estimate at the core's t, computed once for it: a status frame and
+ * the tick's own reader get the same numbers. */
+static bool tick_pk(struct core *c)
+{
+	if (!c->pk_have || c->t_pk != c->t) {
+		c->pk_ok = est_pk(&c->est, c->t, c->pk);
+		c->t_pk = c->t;
+		c->pk_have = true;
+	}
+	return c->pk_ok;
+}
+
 static void put_status(struct core *c, const struct mode_view *v, struct core_out *out)
 {
 	const struct mode_measures *ms = &c->meas;
@@ -210,11 +222,10 @@ static void put_status(struct core *c, const struct mode_view *v, struct core_ou
 	struct proto_status_pressure sp = { .p1_set_pa = v->sp_pa[0], .p2_set_pa = v->sp_pa[1] };
 	struct proto_status_motion sm2 = { 0 };
 	struct proto_status_track st = track_frame(c);
-	double pk[2];
-	if (est_pk(&c->est, c->t, pk)) {
+	if (tick_pk(c)) {
 		/* The estimate of this very moment, not of the last measures. */
-		sp.pk1_pa = pk[0];
-		sp.pk2_pa = pk[1];
+		sp.pk1_pa = c->pk[0];
+		sp.pk2_pa = c->pk[1];
 	} else if (c->meas_seen && ms->pk_valid) {
 		sp.pk1_pa = ms->pk_pa[0];
 		sp.pk2_pa = ms->pk_pa[1];
@@ -695,11 +706,13 @@ static void on_frame(struct core *c, const struct canfd_frame *f, bool fd, doubl
 			c->reg[i].status = ev.u.actual.status;
 			c->reg[i].t = t;
 			est_supply(&c->est, (unsigned)i, ev.u.actual.actual_pa);
+			c->pk_have = false;
 		}
 		break;
 	}
 	case PROTO_K_ADC:
 		est_adc(&c->est, &ev.u.adc, t);
+		c->pk_have = false;
 		check_adc_loss(c, out);
 		break;
 	case PROTO_K_MODE_CMD:
@@ -839,8 +852,6 @@ static void run_modes(struct core *c, struct core_out *out)
 	 * values say nothing about our set points. */
 	mode_tick(&c->mm, c->phase == CORE_PH_RUNNING ? &regs : NULL, c->t, &r);
 	take(c, &r, out);
-	if (c->phase == CORE_PH_RUNNING)
-		run_program(c, out);
 }
 
 /* The tick clock jumped further than the shortest heartbeat timeout: the
@@ -876,6 +887,53 @@ static void check_stall(struct core *c, struct core_out *out)
 static void measures(struct core *c, const struct mode_measures *ms, double t,
 		     struct core_out *out);
 
+/* Start-up ends when the bus is up and every required node runs. */
+static void check_ready(struct core *c, struct core_out *out)
+{
+	if (c->phase != CORE_PH_STARTING || !c->bus_up || !sup_all_running(&c->sup))
+		return;
+	c->phase = CORE_PH_RUNNING;
+	if (!c->ready_sent) {
+		c->ready_sent = true;
+		out->ready = true;
+		logf_(out, LOG_INFO, "all required nodes operational: ready");
+		if (c->cfg.prog.autostart && prog_start(&c->prog) == 0)
+			logf_(out, LOG_NOTICE, "program autostart: %u steps%s", c->prog.cfg.n,
+			      c->prog.cfg.loop ? ", looping" : "");
+	}
+	out->status_changed = true;
+}
+
+/* The observer's measures when due, and the estimate at this tick for a
+ * reader that asked for it. */
+static void observe(struct core *c, double t, struct core_out *out)
+{
+	struct mode_measures ms;
+	if (est_due(&c->est, t, &ms))
+		measures(c, &ms, t, out);
+	if (c->est_every_tick)
+		tick_pk(c);
+}
+
+/* The periodic frames due by t; flush() sends them.  Due within a
+ * microsecond is due: t + period in floating point can land a hair after
+ * the next tick of an exact (integer ns) schedule, and one period would be
+ * skipped. */
+static void schedule(struct core *c, double t)
+{
+	if (!c->bus_up)
+		return;
+	if (t + 1e-6 >= c->next_hb)
+		c->due_hb = true;
+	if (t + 1e-6 >= c->next_sp)
+		c->due_sp = true;
+	if (t + 1e-6 >= c->next_status)
+		c->due_status = true;
+}
+
+/* One tick, part by part: the clock, the nodes, the refusals, start-up,
+ * the observer, then the mode machine (or the safe stop) and the program,
+ * then what is due on the bus. */
 static void on_tick(struct core *c, double t, struct core_out *out)
 {
 	if (c->phase == CORE_PH_STOPPED)
@@ -883,36 +941,16 @@ static void on_tick(struct core *c, double t, struct core_out *out)
 	check_stall(c, out);
 	check_nodes(c, out);
 	rej_summary(c, out);
-	if (c->phase == CORE_PH_STARTING && c->bus_up && sup_all_running(&c->sup)) {
-		c->phase = CORE_PH_RUNNING;
-		if (!c->ready_sent) {
-			c->ready_sent = true;
-			out->ready = true;
-			logf_(out, LOG_INFO, "all required nodes operational: ready");
-			if (c->cfg.prog.autostart && prog_start(&c->prog) == 0)
-				logf_(out, LOG_NOTICE, "program autostart: %u steps%s",
-				      c->prog.cfg.n, c->prog.cfg.loop ? ", looping" : "");
-		}
-		out->status_changed = true;
-	}
-	struct mode_measures ms;
-	if (est_due(&c->est, t, &ms))
-		measures(c, &ms, t, out);
-	if (c->phase == CORE_PH_STOPPING)
+	check_ready(c, out);
+	observe(c, t, out);
+	if (c->phase == CORE_PH_STOPPING) {
 		progress_stop(c, out);
-	else if (c->phase != CORE_PH_STOPPED)
+	} else if (c->phase != CORE_PH_STOPPED) {
 		run_modes(c, out);
-	if (!c->bus_up)
-		return;
-	/* Due within a microsecond is due: t + period in floating point can
-	 * land a hair after the next tick of an exact (integer ns) schedule,
-	 * and one period would be skipped. */
-	if (t + 1e-6 >= c->next_hb)
-		c->due_hb = true;
-	if (t + 1e-6 >= c->next_sp)
-		c->due_sp = true;
-	if (t + 1e-6 >= c->next_status)
-		c->due_status = true;
+		if (c->phase == CORE_PH_RUNNING)
+			run_program(c, out);
+	}
+	schedule(c, t);
 }
 
 void core_on_tick(struct core *c, double t, struct core_out *out)
@@ -1071,6 +1109,10 @@ void core_tick_view(const struct core *c, struct core_tick_view *v)
 	v->faults = c->faults;
 	v->t = c->t;
 	v->hold_pa = target_view(&c->tgt).u;
+	v->pk_valid = c->pk_ok;
+	v->pk_t = c->t_pk;
+	v->pk_pa[0] = v->pk_valid ? c->pk[0] : 0;
+	v->pk_pa[1] = v->pk_valid ? c->pk[1] : 0;
 	v->rx_foreign = c->rx_foreign;
 	for (unsigned i = 0; i < sizeof(c->rx_bad) / sizeof(c->rx_bad[0]); i++)
 		v->rx_bad += c->rx_bad[i];
@@ -1080,6 +1122,11 @@ void core_tick_view(const struct core *c, struct core_tick_view *v)
 		v->f_hz[i] = v->meas_valid ? ms->f_hz[i] : 0;
 		v->a_m[i] = v->meas_valid ? ms->a_m[i] : 0;
 	}
+}
+
+void core_estimate_every_tick(struct core *c, bool on)
+{
+	c->est_every_tick = on;
 }
 
 const struct est *core_est(const struct core *c)

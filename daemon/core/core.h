@@ -170,6 +170,13 @@ struct core {
 	 * tick, since their heartbeats may be waiting in the queue. */
 	bool rx_behind;
 	double t_rx;
+	/* The estimate of the chamber pressures at t_pk, the one status
+	 * frames carry: computed for a status frame, and at every tick while
+	 * a reader asked for it (core_estimate_every_tick), so that what is
+	 * recorded is what was sent.  pk_have: t_pk is the core's t and no
+	 * frame came since. */
+	bool est_every_tick, pk_have, pk_ok;
+	double pk[2], t_pk;
 };
 
 /* The mode machine's configuration as core_init derives it from cfg: its
@@ -231,11 +238,19 @@ struct core_tick_view {
 	double actual_pa[2];	   /* the regulators' reports, 0 before the first */
 	double f_hz[2], a_m[2];	   /* per element, 0 without measures */
 	double hold_pa;		   /* the hold loop's offset to both supplies */
+	bool pk_valid;		   /* pk_pa holds an estimate */
+	double pk_pa[2];	   /* the chamber pressures at pk_t, gauge: the latest status
+				    * frame's, or this tick's (core_estimate_every_tick) */
+	double pk_t;		   /* the instant pk_pa is for [s] */
 	unsigned long rx_bad;	   /* frames refused, every reason */
 	unsigned long rx_foreign;  /* frames not for us */
 };
 void core_tick_view(const struct core *c, struct core_tick_view *v);
-/* The observer, read-only (est_pk_view, its counters). */
+/* Carry the estimate to every tick (it costs about a tick period of model
+ * prediction, docs/observer.md 10), for a reader of core_tick_view's pk_pa
+ * (the recorder); off, only status frames carry it. */
+void core_estimate_every_tick(struct core *c, bool on);
+/* The observer, read-only (its counters). */
 const struct est *core_est(const struct core *c);
 
 #endif

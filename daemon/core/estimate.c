@@ -206,25 +206,6 @@ static void stale_bound(const struct est *e, double pk[2])
 		pk[k] = fmax(pk[k], e->obs.u[k] - MODEL_PA);
 }
 
-bool est_pk_view(const struct est *e, struct obs_pred *p, double t, double pk[2])
-{
-	struct obs_estimate est;
-	if (!e->on || e->t_first < 0 || e->obs.samples == 0)
-		return false;
-	/* carry() on p: a zeroed p has samples 0 and starts afresh. */
-	double reach = t - newest_t(e);
-	if (p->samples != e->obs.samples || p->reinits != e->obs.reinits || p->dt > reach + 1e-9)
-		obs_pred_start(&e->obs, p);
-	double want = fmin(reach, e->cfg.stale_s);
-	if (want > p->dt && obs_pred_advance(&e->obs, p, want - p->dt) != 0)
-		obs_pred_start(&e->obs, p);
-	if (obs_pred_get(&e->obs, p, &est) != 0)
-		obs_get(&e->obs, &est);
-	pk[0] = est.pk_gauge[0];
-	pk[1] = est.pk_gauge[1];
-	return true;
-}
-
 static void fill(struct est *e, double t, struct mode_measures *ms)
 {
 	struct obs_estimate est;

@@ -83,11 +83,6 @@ bool est_pk(struct est *e, double t, double pk[2]);
  * carried, if no sample came since, else the filter's latest update;
  * false before the first sample. */
 bool est_pk_carried(const struct est *e, double pk[2]);
-/* The same estimate at t as est_pk, carried in the caller's own prediction
- * p (zeroed to start; continued while no instant came in, as the core's
- * is), e left untouched: for a reader that must not change the core's
- * state (the recorder, every tick).  false before the first sample. */
-bool est_pk_view(const struct est *e, struct obs_pred *p, double t, double pk[2]);
 /* The sample clock's mapping (offset, drift, delivery delay). */
 void est_clock(const struct est *e, struct sclock_state *s);
 /* The same, and whether the last tick's estimate was stale, as STATUS_CLOCK

@@ -356,13 +356,43 @@ static void test_stalled_loop_keeps_order(void **state)
 	clean(dir);
 }
 
-/* The tick row's estimate is the status frame's (est_pk at the tick's
- * instant), carried past the newest sample, and recording it leaves the
- * core's observer as it was. */
+/* The pressures a status frame sent at a tick carries, decoded; false
+ * when the tick sent none. */
+static bool status_pk(const struct core_out *out, double pk[2])
+{
+	struct proto_event ev;
+	for (unsigned i = 0; i < out->n_frames; i++)
+		if (proto_decode(&core.cfg.proto, &out->frame[i], out->fd[i], &ev) >= 0 &&
+		    ev.frame == PROTO_F_STATUS_PRESSURE) {
+			pk[0] = ev.u.status_pressure.pk1_pa;
+			pk[1] = ev.u.status_pressure.pk2_pa;
+			return true;
+		}
+	return false;
+}
+
+/* Column 11 and 12 of a tick row (pk1_pa, pk2_pa, absolute), gauge. */
+static int row_pk(const char *line, double pk[2])
+{
+	const char *c = line;
+	for (int k = 0; k < 10 && c; k++)
+		c = strchr(c, ',') ? strchr(c, ',') + 1 : NULL;
+	char *end;
+	if (!c || !isfinite(pk[0] = strtod(c, &end) - 1e5) || *end != ',' ||
+	    !isfinite(pk[1] = strtod(end + 1, NULL) - 1e5))
+		return -1;
+	return 0;
+}
+
+/* The tick row's estimate is the one the core carried to that tick, the
+ * one its status frames send (est_pk at the tick's instant), carried past
+ * the newest sample; reading it leaves the core's observer as it was. */
 static void test_tick_row_carries_the_estimate(void **state)
 {
 	(void)state;
+	enum { N = 300 };
 	static struct est before, copy;
+	static double want[N][2];
 	struct est *e = &core.est;
 	est_supply(e, 0, 0.75e5);
 	est_supply(e, 1, 1.15e5);
@@ -376,7 +406,7 @@ static void test_tick_row_carries_the_estimate(void **state)
 	}
 	/* A supply step after the newest sample: the carried estimate moves. */
 	est_supply(e, 0, 2.0e5);
-	double newest[2], want[20][2];
+	double newest[2];
 	assert_true(est_pk_carried(e, newest));
 	char dir[64], path[600], line[512];
 	struct record_cfg rc;
@@ -384,15 +414,34 @@ static void test_tick_row_carries_the_estimate(void **state)
 	make_dir(dir, sizeof(dir));
 	cfg_for(&rc, dir);
 	assert_int_equal(record_open(&r, &rc), 0);
-	for (unsigned i = 0; i < 20; i++) {
-		double tick = t + (i + 1) * 1e-3;
+	core_estimate_every_tick(&core, true);
+	unsigned sent = 0;
+	for (unsigned i = 0; i < N; i++) {
+		double tick = t + (i + 1) * 1e-3, pk[2];
+		copy = *e;
+		assert_true(est_pk(&copy, tick, want[i]));
+		struct core_out out = { 0 };
+		core_on_tick(&core, tick, &out);
 		before = *e;
 		record_tick(r, &core, tick, 0, 0);
 		assert_memory_equal(e, &before, sizeof(*e));
-		copy = *e;
-		assert_true(est_pk(&copy, tick, want[i]));
+		struct core_tick_view v;
+		core_tick_view(&core, &v);
+		assert_true(v.pk_valid && v.pk_t == tick);
+		/* What went on the bus is the same estimate, to the frame's
+		 * 100 Pa resolution. */
+		if (status_pk(&out, pk)) {
+			sent++;
+			for (int k = 0; k < 2; k++)
+				if (fabs(pk[k] - v.pk_pa[k]) > 50.0)
+					fail_msg(
+					    "tick +%u ms: status frame %.0f Pa, tick view %.1f Pa",
+					    i + 1, pk[k], v.pk_pa[k]);
+		}
 	}
+	core_estimate_every_tick(&core, false);
 	record_close(r);
+	assert_true(sent >= 2);
 	DIR *d = opendir(dir);
 	struct dirent *de;
 	unsigned rows = 0;
@@ -403,23 +452,22 @@ static void test_tick_row_carries_the_estimate(void **state)
 		snprintf(path, sizeof(path), "%s/%s", dir, de->d_name);
 		FILE *fp = fopen(path, "r");
 		assert_non_null(fgets(line, sizeof(line), fp)); /* header */
-		while (fgets(line, sizeof(line), fp) && rows < 20) {
-			char *c = line;
-			for (int k = 0; k < 10; k++) /* to pk1_pa, the 11th column */
-				c = strchr(c, ',') + 1;
-			double pk1 = strtod(c, &c) - 1e5, pk2 = strtod(c + 1, NULL) - 1e5;
-			if (fabs(pk1 - want[rows][0]) > 1.0 || fabs(pk2 - want[rows][1]) > 1.0)
-				fail_msg(
-				    "tick +%u ms: recorded %.1f/%.1f Pa, status frame %.1f/%.1f",
-				    rows + 1, pk1, pk2, want[rows][0], want[rows][1]);
+		while (fgets(line, sizeof(line), fp) && rows < N) {
+			double pk[2] = { NAN, NAN };
+			if (row_pk(line, pk) != 0)
+				fail_msg("tick +%u ms: no estimate in the row: %s", rows + 1, line);
+			if (fabs(pk[0] - want[rows][0]) > 1.0 || fabs(pk[1] - want[rows][1]) > 1.0)
+				fail_msg("tick +%u ms: recorded %.1f/%.1f Pa, est_pk %.1f/%.1f",
+					 rows + 1, pk[0], pk[1], want[rows][0], want[rows][1]);
 			rows++;
 		}
 		fclose(fp);
 	}
 	closedir(d);
-	assert_int_equal(rows, 20);
-	print_message("P_k at the newest sample %.0f/%.0f Pa, carried 20 ms %.0f/%.0f Pa\n",
-		      newest[0], newest[1], want[19][0], want[19][1]);
+	assert_int_equal(rows, N);
+	print_message("P_k at the newest sample %.0f/%.0f Pa, carried 20 ms %.0f/%.0f Pa, "
+		      "%u status frames\n",
+		      newest[0], newest[1], want[19][0], want[19][1], sent);
 	assert_true(fabs(want[19][0] - newest[0]) + fabs(want[19][1] - newest[1]) > 100.0);
 	clean(dir);
 }
