@@ -43,3 +43,12 @@ void test_rig_feed(struct test_rig *r, enum proto_frame f, const void *msg)
 	assert_true(proto_encode(&r->cfg.proto, f, msg, &fr) >= 0);
 	core_on_frame(&r->c, &fr, proto_frames[f].layout->fd, r->t, &r->out);
 }
+
+void test_put_text(void *ctx, const char *s)
+{
+	struct test_text *t = ctx;
+	size_t l = strlen(s);
+	assert_true(t->n + l < sizeof(t->buf));
+	memcpy(t->buf + t->n, s, l + 1);
+	t->n += l;
+}

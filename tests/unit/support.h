@@ -26,4 +26,12 @@ void test_rig_clear(struct test_rig *r); /* forget what the last calls put out *
  * when msg does not encode). */
 void test_rig_feed(struct test_rig *r, enum proto_frame f, const void *msg);
 
+/* A generator's output (gen/sink.h) collected in memory; the test fails
+ * when it does not fit. */
+struct test_text {
+	char buf[65536];
+	size_t n;
+};
+void test_put_text(void *ctx, const char *s);
+
 #endif

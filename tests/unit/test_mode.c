@@ -655,26 +655,12 @@ static void test_every_row_taken(void **state)
 				 mode_table[i].action_name, mode_event_name(mode_table[i].event));
 }
 
-struct text {
-	char buf[16384];
-	size_t n;
-};
-
-static void put_text(void *ctx, const char *s)
-{
-	struct text *t = ctx;
-	size_t l = strlen(s);
-	assert_true(t->n + l < sizeof(t->buf));
-	memcpy(t->buf + t->n, s, l + 1);
-	t->n += l;
-}
-
 static void test_docs_match_table(void **state)
 {
 	(void)state;
-	static struct text t;
+	static struct test_text t;
 	static char doc[65536];
-	gen_mode_table(put_text, &t);
+	gen_mode_table(test_put_text, &t);
 	const char *gen = t.buf;
 	size_t n = t.n;
 	FILE *f = fopen("docs/modes.md", "r");

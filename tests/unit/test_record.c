@@ -241,13 +241,43 @@ static void test_default_dir_from_systemd(void **state)
 	assert_string_equal(record_default_dir(buf, sizeof(buf)), "/var/log/vibrod");
 }
 
+/* The lines of the frame logs in dir, failing the test on one stamped
+ * before the line above it. */
+static unsigned log_lines_in_order(const char *dir)
+{
+	char path[600], line[256];
+	DIR *d = opendir(dir);
+	struct dirent *de;
+	unsigned lines = 0;
+	assert_non_null(d);
+	while ((de = readdir(d))) {
+		size_t l = strlen(de->d_name);
+		if (l < 4 || strcmp(de->d_name + l - 4, ".log"))
+			continue;
+		snprintf(path, sizeof(path), "%s/%s", dir, de->d_name);
+		FILE *fp = fopen(path, "r");
+		assert_non_null(fp);
+		double last = 0;
+		while (fgets(line, sizeof(line), fp)) {
+			double t = atof(line + 1);
+			if (t < last)
+				fail_msg("%s: %.6f after %.6f: not in time order", path, t, last);
+			last = t;
+			lines++;
+		}
+		fclose(fp);
+	}
+	closedir(d);
+	return lines;
+}
+
 /* The loop behind its queue (a stall): it records received frames with
  * their old kernel stamps after frames it sent since, and ticks with
  * rx_behind.  The log still comes out in time order, every frame once. */
 static void test_frames_written_in_time_order(void **state)
 {
 	(void)state;
-	char dir[64], path[600], line[256];
+	char dir[64];
 	struct record_cfg rc;
 	struct recorder *r;
 	make_dir(dir, sizeof(dir));
@@ -281,27 +311,7 @@ static void test_frames_written_in_time_order(void **state)
 		usleep(30000);
 	}
 	record_close(r);
-	DIR *d = opendir(dir);
-	struct dirent *de;
-	unsigned lines = 0;
-	while ((de = readdir(d))) {
-		size_t l = strlen(de->d_name);
-		if (l < 4 || strcmp(de->d_name + l - 4, ".log"))
-			continue;
-		snprintf(path, sizeof(path), "%s/%s", dir, de->d_name);
-		FILE *fp = fopen(path, "r");
-		double last = 0;
-		while (fgets(line, sizeof(line), fp)) {
-			double t = atof(line + 1);
-			if (t < last)
-				fail_msg("%s: %.6f after %.6f: not in time order", path, t, last);
-			last = t;
-			lines++;
-		}
-		fclose(fp);
-	}
-	closedir(d);
-	assert_int_equal(lines, n);
+	assert_int_equal(log_lines_in_order(dir), n);
 	clean(dir);
 }
 
@@ -311,7 +321,7 @@ static void test_frames_written_in_time_order(void **state)
 static void test_stalled_loop_keeps_order(void **state)
 {
 	(void)state;
-	char dir[64], path[600], line[256];
+	char dir[64];
 	struct record_cfg rc;
 	struct recorder *r;
 	make_dir(dir, sizeof(dir));
@@ -332,27 +342,7 @@ static void test_stalled_loop_keeps_order(void **state)
 	t = clock_s(CLOCK_MONOTONIC);
 	record_tick(r, &core, t, 0, off);
 	record_close(r);
-	DIR *d = opendir(dir);
-	struct dirent *de;
-	unsigned lines = 0;
-	while ((de = readdir(d))) {
-		size_t l = strlen(de->d_name);
-		if (l < 4 || strcmp(de->d_name + l - 4, ".log"))
-			continue;
-		snprintf(path, sizeof(path), "%s/%s", dir, de->d_name);
-		FILE *fp = fopen(path, "r");
-		double last = 0;
-		while (fgets(line, sizeof(line), fp)) {
-			double tl = atof(line + 1);
-			if (tl < last)
-				fail_msg("%s: %.6f after %.6f: not in time order", path, tl, last);
-			last = tl;
-			lines++;
-		}
-		fclose(fp);
-	}
-	closedir(d);
-	assert_int_equal(lines, 2);
+	assert_int_equal(log_lines_in_order(dir), 2);
 	clean(dir);
 }
 
