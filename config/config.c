@@ -37,25 +37,41 @@ static const void *cfield(const struct vibro_config *cfg, const struct config_ke
 	return (const char *)cfg + k->offset;
 }
 
-static void set_default(struct vibro_config *cfg, const struct config_key *k)
+int config_set_number(struct vibro_config *cfg, const struct config_key *k, double v)
 {
 	void *f = field(cfg, k);
 	switch (k->type) {
 	case CONFIG_T_BOOL:
-		*(bool *)f = k->def != 0;
-		break;
+		*(bool *)f = v != 0;
+		return 0;
 	case CONFIG_T_U8:
-		*(uint8_t *)f = (uint8_t)k->def;
-		break;
+		*(uint8_t *)f = (uint8_t)v;
+		return 0;
 	case CONFIG_T_U32:
-		*(uint32_t *)f = (uint32_t)k->def;
-		break;
+		*(uint32_t *)f = (uint32_t)v;
+		return 0;
 	case CONFIG_T_I32:
-		*(int32_t *)f = (int32_t)k->def;
-		break;
+		*(int32_t *)f = (int32_t)v;
+		return 0;
 	case CONFIG_T_F64:
-		*(double *)f = k->def;
+		*(double *)f = v;
+		return 0;
+	case CONFIG_T_MS:
+		*(double *)f = v / 1e3;
+		return 0;
+	case CONFIG_T_IFNAME:
+	case CONFIG_T_PATH:
+	case CONFIG_T_LAW:
+	case CONFIG_T_STEP:
 		break;
+	}
+	return -EINVAL;
+}
+
+static void set_default(struct vibro_config *cfg, const struct config_key *k)
+{
+	void *f = field(cfg, k);
+	switch (k->type) {
 	case CONFIG_T_IFNAME:
 		snprintf(f, CONFIG_IFNAME_LEN, "%s", k->def_str);
 		break;
@@ -68,8 +84,8 @@ static void set_default(struct vibro_config *cfg, const struct config_key *k)
 		break;
 	case CONFIG_T_STEP:
 		break; /* the default program is empty */
-	case CONFIG_T_MS:
-		*(double *)f = k->def / 1e3;
+	default:
+		config_set_number(cfg, k, k->def);
 		break;
 	}
 }

@@ -13,6 +13,10 @@ void config_num_str(double v, char *buf, size_t len);
 /* The value of key k in cfg, as the loader reads it (not for CONFIG_T_STEP). */
 void config_value_str(const struct vibro_config *cfg, const struct config_key *k, char *buf,
 		      size_t len);
+/* Store v, in the key's own unit (milliseconds for CONFIG_T_MS, 0/1 for a
+ * bool), into the field of numeric key k: -EINVAL for a text, law or step
+ * key, which have no number. */
+int config_set_number(struct vibro_config *cfg, const struct config_key *k, double v);
 /* The value of model parameter d in cfg->core.est.rig. */
 void config_rig_str(const struct vibro_config *cfg, const struct model_param_desc *d, char *buf,
 		    size_t len);

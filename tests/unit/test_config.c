@@ -14,6 +14,7 @@
 
 #include <cmocka.h>
 
+#include "tests/unit/support.h"
 #include "config/config.h"
 #include "model/model_rules.h"
 #include "config/config_impl.h"
@@ -25,25 +26,11 @@
 
 static char err[512];
 
-struct text {
-	char buf[65536];
-	size_t n;
-};
-
-static void put_text(void *ctx, const char *s)
-{
-	struct text *t = ctx;
-	size_t l = strlen(s);
-	assert_true(t->n + l < sizeof(t->buf));
-	memcpy(t->buf + t->n, s, l + 1);
-	t->n += l;
-}
-
-static void ini_of(const struct vibro_config *cfg, struct text *t)
+static void ini_of(const struct vibro_config *cfg, struct test_text *t)
 {
 	t->n = 0;
 	t->buf[0] = 0;
-	config_write_ini(cfg, false, put_text, t);
+	config_write_ini(cfg, false, test_put_text, t);
 }
 
 /* Equal texts, or a failure naming the first line that differs. */
@@ -165,7 +152,7 @@ static void test_empty_file_refused_comments_give_defaults(void **state)
 {
 	(void)state;
 	struct vibro_config c, d;
-	static struct text a, b;
+	static struct test_text a, b;
 	static const char *const empty[] = { "", "\n", " \t\r\n\n", "\xef\xbb\xbf\r\n" };
 	for (size_t i = 0; i < sizeof(empty) / sizeof(empty[0]); i++)
 		expect_error(empty[i], CONFIG_E_SYNTAX, NAME ": the file is empty", "-c");
@@ -396,7 +383,7 @@ static void test_rig_preset(void **state)
 	(void)state;
 	struct vibro_config c, back;
 	struct model_params want;
-	static struct text a, b;
+	static struct test_text a, b;
 	assert_true(config_key_count() + model_param_count() < 160); /* lines tracked */
 	assert_int_equal(model_rig_preset("stand_build", &want), 0);
 	assert_int_equal(load("[rig]\npreset = stand_build\n", &c), CONFIG_OK);
@@ -669,7 +656,7 @@ static void test_write_ini_round_trip(void **state)
 {
 	(void)state;
 	struct vibro_config c, back;
-	static struct text a, b;
+	static struct test_text a, b;
 	const char *text = "[can]\ninterface = can7\n[rig]\nlk1 = 0.012\nc3 = 0\n"
 			   "[modes]\nramp_pa_s = 123456.5\n[program]\n"
 			   "step = autovibration:non_harmonic 2.25s freq=17.5 amp=2e-05\n"
@@ -785,21 +772,6 @@ static void prop_key(struct vibro_config *c, const struct config_key *k)
 {
 	void *f = (char *)c + k->offset;
 	switch (k->type) {
-	case CONFIG_T_BOOL:
-		*(bool *)f = prop_next() % 2;
-		break;
-	case CONFIG_T_U8:
-		*(uint8_t *)f = (uint8_t)prop_number(k->min, k->max, true);
-		break;
-	case CONFIG_T_U32:
-		*(uint32_t *)f = (uint32_t)prop_number(k->min, k->max, true);
-		break;
-	case CONFIG_T_I32:
-		*(int32_t *)f = (int32_t)prop_number(k->min, k->max, true);
-		break;
-	case CONFIG_T_F64:
-		*(double *)f = prop_number(k->min, k->max, false);
-		break;
 	case CONFIG_T_IFNAME:
 		prop_ifname(f);
 		break;
@@ -812,9 +784,13 @@ static void prop_key(struct vibro_config *c, const struct config_key *k)
 	case CONFIG_T_STEP:
 		prop_steps(c);
 		break;
-	case CONFIG_T_MS:
-		*(double *)f = prop_number(k->min, k->max, true) / 1e3;
+	default: {
+		bool whole = k->type != CONFIG_T_F64;
+		double v = k->type == CONFIG_T_BOOL ? (double)(prop_next() % 2)
+						    : prop_number(k->min, k->max, whole);
+		assert_int_equal(config_set_number(c, k, v), 0);
 		break;
+	}
 	}
 }
 
@@ -846,7 +822,7 @@ static void prop_config(struct vibro_config *c, double share)
 static void prop_explain(const struct vibro_config *a, const struct vibro_config *b,
 			 const char *text)
 {
-	static struct text ta, tb;
+	static struct test_text ta, tb;
 	ini_of(a, &ta);
 	ini_of(b, &tb);
 	if (strcmp(ta.buf, tb.buf))
@@ -859,7 +835,7 @@ static void prop_explain(const struct vibro_config *a, const struct vibro_config
 static void test_write_load_is_identity(void **state)
 {
 	(void)state;
-	static struct text t;
+	static struct test_text t;
 	static struct vibro_config c, back;
 	unsigned semicolon = 0, steps = 0;
 	prop_rng = 0x243F6A8885A308D3ull; /* fixed seed: a failure reproduces */
@@ -885,9 +861,9 @@ static void test_write_load_is_identity(void **state)
 static void test_example_text_loads_as_defaults(void **state)
 {
 	(void)state;
-	static struct text ex, a, b;
+	static struct test_text ex, a, b;
 	struct vibro_config c, d;
-	gen_config_example(put_text, &ex);
+	gen_config_example(test_put_text, &ex);
 	if (load(ex.buf, &c) != CONFIG_OK)
 		fail_msg("example -> %s", err);
 	config_defaults(&d);
@@ -917,7 +893,7 @@ static void test_example_file_loads_as_defaults(void **state)
 {
 	(void)state;
 	struct vibro_config c, d;
-	static struct text a, b;
+	static struct test_text a, b;
 	if (config_load("config/vibrod.conf.example", &c, err, sizeof(err)) != CONFIG_OK)
 		fail_msg("%s", err);
 	config_defaults(&d);
@@ -929,8 +905,8 @@ static void test_example_file_loads_as_defaults(void **state)
 static void test_man_page_has_every_key(void **state)
 {
 	(void)state;
-	static struct text man;
-	gen_config_man(put_text, &man);
+	static struct test_text man;
+	gen_config_man(test_put_text, &man);
 	assert_non_null(strstr(man.buf, ".TH VIBROD.CONF 5"));
 	char want[128];
 	for (size_t i = 0; i < config_key_count(); i++) {
