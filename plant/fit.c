@@ -31,9 +31,37 @@ static const struct fit_dim fit_dims_all[] = {
 #define NDIM	 fit_nd
 
 /* The dimensions searched: the eight shared constants of every variant,
- * plus the one constant of its own the variant has (lap, lcov). */
+ * plus the one constant of its own the variant has (lap, lcov), less the
+ * ones --freeze holds at their --set value (the rungs of a front,
+ * docs/model.md 7.7). */
 static struct fit_dim fit_dims[NDIM_MAX];
 static int fit_nd;
+#define FIT_FREEZE_MAX NDIM_ALL
+static const char *fit_frozen[FIT_FREEZE_MAX];
+static int fit_nfrozen;
+
+static int fit_is_frozen(const char *name)
+{
+	for (int i = 0; i < fit_nfrozen; i++)
+		if (strcmp(fit_frozen[i], name) == 0)
+			return 1;
+	return 0;
+}
+
+/* --freeze NAME: NAME must be one of the fit dimensions' printed names. */
+static int fit_freeze(const char *name)
+{
+	for (int d = 0; d < NDIM_ALL; d++)
+		if (strcmp(fit_dims_all[d].name, name) == 0 && fit_nfrozen < FIT_FREEZE_MAX) {
+			fit_frozen[fit_nfrozen++] = fit_dims_all[d].name;
+			return 0;
+		}
+	fprintf(stderr,
+		"vibro-plant fit: --freeze %s: not a fit dimension (c, k, rs, rx, mu, mue, beta, "
+		"cc, lap, lcov)\n",
+		name);
+	return -1;
+}
 
 static void fit_dims_for(const struct model_params *p)
 {
@@ -44,6 +72,8 @@ static void fit_dims_for(const struct model_params *p)
 		int has_lap = v == MODEL_V_LAP || v == MODEL_V_EQ9LAP;
 		int has_lcov = v == MODEL_V_COVER || v == MODEL_V_EQ9COVER;
 		if ((strcmp(k, "lap") == 0 && !has_lap) || (strcmp(k, "lcov") == 0 && !has_lcov))
+			continue;
+		if (fit_is_frozen(fit_dims_all[d].name))
 			continue;
 		fit_dims[fit_nd++] = fit_dims_all[d];
 	}
@@ -422,7 +452,8 @@ static int fit_usage(void)
 	fprintf(
 	    stderr,
 	    "usage: vibro-plant fit [--samples N] [--iter N] [--seed S] "
-	    "[--laws] [--targets [--local SD] [--hold W]] [--gauge] [--explore N]\n"
+	    "[--laws] [--targets [--local SD] [--hold W]] [--freeze DIM]... [--gauge]\n"
+	    "                       [--explore N]\n"
 	    "                       [--preload-grid N [--sigma S] [--min-ok K]]\n"
 	    "                       [--build-scan N [--mtot KG] [--spread S] [--piston]] [--set "
 	    "KEY=VALUE]...\n"
@@ -452,7 +483,10 @@ int plant_fit_main(int argc, char **argv)
 			fit_hold = atof(argv[++i]);
 		else if (strcmp(argv[i], "--local") == 0 && i + 1 < argc)
 			local = atof(argv[++i]);
-		else if (strcmp(argv[i], "--gauge") == 0)
+		else if (strcmp(argv[i], "--freeze") == 0 && i + 1 < argc) {
+			if (fit_freeze(argv[++i]) < 0)
+				return 2;
+		} else if (strcmp(argv[i], "--gauge") == 0)
 			plant_calib_set_gauge(1);
 		else if (strcmp(argv[i], "--explore") == 0 && i + 1 < argc)
 			explore = atoi(argv[++i]);

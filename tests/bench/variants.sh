@@ -12,6 +12,11 @@
 #   B=build sh tests/bench/variants.sh --argue   # the linearised argument of
 #                 # docs/model.md 7.6: the 10 mm chamber's R and Routh-Hurwitz
 #                 # margin per variant and own constant, on the eq9 fit's constants
+#   B=build sh tests/bench/variants.sh --front       # docs/model.md 7.7: lap and eq9
+#                 # refitted (protocol B) with their own lever held at a ladder of
+#                 # values; per rung Table 1, R and margin at 10 mm, every target
+#   B=build sh tests/bench/variants.sh --front-fit [NAME...]   # rerun those fits
+#                 # (lap2 .. lap6, eq9k0 .. eq9k8), print each set as --set args
 #   B=build sh tests/bench/variants.sh --stand [--set ...]    # issue 18 item 5: the
 #                 # default model's prediction for the stand at Tests 3-4, both
 #                 # readings of P/Pa, with and without the link (vibro-plant run --json)
@@ -117,6 +122,39 @@ EQ9_HOLD="--set c1=4609.89 --set c2=4609.89 --set k1=15.2402 --set k2=15.2402 --
 SERIES_HOLD="--set c1=5792.31 --set c2=5792.31 --set k1=0.357176 --set k2=0.357176 --set rs1=0.00130233 --set rs2=0.00130233 --set rx1=0.00603779 --set rx2=0.00603779 --set mu=0.885643 --set mue=0.30812 --set beta=1.14335 --set cc=1891.44"
 EQ9LAP_HOLD="--set c1=4217.02 --set c2=4217.02 --set k1=13.2427 --set k2=13.2427 --set rs1=0.00358311 --set rs2=0.00358311 --set rx1=0.0129625 --set rx2=0.0129625 --set mu=0.922498 --set mue=0.334997 --set beta=1.24347 --set cc=1714.05 --set lap=0"
 EQ9COVER_HOLD="--set c1=4228.24 --set c2=4228.24 --set k1=18.1005 --set k2=18.1005 --set rs1=0.00281631 --set rs2=0.00281631 --set rx1=0.010081 --set rx2=0.010081 --set mu=0.944297 --set mue=0.316181 --set beta=1.23745 --set cc=2997.17 --set lcov=0.016656"
+
+# The front (docs/model.md 7.7): protocol B from the variant's protocol-B
+# set, with the lever that moves the 10 mm chamber's Routh-Hurwitz margin
+# held at each rung (--freeze: not searched) -- lap's overlap, eq9's
+# viscous damping K -- and the other shared constants refitted, two
+# rounds, the same budget and seed for every rung.
+FRONT_RUNGS="lap2 lap --set lap=0.002 --freeze lap
+lap3 lap --set lap=0.003 --freeze lap
+lap4 lap --set lap=0.004 --freeze lap
+lap5 lap --set lap=0.005 --freeze lap
+lap6 lap --set lap=0.006 --freeze lap
+eq9k0 eq9 --set k1=0 --set k2=0 --freeze k
+eq9k1 eq9 --set k1=1 --set k2=1 --freeze k
+eq9k2 eq9 --set k1=2 --set k2=2 --freeze k
+eq9k4 eq9 --set k1=4 --set k2=4 --freeze k
+eq9k8 eq9 --set k1=8 --set k2=8 --freeze k"
+
+if [ "${1:-}" = "--front-fit" ]; then
+	shift
+	want() { [ $# -eq 0 ] && return 0; for w; do [ "$w" = "$name" ] && return 0; done; return 1; }
+	echo "$FRONT_RUNGS" | while read -r name v rung; do
+		want "$@" || continue
+		case $v in lap) start=$LAP_HOLD ;; *) start=$EQ9_HOLD ;; esac
+		held=$(echo "$rung" | sed 's/ --freeze.*//')
+		# shellcheck disable=SC2086 # word lists on purpose
+		s1=$(nice -n 19 "$P" fit --variant "$v" $start $rung $FIT $HOLD </dev/null | grep '^best' | to_sets)
+		# shellcheck disable=SC2086
+		best=$(nice -n 19 "$P" fit --variant "$v" $s1 $rung $FIT $HOLD </dev/null | grep '^best')
+		echo "$name: $best"
+		echo "  $(echo "$best" | to_sets)$held"
+	done
+	exit 0
+fi
 
 if [ "${1:-}" = "--argue" ]; then
 	# One row per variant and own constant: chamber 1 alone, lk1 10 mm,

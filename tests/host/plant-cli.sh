@@ -76,6 +76,12 @@ expect_rc 0 "onset" "$P" onset
 grep -q '^| 10 | 3.777 | .* air cushion (stable) |$' "$T/out" && grep -q '^| 60 | .* self-excites |$' "$T/out" && ok "onset: seat's 10 mm chamber stable, 60 mm self-excites (7.1)" || bad "onset output: $(cat "$T/out")"
 expect_rc 0 "targets" "$P" targets
 grep -q '^Table 1 rows 1-4 *ok *16/16' "$T/out" && ok "targets: default keeps Table 1 16/16" || bad "targets output: $(head -n 3 "$T/out")"
+# fit --freeze (the rungs of docs/model.md 7.7): the frozen dimension is not
+# searched, so it is neither printed nor moved; the others still are.
+expect_rc 0 "fit --freeze lap" "$P" fit --variant lap --targets --samples 0 --iter 0 --freeze lap --set lap=0.004
+grep '^best' "$T/out" | grep -q ' k=' && ! grep -q 'lap=' "$T/out" && ok "fit --freeze lap: lap not a dimension, k still one" || bad "fit --freeze output: $(cat "$T/out")"
+expect_rc 2 "fit --freeze of no dimension" "$P" fit --freeze c1
+grep -q -- "--freeze c1: not a fit dimension" "$T/err" && [ "$(wc -l <"$T/err")" -eq 1 ] && ok "fit --freeze c1: one line naming the dimensions" || bad "freeze message: $(cat "$T/err")"
 # Rig presets (model/model_rigs.c): --rig is the same rig as its --set
 # options (as vibro-plant rigs prints them), --set lands on top of it
 # wherever it stands, and an unknown name is one line listing the presets.
