@@ -17,6 +17,11 @@
 #                 # values; per rung Table 1, R and margin at 10 mm, every target
 #   B=build sh tests/bench/variants.sh --front-fit [NAME...]   # rerun those fits
 #                 # (lap2 .. lap6, eq9k0 .. eq9k8), print each set as --set args
+#   B=build sh tests/bench/variants.sh --fading    # docs/model.md 7.7: the 10 mm
+#                 # chamber against Table 1's fading row 2 ch 2, linearised, every set
+#   B=build sh tests/bench/variants.sh --pick [TABLE.md...]  # docs/model.md 7.7:
+#                 # the rule of issue 18 item 3 applied to every row of the
+#                 # table and the front (or of the given outputs of both)
 #   B=build sh tests/bench/variants.sh --stand [--set ...]    # issue 18 item 5: the
 #                 # default model's prediction for the stand at Tests 3-4, both
 #                 # readings of P/Pa, with and without the link (vibro-plant run --json)
@@ -45,6 +50,57 @@ to_sets() {
 			printf "--set %s=%s ", $1, $2 }'
 }
 
+if [ "${1:-}" = "--pick" ]; then
+	shift
+	if [ $# -eq 0 ]; then
+		t=$(mktemp -d)
+		trap 'rm -rf "$t"' EXIT
+		sh "$0" >"$t/table" && sh "$0" --front >"$t/front"
+		set -- "$t/table" "$t/front"
+	fi
+	# Every candidate row (variant and fit) of the target tables: item 4's
+	# first condition (vibro-plant calib 16/16, the Table 1 target) before
+	# anything else, then the count of targets met; a tie goes to the
+	# default in use, the only candidate that keeps the rest of item 4
+	# (law rigs, demo, obs-score, speed) without a change.
+	awk -F'|' 'NF == 19 && $2 !~ /^ *variant *$/ && $2 !~ /^-+$/ {
+		name = $2; gsub(/^ +| +$/, "", name)
+		if (seen[name]++) next
+		met = $18; gsub(/[^0-9\/]/, "", met); split(met, m, "/")
+		keeps = $3 ~ /ok/
+		t1 = $3; gsub(/^ +| +$/, "", t1)
+		n++; nm[n] = name; mt[n] = m[1] + 0; of = m[2]; kp[n] = keeps; tt[n] = t1
+	}
+	END {
+		# insertion sort (stable): kept Table 1 first, then more targets
+		# met, then table order
+		for (i = 1; i <= n; i++) {
+			k = i
+			for (j = i - 1; j >= 1 && (kp[ord[j]] < kp[k] || (kp[ord[j]] == kp[k] && mt[ord[j]] < mt[k])); j--)
+				ord[j + 1] = ord[j]
+			ord[j + 1] = k
+		}
+		print "| rank | candidate (variant, fit) | Table 1 rows 1-4 (item 4: calib 16/16) | targets met |"
+		print "|---|---|---|---|"
+		for (i = 1; i <= n; i++) {
+			k = ord[i]
+			printf "| %d | %s | %s | %d/%d |\n", i, nm[k], tt[k], mt[k], of
+		}
+		top = ord[1]; ties = ""; win = ""
+		for (i = 1; i <= n; i++) {
+			k = ord[i]
+			if (kp[k] != kp[top] || mt[k] != mt[top]) break
+			ties = ties (ties == "" ? "" : "; ") nm[k]
+			if (nm[k] ~ /defaults \(today\)/) win = nm[k]
+		}
+		if (win == "") win = nm[top]
+		printf "\n%s candidates; %s keep Table 1; best by the rule: %s (%d/%d); the pick: %s\n",
+			n, kept(), ties, mt[top], of, win
+	}
+	function kept(   i, c) { for (i = 1; i <= n; i++) c += kp[i]; return c }' "$@"
+	exit 0
+fi
+
 if [ "${1:-}" = "--stand" ]; then
 	shift
 	# Table 2: m = 1.03 kg (element 1 83 g, Section 3), lk 10/30 mm, the rest
@@ -61,7 +117,29 @@ if [ "${1:-}" = "--stand" ]; then
 			printf '%s %s P/Pa %s/%s%s: %s\n' "$t" "$r" "$p1" "$p2" "${link:+ (no link)}" \
 				"$("$P" run --duration 2 --json $ST --set p1="$p1" --set p2="$p2" $link "$@")"
 		done
-	done
+	done | tee "${TMPDIR:-/tmp}/stand.$$"
+	# The same lines as a table: law, amplitude and frequency per element.
+	echo
+	echo "| test | reading | P1/Pa / P2/Pa (model) | link | element 2 (working body) | element 1 |"
+	echo "|---|---|---|---|---|---|"
+	awk '{
+		split($0, h, ": ")
+		n = split(h[1], w, " ")
+		el(2, e2); el(1, e1)
+		printf "| %s | %s | %s | %s | %s | %s |\n", w[1], w[2] == "abs" ? "absolute" : "gauge",
+			w[4], $0 ~ /no link/ ? "off" : "on", e2, e1
+	}
+	function el(j, out,   s, a, f, l) {
+		s = $0; sub(".*\"chamber" j "\": \\{", "", s); sub("\\}.*", "", s)
+		a = s; sub(".*\"A_m\": ", "", a); sub(",.*", "", a)
+		f = s; sub(".*\"f_hz\": ", "", f); sub(",.*", "", f)
+		l = s; sub(".*\"law\": \"", "", l); sub("\".*", "", l)
+		a += 0; f += 0
+		out = sprintf("%s, A %s", l, a < 1e-9 ? "< 0.001 um" : a < 1e-4 ? sprintf("%.3g um", a * 1e6) : sprintf("%.3g mm", a * 1e3))
+		out = out (f > 0 ? sprintf(", %.1f Hz", f) : ", not sustained")
+		if (j == 2) e2 = out; else e1 = out
+	}' "${TMPDIR:-/tmp}/stand.$$"
+	rm -f "${TMPDIR:-/tmp}/stand.$$"
 	exit 0
 fi
 
@@ -153,6 +231,122 @@ if [ "${1:-}" = "--front-fit" ]; then
 		echo "$name: $best"
 		echo "  $(echo "$best" | to_sets)$held"
 	done
+	exit 0
+fi
+
+# The rungs' fitted sets (output of --front-fit; the held lever last).
+# shellcheck disable=SC2034 # read through eval (FRONT_SETS)
+FRONT_LAP2="--set c1=4553.52 --set c2=4553.52 --set k1=20.0235 --set k2=20.0235 --set rs1=0.00267132 --set rs2=0.00267132 --set rx1=0.00734094 --set rx2=0.00734094 --set mu=0.934593 --set mue=0.325324 --set beta=1.28354 --set cc=1378.78 --set lap=0.002"
+# shellcheck disable=SC2034 # read through eval (FRONT_SETS)
+FRONT_LAP3="--set c1=4418.12 --set c2=4418.12 --set k1=18.7041 --set k2=18.7041 --set rs1=0.00274501 --set rs2=0.00274501 --set rx1=0.00660402 --set rx2=0.00660402 --set mu=0.994146 --set mue=0.330604 --set beta=1.3728 --set cc=1112.7 --set lap=0.003"
+# shellcheck disable=SC2034 # read through eval (FRONT_SETS)
+FRONT_LAP4="--set c1=4990.42 --set c2=4990.42 --set k1=18.0624 --set k2=18.0624 --set rs1=0.00503685 --set rs2=0.00503685 --set rx1=0.00579296 --set rx2=0.00579296 --set mu=0.946685 --set mue=0.300046 --set beta=1.1835 --set cc=860.822 --set lap=0.004"
+# shellcheck disable=SC2034 # read through eval (FRONT_SETS)
+FRONT_LAP5="--set c1=4988.14 --set c2=4988.14 --set k1=20.3176 --set k2=20.3176 --set rs1=0.00273624 --set rs2=0.00273624 --set rx1=0.0070452 --set rx2=0.0070452 --set mu=0.840717 --set mue=0.3 --set beta=1.29254 --set cc=643.91 --set lap=0.005"
+# shellcheck disable=SC2034 # read through eval (FRONT_SETS)
+FRONT_LAP6="--set c1=4203.64 --set c2=4203.64 --set k1=20.4691 --set k2=20.4691 --set rs1=0.00160601 --set rs2=0.00160601 --set rx1=0.00725167 --set rx2=0.00725167 --set mu=0.980668 --set mue=0.330897 --set beta=1.33332 --set cc=1167.58 --set lap=0.006"
+# shellcheck disable=SC2034 # read through eval (FRONT_SETS)
+FRONT_EQ9K0="--set c1=4407.65 --set c2=4407.65 --set rs1=0.00440591 --set rs2=0.00440591 --set rx1=0.00718389 --set rx2=0.00718389 --set mu=0.888208 --set mue=0.321524 --set beta=1.21218 --set cc=2450.02 --set k1=0 --set k2=0"
+# shellcheck disable=SC2034 # read through eval (FRONT_SETS)
+FRONT_EQ9K1="--set c1=4393.55 --set c2=4393.55 --set rs1=0.00506989 --set rs2=0.00506989 --set rx1=0.00754174 --set rx2=0.00754174 --set mu=0.869027 --set mue=0.3 --set beta=1.16192 --set cc=2369.57 --set k1=1 --set k2=1"
+# shellcheck disable=SC2034 # read through eval (FRONT_SETS)
+FRONT_EQ9K2="--set c1=4504 --set c2=4504 --set rs1=0.00397244 --set rs2=0.00397244 --set rx1=0.00743422 --set rx2=0.00743422 --set mu=0.896679 --set mue=0.307825 --set beta=1.16588 --set cc=2330.25 --set k1=2 --set k2=2"
+# shellcheck disable=SC2034 # read through eval (FRONT_SETS)
+FRONT_EQ9K4="--set c1=4473.4 --set c2=4473.4 --set rs1=0.00422583 --set rs2=0.00422583 --set rx1=0.00751268 --set rx2=0.00751268 --set mu=0.888057 --set mue=0.306116 --set beta=1.18447 --set cc=2438.49 --set k1=4 --set k2=4"
+# shellcheck disable=SC2034 # read through eval (FRONT_SETS)
+FRONT_EQ9K8="--set c1=4627.24 --set c2=4627.24 --set rs1=0.00280298 --set rs2=0.00280298 --set rx1=0.00671294 --set rx2=0.00671294 --set mu=0.847716 --set mue=0.377891 --set beta=1.14825 --set cc=2567.12 --set k1=8 --set k2=8"
+FRONT_SETS="lap2 lap 2 mm|FRONT_LAP2
+lap3 lap 3 mm|FRONT_LAP3
+lap4 lap 4 mm|FRONT_LAP4
+lap5 lap 5 mm|FRONT_LAP5
+lap6 lap 6 mm|FRONT_LAP6
+eq9k0 eq9 K 0|FRONT_EQ9K0
+eq9k1 eq9 K 1|FRONT_EQ9K1
+eq9k2 eq9 K 2|FRONT_EQ9K2
+eq9k4 eq9 K 4|FRONT_EQ9K4
+eq9k8 eq9 K 8|FRONT_EQ9K8"
+
+if [ "${1:-}" = "--front" ]; then
+	# One line per rung: the lever, the fitted spring rate, Table 1, the
+	# linearised test of the 10 mm chamber alone at P1/Pa 1.5 (vibro-plant
+	# onset's 10 mm row) beside the run of the same chamber from rest
+	# (targets' "10 mm chamber alone"), and the count of targets met; then
+	# every target per rung (vibro-plant targets --row).
+	t=$(mktemp -d)
+	trap 'rm -rf "$t"' EXIT
+	echo "| rung (protocol B, lever held) | C N/m | K N s/m | Table 1 rows 1-4 | x0 mm | R at 10 mm | RH margin at 10 mm | linearised | 10 mm chamber alone, run from rest | row 2 ch 2 alone (fading): R, margin | row 3 ch 2 alone (fading): R, margin | met |"
+	echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
+	echo "$FRONT_SETS" | while IFS='|' read -r rung var; do
+		# shellcheck disable=SC2086 # word lists on purpose
+		set -- $rung
+		v=$2 label="$2, $3 $4 held (B)"
+		sets=
+		eval "sets=\$$var"
+		# shellcheck disable=SC2086
+		row=$("$P" targets --variant "$v" $sets --row "$label")
+		echo "$row" >>"$t/rows"
+		# shellcheck disable=SC2086
+		on=$("$P" onset --variant "$v" $sets | awk -F'|' '$2 + 0 == 10')
+		# Table 1's two fading entries without the link, each chamber alone
+		# as the linearised test sees it: row 2 ch 2 (lk 40 mm, lt 1 mm,
+		# P/Pa 1.8, 1 kg), row 3 ch 2 (lk 20 mm, lt 1 mm, P/Pa 2.5, 2 kg).
+		# shellcheck disable=SC2086
+		f2=$("$P" onset --variant "$v" $sets --set p1=1.8 --set lt1=0.001 |
+			awk -F'|' '$2 + 0 == 40 { gsub(/ /, "", $6); printf "%.2f, %s", $5, $6 }')
+		# shellcheck disable=SC2086
+		f3=$("$P" onset --variant "$v" $sets --set p1=2.5 --set lt1=0.001 --set m1=2 |
+			awk -F'|' '$2 + 0 == 20 { gsub(/ /, "", $6); printf "%.2f, %s", $5, $6 }')
+		c=$(echo "$sets" | sed 's/.*--set c1=\([^ ]*\).*/\1/')
+		k=$(echo "$sets" | sed 's/.*--set k1=\([^ ]*\).*/\1/')
+		printf '%s\n' "$row" | awk -F'|' -v on="$on" -v c="$c" -v k="$k" -v f2="$f2" -v f3="$f3" '{
+			split(on, o, "|")
+			printf "|%s| %s | %s |%s|%s|%s|%s|%s|%s| %s | %s |%s|\n", $2, c, k, $3, o[3], o[5], o[6], o[7], $6, f2, f3, $18 }'
+	done
+	echo
+	"$P" targets --header
+	cat "$t/rows"
+	exit 0
+fi
+
+if [ "${1:-}" = "--fading" ]; then
+	# Every fitted set of the table and the front: the 10 mm chamber that
+	# must self-excite (lk 10 mm, lt 2 mm, P/Pa 1.5) against Table 1's
+	# fading chamber of the same build family (row 2 ch 2: lk 40 mm, lt 1
+	# mm, P/Pa 1.8), each alone, linearised (vibro-plant onset).
+	# shellcheck disable=SC2034 # read through eval, the defaults
+	NONE=
+	echo "| set | R, 10 mm chamber | margin | R, row 2 ch 2 (paper: fading) | margin | ratio of the R |"
+	echo "|---|---|---|---|---|---|"
+	while read -r name v var; do
+		sets=
+		eval "sets=\$$var"
+		# shellcheck disable=SC2086 # word lists on purpose
+		a=$("$P" onset --variant "$v" $sets | awk -F'|' '$2 + 0 == 10 { print $5, $6 }')
+		# shellcheck disable=SC2086
+		b=$("$P" onset --variant "$v" $sets --set p1=1.8 --set lt1=0.001 | awk -F'|' '$2 + 0 == 40 { print $5, $6 }')
+		echo "$a $b" | awk -v n="$name" '{ gsub(/,/, ", ", n); gsub(/-/, " ", n); printf "| %s | %.2f | %s | %.2f | %s | %.2f |\n", n, $1, $2, $3, $4, $1 / $3 }'
+	done <<-EOF
+		seat,defaults seat NONE
+		seat,fitted seat SEAT_FIT
+		lap,fitted lap LAP_FIT
+		lap,from-14mm lap LAP2_FIT
+		cover,fitted cover COVER_FIT
+		cover,from-5mm cover COVER2_FIT
+		eq9,fitted eq9 EQ9_FIT
+		series,fitted series SERIES_FIT
+		eq9lap,fitted eq9lap EQ9LAP_FIT
+		eq9cover,fitted eq9cover EQ9COVER_FIT
+		seat,B seat SEAT_HOLD
+		lap,B lap LAP_HOLD
+		cover,B cover COVER_HOLD
+		eq9,B eq9 EQ9_HOLD
+		series,B series SERIES_HOLD
+		lap-2mm,front lap FRONT_LAP2
+		lap-4mm,front lap FRONT_LAP4
+		lap-6mm,front lap FRONT_LAP6
+		eq9-K0,front eq9 FRONT_EQ9K0
+		eq9-K4,front eq9 FRONT_EQ9K4
+	EOF
 	exit 0
 fi
 
