@@ -315,8 +315,8 @@ if [ "${1:-}" = "--fading" ]; then
 	# mm, P/Pa 1.8), each alone, linearised (vibro-plant onset).
 	# shellcheck disable=SC2034 # read through eval, the defaults
 	NONE=
-	echo "| set | R, 10 mm chamber | margin | R, row 2 ch 2 (paper: fading) | margin | ratio of the R |"
-	echo "|---|---|---|---|---|---|"
+	echo "| set | R, 10 mm chamber | margin | R, row 2 ch 2 (paper: fading) | margin | ratio of the R | row 2 ch 2 in vibro-plant calib |"
+	echo "|---|---|---|---|---|---|---|"
 	while read -r name v var; do
 		sets=
 		eval "sets=\$$var"
@@ -324,28 +324,42 @@ if [ "${1:-}" = "--fading" ]; then
 		a=$("$P" onset --variant "$v" $sets | awk -F'|' '$2 + 0 == 10 { print $5, $6 }')
 		# shellcheck disable=SC2086
 		b=$("$P" onset --variant "$v" $sets --set p1=1.8 --set lt1=0.001 | awk -F'|' '$2 + 0 == 40 { print $5, $6 }')
-		echo "$a $b" | awk -v n="$name" '{ gsub(/,/, ", ", n); gsub(/-/, " ", n); printf "| %s | %.2f | %s | %.2f | %s | %.2f |\n", n, $1, $2, $3, $4, $1 / $3 }'
+		# shellcheck disable=SC2086
+		c=$("$P" calib --variant "$v" $sets | awk -F'|' '$2 + 0 == 2 && $3 + 0 == 2 && $4 ~ /off/ {
+			gsub(/ /, "", $6); gsub(/ /, "", $10)
+			print $10 == "ok" ? "fades (ok)" : "sustained, " $6 " mm (miss)" }')
+		echo "$a $b" | awk -v n="$name" -v c="$c" '{ gsub(/,/, ", ", n); gsub(/-/, " ", n)
+			printf "| %s | %.2f | %s | %.2f | %s | %.2f | %s |\n", n, $1, $2, $3, $4, $1 / $3, c }'
 	done <<-EOF
 		seat,defaults seat NONE
 		seat,fitted seat SEAT_FIT
 		lap,fitted lap LAP_FIT
-		lap,from-14mm lap LAP2_FIT
 		cover,fitted cover COVER_FIT
-		cover,from-5mm cover COVER2_FIT
 		eq9,fitted eq9 EQ9_FIT
 		series,fitted series SERIES_FIT
+		lap,from-lap-14-mm lap LAP2_FIT
+		cover,from-lcov-5-mm cover COVER2_FIT
 		eq9lap,fitted eq9lap EQ9LAP_FIT
 		eq9cover,fitted eq9cover EQ9COVER_FIT
+		eq9lap,from-lap-3-mm eq9lap EQ9LAP2_FIT
+		eq9cover,from-lcov-7-mm eq9cover EQ9COVER2_FIT
 		seat,B seat SEAT_HOLD
 		lap,B lap LAP_HOLD
 		cover,B cover COVER_HOLD
 		eq9,B eq9 EQ9_HOLD
 		series,B series SERIES_HOLD
-		lap-2mm,front lap FRONT_LAP2
-		lap-4mm,front lap FRONT_LAP4
-		lap-6mm,front lap FRONT_LAP6
-		eq9-K0,front eq9 FRONT_EQ9K0
-		eq9-K4,front eq9 FRONT_EQ9K4
+		eq9lap,B eq9lap EQ9LAP_HOLD
+		eq9cover,B eq9cover EQ9COVER_HOLD
+		lap,2-mm-held lap FRONT_LAP2
+		lap,3-mm-held lap FRONT_LAP3
+		lap,4-mm-held lap FRONT_LAP4
+		lap,5-mm-held lap FRONT_LAP5
+		lap,6-mm-held lap FRONT_LAP6
+		eq9,K-0-held eq9 FRONT_EQ9K0
+		eq9,K-1-held eq9 FRONT_EQ9K1
+		eq9,K-2-held eq9 FRONT_EQ9K2
+		eq9,K-4-held eq9 FRONT_EQ9K4
+		eq9,K-8-held eq9 FRONT_EQ9K8
 	EOF
 	exit 0
 fi

@@ -103,5 +103,8 @@ expect_rc 2 "params takes no --rig" "$P" params --rig default
 "$P" rigs --markdown >"$T/rigs.md"
 sed -n '/^<!-- rigs begin -->$/,/^<!-- rigs end -->$/{/^<!--/d;p}' docs/modes.md >"$T/rigs.doc"
 cmp -s "$T/rigs.md" "$T/rigs.doc" && ok "docs/modes.md preset table is vibro-plant rigs --markdown" || bad "docs/modes.md preset table differs from '$P rigs --markdown': $(diff "$T/rigs.doc" "$T/rigs.md" | head -n 5)"
+# docs/model.md's generated blocks (calib, the variant table, the front,
+# the pick, the stand) are what the model prints now.
+if B=$B sh tests/bench/gen-model-doc.sh --check >"$T/out" 2>&1; then ok "docs/model.md up to date"; else bad "$(cat "$T/out")"; fi
 echo "cli-test: $fails failed"
 [ "$fails" -eq 0 ]
