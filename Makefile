@@ -92,7 +92,9 @@ $(B)/vibrod: $(call obj,daemon/vibrod.c) $(ALL_A)
 $(B)/vibroctl: $(call obj,daemon/vibroctl.c) $(SHELL_A) $(GEN_A) $(PROTO_A)
 $(B)/vibro-plant: $(call obj,plant/main.c) $(PLANT_A) $(ALL_A)
 $(B)/vibro-gen: $(call obj,gen/vibro-gen.c) $(GEN_A) $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
-$(B)/obs-score: $(call obj,tests/bench/obs_score.c) $(PLANT_A) $(ALL_A)
+# tests/bench/obs_run.c: one scoring scenario, built once for both of its users.
+OBS_RUN_O := $(call obj,tests/bench/obs_run.c)
+$(B)/obs-score: $(call obj,tests/bench/obs_score.c) $(OBS_RUN_O) $(PLANT_A) $(ALL_A)
 $(PROGS):
 	$(CC) $(LDFLAGS) -o $@ $(filter %.o,$^) $(filter %.a,$^) $(LDLIBS)
 
@@ -112,6 +114,7 @@ TEST_LIBS_test_model := $(OBS_A) $(MODEL_A)
 TEST_LIBS_test_model_rigs := $(MODEL_A)
 TEST_LIBS_test_waveform := $(OBS_A) $(MODEL_A)
 TEST_LIBS_test_obs := $(PLANT_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
+$(B)/tests/test_obs: $(OBS_RUN_O)
 TEST_LIBS_test_measure := $(OBS_A) $(MODEL_A)
 TEST_LIBS_test_sclock := $(OBS_A) $(MODEL_A)
 TEST_LIBS_test_config := $(GEN_A) $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)

@@ -13,12 +13,15 @@
  * v0_th, rel_err, p0_th, p0_c, tau_f, q_c); OBS_KNOW="c1 c2 ..." gives the observer the
  * plant's own value of those constants (which mismatch costs what). */
 #include <errno.h>
+#include <math.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
+#include "model/integrate.h"
+#include "model/model_rigs.h"
 #include "observer/tick.h"
 #include "tests/bench/obs_run.h"
 
@@ -201,7 +204,7 @@ static double bnd_rmsdiff(const double *a, const double *b)
  * delta = erf(BND_STILL / sqrt 2) (0.08): for any estimator
  * E_a|e| + E_b|e| >= (1 - delta) |pk_a - pk_b|, and the floor printed is
  * (1 - delta) times half the spread. */
-static void bnd_static(const struct osr_scn *sc)
+static void bnd_static(const struct osr_hooks *hk, const struct osr_scn *sc)
 {
 	static struct bnd_rec r;
 	double lo[2] = { INFINITY, INFINITY }, hi[2] = { -INFINITY, -INFINITY };
@@ -212,7 +215,7 @@ static void bnd_static(const struct osr_scn *sc)
 		struct model_params op, pp;
 		s.perturb = c ? 1 : 0; /* corner 0: the observer's own model */
 		s.seed = (uint64_t)c;
-		if (osr_rigs(&s, &op, &pp) < 0 || bnd_run(&pp, u, &r) < 0)
+		if (osr_rigs(&s, hk->know, &op, &pp) < 0 || bnd_run(&pp, u, &r) < 0)
 			continue;
 		n++;
 		if (fmax(bnd_norm(r.a[0]), bnd_norm(r.a[1])) > BND_STILL)
@@ -245,14 +248,14 @@ static void bnd_static(const struct osr_scn *sc)
  * (1 - erf(d / (2 sqrt 2))) times half the RMS difference of their pk1
  * (the total variation between two Gaussians d sd apart); the floor is the
  * largest over the pairs. */
-static void bnd_one_acc(const struct osr_scn *sc)
+static void bnd_one_acc(const struct osr_hooks *hk, const struct osr_scn *sc)
 {
 	static struct bnd_rec r[16];
 	static const char *const own[] = { "c1", "k1", "rs1", "rx1" };
 	double u[2] = { fmax(sc->p1, 1.0) * MODEL_PA, fmax(sc->p2, 1.0) * MODEL_PA };
 	double worst = 0.0, da_min = INFINITY, da_max = 0.0;
 	struct model_params op, pp;
-	if (osr_rigs(sc, &op, &pp) < 0)
+	if (osr_rigs(sc, hk->know, &op, &pp) < 0)
 		return;
 	for (int c = 0; c < 16; c++) {
 		struct model_params p = pp;
@@ -281,7 +284,7 @@ static void bnd_one_acc(const struct osr_scn *sc)
 	       sc->name, da_min, da_max, worst / 1e3, 100.0 * worst / g);
 }
 
-static int bound(void)
+static int bound(const struct osr_hooks *hk)
 {
 	printf("| scenario | plants | floor pk1 | floor pk2 |\n|---|---|---|---|\n");
 	for (size_t i = 0; i < sizeof(base) / sizeof(*base); i++) {
@@ -289,10 +292,10 @@ static int bound(void)
 		 * for contrast (its records tell the corners apart). */
 		struct osr_scn s = run_of(base[i], NULL, 2, 1, 1 + i);
 		if (!base[i].link || i == 0)
-			bnd_one_acc(&s);
+			bnd_one_acc(hk, &s);
 		if (strstr(base[i].name, "rest") || strstr(base[i].name, "cushion") ||
 		    strstr(base[i].name, "pulsating rig")) {
-			bnd_static(&base[i]);
+			bnd_static(hk, &base[i]);
 		}
 	}
 	return 0;
@@ -359,7 +362,7 @@ static void summary(const struct cls *cl)
 				printf("* %s, %s: %s\n", cname[k], tname[t], cl[k].miss[t]);
 }
 
-static int score(void)
+static int score(const struct osr_hooks *hk)
 {
 	struct osr_scn sc[MAXS];
 	static struct cls cl[6];
@@ -371,7 +374,7 @@ static int score(void)
 	printf("|---|---|---|---|---|---|---|---|---|---|\n");
 	for (size_t i = 0; i < n; i++) {
 		struct osr_result r;
-		int rc = osr_run(&sc[i], &r);
+		int rc = osr_run(&sc[i], hk, &r);
 		if (rc != 0) {
 			printf("| %s | %s | error %d |\n", sc[i].name, mask_name(sc[i].mask), rc);
 			continue;
@@ -438,7 +441,8 @@ static int score(void)
  * 1 kHz ticks carried there (what vibrod reads now) and at the ticks held
  * at the newest instant (what it read before); the ratio is the carried
  * figure against the as-sent one, the larger of the two chambers. */
-static int deliver(uint64_t seed, double p1, double p2, unsigned mask, double fs)
+static int deliver(const struct osr_hooks *hk, uint64_t seed, double p1, double p2, unsigned mask,
+		   double fs)
 {
 	static const double dl[][2] = { { 0, 0 }, { 1, 0 }, { 4, 0 }, { 10, 0 }, { 0, 2 } };
 	static const char *const model[] = { "matched", "+-15 %" };
@@ -459,7 +463,7 @@ static int deliver(uint64_t seed, double p1, double p2, unsigned mask, double fs
 				sc.fs = fs;
 			}
 			plant_deliver_name(&sc.deliver, name, sizeof(name));
-			if (osr_run(&sc, &r) != 0) {
+			if (osr_run(&sc, hk, &r) != 0) {
 				printf("| %s | %s | error %d |\n", model[m], name, r.err);
 				continue;
 			}
@@ -495,53 +499,54 @@ static int deliver(uint64_t seed, double p1, double p2, unsigned mask, double fs
 #define HZ_NV 4
 #define HZ_R  1024
 static const int hz_h[HZ_NH] = { 1, 2, 4, 8, 12, 16, 20 };
-static struct {
+struct hz_acc {
 	double fc[HZ_R][HZ_NV][HZ_NH][2]; /* forecasts by target instant */
 	uint64_t fk[HZ_R][HZ_NV][HZ_NH];  /* their target instant + 1 */
 	double filt[HZ_R][2];		  /* the filter's pk by instant */
 	double se[HZ_NV][HZ_NH][2], n[HZ_NV][HZ_NH];
 	double ex1, th[2], nb;
 	uint64_t k_first; /* the first instant in filt, + 1 */
-} hz;
+};
 
-static int hz_cycle(uint64_t k, double h, double np, int j, double *v)
+static int hz_cycle(const struct hz_acc *hz, uint64_t k, double h, double np, int j, double *v)
 {
 	double b = np - h, a1 = np;
-	if (!(np > h + 1) || np > HZ_R - 40 || !hz.k_first ||
-	    (double)k - np - 1.0 < (double)(hz.k_first - 1))
+	if (!(np > h + 1) || np > HZ_R - 40 || !hz->k_first ||
+	    (double)k - np - 1.0 < (double)(hz->k_first - 1))
 		return 0;
 	double f0 = floor(b), f1 = floor(a1);
 	uint64_t i0 = k - (uint64_t)f0, j0 = k - (uint64_t)f1;
 	double then =
-	    (1 - (b - f0)) * hz.filt[i0 % HZ_R][j] + (b - f0) * hz.filt[(i0 - 1) % HZ_R][j];
+	    (1 - (b - f0)) * hz->filt[i0 % HZ_R][j] + (b - f0) * hz->filt[(i0 - 1) % HZ_R][j];
 	double ago =
-	    (1 - (a1 - f1)) * hz.filt[j0 % HZ_R][j] + (a1 - f1) * hz.filt[(j0 - 1) % HZ_R][j];
-	*v = then + hz.filt[k % HZ_R][j] - ago;
+	    (1 - (a1 - f1)) * hz->filt[j0 % HZ_R][j] + (a1 - f1) * hz->filt[(j0 - 1) % HZ_R][j];
+	*v = then + hz->filt[k % HZ_R][j] - ago;
 	return 1;
 }
 
-static void hz_instant(struct osr_ctx *c, uint64_t k, double t)
+static void hz_instant(void *arg, struct osr_ctx *c, uint64_t k, double t)
 {
+	struct hz_acc *hz = arg;
 	const double *tx = c->truth[k % OSR_TRUTH];
 	if (t < OSR_SETTLE)
 		return;
 	for (int v = 0; v < HZ_NV; v++)
 		for (int h = 0; h < HZ_NH; h++)
-			if (hz.fk[k % HZ_R][v][h] == k + 1) {
+			if (hz->fk[k % HZ_R][v][h] == k + 1) {
 				for (int j = 0; j < 2; j++) {
-					double e = hz.fc[k % HZ_R][v][h][j] - tx[MODEL_PK1 + j];
-					hz.se[v][h][j] += e * e;
+					double e = hz->fc[k % HZ_R][v][h][j] - tx[MODEL_PK1 + j];
+					hz->se[v][h][j] += e * e;
 				}
-				hz.n[v][h]++;
+				hz->n[v][h]++;
 			}
-	hz.ex1 += c->ob.s[MODEL_X1] - tx[MODEL_X1];
-	hz.th[0] += c->ob.s[OBS_TH1];
-	hz.th[1] += c->ob.s[OBS_TH2];
-	hz.nb++;
+	hz->ex1 += c->ob.s[MODEL_X1] - tx[MODEL_X1];
+	hz->th[0] += c->ob.s[OBS_TH1];
+	hz->th[1] += c->ob.s[OBS_TH2];
+	hz->nb++;
 	for (int j = 0; j < 2; j++)
-		hz.filt[k % HZ_R][j] = c->ob.s[MODEL_PK1 + j];
-	if (!hz.k_first)
-		hz.k_first = k + 1;
+		hz->filt[k % HZ_R][j] = c->ob.s[MODEL_PK1 + j];
+	if (!hz->k_first)
+		hz->k_first = k + 1;
 	double per = otick_period(&c->ms), np = per > 0 ? per * c->sc->fs : 0.0;
 	struct obs_pred p, q;
 	double xp[MODEL_NX], xt[MODEL_NX];
@@ -561,19 +566,21 @@ static void hz_instant(struct osr_ctx *c, uint64_t k, double t)
 		uint64_t kk = k + (uint64_t)hz_h[h];
 		for (int j = 0; j < 2; j++) {
 			double cy = 0.0;
-			hz.fc[kk % HZ_R][0][h][j] = p.s[MODEL_PK1 + j];
-			hz.fc[kk % HZ_R][1][h][j] = xp[MODEL_PK1 + j];
-			hz.fc[kk % HZ_R][2][h][j] = q.s[MODEL_PK1 + j];
-			hz.fc[kk % HZ_R][3][h][j] =
-			    hz_cycle(k, hz_h[h], np, j, &cy) ? cy : p.s[MODEL_PK1 + j];
+			hz->fc[kk % HZ_R][0][h][j] = p.s[MODEL_PK1 + j];
+			hz->fc[kk % HZ_R][1][h][j] = xp[MODEL_PK1 + j];
+			hz->fc[kk % HZ_R][2][h][j] = q.s[MODEL_PK1 + j];
+			hz->fc[kk % HZ_R][3][h][j] =
+			    hz_cycle(hz, k, hz_h[h], np, j, &cy) ? cy : p.s[MODEL_PK1 + j];
 		}
 		for (int v = 0; v < HZ_NV; v++)
-			hz.fk[kk % HZ_R][v][h] = kk + 1;
+			hz->fk[kk % HZ_R][v][h] = kk + 1;
 	}
 }
 
-static int horizon(void)
+static int horizon(const struct osr_hooks *hk)
 {
+	static struct hz_acc acc; /* 0.5 MB */
+	struct hz_acc *hz = &acc;
 	static const char *const model[] = { "matched", "+-15 %" };
 	static const char *const fc[] = { "model, from the filter",
 					  "plant's model, from the filter", "model, from the truth",
@@ -589,33 +596,34 @@ static int horizon(void)
 	for (int m = 0; m < 2; m++) {
 		struct osr_scn sc = osr_deliver_scn(m, 0, 0);
 		struct osr_result r;
-		memset(&hz, 0, sizeof(hz));
-		osr_on_instant = hz_instant;
-		int rc = osr_run(&sc, &r);
-		osr_on_instant = NULL;
+		struct osr_hooks each = *hk;
+		memset(hz, 0, sizeof(*hz));
+		each.on_instant = hz_instant;
+		each.arg = hz;
+		int rc = osr_run(&sc, &each, &r);
 		if (rc != 0)
 			return 1;
 		for (int v = 0; v < HZ_NV; v++) {
 			printf("| %s | %s |", model[m], fc[v]);
 			for (int h = 0; h < HZ_NH; h++) {
-				double n = hz.n[v][h] > 0 ? hz.n[v][h] : 1;
+				double n = hz->n[v][h] > 0 ? hz->n[v][h] : 1;
 				printf(" %.2f / %.2f %% |",
-				       100 * sqrt(hz.se[v][h][0] / n) / r.gauge[0],
-				       100 * sqrt(hz.se[v][h][1] / n) / r.gauge[1]);
+				       100 * sqrt(hz->se[v][h][0] / n) / r.gauge[0],
+				       100 * sqrt(hz->se[v][h][1] / n) / r.gauge[1]);
 			}
 			printf("\n");
 		}
-		ex1[m] = hz.ex1 / hz.nb;
-		th[m][0] = hz.th[0] / hz.nb;
-		th[m][1] = hz.th[1] / hz.nb;
+		ex1[m] = hz->ex1 / hz->nb;
+		th[m][0] = hz->th[0] / hz->nb;
+		th[m][1] = hz->th[1] / hz->nb;
 	}
 	printf("\n");
 	for (int m = 0; m < 2; m++) {
 		struct osr_scn sc = osr_deliver_scn(m, 0, 0);
 		struct osr_result r;
-		osr_reach_offset = 0.25e-3;
-		int rc = osr_run(&sc, &r);
-		osr_reach_offset = 0.0;
+		struct osr_hooks late = *hk;
+		late.reach_offset = 0.25e-3;
+		int rc = osr_run(&sc, &late, &r);
 		if (rc != 0)
 			return 1;
 		printf(
@@ -625,7 +633,6 @@ static int horizon(void)
 		    model[m], 1e3 * ex1[m], th[m][0], th[m][1], 100 * r.rmse_tick[0] / r.gauge[0],
 		    100 * r.rmse_tick[1] / r.gauge[1]);
 	}
-	osr_on_instant = NULL;
 	return 0;
 }
 
@@ -634,7 +641,7 @@ static int horizon(void)
  * estimate and the chamber's supply (daemon/core/estimate.c): how close
  * the true chamber pressure comes to its supply, over a grid of supplies
  * on the default rig, matched and +-15 %. */
-static int supply_bound(void)
+static int supply_bound(const struct osr_hooks *hk)
 {
 	static const char *const model[] = { "matched", "+-15 %" };
 	printf("| model | supplies P/Pa | runs | most pk1 - supply | most pk2 - supply |\n");
@@ -649,7 +656,7 @@ static int supply_bound(void)
 				sc.p1 = 1.1 + 0.3 * i;
 				sc.p2 = 1.1 + 0.3 * k;
 				sc.duration = 3.0;
-				if (osr_run(&sc, &r) != 0)
+				if (osr_run(&sc, hk, &r) != 0)
 					continue;
 				n++;
 				for (int j = 0; j < 2; j++)
@@ -835,28 +842,27 @@ static void tune_env(struct obs_cfg *c)
 
 int main(int argc, char **argv)
 {
-	osr_tune = tune_env;
-	osr_know = getenv("OBS_KNOW");
+	const struct osr_hooks hk = { .tune = tune_env, .know = getenv("OBS_KNOW") };
 	if (argc >= 2 && !strcmp(argv[1], "--bench"))
 		return bench(argc >= 3 ? atol(argv[2]) : 200000,
 			     argc >= 4 ? (unsigned)atoi(argv[3]) : 0,
 			     argc >= 5 ? atof(argv[4]) : 2000);
 	if (argc >= 2 && !strcmp(argv[1], "--bound"))
-		return bound();
+		return bound(&hk);
 	if (argc >= 2 && !strcmp(argv[1], "--deliver"))
-		return deliver(argc >= 3 ? strtoull(argv[2], NULL, 10) : 0,
+		return deliver(&hk, argc >= 3 ? strtoull(argv[2], NULL, 10) : 0,
 			       argc >= 5 ? atof(argv[3]) : 1.75, argc >= 5 ? atof(argv[4]) : 2.15,
 			       argc >= 7 ? (unsigned)atoi(argv[5]) : 3u,
 			       argc >= 7 ? atof(argv[6]) : 2000);
 	if (argc >= 2 && !strcmp(argv[1], "--supply-bound"))
-		return supply_bound();
+		return supply_bound(&hk);
 	if (argc >= 2 && !strcmp(argv[1], "--horizon"))
-		return horizon();
+		return horizon(&hk);
 	if (argc >= 2) {
 		fprintf(stderr, "usage: obs-score [--bench N [MASK [FS]] | --bound | --deliver "
 				"[SEED [P1 P2]] | "
 				"--supply-bound | --horizon]\n");
 		return 2;
 	}
-	return score();
+	return score(&hk);
 }

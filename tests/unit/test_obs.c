@@ -11,7 +11,9 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "model/integrate.h"
 #include "observer/tick.h"
+#include "observer/waveform.h"
 #include "tests/bench/obs_run.h"
 
 /* The scenarios and seeds are those of obs-score's rows (seed 7 = its
@@ -36,7 +38,7 @@ static struct osr_scn scn(const char *name, double p, unsigned mask, int perturb
 static void assert_targets(const struct osr_scn *s, double tgt)
 {
 	struct osr_result r;
-	assert_int_equal(osr_run(s, &r), 0);
+	assert_int_equal(osr_run(s, NULL, &r), 0);
 	/* The targets are about a vibrating rig: if the model's defaults
 	 * changed so that this scenario no longer vibrates, say so and skip
 	 * rather than judge the observer on a premise that does not hold. */
@@ -116,7 +118,7 @@ static void test_laws_without_mismatch(void **st)
 			s.p2 = rows[i].p2;
 			s.rig = rows[i].rig;
 			s.seed = rows[i].seed;
-			assert_int_equal(osr_run(&s, &r), 0);
+			assert_int_equal(osr_run(&s, NULL, &r), 0);
 			if (!(r.true_law[rows[i].law] >= 0.25 * r.windows))
 				fail_msg("%s: the plant shows %s in %.0f of %u windows only",
 					 s.name, wave_law_name(rows[i].law),
@@ -137,7 +139,7 @@ static void test_exact_model_converges_fast(void **st)
 	(void)st;
 	struct osr_scn s = scn("exact 2.5/2.5", 2.5, 3, 0);
 	struct osr_result r;
-	assert_int_equal(osr_run(&s, &r), 0);
+	assert_int_equal(osr_run(&s, NULL, &r), 0);
 	/* No mismatch: only the accelerometer noise is left. */
 	for (int j = 0; j < 2; j++)
 		assert_true(r.rmse[j] < 0.01 * r.gauge[j]);
@@ -152,8 +154,8 @@ static void test_one_accelerometer_observability(void **st)
 	(void)st;
 	struct osr_scn s2 = scn("2 acc", 2.5, 3, 0), s1 = scn("1 acc", 2.5, 2, 0);
 	struct osr_result r2, r1;
-	assert_int_equal(osr_run(&s2, &r2), 0);
-	assert_int_equal(osr_run(&s1, &r1), 0);
+	assert_int_equal(osr_run(&s2, NULL, &r2), 0);
+	assert_int_equal(osr_run(&s1, NULL, &r1), 0);
 	assert_true(r1.sd[0] > 2.0 * r2.sd[0]);
 	assert_true(r1.sd[1] < 2.0 * r2.sd[1]);
 	assert_true(r1.rmse[0] > r2.rmse[0]);
@@ -178,10 +180,9 @@ static void test_one_accelerometer_spring_scale(void **st)
 	s.p1 = 1.6;
 	s.p2 = 2.0;
 	s.seed = 1;
-	assert_int_equal(osr_run(&s, &on), 0);
-	osr_tune = spring_scale_off;
-	int rc = osr_run(&s, &off);
-	osr_tune = NULL;
+	assert_int_equal(osr_run(&s, NULL, &on), 0);
+	const struct osr_hooks off_hk = { .tune = spring_scale_off };
+	int rc = osr_run(&s, &off_hk, &off);
 	assert_int_equal(rc, 0);
 	print_message("pk1 RMSE %.0f Pa with the scale, %.0f Pa without (gauge %.0f)\n", on.rmse[0],
 		      off.rmse[0], on.gauge[0]);
@@ -441,8 +442,8 @@ static void test_tick_estimate_under_10ms_bursts(void **st)
 	for (int m = 0; m < 2; m++) {
 		struct osr_scn a = osr_deliver_scn(m, 0, 0), b = osr_deliver_scn(m, 10, 0);
 		struct osr_result ra, rb;
-		assert_int_equal(osr_run(&a, &ra), 0);
-		assert_int_equal(osr_run(&b, &rb), 0);
+		assert_int_equal(osr_run(&a, NULL, &ra), 0);
+		assert_int_equal(osr_run(&b, NULL, &rb), 0);
 		for (int j = 0; j < 2; j++) {
 			double g = ra.gauge[j], sent = ra.rmse_tick[j], tick = rb.rmse_tick[j];
 			if (ra.rmse_tick[j] > 1.2 * ra.rmse[j] + 1e-3 * g)
