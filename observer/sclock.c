@@ -76,6 +76,62 @@ static void anchor(struct sclock *c, double x_abs, double d)
 	c->early_run = 0;
 }
 
+static void line_save(const struct sclock *c, struct sclock_line *l)
+{
+	l->x0 = c->x0;
+	l->y0 = c->y0;
+	memcpy(l->bx, c->bx, sizeof(l->bx));
+	memcpy(l->by, c->by, sizeof(l->by));
+	l->a = c->a;
+	l->b = c->b;
+	l->resid = c->resid;
+	l->cur_x0 = c->cur_x0;
+	l->cur_mx = c->cur_mx;
+	l->cur_my = c->cur_my;
+	l->nb = c->nb;
+	l->ib = c->ib;
+	l->cur_have = c->cur_have;
+}
+
+static void line_restore(struct sclock *c, const struct sclock_line *l)
+{
+	c->x0 = l->x0;
+	c->y0 = l->y0;
+	memcpy(c->bx, l->bx, sizeof(c->bx));
+	memcpy(c->by, l->by, sizeof(c->by));
+	c->a = l->a;
+	c->b = l->b;
+	c->resid = l->resid;
+	c->cur_x0 = l->cur_x0;
+	c->cur_mx = l->cur_mx;
+	c->cur_my = l->cur_my;
+	c->nb = l->nb;
+	c->ib = l->ib;
+	c->cur_have = l->cur_have;
+	c->late_run = 0;
+	c->early_run = 0;
+}
+
+/* After a silence: is this arrival (node time xa, d) back on the line of
+ * before?  Then the silence was a stall of delivery whose backlog has
+ * drained, and that line goes on; after hold_s of node time it never
+ * will. */
+static void line_back(struct sclock *c, double xa, double d)
+{
+	const struct sclock_line *l = &c->before;
+	if (!c->before_ok)
+		return;
+	if (xa - c->x0 > c->cfg.hold_s) {
+		c->before_ok = 0;
+		return;
+	}
+	double r = d - l->y0 - (l->a + l->b * (xa - l->x0));
+	if (fabs(r) <= c->cfg.step_s) {
+		line_restore(c, l);
+		c->before_ok = 0;
+	}
+}
+
 /* Is the current block's minimum late against the line of the stored ones?
  * Then it is a stall of delivery (every frame of the block late), not the
  * clock: it neither joins the fit nor is stored. */
@@ -140,10 +196,17 @@ static int is_step(struct sclock *c, double x, double r)
 
 int sclock_arrival(struct sclock *c, double n, double t)
 {
-	if (!c || !isfinite(n) || !isfinite(t))
+	return sclock_arrival_seq(c, n, t, 0.0);
+}
+
+int sclock_arrival_seq(struct sclock *c, double n, double t, double wrap_n)
+{
+	if (!c || !isfinite(n) || !isfinite(t) || !(wrap_n >= 0.0))
 		return -EINVAL;
 	double xa = n * c->cfg.period, d = t - xa;
+	double since = t - c->last_t;
 	c->frames++;
+	c->last_t = t;
 	if (!c->have) {
 		c->have = 1;
 		c->first_t = t;
@@ -152,12 +215,29 @@ int sclock_arrival(struct sclock *c, double n, double t)
 		c->last_x = 0.0;
 		return 0;
 	}
+	/* Host time says the counter may have wrapped: n is only known up to
+	 * whole counter periods, and no line through the instants before
+	 * places it.  (A stall of delivery whose backlog then arrives looks
+	 * the same; the minima of the new block bring the line down to the
+	 * edge again as the backlog drains.) */
+	if (wrap_n > 0.0 && since > 0.5 * wrap_n * c->cfg.period) {
+		c->gaps++;
+		/* Only a line that placed instants is worth going back to. */
+		c->before_ok = c->nb >= 2;
+		line_save(c, &c->before);
+		anchor(c, xa, d);
+		c->last_x = 0.0;
+		c->last_late = 0.0;
+		return 2;
+	}
+	line_back(c, xa, d);
 	double x = xa - c->x0, y = d - c->y0;
 	double r = y - (c->a + c->b * x);
 	c->last_x = x;
 	c->last_late = r;
 	if (is_step(c, x, r)) {
 		c->steps++;
+		c->before_ok = 0;
 		anchor(c, xa, d);
 		c->last_x = 0.0;
 		c->last_late = 0.0;
@@ -188,5 +268,6 @@ void sclock_get(const struct sclock *c, struct sclock_state *s)
 	s->late_s = c->last_late;
 	s->resid_s = c->resid;
 	s->steps = c->steps;
+	s->gaps = c->gaps;
 	s->frames = c->frames;
 }

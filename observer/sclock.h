@@ -17,6 +17,19 @@
  * arrivals earlier than the line (early_n in a row by more than step_s) or
  * later than it for a whole hold_s (by more than step_s each): the servo
  * then starts again from the arrival (the drift kept) and counts a step.
+ *
+ * The instants come from a frame counter that wraps (8 bits on the ADC
+ * node: 256 frames, about 0.19 s at 2 kHz): after a silence longer than a
+ * counter period the caller's n is short by whole periods, and the
+ * arrival looks late by them.  A counter's "next" frame cannot arrive more
+ * than half a counter period of host time after the one before (the
+ * counter is read as the smallest step forward), so sclock_arrival_seq
+ * starts the mapping again from an arrival after such a silence (the
+ * drift kept, counted as a gap, not a step): the instants after it are
+ * placed from it, whatever the counter lost.  A stall of delivery looks
+ * the same at first (its backlog's first frame comes late), so the line of
+ * before is kept for hold_s: an arrival back on it (within step_s) was
+ * the backlog draining, and the old line takes over again.
  * Pure C11: no I/O, no globals, fixed size, no allocation.
  */
 #ifndef VIBRO_SCLOCK_H
@@ -42,7 +55,16 @@ struct sclock_state {
 	double late_s;	  /* newest arrival - host(n) of its instant (delivery delay) */
 	double resid_s;	  /* RMS of the block minima about the line */
 	uint32_t steps;	  /* steps detected (restarts of the mapping) */
+	uint32_t gaps;	  /* restarts after a silence of half a counter period */
 	uint64_t frames;  /* arrivals seen */
+};
+
+/* The fit's state, kept across a silence (sclock_arrival_seq). */
+struct sclock_line {
+	double x0, y0, bx[SCLOCK_NBLK], by[SCLOCK_NBLK], a, b, resid;
+	double cur_x0, cur_mx, cur_my;
+	unsigned nb, ib;
+	int cur_have;
 };
 
 struct sclock {
@@ -59,8 +81,11 @@ struct sclock {
 	int late_run; /* every arrival since late_since was late by > step_s */
 	double late_since;
 	unsigned early_run;
-	double first_t, first_x; /* the first arrival ever, for offset_s */
-	uint32_t steps;
+	double first_t, first_x;   /* the first arrival ever, for offset_s */
+	double last_t;		   /* host time of the newest arrival */
+	struct sclock_line before; /* the line before the last silence */
+	int before_ok;		   /* it may still take over (a stall's backlog) */
+	uint32_t steps, gaps;
 	uint64_t frames;
 };
 
@@ -73,6 +98,11 @@ int sclock_init(struct sclock *c, const struct sclock_cfg *cfg);
  * Returns 1 when this arrival was taken as a step (the mapping restarted
  * from it), 0 otherwise, -EINVAL for a non-finite input. */
 int sclock_arrival(struct sclock *c, double n, double t);
+/* The same for an n counted from a frame counter that wraps every wrap_n
+ * instants (0: it does not wrap, as sclock_arrival): an arrival more than
+ * wrap_n / 2 periods of host time after the one before restarts the
+ * mapping from it and returns 2. */
+int sclock_arrival_seq(struct sclock *c, double n, double t, double wrap_n);
 /* Host time of node instant n (extrapolated past the newest). */
 double sclock_host(const struct sclock *c, double n);
 void sclock_get(const struct sclock *c, struct sclock_state *s);

@@ -119,7 +119,8 @@ void est_adc(struct est *e, const struct proto_adc *a, double t)
 	}
 	/* The frame left the node at its newest sample's instant. */
 	if (e->node_samples)
-		sclock_arrival(&e->clk, (double)((e->node_samples - 1) / nchan(e)), t);
+		sclock_arrival_seq(&e->clk, (double)((e->node_samples - 1) / nchan(e)), t,
+				   256.0 * a->n / (double)nchan(e)); /* the 8-bit seq's period */
 }
 
 /* The filter's newest instant on the host's clock: its instants are the

@@ -312,7 +312,8 @@ static void osr_frame(struct osr_ctx *c, const struct canfd_frame *f, bool fd, d
 	}
 	/* The frame left the node at its newest sample's instant. */
 	if (c->nsamp)
-		sclock_arrival(&c->clk, (double)((c->nsamp - 1) / c->nch), rx);
+		sclock_arrival_seq(&c->clk, (double)((c->nsamp - 1) / c->nch), rx,
+				   256.0 * ev.u.adc.n / (double)c->nch);
 }
 
 /* A frame the nodes send at t: its truth recorded now, itself queued until

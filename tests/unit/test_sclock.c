@@ -1,6 +1,7 @@
 /* test_sclock.c — the ADC node's sample clock mapped to host time
  * (observer/sclock.h): drift and offset under late-only delivery, steps
- * detected, a long stall of delivery not taken for one. */
+ * detected, a long stall of delivery not taken for one, a frame counter
+ * that wrapped during a silence. */
 #include <errno.h>
 #include <math.h>
 #include <setjmp.h>
@@ -16,6 +17,7 @@
 #define T_S  5e-4 /* 2 kHz */
 #define PER  1.5  /* instants per classic frame with two channels */
 #define OFF0 123.456
+#define WRAP (256 * PER) /* instants per period of the 8-bit frame counter */
 
 static uint64_t rng = 88172645463325252ull;
 static double uni(void)
@@ -32,20 +34,28 @@ static double truth(double n, double ppm)
 	return OFF0 + n * T_S / (1.0 + ppm * 1e-6);
 }
 
-/* Frames every 1.5 instants for dur seconds from instant n0; each arrives
- * late by delay(): returns the next instant. */
-static double feed(struct sclock *c, double n0, double dur, double ppm, double burst, double jit,
-		   int *steps)
+/* Frames every 1.5 instants for dur seconds from instant n0, each late
+ * by up to jit (or delivered in bursts), handed to the servo as counted
+ * from a counter of period wrap (0: as sclock_arrival) that lost `lost`
+ * instants: returns the next instant. */
+static double feed_seq(struct sclock *c, double n0, double dur, double ppm, double burst,
+		       double jit, double wrap, double lost, int *steps)
 {
 	double n = n0;
 	for (; (n - n0) * T_S < dur; n += PER) {
 		double t = truth(n, ppm), a = t + 2e-5 + jit * uni();
 		if (burst > 0)
 			a = ceil((t - OFF0) / burst) * burst + OFF0 + 2e-5;
-		if (sclock_arrival(c, n, a) == 1 && steps)
+		if (sclock_arrival_seq(c, n - lost, a, wrap) == 1 && steps)
 			(*steps)++;
 	}
 	return n;
+}
+
+static double feed(struct sclock *c, double n0, double dur, double ppm, double burst, double jit,
+		   int *steps)
+{
+	return feed_seq(c, n0, dur, ppm, burst, jit, 0.0, 0.0, steps);
 }
 
 static void check_map(const struct sclock *c, double n, double ppm, double tol)
@@ -169,6 +179,96 @@ static void test_stall_is_no_step(void **st)
 	check_map(&c, n, 20.0, 1e-4);
 }
 
+/* The ADC falls silent for 0.5 s: 667 frames, and its 8-bit counter reads
+ * 155 of them lost, 512 frames (768 instants) short.  By host time the
+ * first frame after the silence cannot be the counter's next: the mapping
+ * restarts from it, so every instant after the silence is placed within
+ * the delivery's delay (0.5 ms) at once and within 100 us once a block
+ * minimum is in, without a step; before, the arrivals read 0.38 s late
+ * until the hold time made them a step. */
+static void test_counter_wrap_after_silence(void **st)
+{
+	(void)st;
+	struct sclock_cfg cfg;
+	struct sclock c;
+	struct sclock_state s;
+	int steps = 0;
+	sclock_cfg_default(&cfg, T_S);
+	assert_int_equal(sclock_init(&c, &cfg), 0);
+	double n = feed_seq(&c, 0, 3.0, 40.0, 0, 5e-4, WRAP, 0, &steps);
+	double frames = ceil(0.5 / (PER * T_S));
+	n += frames * PER;
+	double lost = (frames - fmod(frames, 256.0)) * PER; /* what the counter cannot see */
+	assert_true(lost == 768.0);
+	double worst = 0.0, worst_late = 0.0;
+	for (double n0 = n; (n - n0) * T_S < 1.5; n += PER) {
+		double t = truth(n, 40.0), a = t + 2e-5 + 5e-4 * uni();
+		if (sclock_arrival_seq(&c, n - lost, a, WRAP) == 1)
+			steps++;
+		double err = fabs(sclock_host(&c, n - lost) - t);
+		worst = fmax(worst, err);
+		if ((n - n0) * T_S > 0.6)
+			worst_late = fmax(worst_late, err);
+	}
+	sclock_get(&c, &s);
+	if (worst > 0.6e-3 || worst_late > 100e-6)
+		fail_msg(
+		    "after the silence the mapping is off by up to %.1f us (%.1f us after 0.6 s)",
+		    worst * 1e6, worst_late * 1e6);
+	assert_int_equal(steps, 0);
+	assert_int_equal(s.steps, 0);
+	assert_int_equal(s.gaps, 1);
+	assert_true(s.locked);
+	assert_true(fabs(s.drift_ppm - 40.0) < 10.0);
+}
+
+/* A stall of delivery looks like a silence to the counter's rule (its
+ * backlog's first frame comes 0.6 s after the one before): the mapping
+ * restarts from it, the backlog brings it down to the edge as it drains,
+ * and it is right again a block later; no step. */
+static void test_stall_with_counter_is_no_step(void **st)
+{
+	(void)st;
+	struct sclock_cfg cfg;
+	struct sclock c;
+	struct sclock_state s;
+	int steps = 0;
+	sclock_cfg_default(&cfg, T_S);
+	assert_int_equal(sclock_init(&c, &cfg), 0);
+	double n = feed_seq(&c, 0, 2.0, 20.0, 0, 5e-4, WRAP, 0, &steps);
+	double t_release = truth(n, 20.0) + 0.6;
+	for (double k = 0; k * PER * T_S < 0.6; k += 1)
+		if (sclock_arrival_seq(&c, n + k * PER, t_release, WRAP) == 1)
+			steps++;
+	n += ceil(0.6 / (PER * T_S)) * PER;
+	n = feed_seq(&c, n, 1.0, 20.0, 0, 5e-4, WRAP, 0, &steps);
+	sclock_get(&c, &s);
+	assert_int_equal(steps, 0);
+	assert_int_equal(s.gaps, 1);
+	check_map(&c, n - PER, 20.0, 1e-4);
+}
+
+/* The counter rule leaves steps alone: a node restart without a silence
+ * (the counter jumps back by 10 s of instants) is still one step. */
+static void test_step_detected_with_counter(void **st)
+{
+	(void)st;
+	struct sclock_cfg cfg;
+	struct sclock c;
+	struct sclock_state s;
+	int steps = 0;
+	sclock_cfg_default(&cfg, T_S);
+	assert_int_equal(sclock_init(&c, &cfg), 0);
+	double n = feed_seq(&c, 30000, 3.0, 80.0, 0, 1e-3, WRAP, 0, &steps);
+	n = feed_seq(&c, n, 2.0, 80.0, 0, 0, WRAP, 20000, &steps);
+	sclock_get(&c, &s);
+	assert_int_equal(steps, 1);
+	assert_int_equal(s.steps, 1);
+	assert_int_equal(s.gaps, 0);
+	double err = sclock_host(&c, n - PER - 20000) - truth(n - PER, 80.0);
+	assert_true(fabs(err) < 1e-4);
+}
+
 static void test_bad_input(void **st)
 {
 	(void)st;
@@ -179,6 +279,7 @@ static void test_bad_input(void **st)
 	sclock_cfg_default(&cfg, T_S);
 	assert_int_equal(sclock_init(&c, &cfg), 0);
 	assert_int_equal(sclock_arrival(&c, NAN, 1.0), -EINVAL);
+	assert_int_equal(sclock_arrival_seq(&c, 1.0, 1.0, -1.0), -EINVAL);
 }
 
 int main(void)
@@ -189,6 +290,9 @@ int main(void)
 		cmocka_unit_test(test_mapping_at_every_arrival),
 		cmocka_unit_test(test_step_detected),
 		cmocka_unit_test(test_stall_is_no_step),
+		cmocka_unit_test(test_counter_wrap_after_silence),
+		cmocka_unit_test(test_stall_with_counter_is_no_step),
+		cmocka_unit_test(test_step_detected_with_counter),
 		cmocka_unit_test(test_bad_input),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
