@@ -362,10 +362,29 @@ static void osr_tick(struct osr_ctx *c, double t)
 		double tr = c->pl->x[MODEL_PK1 + j];
 		double a = ep.x[MODEL_PK1 + j] - tr, b = eh.x[MODEL_PK1 + j] - tr;
 		c->se_tick[j] += a * a;
+		if (c->res->ticks < OSR_MAXTICK)
+			c->e_tick[j][c->res->ticks] = fabs(a);
 		c->se_held[j] += b * b;
 	}
 	c->res->ticks++;
 	c->res->stale_ticks += c->tk.stale != 0;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return (x > y) - (x < y);
+}
+
+/* RMS of the n errors e without the largest OSR_TAIL share (e is sorted). */
+static double rms_body(double *e, unsigned long n)
+{
+	qsort(e, n, sizeof(*e), cmp_double);
+	unsigned long keep = n - (unsigned long)floor(OSR_TAIL * (double)n);
+	double s = 0.0;
+	for (unsigned long i = 0; i < keep; i++)
+		s += e[i] * e[i];
+	return keep ? sqrt(s / (double)keep) : 0.0;
 }
 
 /* The run in c and pl, both zeroed. */
@@ -451,6 +470,8 @@ static int osr_run_in(struct osr_ctx *c, struct plant *pl, const struct osr_scn 
 		double nt = res->ticks ? (double)res->ticks : 1.0;
 		res->rmse_tick[j] = sqrt(c->se_tick[j] / nt);
 		res->rmse_held[j] = sqrt(c->se_held[j] / nt);
+		res->rmse_tick_body[j] =
+		    rms_body(c->e_tick[j], res->ticks < OSR_MAXTICK ? res->ticks : OSR_MAXTICK);
 	}
 	res->t_conv = c->t_conv >= 0.0 ? c->t_conv : INFINITY;
 	struct obs_estimate e;

@@ -57,6 +57,9 @@ struct osr_result {
 	 * newest instant placed by the sample clock (what vibrod's ticks read),
 	 * and the newest instant's estimate held (what they read before). */
 	double rmse_tick[2], rmse_held[2];
+	/* rmse_tick without the OSR_TAIL share of ticks with the largest
+	 * errors (each chamber's own): how much of it a few ticks carry. */
+	double rmse_tick_body[2];
 	unsigned long ticks, stale_ticks;
 	/* The most the true chamber pressure rose above the observer's supply
 	 * input over the run [Pa] (the stale estimate's bound, estimate.c). */
@@ -74,6 +77,8 @@ struct osr_result {
 #define OSR_TICK_HZ 1000	      /* vibrod's default control tick */
 #define OSR_TRUTH   256		      /* true states kept by instant: 128 ms at 2 kHz */
 #define OSR_QLEN    1024	      /* frames in flight between sent and received */
+#define OSR_MAXTICK 20000	      /* ticks whose errors are kept: 20 s at 1 kHz */
+#define OSR_TAIL    0.01	      /* the share of ticks rmse_tick_body leaves out */
 
 struct osr_ctx {
 	const struct osr_scn *sc;
@@ -114,6 +119,7 @@ struct osr_ctx {
 	struct sclock clk;
 	struct otick tk;
 	double se_tick[2], se_held[2];
+	double e_tick[2][OSR_MAXTICK]; /* each tick's error, for rmse_tick_body [Pa] */
 };
 
 /* What a caller changes in a run besides its scenario; osr_run takes

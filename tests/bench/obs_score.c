@@ -446,12 +446,14 @@ static int deliver(const struct osr_hooks *hk, uint64_t seed, double p1, double 
 {
 	static const double dl[][2] = { { 0, 0 }, { 1, 0 }, { 4, 0 }, { 10, 0 }, { 0, 2 } };
 	static const char *const model[] = { "matched", "+-15 %" };
+	enum { NDL = sizeof(dl) / sizeof(dl[0]) };
+	static char body[2][NDL][160]; /* the second table's rows */
 	printf("| model | delivery | pk1 own instant | pk1 at tick | pk1 held | pk2 own instant | "
 	       "pk2 at tick | pk2 held | at tick / as sent | stale ticks |\n");
 	printf("|---|---|---|---|---|---|---|---|---|---|\n");
 	for (int m = 0; m < 2; m++) {
-		double ref[2] = { 0, 0 };
-		for (size_t i = 0; i < sizeof(dl) / sizeof(dl[0]); i++) {
+		double ref[2] = { 0, 0 }, bref[2] = { 0, 0 };
+		for (size_t i = 0; i < NDL; i++) {
 			struct osr_scn sc = osr_deliver_scn(m, dl[i][0], dl[i][1]);
 			struct osr_result r;
 			char name[48];
@@ -467,15 +469,24 @@ static int deliver(const struct osr_hooks *hk, uint64_t seed, double p1, double 
 				printf("| %s | %s | error %d |\n", model[m], name, r.err);
 				continue;
 			}
-			double own[2], tick[2], held[2], ratio = 0;
+			double own[2], tick[2], held[2], ratio = 0, bd[2], bratio = 0;
 			for (int j = 0; j < 2; j++) {
 				own[j] = 100.0 * r.rmse[j] / r.gauge[j];
 				tick[j] = 100.0 * r.rmse_tick[j] / r.gauge[j];
 				held[j] = 100.0 * r.rmse_held[j] / r.gauge[j];
-				if (i == 0)
+				bd[j] = 100.0 * r.rmse_tick_body[j] / r.gauge[j];
+				if (i == 0) {
 					ref[j] = tick[j];
+					bref[j] = bd[j];
+				}
 				ratio = fmax(ratio, ref[j] > 0 ? tick[j] / ref[j] : 0);
+				bratio = fmax(bratio, bref[j] > 0 ? bd[j] / bref[j] : 0);
 			}
+			snprintf(body[m][i], sizeof(body[m][i]),
+				 "| %s | %s | %.2f %% | %.1f %% | %.2f %% | %.1f %% | %.2fx |",
+				 model[m], name, bd[0],
+				 100.0 * (1.0 - bd[0] * bd[0] / (tick[0] * tick[0])), bd[1],
+				 100.0 * (1.0 - bd[1] * bd[1] / (tick[1] * tick[1])), bratio);
 			printf("| %s | %s | %.2f %% | %.2f %% | %.1f %% | %.2f %% | %.2f %% | %.1f "
 			       "%% | "
 			       "%.2fx | %lu |\n",
@@ -483,6 +494,14 @@ static int deliver(const struct osr_hooks *hk, uint64_t seed, double p1, double 
 			       ratio, r.stale_ticks);
 		}
 	}
+	/* How much of the figure at the tick the worst 1 % of ticks carry. */
+	printf("\n| model | delivery | pk1 at tick, 99 %% of ticks | pk1 share of the worst 1 %% | "
+	       "pk2 at tick, 99 %% of ticks | pk2 share of the worst 1 %% | 99 %% / as sent |\n");
+	printf("|---|---|---|---|---|---|---|\n");
+	for (int m = 0; m < 2; m++)
+		for (size_t i = 0; i < NDL; i++)
+			if (body[m][i][0])
+				printf("%s\n", body[m][i]);
 	return 0;
 }
 
