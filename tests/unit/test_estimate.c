@@ -346,6 +346,41 @@ static void test_stale_flag(void **state)
 	assert_true(ms.pk_valid);
 }
 
+/* The ADC's frames are lost for 0.5 s, more than its 8-bit counter's
+ * period (256 frames, 0.19 s): the counter reads the gap 512 frames short.
+ * The sample clock restarts from the first frame after it (host time says
+ * it cannot be the counter's next), so 50 ms later the estimate is fresh
+ * again, carried a few ms at most, and no step of the node's clock is
+ * counted (before: every arrival read 0.38 s late, the estimate stale for
+ * the hold time, 1 s, then a step). */
+static void test_silence_longer_than_counter_period(void **state)
+{
+	(void)state;
+	static struct late_bench lb;
+	memset(&lb, 0, sizeof(lb));
+	setup_bench(&lb.b, 60e3, 100e3, 3u);
+	struct plant_deliver_cfg dc = { 0 };
+	plant_deliver_init(&lb.dl, &dc, 3);
+	while (lb.b.pl.t < 1.5 - 1e-9)
+		late_step(&lb);
+	lb.silent = true;
+	double t_quiet = lb.b.pl.t;
+	while (lb.b.pl.t < t_quiet + 0.5 - 1e-9)
+		late_step(&lb);
+	lb.silent = false;
+	for (int i = 0; i < 50; i++)
+		late_step(&lb);
+	double pk[2];
+	assert_true(est_pk(&lb.b.est, lb.b.pl.t, pk));
+	struct sclock_state s;
+	est_clock(&lb.b.est, &s);
+	if (lb.b.est.stale || !(lb.b.est.reach < 5e-3))
+		fail_msg("50 ms after the silence: %s, carried %.1f ms",
+			 lb.b.est.stale ? "stale" : "fresh", 1e3 * lb.b.est.reach);
+	assert_int_equal(s.steps, 0);
+	assert_int_equal(s.gaps, 1);
+}
+
 /* The overpressure check is not skipped while the estimate is stale: the
  * ADC goes silent in autovibration at 60 / 100 kPa with limits of 90 kPa,
  * which the chambers (about 20 kPa on average) never reach but the supply
@@ -453,6 +488,7 @@ int main(void)
 		cmocka_unit_test(test_tick_estimate_bursts_and_drift),
 		cmocka_unit_test(test_tick_estimate_mismatch_bursts),
 		cmocka_unit_test(test_stale_flag),
+		cmocka_unit_test(test_silence_longer_than_counter_period),
 		cmocka_unit_test(test_stale_estimate_still_judged_for_overpressure),
 		cmocka_unit_test(test_plant_adc_clock),
 	};
