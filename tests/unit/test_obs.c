@@ -428,9 +428,10 @@ static void test_health_wrong_sensor_is_gated_then_faults(void **st)
 	assert_int_equal(e.reinits, 1);
 }
 
-/* The 10 ms burst rows of docs/observer.md's delivery table (obs-score
+/* The 10 ms burst rows of docs/observer.md's delivery tables (obs-score
  * --deliver): the estimate carried to the tick stays within 1.2x of the
- * as-sent figure with +-15 % mismatch (the issue's goal) and with a matched
+ * as-sent figure with +-15 % mismatch (the issue's goal; so do 99 % of its
+ * ticks, the second table) and with a matched
  * model within 1.2x or 0.1 % of gauge supply (its as-sent figure, 0.1-0.3 %,
  * is near the filter's own, and a forecast of up to 10 ms from the
  * filter's uncertain state adds about 0.05 %: docs/observer.md 10), at most
@@ -457,6 +458,13 @@ static void test_tick_estimate_under_10ms_bursts(void **st)
 				fail_msg("+-15 %%, 10 ms bursts: pk%d %.2f %% at tick vs %.2f %% "
 					 "as sent",
 					 j + 1, 100 * tick / g, 100 * sent / g);
+			/* The same without the 1 % worst ticks (seat contacts). */
+			double sb = ra.rmse_tick_body[j], tb = rb.rmse_tick_body[j];
+			assert_true(sb <= sent && tb <= tick);
+			if (m == 1 && tb > 1.2 * sb)
+				fail_msg("+-15 %%, 10 ms bursts, 99 %% of ticks: pk%d %.2f %% vs "
+					 "%.2f %% as sent",
+					 j + 1, 100 * tb / g, 100 * sb / g);
 			if (tick > 0.25 * rb.rmse_held[j])
 				fail_msg("10 ms bursts: pk%d carried %.2f %%, held %.2f %%", j + 1,
 					 100 * tick / g, 100 * rb.rmse_held[j] / g);
