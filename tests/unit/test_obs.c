@@ -11,7 +11,9 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "model/integrate.h"
 #include "observer/tick.h"
+#include "observer/waveform.h"
 #include "tests/bench/obs_run.h"
 
 /* The scenarios and seeds are those of obs-score's rows (seed 7 = its
@@ -36,7 +38,7 @@ static struct osr_scn scn(const char *name, double p, unsigned mask, int perturb
 static void assert_targets(const struct osr_scn *s, double tgt)
 {
 	struct osr_result r;
-	assert_int_equal(osr_run(s, &r), 0);
+	assert_int_equal(osr_run(s, NULL, &r), 0);
 	/* The targets are about a vibrating rig: if the model's defaults
 	 * changed so that this scenario no longer vibrates, say so and skip
 	 * rather than judge the observer on a premise that does not hold. */
@@ -116,7 +118,7 @@ static void test_laws_without_mismatch(void **st)
 			s.p2 = rows[i].p2;
 			s.rig = rows[i].rig;
 			s.seed = rows[i].seed;
-			assert_int_equal(osr_run(&s, &r), 0);
+			assert_int_equal(osr_run(&s, NULL, &r), 0);
 			if (!(r.true_law[rows[i].law] >= 0.25 * r.windows))
 				fail_msg("%s: the plant shows %s in %.0f of %u windows only",
 					 s.name, wave_law_name(rows[i].law),
@@ -137,7 +139,7 @@ static void test_exact_model_converges_fast(void **st)
 	(void)st;
 	struct osr_scn s = scn("exact 2.5/2.5", 2.5, 3, 0);
 	struct osr_result r;
-	assert_int_equal(osr_run(&s, &r), 0);
+	assert_int_equal(osr_run(&s, NULL, &r), 0);
 	/* No mismatch: only the accelerometer noise is left. */
 	for (int j = 0; j < 2; j++)
 		assert_true(r.rmse[j] < 0.01 * r.gauge[j]);
@@ -152,8 +154,8 @@ static void test_one_accelerometer_observability(void **st)
 	(void)st;
 	struct osr_scn s2 = scn("2 acc", 2.5, 3, 0), s1 = scn("1 acc", 2.5, 2, 0);
 	struct osr_result r2, r1;
-	assert_int_equal(osr_run(&s2, &r2), 0);
-	assert_int_equal(osr_run(&s1, &r1), 0);
+	assert_int_equal(osr_run(&s2, NULL, &r2), 0);
+	assert_int_equal(osr_run(&s1, NULL, &r1), 0);
 	assert_true(r1.sd[0] > 2.0 * r2.sd[0]);
 	assert_true(r1.sd[1] < 2.0 * r2.sd[1]);
 	assert_true(r1.rmse[0] > r2.rmse[0]);
@@ -178,10 +180,9 @@ static void test_one_accelerometer_spring_scale(void **st)
 	s.p1 = 1.6;
 	s.p2 = 2.0;
 	s.seed = 1;
-	assert_int_equal(osr_run(&s, &on), 0);
-	osr_tune = spring_scale_off;
-	int rc = osr_run(&s, &off);
-	osr_tune = NULL;
+	assert_int_equal(osr_run(&s, NULL, &on), 0);
+	const struct osr_hooks off_hk = { .tune = spring_scale_off };
+	int rc = osr_run(&s, &off_hk, &off);
 	assert_int_equal(rc, 0);
 	print_message("pk1 RMSE %.0f Pa with the scale, %.0f Pa without (gauge %.0f)\n", on.rmse[0],
 		      off.rmse[0], on.gauge[0]);
@@ -427,9 +428,10 @@ static void test_health_wrong_sensor_is_gated_then_faults(void **st)
 	assert_int_equal(e.reinits, 1);
 }
 
-/* The 10 ms burst rows of docs/observer.md's delivery table (obs-score
+/* The 10 ms burst rows of docs/observer.md's delivery tables (obs-score
  * --deliver): the estimate carried to the tick stays within 1.2x of the
- * as-sent figure with +-15 % mismatch (the issue's goal) and with a matched
+ * as-sent figure with +-15 % mismatch (the issue's goal; so do 99 % of its
+ * ticks, the second table) and with a matched
  * model within 1.2x or 0.1 % of gauge supply (its as-sent figure, 0.1-0.3 %,
  * is near the filter's own, and a forecast of up to 10 ms from the
  * filter's uncertain state adds about 0.05 %: docs/observer.md 10), at most
@@ -441,8 +443,8 @@ static void test_tick_estimate_under_10ms_bursts(void **st)
 	for (int m = 0; m < 2; m++) {
 		struct osr_scn a = osr_deliver_scn(m, 0, 0), b = osr_deliver_scn(m, 10, 0);
 		struct osr_result ra, rb;
-		assert_int_equal(osr_run(&a, &ra), 0);
-		assert_int_equal(osr_run(&b, &rb), 0);
+		assert_int_equal(osr_run(&a, NULL, &ra), 0);
+		assert_int_equal(osr_run(&b, NULL, &rb), 0);
 		for (int j = 0; j < 2; j++) {
 			double g = ra.gauge[j], sent = ra.rmse_tick[j], tick = rb.rmse_tick[j];
 			if (ra.rmse_tick[j] > 1.2 * ra.rmse[j] + 1e-3 * g)
@@ -456,6 +458,13 @@ static void test_tick_estimate_under_10ms_bursts(void **st)
 				fail_msg("+-15 %%, 10 ms bursts: pk%d %.2f %% at tick vs %.2f %% "
 					 "as sent",
 					 j + 1, 100 * tick / g, 100 * sent / g);
+			/* The same without the 1 % worst ticks (seat contacts). */
+			double sb = ra.rmse_tick_body[j], tb = rb.rmse_tick_body[j];
+			assert_true(sb <= sent && tb <= tick);
+			if (m == 1 && tb > 1.2 * sb)
+				fail_msg("+-15 %%, 10 ms bursts, 99 %% of ticks: pk%d %.2f %% vs "
+					 "%.2f %% as sent",
+					 j + 1, 100 * tb / g, 100 * sb / g);
 			if (tick > 0.25 * rb.rmse_held[j])
 				fail_msg("10 ms bursts: pk%d carried %.2f %%, held %.2f %%", j + 1,
 					 100 * tick / g, 100 * rb.rmse_held[j] / g);
