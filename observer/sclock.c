@@ -76,60 +76,35 @@ static void anchor(struct sclock *c, double x_abs, double d)
 	c->early_run = 0;
 }
 
-static void line_save(const struct sclock *c, struct sclock_line *l)
-{
-	l->x0 = c->x0;
-	l->y0 = c->y0;
-	memcpy(l->bx, c->bx, sizeof(l->bx));
-	memcpy(l->by, c->by, sizeof(l->by));
-	l->a = c->a;
-	l->b = c->b;
-	l->resid = c->resid;
-	l->cur_x0 = c->cur_x0;
-	l->cur_mx = c->cur_mx;
-	l->cur_my = c->cur_my;
-	l->nb = c->nb;
-	l->ib = c->ib;
-	l->cur_have = c->cur_have;
-}
+/* How long the pace of the arrivals after a silence is watched before
+ * the counter is judged to have wrapped, in units of step_s (25 ms by
+ * default): longer than the longest delivery burst the observer is
+ * benchmarked with (10 ms, docs/observer.md 10). */
+#define SCLOCK_PACE_STEPS 5.0
 
-static void line_restore(struct sclock *c, const struct sclock_line *l)
+/* After a silence of half a counter period or more (sclock_arrival_seq):
+ * a stall of delivery or a counter that wrapped.  A stall's backlog comes
+ * faster than the node makes it and, drained, lands back on the line; a
+ * wrapped counter's frames come at the node's pace, late by whole periods
+ * for good.  Until the pace says which, the instants stay on the line (a
+ * stall's are then right; a wrap's read late, so the estimate is stale
+ * for the wait).  Returns 2 when the mapping restarted, 0 while waiting,
+ * -1 when the arrival is back on the line. */
+static int after_silence(struct sclock *c, double xa, double d, double t, double r)
 {
-	c->x0 = l->x0;
-	c->y0 = l->y0;
-	memcpy(c->bx, l->bx, sizeof(c->bx));
-	memcpy(c->by, l->by, sizeof(c->by));
-	c->a = l->a;
-	c->b = l->b;
-	c->resid = l->resid;
-	c->cur_x0 = l->cur_x0;
-	c->cur_mx = l->cur_mx;
-	c->cur_my = l->cur_my;
-	c->nb = l->nb;
-	c->ib = l->ib;
-	c->cur_have = l->cur_have;
-	c->late_run = 0;
-	c->early_run = 0;
-}
-
-/* After a silence: is this arrival (node time xa, d) back on the line of
- * before?  Then the silence was a stall of delivery whose backlog has
- * drained, and that line goes on; after hold_s of node time it never
- * will. */
-static void line_back(struct sclock *c, double xa, double d)
-{
-	const struct sclock_line *l = &c->before;
-	if (!c->before_ok)
-		return;
-	if (xa - c->x0 > c->cfg.hold_s) {
-		c->before_ok = 0;
-		return;
+	if (r <= c->cfg.step_s) {
+		c->pend = 0;
+		return -1;
 	}
-	double r = d - l->y0 - (l->a + l->b * (xa - l->x0));
-	if (fabs(r) <= c->cfg.step_s) {
-		line_restore(c, l);
-		c->before_ok = 0;
-	}
+	double span = t - c->pend_t;
+	if (span < SCLOCK_PACE_STEPS * c->cfg.step_s || xa - c->pend_x > 2.0 * span)
+		return 0;
+	c->pend = 0;
+	c->gaps++;
+	anchor(c, xa, d);
+	c->last_x = 0.0;
+	c->last_late = 0.0;
+	return 2;
 }
 
 /* Is the current block's minimum late against the line of the stored ones?
@@ -216,28 +191,30 @@ int sclock_arrival_seq(struct sclock *c, double n, double t, double wrap_n)
 		return 0;
 	}
 	/* Host time says the counter may have wrapped: n is only known up to
-	 * whole counter periods, and no line through the instants before
-	 * places it.  (A stall of delivery whose backlog then arrives looks
-	 * the same; the minima of the new block bring the line down to the
-	 * edge again as the backlog drains.) */
+	 * whole counter periods.  Without a line there is nothing to keep. */
 	if (wrap_n > 0.0 && since > 0.5 * wrap_n * c->cfg.period) {
-		c->gaps++;
-		/* Only a line that placed instants is worth going back to. */
-		c->before_ok = c->nb >= 2;
-		line_save(c, &c->before);
-		anchor(c, xa, d);
-		c->last_x = 0.0;
-		c->last_late = 0.0;
-		return 2;
+		if (c->nb < 2) {
+			c->gaps++;
+			anchor(c, xa, d);
+			c->last_x = 0.0;
+			c->last_late = 0.0;
+			return 2;
+		}
+		c->pend = 1;
+		c->pend_t = t;
+		c->pend_x = xa;
 	}
-	line_back(c, xa, d);
 	double x = xa - c->x0, y = d - c->y0;
 	double r = y - (c->a + c->b * x);
 	c->last_x = x;
 	c->last_late = r;
+	if (c->pend) {
+		int k = after_silence(c, xa, d, t, r);
+		if (k >= 0)
+			return k;
+	}
 	if (is_step(c, x, r)) {
 		c->steps++;
-		c->before_ok = 0;
 		anchor(c, xa, d);
 		c->last_x = 0.0;
 		c->last_late = 0.0;

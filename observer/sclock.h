@@ -23,13 +23,15 @@
  * counter period the caller's n is short by whole periods, and the
  * arrival looks late by them.  A counter's "next" frame cannot arrive more
  * than half a counter period of host time after the one before (the
- * counter is read as the smallest step forward), so sclock_arrival_seq
- * starts the mapping again from an arrival after such a silence (the
- * drift kept, counted as a gap, not a step): the instants after it are
- * placed from it, whatever the counter lost.  A stall of delivery looks
- * the same at first (its backlog's first frame comes late), so the line of
- * before is kept for hold_s: an arrival back on it (within step_s) was
- * the backlog draining, and the old line takes over again.
+ * counter is read as the smallest step forward).  A stall of delivery
+ * looks the same at its first frame (the backlog's first comes late), so
+ * sclock_arrival_seq watches the pace: a backlog comes faster than the
+ * node makes it and, drained, lands back on the line (nothing restarts);
+ * frames at the node's pace that stay late for 5 step_s are a wrapped
+ * counter, and the mapping starts again from the arrival (the drift
+ * kept, counted as a gap, not a step).  Meanwhile the instants stay on
+ * the line: right for a stall, late for a wrap (the estimate is stale
+ * for that wait).
  * Pure C11: no I/O, no globals, fixed size, no allocation.
  */
 #ifndef VIBRO_SCLOCK_H
@@ -59,14 +61,6 @@ struct sclock_state {
 	uint64_t frames;  /* arrivals seen */
 };
 
-/* The fit's state, kept across a silence (sclock_arrival_seq). */
-struct sclock_line {
-	double x0, y0, bx[SCLOCK_NBLK], by[SCLOCK_NBLK], a, b, resid;
-	double cur_x0, cur_mx, cur_my;
-	unsigned nb, ib;
-	int cur_have;
-};
-
 struct sclock {
 	struct sclock_cfg cfg;
 	int have;      /* any arrival yet */
@@ -81,10 +75,10 @@ struct sclock {
 	int late_run; /* every arrival since late_since was late by > step_s */
 	double late_since;
 	unsigned early_run;
-	double first_t, first_x;   /* the first arrival ever, for offset_s */
-	double last_t;		   /* host time of the newest arrival */
-	struct sclock_line before; /* the line before the last silence */
-	int before_ok;		   /* it may still take over (a stall's backlog) */
+	double first_t, first_x; /* the first arrival ever, for offset_s */
+	double last_t;		 /* host time of the newest arrival */
+	int pend;		 /* after a silence: stall or wrap, the pace will say */
+	double pend_t, pend_x;	 /* the first arrival after it: host time, node time */
 	uint32_t steps, gaps;
 	uint64_t frames;
 };
@@ -99,9 +93,9 @@ int sclock_init(struct sclock *c, const struct sclock_cfg *cfg);
  * from it), 0 otherwise, -EINVAL for a non-finite input. */
 int sclock_arrival(struct sclock *c, double n, double t);
 /* The same for an n counted from a frame counter that wraps every wrap_n
- * instants (0: it does not wrap, as sclock_arrival): an arrival more than
- * wrap_n / 2 periods of host time after the one before restarts the
- * mapping from it and returns 2. */
+ * instants (0: it does not wrap, as sclock_arrival): after an arrival more
+ * than wrap_n / 2 periods of host time after the one before, returns 2
+ * when the pace shows the counter wrapped and the mapping restarts. */
 int sclock_arrival_seq(struct sclock *c, double n, double t, double wrap_n);
 /* Host time of node instant n (extrapolated past the newest). */
 double sclock_host(const struct sclock *c, double n);

@@ -181,11 +181,12 @@ static void test_stall_is_no_step(void **st)
 
 /* The ADC falls silent for 0.5 s: 667 frames, and its 8-bit counter reads
  * 155 of them lost, 512 frames (768 instants) short.  By host time the
- * first frame after the silence cannot be the counter's next: the mapping
- * restarts from it, so every instant after the silence is placed within
- * the delivery's delay (0.5 ms) at once and within 100 us once a block
- * minimum is in, without a step; before, the arrivals read 0.38 s late
- * until the hold time made them a step. */
+ * first frame after the silence cannot be the counter's next; the frames
+ * that follow come at the node's pace, late for good: after 25 ms of them
+ * the mapping restarts, so every instant is placed within the delivery's
+ * delay (0.5 ms) from 30 ms after the silence and within 100 us once a
+ * block minimum is in, without a step; before, the arrivals read 0.38 s
+ * late until the hold time made them a step. */
 static void test_counter_wrap_after_silence(void **st)
 {
 	(void)st;
@@ -206,7 +207,8 @@ static void test_counter_wrap_after_silence(void **st)
 		if (sclock_arrival_seq(&c, n - lost, a, WRAP) == 1)
 			steps++;
 		double err = fabs(sclock_host(&c, n - lost) - t);
-		worst = fmax(worst, err);
+		if ((n - n0) * T_S > 0.03)
+			worst = fmax(worst, err);
 		if ((n - n0) * T_S > 0.6)
 			worst_late = fmax(worst_late, err);
 	}
@@ -223,9 +225,10 @@ static void test_counter_wrap_after_silence(void **st)
 }
 
 /* A stall of delivery looks like a silence to the counter's rule (its
- * backlog's first frame comes 0.6 s after the one before): the mapping
- * restarts from it, the backlog brings it down to the edge as it drains,
- * and it is right again a block later; no step. */
+ * backlog's first frame comes 0.6 s after the one before), but the
+ * backlog comes all at once, faster than the node makes it: the line
+ * stays, every instant of the backlog is placed right as it arrives, and
+ * the frames after it land back on the line; no step, no restart. */
 static void test_stall_with_counter_is_no_step(void **st)
 {
 	(void)st;
@@ -237,14 +240,19 @@ static void test_stall_with_counter_is_no_step(void **st)
 	assert_int_equal(sclock_init(&c, &cfg), 0);
 	double n = feed_seq(&c, 0, 2.0, 20.0, 0, 5e-4, WRAP, 0, &steps);
 	double t_release = truth(n, 20.0) + 0.6;
-	for (double k = 0; k * PER * T_S < 0.6; k += 1)
+	double worst = 0.0;
+	for (double k = 0; k * PER * T_S < 0.6; k += 1) {
 		if (sclock_arrival_seq(&c, n + k * PER, t_release, WRAP) == 1)
 			steps++;
+		worst = fmax(worst, fabs(sclock_host(&c, n + k * PER) - truth(n + k * PER, 20.0)));
+	}
+	if (worst > 1e-4)
+		fail_msg("the backlog's instants placed up to %.1f ms off", worst * 1e3);
 	n += ceil(0.6 / (PER * T_S)) * PER;
 	n = feed_seq(&c, n, 1.0, 20.0, 0, 5e-4, WRAP, 0, &steps);
 	sclock_get(&c, &s);
 	assert_int_equal(steps, 0);
-	assert_int_equal(s.gaps, 1);
+	assert_int_equal(s.gaps, 0);
 	check_map(&c, n - PER, 20.0, 1e-4);
 }
 
