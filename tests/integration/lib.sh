@@ -24,6 +24,15 @@ TEST_TRACK_TIME_S=${VIBRO_TEST_TRACK_TIME_S:-10}
 # And [modes] confirm_timeout_s (8 s): the observer confirms a regime from
 # the samples' own clock, but a starved vibrod reads them late.
 TEST_CONFIRM_TIMEOUT_S=${VIBRO_TEST_CONFIRM_TIMEOUT_S:-30}
+# The ADC node's sample rate (plant --adc-rate, [control] adc_rate_hz).  At
+# the default 2 kHz the plant and vibrod together need more than one CPU of
+# the emulated guest (docs/reliability.md "One virtual CPU": ~100 % busy,
+# vibrod's tick late in most periods, the observer fed late), so a guest
+# with one CPU runs the rig at 1 kHz, as the tests under systemd do.
+if [ -z "${VIBRO_TEST_ADC_RATE_HZ:-}" ] && [ "$(nproc 2>/dev/null || echo 2)" -lt 2 ]; then
+	VIBRO_TEST_ADC_RATE_HZ=1000
+fi
+TEST_ADC_RATE_HZ=${VIBRO_TEST_ADC_RATE_HZ:-}
 REAL_HB_TIMEOUT_MS=500   # [nodes] *_timeout_ms default
 REAL_MASTER_TIMEOUT_S=1  # vibro-plant --master-timeout default
 REAL_TRACK_TIME_S=1      # [limits] track_time_s default
@@ -54,12 +63,41 @@ wait_for() {
 	return 1
 }
 
+# wait_after FILE N PATTERN SECONDS: until grep -E finds PATTERN in FILE
+# after its line N (N from `wc -l <FILE`, taken before the step that makes
+# the line happen): a message an earlier step may already have logged must
+# not satisfy the wait before this step's own copy is there.
+wait_after() {
+	_end=$(($(date +%s) + $4))
+	while [ "$(date +%s)" -le "$_end" ]; do
+		tail -n +"$(($2 + 1))" "$1" 2>/dev/null | grep -Eq "$3" && return 0
+		sleep 0.2
+	done
+	return 1
+}
+
+# wait_count FILE PATTERN N SECONDS: until PATTERN (grep -E) is in FILE on
+# at least N lines; a count taken right after an asynchronous step would
+# depend on how fast its writer got the CPU.
+wait_count() {
+	_end=$(($(date +%s) + $4))
+	while [ "$(date +%s)" -le "$_end" ]; do
+		[ "$(grep -Ec "$2" "$1" 2>/dev/null)" -ge "$3" ] && return 0
+		sleep 0.2
+	done
+	return 1
+}
+
 # The plant with a control FIFO and a trace; extra arguments go to it
 # (--master-timeout: TEST_MASTER_TIMEOUT_S unless given).
 start_plant() {
 	case " $* " in
 	*" --master-timeout "*) set -- "$@" ;;
 	*) set -- --master-timeout "$TEST_MASTER_TIMEOUT_S" "$@" ;;
+	esac
+	case " $* " in
+	*" --adc-rate "*) ;;
+	*) [ -n "$TEST_ADC_RATE_HZ" ] && set -- --adc-rate "$TEST_ADC_RATE_HZ" "$@" ;;
 	esac
 	"$B/vibro-plant" bus -i "$IF" --control "$T/plant.fifo" --trace "$T/trace.csv" "$@" \
 		>"$T/plant.log" 2>&1 &
@@ -78,7 +116,8 @@ start_dump() {
 
 # harness_conf FILE: appends to FILE the harness's value of each node
 # timeout (TEST_HB_TIMEOUT_MS), of track_time_s (TEST_TRACK_TIME_S) and of
-# confirm_timeout_s (TEST_CONFIRM_TIMEOUT_S) that FILE does not set itself.  A test that rewrites its configuration (and
+# confirm_timeout_s (TEST_CONFIRM_TIMEOUT_S) and, when set, of adc_rate_hz
+# (TEST_ADC_RATE_HZ) that FILE does not set itself.  A test that rewrites its configuration (and
 # sends SIGHUP) calls it again.
 harness_conf() {
 	_nodes=""
@@ -89,7 +128,9 @@ harness_conf() {
 	_has_key "$1" track_time_s || _limits="track_time_s = $TEST_TRACK_TIME_S\n"
 	_modes=""
 	_has_key "$1" confirm_timeout_s || _modes="confirm_timeout_s = $TEST_CONFIRM_TIMEOUT_S\n"
-	[ -z "$_nodes$_limits$_modes" ] && return 0
+	_control=""
+	[ -n "$TEST_ADC_RATE_HZ" ] && ! _has_key "$1" adc_rate_hz && _control="adc_rate_hz = $TEST_ADC_RATE_HZ\n"
+	[ -z "$_nodes$_limits$_modes$_control" ] && return 0
 	{
 		printf '\n; test harness (tests/integration/lib.sh): timeouts a starved VM cannot trip\n'
 		# shellcheck disable=SC2059
@@ -98,6 +139,8 @@ harness_conf() {
 		[ -n "$_limits" ] && printf "[limits]\n$_limits"
 		# shellcheck disable=SC2059
 		[ -n "$_modes" ] && printf "[modes]\n$_modes"
+		# shellcheck disable=SC2059
+		[ -n "$_control" ] && printf "[control]\n$_control"
 	} >>"$1"
 	return 0
 }
@@ -209,13 +252,19 @@ judge_plateaus() {
 		fail "trace analysis failed"
 	SEQ=""
 	while read -r _p1 _p2 _t0 _t1; do
+		# At rest there is no regime to judge, and the rest before the
+		# program can be too short for analyse's window (how soon the
+		# program starts after the trace does depends on the CPU).
+		if [ "$_p1/$_p2" = 0/0 ]; then
+			echo "supplies 0/0 kPa, $_t0..$_t1 s: at rest, not judged"
+			continue
+		fi
 		_a=$(echo "$_t1" | awk '{ printf "%.3f", $1 - 2.2 }')
 		_b=$(echo "$_t1" | awk '{ printf "%.3f", $1 - 0.2 }')
 		"$B/vibro-plant" analyse "$T/trace.csv" --from "$_a" --to "$_b" >"$T/an" ||
 			fail "vibro-plant analyse failed: $(cat "$T/an")"
 		_law=$(sed -n 's/^chamber2: law \([a-z_]*\),.*/\1/p' "$T/an")
 		echo "supplies $_p1/$_p2 kPa, $_t0..$_t1 s: working body $(sed -n 's/^chamber2: law //p' "$T/an")"
-		[ "$_p1/$_p2" = 0/0 ] && continue
 		_l="?"
 		for _e in $1; do
 			[ "${_e%:*}" = "$_p1/$_p2:$_law" ] && _l=${_e##*:}

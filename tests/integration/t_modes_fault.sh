@@ -25,6 +25,7 @@ done
 "$B/vibroctl" -i "$IF" --timeout 5 reset >"$T/reset1.log" 2>&1 && fail "reset accepted with the node still silent"
 grep -q 'IN_FAULT' "$T/reset1.log" || fail "reset refusal: $(cat "$T/reset1.log")"
 plant_cmd "talk reg1"
+l0=$(wc -l <"$T/vibrod.err")
 # Accepted once vibrod has the node's heartbeat again: on a loaded host that
 # can take a while, so ask until it is (bounded), instead of once after a sleep.
 _end=$(($(date +%s) + 20))
@@ -32,4 +33,5 @@ until "$B/vibroctl" -i "$IF" --timeout 5 reset >"$T/reset2.log" 2>&1; do
 	[ "$(date +%s)" -le "$_end" ] || fail "reset refused 20 s after the node came back: $(cat "$T/reset2.log")"
 	sleep 0.5
 done
-wait_for "$T/vibrod.err" 'IDLE' 10 || fail "not back in IDLE"
+# Its own line, after the reset: 'IDLE' alone is in the log since the start.
+wait_after "$T/vibrod.err" "$l0" 'mode: fault reset: IDLE' 10 || fail "not back in IDLE after the reset"

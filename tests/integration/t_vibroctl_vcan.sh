@@ -55,14 +55,32 @@ until [ -s "$T/follow" ] || [ $i -ge 30 ]; do
 	sleep 0.5
 	i=$((i + 1))
 done
-sleep 0.5
-before=$(grep -c '^mode=AUTOVIBRATION' "$T/follow")
-burst
-sleep 1
-burst
+# The lines of the bursts sent so far may still be on their way (a loaded
+# VM delays vibroctl): count from a file that stopped growing for 1 s, and
+# wait for each new line instead of sleeping and counting.
+n_follow() { grep -c '^mode=AUTOVIBRATION' "$T/follow"; }
+before=-1
+i=0
+while [ "$(n_follow)" != "$before" ]; do
+	before=$(n_follow)
+	i=$((i + 1))
+	[ $i -le 30 ] || fail "status --follow never settled: $(cat "$T/follow")"
+	sleep 1
+done
+for k in 1 2; do
+	burst
+	wait_n=$((before + k))
+	i=0
+	until [ "$(n_follow)" -ge $wait_n ]; do
+		i=$((i + 1))
+		[ $i -le 100 ] || fail "status --follow: no line for burst $k within 20 s: $(cat "$T/follow")"
+		sleep 0.2
+	done
+done
+# And no extra line for them.
 sleep 1
 kill $pid
-after=$(grep -c '^mode=AUTOVIBRATION' "$T/follow")
+after=$(n_follow)
 [ $((after - before)) -eq 2 ] || fail "status --follow: expected 2 more lines for 2 bursts: $(cat "$T/follow")"
 # Every line after the first is a whole burst; the first may begin mid-burst
 # (vibroctl started listening while canplayer was sending: "mode=? ...").

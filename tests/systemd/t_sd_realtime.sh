@@ -12,6 +12,12 @@ sd_start "$UNIT"
 pid=$(prop "$UNIT" MainPID)
 chrt -p "$pid"
 chrt -p "$pid" | grep -q 'SCHED_OTHER' || fail "vibrod is not SCHED_OTHER without the drop-in"
+# journald files the start-up warnings asynchronously: wait for each, then
+# count (a count taken at READY=1 could miss one).
+for w in 'SCHED_FIFO refused' 'mlockall failed'; do
+	wait_journal "$UNIT" "$w" 20 || fail "no '$w' warning within 20 s"
+done
+sleep 1
 for w in 'SCHED_FIFO refused' 'mlockall failed'; do
 	n=$(journal "$UNIT" | grep -c "$w")
 	[ "$n" -eq 1 ] || fail "'$w' warned $n times, want once"
