@@ -386,10 +386,13 @@ sc_busoff() {
 sc_sigkill() {
 	base --master-timeout "$REAL_MASTER_TIMEOUT_S"
 	pressurize
+	bus_sync
+	n0=$(bus_lines)
 	t0=$(now_s)
 	kill -KILL "$DAEMON"
 	wait "$DAEMON" 2>/dev/null
-	wait_for "$T/bus.log" ' 09[01]#3081' 30 || fail "no regulator EMCY 0x8130 within 30 s of the SIGKILL"
+	# After the kill: an EMCY of a starved moment before it must not do.
+	wait_after "$T/bus.log" "$n0" ' 09[01]#3081' 30 || fail "no regulator EMCY 0x8130 within 30 s of the SIGKILL"
 	sleep 1
 	judge --last-of 701
 	expect_timeout_on_bus "$MASTER_TIMEOUT_MS"
