@@ -60,6 +60,17 @@ wait_journal_n() {
 	return 1
 }
 
+# trace_past T: until the plant's trace has a complete row stamped after T
+# (date +%s.%N; trace column 2): it is written in blocks, and a loaded VM
+# delays them, so a fixed sleep before judging it is luck.
+trace_past() {
+	_end=$(($(date +%s) + 30))
+	until tail -n 50 "$T/trace.csv" | awk -F, -v t="$1" 'NF >= 12 && $2 > t { ok = 1 } END { exit !ok }'; do
+		[ "$(date +%s)" -le "$_end" ] || fail "the plant's trace has no row after $1 within 30 s"
+		sleep 0.2
+	done
+}
+
 # wait_prop UNIT PROPERTY VALUE SECONDS
 wait_prop() {
 	_end=$(($(date +%s) + $4))

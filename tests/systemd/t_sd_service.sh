@@ -33,7 +33,7 @@ for d in /run/vibrod/$IF /var/lib/vibrod/$IF /var/log/vibrod/$IF; do
 	[ -d "$d" ] || fail "$d (RuntimeDirectory/StateDirectory/LogsDirectory) is missing"
 done
 journal "$UNIT" | grep -q 'running as root' && fail "vibrod warned that it runs as root"
-journal "$UNIT" | grep -q "on $IF: waiting for nodes" || fail "no start line of vibrod in the journal"
+wait_journal "$UNIT" "on $IF: waiting for nodes" 20 || fail "no start line of vibrod in the journal"
 # The service user can do all it needs: a status request is answered.
 "$B/vibroctl" -i "$IF" --timeout 10 status >"$T/ctl.log" 2>&1 || fail "vibroctl status: $(cat "$T/ctl.log")"
 echo "ok: $UNIT active as $user (uid $uid), no capabilities"

@@ -23,14 +23,15 @@ until [ "$(prop "$UNIT" NRestarts)" -ge 1 ] && [ "$(prop "$UNIT" ActiveState)" =
 done
 t1=$(date +%s.%N)
 echo "restarted: pid $pid -> $(prop "$UNIT" MainPID), $(echo "$t0 $t1" | awk '{ printf "%.1f", $2 - $1 }') s after SIGSTOP"
-journal "$UNIT" | grep -qi 'watchdog timeout' || fail "systemd did not log a watchdog timeout"
+wait_journal "$UNIT" '[Ww]atchdog timeout' 20 || fail "systemd did not log a watchdog timeout"
+bus_sync
 # The plant's view between the SIGSTOP and the restart.
 for id in 090 091; do
 	awk -v a="$t0" -v b="$t1" -v id="$id" '{ t = substr($1, 2, length($1) - 2) + 0 }
 		t >= a && t <= b && $3 ~ "^" id "#3081" { n++ } END { exit !n }' "$T/bus.log" ||
 		fail "no heartbeat-lost EMCY from $id between SIGSTOP and the restart"
 done
-sleep 0.5 # the trace is written in blocks
+trace_past "$t1" # the trace is written in blocks
 awk -F, -v a="$t0" -v b="$t1" 'NR > 1 && NF >= 12 && $2 >= a && $2 <= b && $9 < 100500 && $10 < 100500 { n++ }
 	END { exit !n }' "$T/trace.csv" || fail "the plant's supplies were never vented between SIGSTOP and the restart"
 echo "ok: vented on the heartbeat timeout, restarted by the watchdog"
