@@ -225,7 +225,7 @@ fuzz-bins: $(patsubst %,$(B)/fuzz/fuzz_%,$(FUZZ_TARGETS))
 # Objects only pattern rules need would be deleted as intermediates.
 .SECONDARY: $(call obj,$(wildcard tests/fuzz/*.c))
 
-.PHONY: fuzz fuzz-bins san-build sanitize sanitize-quick valgrind-quick coverage mutate \
+.PHONY: fuzz fuzz-bins san-build sanitize sanitize-quick sanitize-vcan valgrind-quick coverage mutate \
 	clean-reliability
 fuzz:
 	@$(MAKE) --no-print-directory B=$(FUZZ_B) CC=clang \
@@ -242,11 +242,27 @@ sanitize-quick: san-build
 	@$(SAN_ENV) B=$(SAN_B) ONLY=unit sh tests/run-tests.sh
 	@$(SAN_ENV) B=$(SAN_B) ONLY=host sh tests/run-tests.sh
 # t_daemon_no_malloc preloads a counting malloc, which ASan's cannot share
-# the process with (ASan aborts in its own start-up).
-sanitize: sanitize-quick
-	@$(SAN_ENV) VIBRO_TEST_SKIP=t_daemon_no_malloc B=$(SAN_B) ONLY=integration sh tests/run-tests.sh
+# the process with (ASan aborts in its own start-up).  The sanitized vibrod
+# needs about twice the CPU, more than the emulated guest has at the default
+# 2 kHz ADC: the rig runs at SAN_ADC_RATE_HZ (docs/reliability.md).
+SAN_ADC_RATE_HZ ?= 1000
+sanitize: sanitize-quick sanitize-vcan
 	@$(MAKE) --no-print-directory all
 	@B=$(B) sh tests/sanitize/valgrind.sh
+# The vcan integration tests alone on the sanitized build (one VM boot).
+# Every report also goes to a file under $(SAN_B)/san-reports (the tests'
+# own logs are deleted with their scratch folders); any file there fails it.
+SAN_REPORTS = $(CURDIR)/$(SAN_B)/san-reports
+sanitize-vcan: san-build
+	@echo "sanitize: vcan integration tests under ASan+UBSan ($(SAN_B), ADC at $(SAN_ADC_RATE_HZ) Hz)"
+	@rm -rf $(SAN_REPORTS) && mkdir -p $(SAN_REPORTS)
+	@ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:log_path=$(SAN_REPORTS)/asan \
+		UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:log_path=$(SAN_REPORTS)/ubsan \
+		VIBRO_TEST_ADC_RATE_HZ=$(SAN_ADC_RATE_HZ) VIBRO_TEST_SKIP=t_daemon_no_malloc \
+		B=$(SAN_B) ONLY=integration sh tests/run-tests.sh; rc=$$?; \
+	if [ -n "$$(ls $(SAN_REPORTS))" ]; then \
+		echo "sanitize: reports in $(SAN_REPORTS):"; ls $(SAN_REPORTS); head -n 30 $(SAN_REPORTS)/*; exit 1; \
+	fi; echo "sanitize: no sanitizer report ($(SAN_REPORTS) empty)"; exit $$rc
 # Its host half (seconds; part of make check).
 valgrind-quick: all
 	@VG_SKIP_VCAN=1 B=$(B) sh tests/sanitize/valgrind.sh

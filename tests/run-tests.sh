@@ -99,7 +99,12 @@ if want integration && ls tests/integration/t_*.sh >/dev/null 2>&1; then
 	tap=$res/integration.tap
 	# The guest writes the TAP file into the build tree, which tests/vm/run
 	# shares writable with the VM.
-	tests/vm/run -- sh tests/integration/run-all "$B" "$tap"
+	# The VM's own bound covers what run-all may take: every test its
+	# VIBRO_TEST_TIMEOUT, plus the boot (a fixed 30 min was shorter than a
+	# slow but healthy run with one virtual CPU or a sanitized build).
+	n_int=$(ls tests/integration/t_*.sh | wc -l)
+	VIBRO_VM_TIMEOUT=${VIBRO_VM_TIMEOUT:-$((n_int * ${VIBRO_TEST_TIMEOUT:-300} + 300))} \
+		tests/vm/run -- sh tests/integration/run-all "$B" "$tap"
 	vm_tap integration "$tap" $?
 fi
 

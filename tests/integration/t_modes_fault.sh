@@ -34,4 +34,4 @@ until "$B/vibroctl" -i "$IF" --timeout 5 reset >"$T/reset2.log" 2>&1; do
 	sleep 0.5
 done
 # Its own line, after the reset: 'IDLE' alone is in the log since the start.
-wait_after "$T/vibrod.err" "$l0" 'mode: fault reset: IDLE' 10 || fail "not back in IDLE after the reset"
+wait_after "$T/vibrod.err" "$l0" 'fault reset by command .*: IDLE' 10 || fail "not back in IDLE after the reset"
