@@ -1,0 +1,54 @@
+#!/bin/sh
+# tests/vm/cpu-probe.sh [ADC_HZ] — how much of the guest's CPU the rig of the
+# vcan tests takes: the plant alone (nodes not started: no ADC stream), then
+# the plant and vibrod at rest, then in harmonic autovibration, 10 s each,
+# with the ADC at ADC_HZ (default 2000, the rig's default).  Prints each
+# process's CPU time and the whole guest's busy share (/proc/stat), and
+# vibrod's skipped tick periods.  Run it in the VM, e.g. with one CPU:
+#   flock /tmp/vibro-vm.lock env VIBRO_VM_CPUS=1 tests/vm/run -- sh tests/vm/cpu-probe.sh 1000
+# docs/reliability.md "One virtual CPU" has figures from it.
+set -u
+B=${B:-build}
+HZ=${1:-2000}
+T=$(mktemp -d)
+hz=$(getconf CLK_TCK)
+cpu_s() { awk -v hz="$hz" '{ printf "%.2f", ($14 + $15) / hz }' "/proc/$1/stat"; }
+busy() { awk '/^cpu / { print $2 + $3 + $4 + $7 + $8, $2 + $3 + $4 + $5 + $6 + $7 + $8 }' /proc/stat; }
+# span PID... : CPU seconds of each PID over 10 s, and the guest's busy %.
+span() {
+	_a=""
+	for _p in "$@"; do _a="$_a $(cpu_s "$_p")"; done
+	_s0=$(busy)
+	sleep 10
+	_s1=$(busy)
+	_i=0
+	for _p in "$@"; do
+		_i=$((_i + 1))
+		printf ' %s %.2f s' "$(cat "/proc/$_p/comm")" \
+			"$(echo "$_a" | awk -v i="$_i" -v n="$(cpu_s "$_p")" '{ print n - $i }')"
+	done
+	echo "$_s0 $_s1" | awk '{ printf ", guest busy %.0f %%\n", 100 * ($3 - $1) / ($4 - $2) }'
+}
+echo "guest: $(nproc) CPU(s), ADC at $HZ Hz; CPU time over 10 s:"
+"$B/vibro-plant" bus -i vcan0 --adc-rate "$HZ" --duration 80 >"$T/plant.log" 2>&1 &
+p=$!
+sleep 2
+printf 'plant alone:'
+span $p
+printf '[control]\nadc_rate_hz = %s\n' "$HZ" >"$T/vibrod.conf"
+"$B/vibrod" -i vcan0 -c "$T/vibrod.conf" >/dev/null 2>"$T/vibrod.err" &
+d=$!
+sleep 5
+printf 'at rest:'
+span $p $d
+"$B/vibroctl" -i vcan0 --timeout 10 mode autovibration --law harmonic >/dev/null ||
+	echo "cpu-probe: the mode command was not accepted"
+sleep 8
+printf 'autovibration:'
+span $p $d
+kill -TERM $d
+wait $d
+kill $p
+wait $p 2>/dev/null
+sed -n 's/^<[0-9]>\(mode: AUTOVIBRATION confirmed.*\)/vibrod: \1/p; s/^<[0-9]>stopped/vibrod: stopped/p' "$T/vibrod.err"
+rm -rf "$T"
