@@ -22,11 +22,21 @@ while [ "$(date +%s)" -le "$end" ]; do
 	sleep 0.5
 done
 [ $locked = true ] || fail "clock never locked: $(cat "$T/status.log")"
-sleep 10
-drift=$(status_json clock_drift_ppm)
-echo "status after 10 s locked: $(cat "$T/status.log")"
+# The drift is judged on the median of 9 readings a second apart from 6 s
+# after the lock on: one reading is one instant of a servo fed frames whose
+# delivery a busy guest delays by milliseconds (one reading in a one-CPU
+# guest: 50.6 ppm in one run, 165.4 in the next), the median is not.
+sleep 6
+: >"$T/drifts"
+for i in 1 2 3 4 5 6 7 8 9; do
+	status_json clock_drift_ppm >>"$T/drifts"
+	sleep 1
+done
+echo "status after 15 s locked: $(cat "$T/status.log")"
+echo "drift readings (ppm): $(tr '\n' ' ' <"$T/drifts")"
+drift=$(sort -g "$T/drifts" | sed -n 5p)
 awk -v d="$drift" 'BEGIN { exit !(d > 40 && d < 160) }' ||
-	fail "drift $drift ppm, +100 expected: $(cat "$T/status.log")"
+	fail "median drift $drift ppm, +100 expected: readings $(tr '\n' ' ' <"$T/drifts")"
 [ "$(status_json clock_steps)" = 0 ] || fail "a clock step was seen: $(cat "$T/status.log")"
 [ "$(status_json estimate_stale)" = false ] || fail "estimate stale with data: $(cat "$T/status.log")"
 plant_cmd "silent adc"
@@ -37,4 +47,4 @@ while [ "$(date +%s)" -le "$end" ]; do
 	sleep 0.2
 done
 [ $stale = true ] || fail "estimate not stale with the ADC silent: $(cat "$T/status.log")"
-echo "ok: drift $drift ppm, stale flagged with the ADC silent"
+echo "ok: median drift $drift ppm, stale flagged with the ADC silent"
