@@ -70,7 +70,7 @@ status() {
 # judge [ARGS]: judge.py over the bus so far; sets J (its JSON), DET, SAFE,
 # REG_EMCY, VENTED (ms or null) and fails on any bad frame of ours.
 judge() {
-	bus_sync
+	bus_sync "${BUS:-$T/bus.log}"
 	/usr/bin/python3 tests/faults/judge.py "$B/vibroctl" "${BUS:-$T/bus.log}" "$t0" \
 		--injected "$T/inject.log" "$@" >"$T/judge.json" || fail "judge.py failed"
 	J=$(cat "$T/judge.json")

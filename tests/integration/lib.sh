@@ -183,16 +183,17 @@ bus_lines() {
 	wc -l <"$T/bus.log"
 }
 
-# bus_sync: until candump has logged everything sent so far: a marker frame
-# (0x5A5, an identifier no node of the rig uses) and its own line in
-# bus.log.  A loaded machine delays candump by seconds; judging bus.log
-# right after an event must not depend on its luck.
+# bus_sync [LOG]: until candump has logged everything sent so far: a marker
+# frame (0x5A5, an identifier no node of the rig uses) and its own line in
+# LOG (default bus.log; the fault suite's ifdown judges a second candump's,
+# the first one ends with the interface).  A loaded machine delays candump
+# by seconds; judging its log right after an event must not depend on luck.
 BUS_SYNC_N=0
 bus_sync() {
 	BUS_SYNC_N=$((BUS_SYNC_N + 1))
 	_m=$(printf '5A5#%08X' "$BUS_SYNC_N")
 	cansend "$IF" "$_m" || fail "cansend $_m failed"
-	wait_for "$T/bus.log" " $_m\$" 60 || fail "candump did not log the marker $_m within 60 s"
+	wait_for "${1:-$T/bus.log}" " $_m\$" 60 || fail "candump did not log the marker $_m in ${1:-$T/bus.log} within 60 s"
 }
 
 # detect_check HB_ID TIMEOUT_MS [N0]: the heartbeat timeout of node HB_ID
