@@ -3,8 +3,8 @@
 # vcan tests takes: the plant alone (nodes not started: no ADC stream), then
 # the plant and vibrod at rest, then in harmonic autovibration, 10 s each,
 # with the ADC at ADC_HZ (default 2000, the rig's default).  Prints each
-# process's CPU time and the whole guest's busy share (/proc/stat), and
-# vibrod's skipped tick periods.  Run it in the VM, e.g. with one CPU:
+# process's CPU time (tick-sampled, so rough in an emulated guest) and
+# vibrod's skipped tick periods (its 1 kHz tick late by a period or more).  Run it in the VM, e.g. with one CPU:
 #   flock /tmp/vibro-vm.lock env VIBRO_VM_CPUS=1 tests/vm/run -- sh tests/vm/cpu-probe.sh 1000
 # docs/reliability.md "One virtual CPU" has figures from it.
 set -u
@@ -13,21 +13,18 @@ HZ=${1:-2000}
 T=$(mktemp -d)
 hz=$(getconf CLK_TCK)
 cpu_s() { awk -v hz="$hz" '{ printf "%.2f", ($14 + $15) / hz }' "/proc/$1/stat"; }
-busy() { awk '/^cpu / { print $2 + $3 + $4 + $7 + $8, $2 + $3 + $4 + $5 + $6 + $7 + $8 }' /proc/stat; }
-# span PID... : CPU seconds of each PID over 10 s, and the guest's busy %.
+# span PID... : CPU seconds of each PID over 10 s.
 span() {
 	_a=""
 	for _p in "$@"; do _a="$_a $(cpu_s "$_p")"; done
-	_s0=$(busy)
 	sleep 10
-	_s1=$(busy)
 	_i=0
 	for _p in "$@"; do
 		_i=$((_i + 1))
 		printf ' %s %.2f s' "$(cat "/proc/$_p/comm")" \
 			"$(echo "$_a" | awk -v i="$_i" -v n="$(cpu_s "$_p")" '{ print n - $i }')"
 	done
-	echo "$_s0 $_s1" | awk '{ printf ", guest busy %.0f %%\n", 100 * ($3 - $1) / ($4 - $2) }'
+	echo
 }
 echo "guest: $(nproc) CPU(s), ADC at $HZ Hz; CPU time over 10 s:"
 "$B/vibro-plant" bus -i vcan0 --adc-rate "$HZ" --duration 80 >"$T/plant.log" 2>&1 &
