@@ -40,7 +40,9 @@ done
 sleep 2
 kill -TERM $DAEMON
 wait $DAEMON || fail "vibrod exited with $?"
-sleep 0.5
+# Every frame vibrod sent is on the bus; candump has logged them once it
+# logs a marker sent after them (outside the recording's window).
+bus_sync
 kill $DUMP
 drops=$(sed -n 's/.*stopped (\([0-9]*\) received frames dropped.*/\1/p' "$T/vibrod.err")
 [ -n "$drops" ] || fail "vibrod did not say how many frames the kernel dropped"
