@@ -304,6 +304,18 @@ static void test_tick_estimate_mismatch_bursts(void **state)
 				 k + 1, burst[k] / 1e3, sent[k] / 1e3);
 }
 
+/* The bench at 60 / 100 kPa, frames delivered as sent, run 1.5 s: the
+ * filter settled, for the tests of what a silence does. */
+static void settled_bench(struct late_bench *lb)
+{
+	memset(lb, 0, sizeof(*lb));
+	setup_bench(&lb->b, 60e3, 100e3, 3u);
+	struct plant_deliver_cfg dc = { 0 };
+	plant_deliver_init(&lb->dl, &dc, 3);
+	while (lb->b.pl.t < 1.5 - 1e-9)
+		late_step(lb);
+}
+
 /* The ADC goes silent: once a tick lies stale_s past the newest instant
  * the estimate is flagged stale, held where the prediction stopped, and the
  * mode machine gets no pressure; data again, and it is fresh. */
@@ -311,12 +323,7 @@ static void test_stale_flag(void **state)
 {
 	(void)state;
 	static struct late_bench lb;
-	memset(&lb, 0, sizeof(lb));
-	setup_bench(&lb.b, 60e3, 100e3, 3u);
-	struct plant_deliver_cfg dc = { 0 };
-	plant_deliver_init(&lb.dl, &dc, 3);
-	while (lb.b.pl.t < 1.5 - 1e-9)
-		late_step(&lb);
+	settled_bench(&lb);
 	double pk[2], pk_at[2];
 	assert_true(est_pk(&lb.b.est, lb.b.pl.t, pk));
 	assert_false(lb.b.est.stale);
@@ -348,8 +355,9 @@ static void test_stale_flag(void **state)
 
 /* The ADC's frames are lost for 0.5 s, more than its 8-bit counter's
  * period (256 frames, 0.19 s): the counter reads the gap 512 frames short.
- * The sample clock restarts from the first frame after it (host time says
- * it cannot be the counter's next), so 50 ms later the estimate is fresh
+ * The sample clock restarts once the frames after it have come at the
+ * node's pace for 25 ms (host time says the first cannot be the counter's
+ * next, and no backlog follows it), so 50 ms later the estimate is fresh
  * again, carried a few ms at most, and no step of the node's clock is
  * counted (before: every arrival read 0.38 s late, the estimate stale for
  * the hold time, 1 s, then a step). */
@@ -357,12 +365,7 @@ static void test_silence_longer_than_counter_period(void **state)
 {
 	(void)state;
 	static struct late_bench lb;
-	memset(&lb, 0, sizeof(lb));
-	setup_bench(&lb.b, 60e3, 100e3, 3u);
-	struct plant_deliver_cfg dc = { 0 };
-	plant_deliver_init(&lb.dl, &dc, 3);
-	while (lb.b.pl.t < 1.5 - 1e-9)
-		late_step(&lb);
+	settled_bench(&lb);
 	lb.silent = true;
 	double t_quiet = lb.b.pl.t;
 	while (lb.b.pl.t < t_quiet + 0.5 - 1e-9)
