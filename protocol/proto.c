@@ -245,22 +245,30 @@ int proto_config_check(const struct proto_config *cfg, char *why, size_t why_len
 
 /* ---- bit and field access ----------------------------------------------------- */
 
+/* Bit fields in Intel (little-endian) order, a byte's worth at a time:
+ * every frame in or out passes here (over a thousand ADC frames a second),
+ * and a loop per bit made the codec 10 % of vibrod's instructions. */
 static uint64_t get_bits(const uint8_t *d, unsigned start, unsigned len)
 {
 	uint64_t v = 0;
-	for (unsigned i = 0; i < len; i++) {
-		unsigned b = start + i;
-		v |= (uint64_t)((d[b >> 3] >> (b & 7)) & 1u) << i;
+	for (unsigned got = 0; got < len;) {
+		unsigned b = start + got, off = b & 7u, take = 8u - off;
+		if (take > len - got)
+			take = len - got;
+		v |= (uint64_t)((d[b >> 3] >> off) & ((1u << take) - 1u)) << got;
+		got += take;
 	}
 	return v;
 }
 
 static void put_bits(uint8_t *d, unsigned start, unsigned len, uint64_t v)
 {
-	for (unsigned i = 0; i < len; i++) {
-		unsigned b = start + i;
-		if ((v >> i) & 1u)
-			d[b >> 3] |= (uint8_t)(1u << (b & 7));
+	for (unsigned put = 0; put < len;) {
+		unsigned b = start + put, off = b & 7u, take = 8u - off;
+		if (take > len - put)
+			take = len - put;
+		d[b >> 3] |= (uint8_t)(((v >> put) & ((1u << take) - 1u)) << off);
+		put += take;
 	}
 }
 
