@@ -6,6 +6,7 @@
 #include <poll.h>
 #include <stdio.h>
 #include <string.h>
+#include <stdint.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -198,4 +199,29 @@ const char *canbus_strerror(int err, const char *ifname, char *buf, size_t len)
 		break;
 	}
 	return buf;
+}
+
+static int64_t clock_ns(clockid_t id)
+{
+	struct timespec ts;
+	clock_gettime(id, &ts);
+	return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+double canbus_rt_offset(double *spread_s)
+{
+	int64_t best_gap = INT64_MAX, off = 0;
+	/* Eight brackets take a few microseconds natively; one of them is
+	 * nearly always unbroken even on a busy emulated CPU. */
+	for (int i = 0; i < 8; i++) {
+		int64_t a = clock_ns(CLOCK_MONOTONIC), r = clock_ns(CLOCK_REALTIME);
+		int64_t b = clock_ns(CLOCK_MONOTONIC);
+		if (b - a < best_gap) {
+			best_gap = b - a;
+			off = r - (a + (b - a) / 2);
+		}
+	}
+	if (spread_s)
+		*spread_s = (double)best_gap * 1e-9;
+	return (double)off * 1e-9;
 }

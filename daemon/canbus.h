@@ -32,6 +32,14 @@ int canbus_send(int sock, const struct canfd_frame *frame, bool fd);
  * with *frame, *fd (read as CAN FD) and *ts (kernel timestamp if enabled,
  * else CLOCK_REALTIME at receipt; may be NULL) filled, 0 on timeout, or -errno. */
 int canbus_recv(int sock, struct canfd_frame *frame, bool *fd, struct timespec *ts, int timeout_ms);
+/* CLOCK_REALTIME minus CLOCK_MONOTONIC in seconds: what turns the kernel's
+ * receive stamps (realtime) into the monotonic clock timers run on.  Two
+ * reads in a row can be split by a preemption, in an emulated guest by most
+ * of a millisecond, and every stamp converted with that offset would be off
+ * by as much: the realtime read is bracketed by two monotonic ones and the
+ * tightest of a few brackets is used.  *spread_s (may be NULL): that
+ * bracket's width, the bound on the error. */
+double canbus_rt_offset(double *spread_s);
 /* Close (ignores -1). */
 void canbus_close(int sock);
 /* One line explaining err for ifname, with the remedy; returns buf. */

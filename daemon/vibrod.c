@@ -400,6 +400,11 @@ static void on_tick(struct daemon *d)
 	 * time budget (20 ticks) keeps a daemon that is behind from holding
 	 * back its own heartbeat, which the regulators time out after 1 s. */
 	core_rx_behind(&d->core, d->sock_open && read_frames(d, 8192, 0.02));
+	/* The tick runs at the time after that drain: frames stamped while it
+	 * ran are in the core, and a tick at the earlier time would carry the
+	 * estimate to an instant before the newest sample (in a busy VM the
+	 * live estimate read up to a drain's length ahead of the truth). */
+	t = now();
 	struct core_out out = { 0 };
 	core_on_tick(&d->core, t, &out);
 	apply(d, &out);
@@ -459,7 +464,7 @@ static void on_house(struct daemon *d)
 	char line[320];
 	if (read(d->house_fd, &exp, sizeof(exp)) != (ssize_t)sizeof(exp))
 		return;
-	d->rt_offset = clock_s(CLOCK_REALTIME) - now();
+	d->rt_offset = canbus_rt_offset(NULL);
 	try_reopen(d);
 	struct record_shell sh = { d->overruns, d->rx_drops, d->tx_errors };
 	record_second(d->rec, &d->core, &sh);
@@ -638,7 +643,7 @@ static int start(struct daemon *d)
 		return 1;
 	}
 	d->has_ctrl = canif_has_controller(d->cfg.can.interface);
-	d->rt_offset = clock_s(CLOCK_REALTIME) - now();
+	d->rt_offset = canbus_rt_offset(NULL);
 	notify_init(&d->nt, now());
 	log_msg(LOG_INFO, "vibrod %s on %s: waiting for nodes 0x%02X, 0x%02X, 0x%02X",
 		VIBRO_VERSION, d->cfg.can.interface, d->cfg.core.proto.node[PROTO_NODE_REG1],

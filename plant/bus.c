@@ -527,8 +527,11 @@ int plant_bus_main(int argc, char **argv)
 		return 1;
 	signal(SIGTERM, on_stop);
 	signal(SIGINT, on_stop);
+	/* The trace's t_unix and the frames' kernel stamps must share one
+	 * origin: a preemption between two plain reads put the demo's truth
+	 * up to 0.75 ms off the frames (docs/observer.md 10). */
 	b.t0_mono = clock_s(CLOCK_MONOTONIC);
-	b.t0_real = clock_s(CLOCK_REALTIME);
+	b.t0_real = b.t0_mono + canbus_rt_offset(NULL);
 	const uint8_t *id = a.cfg.proto.node;
 	fprintf(stderr,
 		"vibro-plant bus: on %s: REG1 0x%02X, REG2 0x%02X, ADC 0x%02X "
