@@ -613,7 +613,7 @@ static void report(struct plot *p, const bool *use, char *label, size_t len)
 		score(p, use, 0, g, &s);
 		if (!s.n)
 			continue;
-		printf("rmse %-28s P_k1 %5.1f %%  P_k2 %5.1f %% of gauge supply (%zu ticks)\n",
+		printf("rmse %-28s P_k1 %5.2f %%  P_k2 %5.2f %% of gauge supply (%zu ticks)\n",
 		       p->groups[g], pct(&s, 0), pct(&s, 1), s.n);
 		off += (size_t)snprintf(label + off, off < len ? len - off : 0,
 					"%s%s: P_k1 %.1f %%, P_k2 %.1f %%", off ? "\\n" : "",

@@ -3,6 +3,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sysexits.h>
 #include <time.h>
@@ -85,12 +86,36 @@ static void replay_apply(struct replay *r, struct core_out *out, int64_t t_ns)
 
 /* Ticks up to time t (ns since the log's start), exactly as the live loop
  * would have had them. */
+static void replay_tick(struct replay *r, int64_t t_ns)
+{
+	struct core_out out = { 0 };
+	core_on_tick(r->core, replay_s(t_ns), &out);
+	replay_apply(r, &out, t_ns);
+}
+
+/* The schedule's ticks up to t_ns, on the replay's time base; those before
+ * the first frame or behind the last tick (a gap's restart) are skipped. */
+static void replay_scheduled(struct replay *r, int64_t t_ns)
+{
+	for (; r->i_tick < r->n_ticks; r->i_tick++) {
+		int64_t at = r->tick_at[r->i_tick] - r->t0_ns - r->shift_ns;
+		if (at > t_ns)
+			break;
+		if (at >= r->next_tick_ns) {
+			replay_tick(r, at);
+			r->next_tick_ns = at + 1;
+		}
+	}
+}
+
 static void replay_ticks(struct replay *r, int64_t t_ns)
 {
+	if (r->tick_at) {
+		replay_scheduled(r, t_ns);
+		return;
+	}
 	while (r->next_tick_ns <= t_ns) {
-		struct core_out out = { 0 };
-		core_on_tick(r->core, replay_s(r->next_tick_ns), &out);
-		replay_apply(r, &out, r->next_tick_ns);
+		replay_tick(r, r->next_tick_ns);
 		r->next_tick_ns += r->period_ns;
 	}
 }
@@ -198,42 +223,137 @@ void replay_begin(struct replay *r, struct core *core, struct vibro_config *cfg,
 	r->max_gap_ns = (int64_t)llround(max_gap_s * 1e9);
 	if (r->period_ns < 1)
 		r->period_ns = 1;
-	/* One status row per tick: the estimates at full rate for scoring. */
+	/* One status row per tick: the estimates at full rate for scoring
+	 * (replay_schedule shortens it: a schedule's ticks come closer). */
 	cfg->core.status_period_s = 1.0 / cfg->control.tick_hz;
 	if (out)
 		fprintf(out, "t_s,mode,law,state,faults,pk1_pa,pk2_pa,p1_set_pa,p2_set_pa,"
 			     "f1_hz,f2_hz,a1_m,a2_m,regime,regime1,regime2\n");
 }
 
-int replay_run(struct vibro_config *cfg, const char *in_path, const char *out_path,
-	       double max_gap_s)
+void replay_schedule(struct replay *r, struct vibro_config *cfg, const int64_t *at, size_t n)
+{
+	r->tick_at = at;
+	r->n_ticks = n;
+	r->i_tick = 0;
+	/* Every scheduled tick sends its status burst, however close to the
+	 * one before (a late tick and the next on time). */
+	cfg->core.status_period_s = 1e-6;
+}
+
+/* "1797550650.362043" -> ns, without a double's rounding; -1 if it is not
+ * a positive decimal number of seconds. */
+static int64_t parse_unix_ns(const char *s)
+{
+	char *end;
+	errno = 0;
+	long long sec = strtoll(s, &end, 10);
+	if (errno || end == s || sec < 0 || sec > REPLAY_MAX_SEC)
+		return -1;
+	int64_t ns = 0, scale = 100000000;
+	if (*end == '.')
+		for (end++; *end >= '0' && *end <= '9'; end++, scale /= 10)
+			ns += scale * (*end - '0');
+	return *end == ',' || *end == '\0' || *end == '\n' ? sec * REPLAY_NS + ns : -1;
+}
+
+/* The t_unix column of a recorder's ticks.csv, in order: a start-up
+ * allocation, *at freed by the caller.  0, or 1 with the reason logged. */
+static int load_ticks(const char *path, int64_t **at, size_t *n)
+{
+	char line[1024];
+	size_t cap = 0;
+	unsigned long ln = 0;
+	FILE *f = fopen(path, "re");
+	*at = NULL;
+	*n = 0;
+	if (!f) {
+		log_msg(LOG_ERR, "--ticks %s: %s", path, strerror(errno));
+		return 1;
+	}
+	int rc = 0;
+	while (rc == 0 && fgets(line, sizeof(line), f)) {
+		if (++ln == 1) {
+			if (strncmp(line, "t_unix,", 7) != 0) {
+				log_msg(LOG_ERR,
+					"--ticks %s:1: not a recorder ticks.csv (its first column "
+					"is t_unix); give the ticks.csv of a [record] directory",
+					path);
+				rc = 1;
+			}
+			continue;
+		}
+		int64_t t = parse_unix_ns(line);
+		if (t < 0 || (*n && t < (*at)[*n - 1])) {
+			log_msg(LOG_ERR,
+				"--ticks %s:%lu: t_unix is %s; the ticks must be Unix times "
+				"in order",
+				path, ln, t < 0 ? "not a time" : "before the line above's");
+			rc = 1;
+		} else if (*n == cap) {
+			int64_t *b = realloc(*at, (cap ? 2 * cap : 4096) * sizeof(**at));
+			if (!b) {
+				log_msg(LOG_ERR, "--ticks %s: out of memory at line %lu", path, ln);
+				rc = 1;
+			} else {
+				*at = b;
+				cap = cap ? 2 * cap : 4096;
+			}
+		}
+		if (rc == 0)
+			(*at)[(*n)++] = t;
+	}
+	fclose(f);
+	if (rc == 0 && *n == 0) {
+		log_msg(LOG_ERR, "--ticks %s: no ticks in it", path);
+		rc = 1;
+	}
+	return rc;
+}
+
+static int replay_file(struct replay *r, FILE *in)
+{
+	char line[512];
+	int rc = 0;
+	while (rc == 0 && fgets(line, sizeof(line), in)) {
+		r->lines++;
+		line[strcspn(line, "\r\n")] = '\0';
+		rc = replay_line(r, line);
+	}
+	return rc;
+}
+
+int replay_run(struct vibro_config *cfg, const struct replay_opts *o)
 {
 	static struct core core; /* large: not on the stack */
 	struct replay r;
-	char line[512];
+	int64_t *ticks = NULL;
+	size_t n_ticks = 0;
 	double w0 = wall_s();
-	FILE *in = strcmp(in_path, "-") ? fopen(in_path, "re") : stdin, *out = NULL;
+	if (o->ticks && load_ticks(o->ticks, &ticks, &n_ticks) != 0)
+		return 1;
+	FILE *in = strcmp(o->in, "-") ? fopen(o->in, "re") : stdin, *out = NULL;
 	if (!in) {
-		log_msg(LOG_ERR, "--replay %s: %s", in_path, strerror(errno));
+		log_msg(LOG_ERR, "--replay %s: %s", o->in, strerror(errno));
+		free(ticks);
 		return 1;
 	}
-	if (out_path && !(out = fopen(out_path, "we"))) {
-		log_msg(LOG_ERR, "--out %s: %s", out_path, strerror(errno));
+	if (o->out && !(out = fopen(o->out, "we"))) {
+		log_msg(LOG_ERR, "--out %s: %s", o->out, strerror(errno));
 		if (in != stdin)
 			fclose(in);
+		free(ticks);
 		return 1;
 	}
-	replay_begin(&r, &core, cfg, in_path, out, max_gap_s);
-	int rc = 0;
-	while (rc == 0 && fgets(line, sizeof(line), in)) {
-		r.lines++;
-		line[strcspn(line, "\r\n")] = '\0';
-		rc = replay_line(&r, line);
-	}
+	replay_begin(&r, &core, cfg, o->in, out, o->max_gap_s);
+	if (ticks)
+		replay_schedule(&r, cfg, ticks, n_ticks);
+	int rc = replay_file(&r, in);
 	if (in != stdin)
 		fclose(in);
+	free(ticks);
 	if (out && fclose(out) != 0) {
-		log_msg(LOG_ERR, "--out %s: %s", out_path, strerror(errno));
+		log_msg(LOG_ERR, "--out %s: %s", o->out, strerror(errno));
 		return 1;
 	}
 	if (rc != 0)
@@ -243,6 +363,6 @@ int replay_run(struct vibro_config *cfg, const char *in_path, const char *out_pa
 		"replay: %lu frames over %.3f s in %.3f s wall, %lu bad lines, %lu gaps, %lu "
 		"in handling order (up to 0.1 s back), %lu rows%s%s",
 		r.frames, span, wall_s() - w0, r.bad, r.gaps, r.reordered, r.rows,
-		out_path ? " to " : "", out_path ? out_path : "");
+		o->out ? " to " : "", o->out ? o->out : "");
 	return r.frames ? 0 : 1;
 }

@@ -15,6 +15,7 @@
 #ifndef VIBRO_REPLAY_H
 #define VIBRO_REPLAY_H
 
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 
@@ -35,6 +36,10 @@ struct replay {
 	struct proto_status_pressure sp;
 	struct proto_status_motion mo;
 	int64_t t0_ns, last_ns, shift_ns, next_tick_ns, period_ns, max_gap_ns;
+	/* --ticks: the live run's tick times (absolute ns), ticked instead of
+	 * every period_ns; NULL: ideal ticks. */
+	const int64_t *tick_at;
+	size_t n_ticks, i_tick;
 	unsigned long lines, frames, bad, rows, sent, gaps, reordered;
 	struct log_limit bad_ll;
 };
@@ -49,9 +54,21 @@ void replay_begin(struct replay *r, struct core *core, struct vibro_config *cfg,
  * counted and skipped); 1: a timestamp the replay cannot take (logged);
  * EX_CONFIG: the configuration cannot be supervised. */
 int replay_line(struct replay *r, const char *line);
-/* The whole of vibrod --replay IN [--out CSV] [--max-gap S]: 0 when frames
- * were replayed, else the exit status, with the reason logged. */
-int replay_run(struct vibro_config *cfg, const char *in_path, const char *out_path,
-	       double max_gap_s);
+/* vibrod --replay IN [--out CSV] [--max-gap S] [--ticks CSV]. */
+struct replay_opts {
+	const char *in, *out;
+	/* A recorder's ticks.csv: tick at its t_unix times, the live run's
+	 * own ticks (late, skipped), so that the replay's estimates are at
+	 * the instants the live ones were, for comparison row by row. */
+	const char *ticks;
+	double max_gap_s;
+};
+/* Ticks the core at the times at[0..n) (absolute ns, non-decreasing; the
+ * --ticks file) instead of every period, each with its status burst (cfg's
+ * status period, as replay_begin's, is shortened).  at must outlive r. */
+void replay_schedule(struct replay *r, struct vibro_config *cfg, const int64_t *at, size_t n);
+/* The whole of vibrod --replay: 0 when frames were replayed, else the exit
+ * status, with the reason logged. */
+int replay_run(struct vibro_config *cfg, const struct replay_opts *o);
 
 #endif

@@ -657,20 +657,23 @@ static int start(struct daemon *d)
 
 static void usage(FILE *to)
 {
-	fprintf(to,
-		"usage: vibrod [-c FILE] [-i IFACE]\n"
-		"       vibrod --check-config FILE\n"
-		"       vibrod --help | --version\n"
-		"  -c, --config FILE     configuration (default %s if it exists,\n"
-		"                        else built-in defaults; see vibrod.conf(5))\n"
-		"  -i, --interface IFACE CAN interface, overrides [can] interface\n"
-		"  --record-dir DIR      record frames and ticks into DIR (turns [record] on)\n"
-		"  --check-config FILE   validate FILE, exit 0 or 78\n"
-		"  --replay LOG [--out CSV] [--max-gap S]\n"
-		"                        run the core over a candump -l log (- = stdin);\n"
-		"                        a gap over S seconds (default %.0f) restarts the\n"
-		"                        time base; out-of-order or absurd timestamps: exit 1\n",
-		CONFIG_DEFAULT_PATH, REPLAY_MAX_GAP_S_DEF);
+	fprintf(
+	    to,
+	    "usage: vibrod [-c FILE] [-i IFACE]\n"
+	    "       vibrod --check-config FILE\n"
+	    "       vibrod --help | --version\n"
+	    "  -c, --config FILE     configuration (default %s if it exists,\n"
+	    "                        else built-in defaults; see vibrod.conf(5))\n"
+	    "  -i, --interface IFACE CAN interface, overrides [can] interface\n"
+	    "  --record-dir DIR      record frames and ticks into DIR (turns [record] on)\n"
+	    "  --check-config FILE   validate FILE, exit 0 or 78\n"
+	    "  --replay LOG [--out CSV] [--max-gap S] [--ticks TICKS.csv]\n"
+	    "                        run the core over a candump -l log (- = stdin);\n"
+	    "                        a gap over S seconds (default %.0f) restarts the\n"
+	    "                        time base; out-of-order or absurd timestamps: exit 1;\n"
+	    "                        --ticks: tick at the t_unix times of a recorder's\n"
+	    "                        ticks.csv (the live run's ticks) instead of every period\n",
+	    CONFIG_DEFAULT_PATH, REPLAY_MAX_GAP_S_DEF);
 }
 
 int main(int argc, char **argv)
@@ -682,12 +685,13 @@ int main(int argc, char **argv)
 					      { "replay", required_argument, NULL, 'R' },
 					      { "out", required_argument, NULL, 'O' },
 					      { "max-gap", required_argument, NULL, 'G' },
+					      { "ticks", required_argument, NULL, 'T' },
 					      { "record-dir", required_argument, NULL, 'D' },
 					      { "help", no_argument, NULL, 'h' },
 					      { "version", no_argument, NULL, 'V' },
 					      { NULL, 0, NULL, 0 } };
-	const char *check = NULL, *replay_in = NULL, *replay_out = NULL;
-	double max_gap_s = REPLAY_MAX_GAP_S_DEF;
+	const char *check = NULL;
+	struct replay_opts ro = { .max_gap_s = REPLAY_MAX_GAP_S_DEF };
 	char *end;
 	int o;
 	d.overrun_ll = d.tx_ll = d.drop_ll = d.imp_ll = (struct log_limit)LOG_LIMIT_INIT;
@@ -703,16 +707,19 @@ int main(int argc, char **argv)
 			check = optarg;
 			break;
 		case 'R':
-			replay_in = optarg;
+			ro.in = optarg;
 			break;
 		case 'O':
-			replay_out = optarg;
+			ro.out = optarg;
+			break;
+		case 'T':
+			ro.ticks = optarg;
 			break;
 		case 'G':
 			errno = 0;
-			max_gap_s = strtod(optarg, &end);
-			if (errno || end == optarg || *end || !(max_gap_s >= 0.001) ||
-			    !(max_gap_s <= 86400)) {
+			ro.max_gap_s = strtod(optarg, &end);
+			if (errno || end == optarg || *end || !(ro.max_gap_s >= 0.001) ||
+			    !(ro.max_gap_s <= 86400)) {
 				fprintf(stderr,
 					"vibrod: --max-gap %s: need seconds, 0.001..86400; try "
 					"'vibrod --help'\n",
@@ -745,13 +752,13 @@ int main(int argc, char **argv)
 			printf("%s: ok\n", check);
 		return rc;
 	}
-	if ((replay_out || max_gap_s != REPLAY_MAX_GAP_S_DEF) && !replay_in) {
-		fprintf(stderr,
-			"vibrod: --out and --max-gap go with --replay; try 'vibrod --help'\n");
+	if ((ro.out || ro.ticks || ro.max_gap_s != REPLAY_MAX_GAP_S_DEF) && !ro.in) {
+		fprintf(stderr, "vibrod: --out, --max-gap and --ticks go with --replay; try "
+				"'vibrod --help'\n");
 		return 2;
 	}
 	int rc = load_config(d.cfg_path, d.iface_override, &d.cfg);
-	if (rc == 0 && replay_in)
-		return replay_run(&d.cfg, replay_in, replay_out, max_gap_s);
+	if (rc == 0 && ro.in)
+		return replay_run(&d.cfg, &ro);
 	return rc ? rc : start(&d);
 }

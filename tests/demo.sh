@@ -92,14 +92,19 @@ VIBRO_DEMO_OUT=$OUT tests/vm/run -- sh tests/demo.sh --inner || {
 }
 echo "demo: scoring and plotting (vibroctl plot)"
 # The batch replay of the very frames vibrod recorded: the figure the live
-# estimate is held against (issue 14: within 2x per mode).
-"$B/vibrod" --replay "$OUT/frames.log" --out "$OUT/replay.csv" -c tests/demo.conf 2>"$OUT/replay.log"
+# estimate is held against (issue 14: within 2x per mode).  It ticks at the
+# live run's own tick times (--ticks): a starved VM skips ticks, and on
+# ideal ticks the replay was also scored where vibrod never ran (the ticks
+# a delivery stall makes long forecasts of), so the two were not compared
+# at the same instants.
+"$B/vibrod" --replay "$OUT/frames.log" --ticks "$OUT/ticks.csv" --out "$OUT/replay.csv" \
+	-c tests/demo.conf 2>"$OUT/replay.log"
 "$B/vibroctl" plot -o "$OUT" --trace "$OUT/trace.csv" "$OUT/frames.log" "$OUT/ticks.csv" \
 	>"$OUT/score-live.txt"
-# The replay's own program runs on ideal ticks and may part from the live
-# one (a starved VM skips ticks, so set points ramp otherwise and the
-# replay's tracking check can FAULT), but its estimates come from the
-# frames alone: score them over the live run's modes (ticks.csv, by time).
+# The replay's own program may part from the live one (its tracking check
+# can FAULT where the live one, a tick later, did not), but its estimates
+# come from the frames alone: score them over the live run's modes
+# (ticks.csv, by time).
 awk -F, -v OFS=, 'NR == FNR { if (FNR == 1) { t0 = substr($1, 2, length($1) - 2) + 0 }; next }
 	FILENAME ~ /ticks.csv$/ { if (FNR > 1) { n++; T[n] = $1 + 0; M[n] = $2; L[n] = $4 }; next }
 	FNR == 1 { print; next }
@@ -117,8 +122,11 @@ awk 'FNR == 1 { f++ } /^rmse/ { m[$2] = 1; v[f, $2] = $4 " " $7 }
 	printf "  %-28s %-22s %-22s %s\n", "mode", "live P_k1 / P_k2", "replay P_k1 / P_k2", "live within 2x"
 	for (k in m) {
 		split(v[1, k], a, " "); split(v[2, k], b, " ")
-		ok = (a[1] <= 2 * b[1] && a[2] <= 2 * b[2]) ? "yes" : "NO"
-		printf "  %-28s %5.1f %% / %5.1f %%      %5.1f %% / %5.1f %%      %s\n", k, a[1], a[2], b[1], b[2], ok
+		# Within 2x, or within 0.1 points of gauge supply: the replay
+		# reads the status frames, whose 100 Pa steps are up to 1 % of
+		# a supply (10 kPa) and 0.03 % rms of the 400 kPa ones.
+		ok = (a[1] <= 2 * b[1] + 0.1 && a[2] <= 2 * b[2] + 0.1) ? "yes" : "NO"
+		printf "  %-28s %5.2f %% / %5.2f %%    %5.2f %% / %5.2f %%    %s\n", k, a[1], a[2], b[1], b[2], ok
 	}
 	print "  live:   " lag[1] lagok(lag[1]); print "  replay: " lag[2]
      }

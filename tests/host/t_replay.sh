@@ -72,4 +72,31 @@ grep -q 'back.log:1001: timestamp .* before the previous frame' "$T/err8" ||
 	fail "non-monotonic timestamp not named: $(tail -n 2 "$T/err8")"
 "$B/vibrod" --replay "$T/r.log" --max-gap x 2>/dev/null
 [ $? -eq 2 ] || fail "--max-gap x is a usage error"
+# --ticks: the core ticks at a recorder's t_unix times instead of every
+# 1 ms (the live run's own ticks).  A tick every 2.5 ms from 0.5 s: one row
+# at each, at its time (t_s from the first frame), none in between.
+t0=$(head -n 1 "$T/r.log" | sed 's/^(\([0-9.]*\)).*/\1/')
+awk -v t0="$t0" 'BEGIN { print "t_unix,mode"; for (i = 0; i < 600; i++)
+	printf "%.6f,IDLE\n", t0 + 0.5 + 0.0025 * i }' >"$T/ticks.csv"
+"$B/vibrod" --replay "$T/r.log" --ticks "$T/ticks.csv" --out "$T/et.csv" 2>"$T/err9" ||
+	fail "--ticks replay failed: $(tail -n 2 "$T/err9")"
+[ "$(($(wc -l <"$T/et.csv") - 1))" -eq 600 ] || fail "--ticks: $(($(wc -l <"$T/et.csv") - 1)) rows for 600 ticks"
+awk -F, 'NR > 1 { want = 0.5 + 0.0025 * (NR - 2); d = $1 - want; if (d < 0) d = -d
+	if (d > 2e-6) { print "row " NR ": t_s " $1 ", tick at " want; exit 1 } }' "$T/et.csv" ||
+	fail "--ticks: a row not at its tick's time"
+# The same estimates as the ideal ticks where the two tick at one time,
+# to a few of the status frames' 100 Pa steps (the tick's forecast and its
+# blend's scores depend on which ticks came before).
+awk -F, 'NR == FNR { if (FNR > 1) { k = sprintf("%.4f", $1); p1[k] = $6; p2[k] = $7 }; next }
+	FNR > 1 { k = sprintf("%.4f", $1); if (!(k in p1)) next; n++
+		d1 = p1[k] - $6; d2 = p2[k] - $7; if (d1 < 0) d1 = -d1; if (d2 < 0) d2 = -d2
+		if (d1 > 300 || d2 > 300) bad++ }
+	END { exit !(n >= 100 && bad <= n / 20) }' "$T/et.csv" "$T/e1.csv" ||
+	fail "--ticks: estimates unlike the ideal ticks' at the same times"
+printf 't_s,mode\n1.0,IDLE\n' >"$T/notticks.csv"
+"$B/vibrod" --replay "$T/r.log" --ticks "$T/notticks.csv" 2>"$T/err10"
+[ $? -eq 1 ] || fail "--ticks of a file without t_unix was not refused"
+grep -q 'notticks.csv:1: not a recorder ticks.csv' "$T/err10" || fail "bad --ticks not named: $(cat "$T/err10")"
+"$B/vibrod" --ticks "$T/ticks.csv" 2>/dev/null
+[ $? -eq 2 ] || fail "--ticks without --replay is a usage error"
 echo "t_replay: ok"
