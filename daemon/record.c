@@ -182,30 +182,29 @@ void record_frame(struct recorder *r, const struct canfd_frame *f, bool fd, bool
 	ring_commit(r);
 }
 
-/* The row of a tick: what the core's view says, with the estimate the
+/* The row of a tick from the caller's view of the core (taken once per
+ * tick, the caller reads more of it), with the estimate the
  * core carried to this tick, the value a status frame sent now carries
  * (record_start asks the core for it every tick while recording; for the
  * metrics alone it is the latest status frame's). */
-static void fill_tick(const struct core *c, struct rec_tick *k)
+static void fill_tick(const struct core_tick_view *v, struct rec_tick *k)
 {
-	struct core_tick_view v;
-	core_tick_view(c, &v);
-	k->mode = v.mode;
-	k->target = v.target;
-	k->law = v.law;
-	k->meas_valid = v.meas_valid;
-	k->regime = v.regime;
-	k->faults = v.faults;
+	k->mode = v->mode;
+	k->target = v->target;
+	k->law = v->law;
+	k->meas_valid = v->meas_valid;
+	k->regime = v->regime;
+	k->faults = v->faults;
 	for (int i = 0; i < 2; i++) {
-		k->sp_pa[i] = v.sp_pa[i];
-		k->actual_pa[i] = v.actual_pa[i];
-		k->f_hz[i] = v.f_hz[i];
-		k->a_m[i] = v.a_m[i];
+		k->sp_pa[i] = v->sp_pa[i];
+		k->actual_pa[i] = v->actual_pa[i];
+		k->f_hz[i] = v->f_hz[i];
+		k->a_m[i] = v->a_m[i];
 	}
-	k->pk_valid = v.pk_valid;
-	k->pk_pa[0] = v.pk_pa[0];
-	k->pk_pa[1] = v.pk_pa[1];
-	k->hold_pa = v.hold_pa;
+	k->pk_valid = v->pk_valid;
+	k->pk_pa[0] = v->pk_pa[0];
+	k->pk_pa[1] = v->pk_pa[1];
+	k->hold_pa = v->hold_pa;
 }
 
 void record_tick(struct recorder *r, const struct core *c, double t_mono, double late_s,
@@ -226,7 +225,7 @@ void record_tick(struct recorder *r, const struct core *c, double t_mono, double
 		return; /* metrics only: record_second reads the core once a second */
 	struct core_tick_view v;
 	core_tick_view(c, &v);
-	fill_tick(c, &a->now);
+	fill_tick(&v, &a->now);
 	/* The tick read the queue empty after t_mono: every frame stamped
 	 * before is in the ring ahead of this entry. */
 	a->now.rx_done = !v.rx_behind;
@@ -244,11 +243,11 @@ void record_second(struct recorder *r, const struct core *c, const struct record
 		return;
 	struct rec_metrics *a = &r->acc;
 	double t_unix = a->now.t_unix, late = a->now.late_s;
-	fill_tick(c, &a->now);
-	a->now.t_unix = t_unix;
-	a->now.late_s = late;
 	struct core_tick_view v;
 	core_tick_view(c, &v);
+	fill_tick(&v, &a->now);
+	a->now.t_unix = t_unix;
+	a->now.late_s = late;
 	a->phase = v.phase;
 	a->rx_bad = v.rx_bad;
 	a->rx_foreign = v.rx_foreign;
