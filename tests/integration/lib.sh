@@ -76,16 +76,27 @@ wait_after() {
 	return 1
 }
 
-# wait_count FILE PATTERN N SECONDS: until PATTERN (grep -E) is in FILE on
-# at least N lines; a count taken right after an asynchronous step would
-# depend on how fast its writer got the CPU.
-wait_count() {
-	_end=$(($(date +%s) + $4))
+# wait_at_least N SECONDS CMD [ARGS...]: until CMD prints a count of at
+# least N (no number yet, e.g. no file: not yet); 1 when SECONDS pass
+# first.  The one loop of every count wait, over a file (wait_count) or
+# the journal (tests/systemd/lib.sh, wait_journal_n).
+wait_at_least() {
+	_n=$1
+	_end=$(($(date +%s) + $2))
+	shift 2
 	while [ "$(date +%s)" -le "$_end" ]; do
-		[ "$(grep -Ec "$2" "$1" 2>/dev/null)" -ge "$3" ] && return 0
+		[ "$("$@")" -ge "$_n" ] 2>/dev/null && return 0
 		sleep 0.2
 	done
 	return 1
+}
+
+# wait_count FILE PATTERN N SECONDS: until PATTERN (grep -E) is in FILE on
+# at least N lines; a count taken right after an asynchronous step would
+# depend on how fast its writer got the CPU.  (-s: a FILE not there yet
+# is no error, only not yet.)
+wait_count() {
+	wait_at_least "$3" "$4" grep -Ecs "$2" "$1"
 }
 
 # The plant with a control FIFO and a trace; extra arguments go to it

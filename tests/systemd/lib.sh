@@ -52,12 +52,11 @@ wait_journal() {
 # times, for a message a test makes happen more than once (the first copy
 # would satisfy wait_journal at once).
 wait_journal_n() {
-	_end=$(($(date +%s) + $4))
-	while [ "$(date +%s)" -le "$_end" ]; do
-		[ "$(journal "$1" | grep -Ec "$2")" -ge "$3" ] && return 0
-		sleep 0.3
-	done
-	return 1
+	wait_at_least "$3" "$4" journal_count "$1" "$2"
+}
+
+journal_count() { # UNIT ERE: how many of the unit's messages match
+	journal "$1" | grep -Ec "$2"
 }
 
 # trace_past T: until the plant's trace has a complete row stamped after T
