@@ -65,25 +65,34 @@ static void check_map(const struct sclock *c, double n, double ppm, double tol)
 		fail_msg("host(%g) off by %.1f us (tolerance %.1f us)", n, err * 1e6, tol * 1e6);
 }
 
+/* Every test but test_bad_input starts from a fresh clock with the default
+ * configuration at 2 kHz: *st is that clock. */
+static int clock_setup(void **st)
+{
+	static struct sclock c;
+	struct sclock_cfg cfg;
+	sclock_cfg_default(&cfg, T_S);
+	if (sclock_init(&c, &cfg) != 0)
+		return -1;
+	*st = &c;
+	return 0;
+}
+
 /* 100 ppm fast, delivered in 10 ms bursts on the host's grid: drift within
  * 10 ppm, the mapping within a third of the frame spacing (0.25 ms, the
  * floor when frames and bursts are commensurate, sclock.h), never a step. */
 static void test_drift_under_bursts(void **st)
 {
-	(void)st;
-	struct sclock_cfg cfg;
-	struct sclock c;
+	struct sclock *c = *st;
 	struct sclock_state s;
 	int steps = 0;
-	sclock_cfg_default(&cfg, T_S);
-	assert_int_equal(sclock_init(&c, &cfg), 0);
-	double n = feed(&c, 1000, 10.0, 100.0, 0.01, 0, &steps);
-	sclock_get(&c, &s);
+	double n = feed(c, 1000, 10.0, 100.0, 0.01, 0, &steps);
+	sclock_get(c, &s);
 	assert_true(s.locked);
 	assert_int_equal(steps, 0);
 	if (fabs(s.drift_ppm - 100.0) > 10.0)
 		fail_msg("drift %.1f ppm, 100 expected", s.drift_ppm);
-	check_map(&c, n - PER, 100.0, 0.27e-3);
+	check_map(c, n - PER, 100.0, 0.27e-3);
 	/* The offset walked by the drift: 10 s at 100 ppm is 1 ms early. */
 	assert_true(fabs(s.offset_s + 10.0 * 100e-6) < 0.3e-3);
 }
@@ -91,19 +100,15 @@ static void test_drift_under_bursts(void **st)
 /* 2 ms of uniform random delay, 50 ppm slow. */
 static void test_drift_under_jitter(void **st)
 {
-	(void)st;
-	struct sclock_cfg cfg;
-	struct sclock c;
+	struct sclock *c = *st;
 	struct sclock_state s;
 	int steps = 0;
-	sclock_cfg_default(&cfg, T_S);
-	assert_int_equal(sclock_init(&c, &cfg), 0);
-	double n = feed(&c, 0, 10.0, -50.0, 0, 2e-3, &steps);
-	sclock_get(&c, &s);
+	double n = feed(c, 0, 10.0, -50.0, 0, 2e-3, &steps);
+	sclock_get(c, &s);
 	assert_int_equal(steps, 0);
 	if (fabs(s.drift_ppm + 50.0) > 3.0)
 		fail_msg("drift %.1f ppm, -50 expected", s.drift_ppm);
-	check_map(&c, n - PER, -50.0, 60e-6);
+	check_map(c, n - PER, -50.0, 60e-6);
 	assert_true(s.late_s >= -1e-4 && s.late_s < 2.2e-3);
 }
 
@@ -113,16 +118,12 @@ static void test_drift_under_jitter(void **st)
  * the line up by 0.8 ms there with its first arrivals' minimum). */
 static void test_mapping_at_every_arrival(void **st)
 {
-	(void)st;
-	struct sclock_cfg cfg;
-	struct sclock c;
-	sclock_cfg_default(&cfg, T_S);
-	assert_int_equal(sclock_init(&c, &cfg), 0);
-	double n = feed(&c, 0, 1.2, -50.0, 0, 2e-3, NULL), worst = 0.0;
+	struct sclock *c = *st;
+	double n = feed(c, 0, 1.2, -50.0, 0, 2e-3, NULL), worst = 0.0;
 	for (double n0 = n; (n - n0) * T_S < 8.0; n += PER) {
 		double t = truth(n, -50.0), a = t + 2e-5 + 2e-3 * uni();
-		assert_int_equal(sclock_arrival(&c, n, a), 0);
-		worst = fmax(worst, fabs(sclock_host(&c, n) - t));
+		assert_int_equal(sclock_arrival(c, n, a), 0);
+		worst = fmax(worst, fabs(sclock_host(c, n) - t));
 	}
 	if (worst > 100e-6)
 		fail_msg("mapping off by up to %.1f us (tolerance 100 us)", worst * 1e6);
@@ -133,28 +134,24 @@ static void test_mapping_at_every_arrival(void **st)
  * right again a block later. */
 static void test_step_detected(void **st)
 {
-	(void)st;
-	struct sclock_cfg cfg;
-	struct sclock c;
+	struct sclock *c = *st;
 	struct sclock_state s;
 	int steps = 0;
-	sclock_cfg_default(&cfg, T_S);
-	assert_int_equal(sclock_init(&c, &cfg), 0);
-	double n = feed(&c, 30000, 3.0, 80.0, 0, 1e-3, &steps);
+	double n = feed(c, 30000, 3.0, 80.0, 0, 1e-3, &steps);
 	assert_int_equal(steps, 0);
 	/* Arrivals from now on belong to instants 20000 lower. */
 	double n2 = n - 20000;
 	for (double k = 0; k < 2.0 / (PER * T_S); k += 1) {
 		double m = n2 + k * PER, t = truth(m + 20000, 80.0) + 2e-5;
-		if (sclock_arrival(&c, m, t) == 1)
+		if (sclock_arrival(c, m, t) == 1)
 			steps++;
 	}
-	sclock_get(&c, &s);
+	sclock_get(c, &s);
 	assert_int_equal(steps, 1);
 	assert_int_equal(s.steps, 1);
 	assert_true(fabs(s.drift_ppm - 80.0) < 5.0);
 	double m = n2 + (2.0 / (PER * T_S) - 1) * PER;
-	double err = sclock_host(&c, m) - (truth(m + 20000, 80.0));
+	double err = sclock_host(c, m) - (truth(m + 20000, 80.0));
 	assert_true(fabs(err) < 1e-4);
 }
 
@@ -162,21 +159,17 @@ static void test_step_detected(void **st)
  * late, but not for the hold time, so no step. */
 static void test_stall_is_no_step(void **st)
 {
-	(void)st;
-	struct sclock_cfg cfg;
-	struct sclock c;
+	struct sclock *c = *st;
 	int steps = 0;
-	sclock_cfg_default(&cfg, T_S);
-	assert_int_equal(sclock_init(&c, &cfg), 0);
-	double n = feed(&c, 0, 2.0, 20.0, 0, 5e-4, &steps);
+	double n = feed(c, 0, 2.0, 20.0, 0, 5e-4, &steps);
 	double t_release = truth(n, 20.0) + 0.6;
 	for (double k = 0; k * PER * T_S < 0.6; k += 1)
-		if (sclock_arrival(&c, n + k * PER, t_release) == 1)
+		if (sclock_arrival(c, n + k * PER, t_release) == 1)
 			steps++;
 	n += ceil(0.6 / (PER * T_S)) * PER;
-	feed(&c, n, 1.0, 20.0, 0, 5e-4, &steps);
+	feed(c, n, 1.0, 20.0, 0, 5e-4, &steps);
 	assert_int_equal(steps, 0);
-	check_map(&c, n, 20.0, 1e-4);
+	check_map(c, n, 20.0, 1e-4);
 }
 
 /* The ADC falls silent for 0.5 s: 667 frames, and its 8-bit counter reads
@@ -189,14 +182,10 @@ static void test_stall_is_no_step(void **st)
  * late until the hold time made them a step. */
 static void test_counter_wrap_after_silence(void **st)
 {
-	(void)st;
-	struct sclock_cfg cfg;
-	struct sclock c;
+	struct sclock *c = *st;
 	struct sclock_state s;
 	int steps = 0;
-	sclock_cfg_default(&cfg, T_S);
-	assert_int_equal(sclock_init(&c, &cfg), 0);
-	double n = feed_seq(&c, 0, 3.0, 40.0, 0, 5e-4, WRAP, 0, &steps);
+	double n = feed_seq(c, 0, 3.0, 40.0, 0, 5e-4, WRAP, 0, &steps);
 	double frames = ceil(0.5 / (PER * T_S));
 	n += frames * PER;
 	double lost = (frames - fmod(frames, 256.0)) * PER; /* what the counter cannot see */
@@ -204,15 +193,15 @@ static void test_counter_wrap_after_silence(void **st)
 	double worst = 0.0, worst_late = 0.0;
 	for (double n0 = n; (n - n0) * T_S < 1.5; n += PER) {
 		double t = truth(n, 40.0), a = t + 2e-5 + 5e-4 * uni();
-		if (sclock_arrival_seq(&c, n - lost, a, WRAP) == 1)
+		if (sclock_arrival_seq(c, n - lost, a, WRAP) == 1)
 			steps++;
-		double err = fabs(sclock_host(&c, n - lost) - t);
+		double err = fabs(sclock_host(c, n - lost) - t);
 		if ((n - n0) * T_S > 0.03)
 			worst = fmax(worst, err);
 		if ((n - n0) * T_S > 0.6)
 			worst_late = fmax(worst_late, err);
 	}
-	sclock_get(&c, &s);
+	sclock_get(c, &s);
 	if (worst > 0.6e-3 || worst_late > 100e-6)
 		fail_msg(
 		    "after the silence the mapping is off by up to %.1f us (%.1f us after 0.6 s)",
@@ -231,49 +220,41 @@ static void test_counter_wrap_after_silence(void **st)
  * the frames after it land back on the line; no step, no restart. */
 static void test_stall_with_counter_is_no_step(void **st)
 {
-	(void)st;
-	struct sclock_cfg cfg;
-	struct sclock c;
+	struct sclock *c = *st;
 	struct sclock_state s;
 	int steps = 0;
-	sclock_cfg_default(&cfg, T_S);
-	assert_int_equal(sclock_init(&c, &cfg), 0);
-	double n = feed_seq(&c, 0, 2.0, 20.0, 0, 5e-4, WRAP, 0, &steps);
+	double n = feed_seq(c, 0, 2.0, 20.0, 0, 5e-4, WRAP, 0, &steps);
 	double t_release = truth(n, 20.0) + 0.6;
 	double worst = 0.0;
 	for (double k = 0; k * PER * T_S < 0.6; k += 1) {
-		if (sclock_arrival_seq(&c, n + k * PER, t_release, WRAP) == 1)
+		if (sclock_arrival_seq(c, n + k * PER, t_release, WRAP) == 1)
 			steps++;
-		worst = fmax(worst, fabs(sclock_host(&c, n + k * PER) - truth(n + k * PER, 20.0)));
+		worst = fmax(worst, fabs(sclock_host(c, n + k * PER) - truth(n + k * PER, 20.0)));
 	}
 	if (worst > 1e-4)
 		fail_msg("the backlog's instants placed up to %.1f ms off", worst * 1e3);
 	n += ceil(0.6 / (PER * T_S)) * PER;
-	n = feed_seq(&c, n, 1.0, 20.0, 0, 5e-4, WRAP, 0, &steps);
-	sclock_get(&c, &s);
+	n = feed_seq(c, n, 1.0, 20.0, 0, 5e-4, WRAP, 0, &steps);
+	sclock_get(c, &s);
 	assert_int_equal(steps, 0);
 	assert_int_equal(s.gaps, 0);
-	check_map(&c, n - PER, 20.0, 1e-4);
+	check_map(c, n - PER, 20.0, 1e-4);
 }
 
 /* The counter rule leaves steps alone: a node restart without a silence
  * (the counter jumps back by 10 s of instants) is still one step. */
 static void test_step_detected_with_counter(void **st)
 {
-	(void)st;
-	struct sclock_cfg cfg;
-	struct sclock c;
+	struct sclock *c = *st;
 	struct sclock_state s;
 	int steps = 0;
-	sclock_cfg_default(&cfg, T_S);
-	assert_int_equal(sclock_init(&c, &cfg), 0);
-	double n = feed_seq(&c, 30000, 3.0, 80.0, 0, 1e-3, WRAP, 0, &steps);
-	n = feed_seq(&c, n, 2.0, 80.0, 0, 0, WRAP, 20000, &steps);
-	sclock_get(&c, &s);
+	double n = feed_seq(c, 30000, 3.0, 80.0, 0, 1e-3, WRAP, 0, &steps);
+	n = feed_seq(c, n, 2.0, 80.0, 0, 0, WRAP, 20000, &steps);
+	sclock_get(c, &s);
 	assert_int_equal(steps, 1);
 	assert_int_equal(s.steps, 1);
 	assert_int_equal(s.gaps, 0);
-	double err = sclock_host(&c, n - PER - 20000) - truth(n - PER, 80.0);
+	double err = sclock_host(c, n - PER - 20000) - truth(n - PER, 80.0);
 	assert_true(fabs(err) < 1e-4);
 }
 
@@ -293,14 +274,14 @@ static void test_bad_input(void **st)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_drift_under_bursts),
-		cmocka_unit_test(test_drift_under_jitter),
-		cmocka_unit_test(test_mapping_at_every_arrival),
-		cmocka_unit_test(test_step_detected),
-		cmocka_unit_test(test_stall_is_no_step),
-		cmocka_unit_test(test_counter_wrap_after_silence),
-		cmocka_unit_test(test_stall_with_counter_is_no_step),
-		cmocka_unit_test(test_step_detected_with_counter),
+		cmocka_unit_test_setup(test_drift_under_bursts, clock_setup),
+		cmocka_unit_test_setup(test_drift_under_jitter, clock_setup),
+		cmocka_unit_test_setup(test_mapping_at_every_arrival, clock_setup),
+		cmocka_unit_test_setup(test_step_detected, clock_setup),
+		cmocka_unit_test_setup(test_stall_is_no_step, clock_setup),
+		cmocka_unit_test_setup(test_counter_wrap_after_silence, clock_setup),
+		cmocka_unit_test_setup(test_stall_with_counter_is_no_step, clock_setup),
+		cmocka_unit_test_setup(test_step_detected_with_counter, clock_setup),
 		cmocka_unit_test(test_bad_input),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
