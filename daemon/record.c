@@ -20,6 +20,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "daemon/clock.h"
 #include "daemon/log.h"
 
 const double record_late_le[RECORD_LATE_BUCKETS] = { 25e-6, 50e-6, 100e-6, 250e-6, 500e-6,
@@ -114,13 +115,6 @@ struct recorder {
 };
 
 /* ---- small helpers ----------------------------------------------------------- */
-
-static double mono_s(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
 
 const char *record_default_dir(char *buf, size_t len)
 {
@@ -263,9 +257,7 @@ void record_second(struct recorder *r, const struct core *c, const struct record
 	a->obs_gated = est->obs.gated;
 	a->adc_loss = est->loss;
 	a->adc_seq_gaps = est->seq_gaps;
-	struct timespec ts;
-	clock_gettime(CLOCK_REALTIME, &ts);
-	a->t_unix = (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+	a->t_unix = clock_s(CLOCK_REALTIME);
 	size_t h = atomic_load_explicit(&r->mhead, memory_order_relaxed);
 	size_t t = atomic_load_explicit(&r->mtail, memory_order_acquire);
 	if (h - t >= METRICS_SLOTS)
@@ -395,7 +387,7 @@ static void files_open(struct recorder *r)
 	}
 	file_put(r, &r->csv, csv_header, sizeof(csv_header) - 1);
 	r->csv.nrec = 0;
-	r->file_t0 = mono_s();
+	r->file_t0 = clock_mono_s();
 }
 
 static int cmp_names(const void *a, const void *b)
@@ -555,7 +547,7 @@ static void held_write(struct recorder *r, bool all)
 		held_pop(r);
 		/* A long stretch let go at once still rotates at its size. */
 		if (r->log.size + r->log.len >= r->cfg.rotate_bytes)
-			maybe_rotate(r, mono_s());
+			maybe_rotate(r, clock_mono_s());
 	}
 }
 
@@ -800,7 +792,7 @@ static void *writer_main(void *arg)
 			nanosleep(&nap, NULL);
 			continue;
 		}
-		double t = mono_s();
+		double t = clock_mono_s();
 		if (stop || flush || t >= next_write) {
 			file_write_out(r, &r->log);
 			file_write_out(r, &r->csv);

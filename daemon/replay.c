@@ -5,8 +5,8 @@
 #include <math.h>
 #include <string.h>
 #include <sysexits.h>
-#include <time.h>
 
+#include "daemon/clock.h"
 #include "protocol/proto.h"
 
 /* Timestamps are integer nanoseconds: a double of epoch seconds cannot
@@ -15,13 +15,6 @@
  * back over gaps longer than --max-gap. */
 #define REPLAY_NS      1000000000LL
 #define REPLAY_MAX_SEC 10000000000LL /* year 2286: beyond is no kernel timestamp */
-
-static double wall_s(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
 
 /* The regime the observer classified (not on the bus: the status frames
  * carry the mode, not the measured law), "unknown" while its measures are
@@ -211,7 +204,7 @@ int replay_run(struct vibro_config *cfg, const char *in_path, const char *out_pa
 	static struct core core; /* large: not on the stack */
 	struct replay r;
 	char line[512];
-	double w0 = wall_s();
+	double w0 = clock_mono_s();
 	FILE *in = strcmp(in_path, "-") ? fopen(in_path, "re") : stdin, *out = NULL;
 	if (!in) {
 		log_msg(LOG_ERR, "--replay %s: %s", in_path, strerror(errno));
@@ -242,7 +235,7 @@ int replay_run(struct vibro_config *cfg, const char *in_path, const char *out_pa
 	log_msg(LOG_INFO,
 		"replay: %lu frames over %.3f s in %.3f s wall, %lu bad lines, %lu gaps, %lu "
 		"in handling order (up to 0.1 s back), %lu rows%s%s",
-		r.frames, span, wall_s() - w0, r.bad, r.gaps, r.reordered, r.rows,
+		r.frames, span, clock_mono_s() - w0, r.bad, r.gaps, r.reordered, r.rows,
 		out_path ? " to " : "", out_path ? out_path : "");
 	return r.frames ? 0 : 1;
 }

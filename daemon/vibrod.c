@@ -40,6 +40,7 @@
 #include "daemon/canbus.h"
 #include "daemon/canif.h"
 #include "daemon/cansock.h"
+#include "daemon/clock.h"
 #include "daemon/core/core.h"
 #include "daemon/log.h"
 #include "daemon/notify.h"
@@ -68,18 +69,6 @@ struct daemon {
 	const char *record_dir; /* --record-dir */
 	double tick_due;	/* when the next tick is due (CLOCK_MONOTONIC) */
 };
-
-static double clock_s(clockid_t id)
-{
-	struct timespec ts;
-	clock_gettime(id, &ts);
-	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
-
-static double now(void)
-{
-	return clock_s(CLOCK_MONOTONIC);
-}
 
 /* ---- configuration ---------------------------------------------------------- */
 
@@ -187,7 +176,7 @@ static void bus_lost(struct daemon *d, int err)
 		"(check 'ip link show %s')",
 		d->cfg.can.interface, strerror(-err), d->cfg.can.interface);
 	close_bus(d);
-	core_on_bus(&d->core, CORE_BUS_DOWN, now(), &out);
+	core_on_bus(&d->core, CORE_BUS_DOWN, clock_mono_s(), &out);
 	apply(d, &out);
 }
 
@@ -200,7 +189,7 @@ static void try_reopen(struct daemon *d)
 		return; /* logged once when it went down; try again next second */
 	struct core_out out = { 0 };
 	log_msg(LOG_NOTICE, "CAN interface %s is up again: reopened", d->cfg.can.interface);
-	core_on_bus(&d->core, CORE_BUS_UP, now(), &out);
+	core_on_bus(&d->core, CORE_BUS_UP, clock_mono_s(), &out);
 	apply(d, &out);
 }
 
@@ -224,7 +213,7 @@ static void on_error_frame(struct daemon *d, const struct canfd_frame *f, double
  * every second (a clock step moves it; never let a stamp lie in the future). */
 static double rx_time(const struct daemon *d, const struct cansock_rx *rx)
 {
-	double t_now = now();
+	double t_now = clock_mono_s();
 	if (rx->ts.tv_sec == 0)
 		return t_now;
 	double t = (double)rx->ts.tv_sec + (double)rx->ts.tv_nsec * 1e-9 - d->rt_offset;
@@ -244,7 +233,7 @@ static bool impostor(struct daemon *d, const struct canfd_frame *f)
 		    proto_cob_id(&d->cfg.core.proto, (enum proto_frame)i) != id)
 			continue;
 		d->impostors++;
-		log_limited(&d->imp_ll, now(), 1.0, LOG_ERR,
+		log_limited(&d->imp_ll, clock_mono_s(), 1.0, LOG_ERR,
 			    "CAN %s: another node sends on 0x%03X (%s), which only this vibrod "
 			    "should send (%lu such frames so far): stop the second vibrod or fix "
 			    "that node's ID",
@@ -260,9 +249,9 @@ static bool impostor(struct daemon *d, const struct canfd_frame *f)
 static bool read_frames(struct daemon *d, int max, double budget_s)
 {
 	struct cansock_rx rx;
-	double end = budget_s > 0 ? now() + budget_s : 0;
+	double end = budget_s > 0 ? clock_mono_s() + budget_s : 0;
 	for (int i = 0; i < max && d->sock_open; i++) {
-		if (end > 0 && (i & 31) == 31 && now() > end)
+		if (end > 0 && (i & 31) == 31 && clock_mono_s() > end)
 			return true;
 		int rc = cansock_recv(&d->sock, &rx);
 		if (rc == 0)
@@ -320,7 +309,7 @@ static void send_frames(struct daemon *d, const struct core_out *out)
 			return;
 		}
 		d->tx_errors++;
-		log_limited(&d->tx_ll, now(), 1.0, LOG_WARNING,
+		log_limited(&d->tx_ll, clock_mono_s(), 1.0, LOG_WARNING,
 			    "CAN %s: sending frame 0x%03X failed: %s (%lu send errors so far)",
 			    d->cfg.can.interface, out->frame[i].can_id & CAN_SFF_MASK,
 			    strerror(-rc), d->tx_errors);
@@ -384,7 +373,7 @@ static void on_tick(struct daemon *d)
 	uint64_t exp = 0;
 	if (read(d->tick_fd, &exp, sizeof(exp)) != (ssize_t)sizeof(exp))
 		return;
-	double t = now(), period = 1.0 / d->cfg.control.tick_hz;
+	double t = clock_mono_s(), period = 1.0 / d->cfg.control.tick_hz;
 	double due = d->tick_due + (double)(exp - 1) * period;
 	d->tick_due = due + period;
 	if (exp > 1) {
@@ -449,7 +438,7 @@ static void on_signal(struct daemon *d)
 	struct core_out out = { 0 };
 	log_msg(LOG_INFO, "signal %s: safe stop", strsignal((int)si.ssi_signo));
 	notify_stopping(&d->nt);
-	core_request_stop(&d->core, now(), &out);
+	core_request_stop(&d->core, clock_mono_s(), &out);
 	apply(d, &out);
 }
 
@@ -459,7 +448,7 @@ static void on_house(struct daemon *d)
 	char line[320];
 	if (read(d->house_fd, &exp, sizeof(exp)) != (ssize_t)sizeof(exp))
 		return;
-	d->rt_offset = clock_s(CLOCK_REALTIME) - now();
+	d->rt_offset = clock_s(CLOCK_REALTIME) - clock_mono_s();
 	try_reopen(d);
 	struct record_shell sh = { d->overruns, d->rx_drops, d->tx_errors };
 	record_second(d->rec, &d->core, &sh);
@@ -467,7 +456,7 @@ static void on_house(struct daemon *d)
 	notify_status(&d->nt, line);
 	if (d->sock_open && d->has_ctrl && canif_state(d->cfg.can.interface) == CANIF_BUS_OFF) {
 		struct core_out out = { 0 };
-		core_on_bus(&d->core, CORE_BUS_OFF, now(), &out);
+		core_on_bus(&d->core, CORE_BUS_OFF, clock_mono_s(), &out);
 		apply(d, &out);
 	}
 }
@@ -535,7 +524,7 @@ static int setup_loop(struct daemon *d)
 	d->ep = epoll_create1(EPOLL_CLOEXEC);
 	d->sig_fd = signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC);
 	d->tick_fd = make_timer(1.0 / d->cfg.control.tick_hz);
-	d->tick_due = now() + 1.0 / d->cfg.control.tick_hz;
+	d->tick_due = clock_mono_s() + 1.0 / d->cfg.control.tick_hz;
 	d->house_fd = make_timer(1.0);
 	if (d->ep < 0 || d->sig_fd < 0)
 		return -errno;
@@ -609,7 +598,7 @@ static int run(struct daemon *d)
 
 static int start(struct daemon *d)
 {
-	if (core_init(&d->core, &d->cfg.core, now()) != 0) {
+	if (core_init(&d->core, &d->cfg.core, clock_mono_s()) != 0) {
 		log_msg(LOG_ERR,
 			"configuration refused by the control core: [nodes] IDs 1..127 and "
 			"distinct with timeouts > 0, and [modes]/[program] consistent "
@@ -638,8 +627,8 @@ static int start(struct daemon *d)
 		return 1;
 	}
 	d->has_ctrl = canif_has_controller(d->cfg.can.interface);
-	d->rt_offset = clock_s(CLOCK_REALTIME) - now();
-	notify_init(&d->nt, now());
+	d->rt_offset = clock_s(CLOCK_REALTIME) - clock_mono_s();
+	notify_init(&d->nt, clock_mono_s());
 	log_msg(LOG_INFO, "vibrod %s on %s: waiting for nodes 0x%02X, 0x%02X, 0x%02X",
 		VIBRO_VERSION, d->cfg.can.interface, d->cfg.core.proto.node[PROTO_NODE_REG1],
 		d->cfg.core.proto.node[PROTO_NODE_REG2], d->cfg.core.proto.node[PROTO_NODE_ADC]);

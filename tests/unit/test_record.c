@@ -17,16 +17,10 @@
 #include <cmocka.h>
 
 #include "tests/unit/support.h"
+#include "daemon/clock.h"
 #include "daemon/record.h"
 
 static struct core core;
-
-static double clock_s(clockid_t id)
-{
-	struct timespec ts;
-	clock_gettime(id, &ts);
-	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
 
 static void make_dir(char *dir, size_t len)
 {
