@@ -217,13 +217,12 @@ int plant_calib_main(int argc, char **argv)
 	enum integ_method method = INTEG_RK4;
 	plant_rig_default(&rig);
 	for (int i = 1; i < argc; i++) {
-		if (strcmp(argv[i], "--variant") == 0 && i + 1 < argc) {
-			if (plant_rig_variant(&rig, argv[++i]) < 0)
-				return 2;
-		} else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
-			if (plant_rig_set(&rig, argv[++i]) < 0)
-				return 2;
-		} else if (strcmp(argv[i], "--duration") == 0 && i + 1 < argc) {
+		int ra = plant_rig_arg(&rig, argc, argv, &i);
+		if (ra < 0)
+			return 2;
+		if (ra > 0)
+			continue;
+		if (strcmp(argv[i], "--duration") == 0 && i + 1 < argc) {
 			duration = atof(argv[++i]);
 		} else if (strcmp(argv[i], "--method") == 0 && i + 1 < argc) {
 			method = strcmp(argv[++i], "dp45") == 0 ? INTEG_DP45 : INTEG_RK4;

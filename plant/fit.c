@@ -468,7 +468,7 @@ int plant_fit_main(int argc, char **argv)
 	double sigma = 0.25, mtot = 0.0, spread = 0.0, local = 0.0;
 	uint64_t seed = 7;
 	plant_rig_default(&rig);
-	for (int i = 1; i < argc; i++) {
+	for (int i = 1, ra; i < argc; i++) {
 		if (strcmp(argv[i], "--samples") == 0 && i + 1 < argc)
 			samples = atoi(argv[++i]);
 		else if (strcmp(argv[i], "--iter") == 0 && i + 1 < argc)
@@ -504,14 +504,8 @@ int plant_fit_main(int argc, char **argv)
 			spread = atof(argv[++i]);
 		else if (strcmp(argv[i], "--piston") == 0)
 			piston = 1;
-		else if (strcmp(argv[i], "--variant") == 0 && i + 1 < argc) {
-			if (plant_rig_variant(&rig, argv[++i]) < 0)
-				return 2;
-		} else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
-			if (plant_rig_set(&rig, argv[++i]) < 0)
-				return 2;
-		} else
-			return fit_usage();
+		else if ((ra = plant_rig_arg(&rig, argc, argv, &i)) <= 0)
+			return ra < 0 ? 2 : fit_usage();
 	}
 	fit_dims_for(&rig.p);
 	if (explore > 0)

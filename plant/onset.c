@@ -99,13 +99,10 @@ int plant_onset_main(int argc, char **argv)
 	plant_rig_default(&rig);
 	rig.p1 = 1.5;
 	for (int i = 1; i < argc; i++) {
-		if (strcmp(argv[i], "--variant") == 0 && i + 1 < argc) {
-			if (plant_rig_variant(&rig, argv[++i]) < 0)
-				return 2;
-		} else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
-			if (plant_rig_set(&rig, argv[++i]) < 0)
-				return 2;
-		} else {
+		int ra = plant_rig_arg(&rig, argc, argv, &i);
+		if (ra < 0)
+			return 2;
+		if (ra == 0) {
 			fprintf(stderr,
 				"usage: vibro-plant onset [--variant NAME] [--set KEY=VALUE]...\n"
 				"  chamber 1 alone at --set p1=P (default 1.5), over lk1 10..60 "

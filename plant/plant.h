@@ -53,6 +53,12 @@ int plant_rig_set(struct plant_rig *r, const char *kv);
  * "--variant NAME" both end here. */
 int plant_rig_variant(struct plant_rig *r, const char *name);
 
+/* The rig's options every analysis subcommand takes, --variant NAME and
+ * --set KEY=VALUE, at argv[*i]: 1 with *i on its value, -1 after the line
+ * plant_rig_variant/plant_rig_set printed (exit 2), 0 when argv[*i] is
+ * another option (or one of these without its value). */
+int plant_rig_arg(struct plant_rig *r, int argc, char **argv, int *i);
+
 /* Simulate from rest at constant supply u for duration and analyse both
  * chambers.  0 or a negative errno (integration failure, no memory). */
 int plant_measure(const struct model_params *p, const double u[MODEL_NU], double duration,

@@ -79,6 +79,16 @@ int plant_rig_variant(struct plant_rig *r, const char *name)
 	return 0;
 }
 
+int plant_rig_arg(struct plant_rig *r, int argc, char **argv, int *i)
+{
+	const char *a = argv[*i];
+	int is_variant = strcmp(a, "--variant") == 0;
+	if ((!is_variant && strcmp(a, "--set") != 0) || *i + 1 >= argc)
+		return 0;
+	const char *v = argv[++*i];
+	return (is_variant ? plant_rig_variant(r, v) : plant_rig_set(r, v)) < 0 ? -1 : 1;
+}
+
 int plant_rig_set(struct plant_rig *r, const char *kv)
 {
 	const char *eq = strchr(kv, '=');

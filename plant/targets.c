@@ -356,13 +356,12 @@ int plant_targets_main(int argc, char **argv)
 	const char *row = NULL;
 	plant_rig_default(&rig);
 	for (int i = 1; i < argc; i++) {
-		if (strcmp(argv[i], "--variant") == 0 && i + 1 < argc) {
-			if (plant_rig_variant(&rig, argv[++i]) < 0)
-				return 2;
-		} else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
-			if (plant_rig_set(&rig, argv[++i]) < 0)
-				return 2;
-		} else if (strcmp(argv[i], "--row") == 0 && i + 1 < argc) {
+		int ra = plant_rig_arg(&rig, argc, argv, &i);
+		if (ra < 0)
+			return 2;
+		if (ra > 0)
+			continue;
+		if (strcmp(argv[i], "--row") == 0 && i + 1 < argc) {
 			row = argv[++i];
 		} else if (strcmp(argv[i], "--header") == 0) {
 			printf("| variant |");

@@ -13,7 +13,7 @@ beside it; docs/reliability.md lists them).
 Mutations: < <-> <=, > <-> >= (the boundary), == <-> !=, && <-> ||,
 fmin <-> fmax, an integer n -> n + 1, a float 0.0 -> 1.0 and x -> 2x.
 
-Usage: tests/sanitize/mutate.py [--list] [--only ID,...] [--jobs N]
+Usage: tests/sanitize/mutate.py [--list] [--only ID,...]
 Exit status 1 when a mutant survived that is not explained.
 """
 import os
@@ -212,6 +212,12 @@ def run(cmd, cwd):
     return subprocess.run(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
+def first_failing(tmp):
+    """The first of TESTS that fails (a hang of 120 s counts) in tmp, or None."""
+    return next((t for t in TESTS if run(["timeout", "120", "build/tests/" + t], tmp).returncode),
+                None)
+
+
 def main():
     args = sys.argv[1:]
     only = None
@@ -237,9 +243,9 @@ def main():
         make = ["make", "-s", "B=build", "OPT=-O1 -g", "WARN=-w"] + bins
         if run(make, tmp).returncode != 0:
             sys.exit("mutate: the unmutated tree does not build")
-        for t in TESTS:
-            if run(["build/tests/" + t], tmp).returncode != 0:
-                sys.exit("mutate: %s fails on the unmutated tree" % t)
+        by = first_failing(tmp)
+        if by:
+            sys.exit("mutate: %s fails on the unmutated tree" % by)
         killed = survived = broken = 0
         bad = []
         for mu in ms:
@@ -253,9 +259,7 @@ def main():
                     res = "does not build"
                     broken += 1
                 else:
-                    by = next((t for t in TESTS
-                               if run(["timeout", "120", "build/tests/" + t], tmp).returncode),
-                              None)
+                    by = first_failing(tmp)
                     if by:
                         res = "killed by " + by
                         killed += 1
