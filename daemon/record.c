@@ -20,6 +20,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "daemon/clock.h"
 #include "daemon/log.h"
 
 const double record_late_le[RECORD_LATE_BUCKETS] = { 25e-6, 50e-6, 100e-6, 250e-6, 500e-6,
@@ -115,13 +116,6 @@ struct recorder {
 
 /* ---- small helpers ----------------------------------------------------------- */
 
-static double mono_s(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
-
 const char *record_default_dir(char *buf, size_t len)
 {
 	const char *v = getenv("LOGS_DIRECTORY");
@@ -182,30 +176,29 @@ void record_frame(struct recorder *r, const struct canfd_frame *f, bool fd, bool
 	ring_commit(r);
 }
 
-/* The row of a tick: what the core's view says, with the estimate the
+/* The row of a tick from the caller's view of the core (taken once per
+ * tick, the caller reads more of it), with the estimate the
  * core carried to this tick, the value a status frame sent now carries
  * (record_start asks the core for it every tick while recording; for the
  * metrics alone it is the latest status frame's). */
-static void fill_tick(const struct core *c, struct rec_tick *k)
+static void fill_tick(const struct core_tick_view *v, struct rec_tick *k)
 {
-	struct core_tick_view v;
-	core_tick_view(c, &v);
-	k->mode = v.mode;
-	k->target = v.target;
-	k->law = v.law;
-	k->meas_valid = v.meas_valid;
-	k->regime = v.regime;
-	k->faults = v.faults;
+	k->mode = v->mode;
+	k->target = v->target;
+	k->law = v->law;
+	k->meas_valid = v->meas_valid;
+	k->regime = v->regime;
+	k->faults = v->faults;
 	for (int i = 0; i < 2; i++) {
-		k->sp_pa[i] = v.sp_pa[i];
-		k->actual_pa[i] = v.actual_pa[i];
-		k->f_hz[i] = v.f_hz[i];
-		k->a_m[i] = v.a_m[i];
+		k->sp_pa[i] = v->sp_pa[i];
+		k->actual_pa[i] = v->actual_pa[i];
+		k->f_hz[i] = v->f_hz[i];
+		k->a_m[i] = v->a_m[i];
 	}
-	k->pk_valid = v.pk_valid;
-	k->pk_pa[0] = v.pk_pa[0];
-	k->pk_pa[1] = v.pk_pa[1];
-	k->hold_pa = v.hold_pa;
+	k->pk_valid = v->pk_valid;
+	k->pk_pa[0] = v->pk_pa[0];
+	k->pk_pa[1] = v->pk_pa[1];
+	k->hold_pa = v->hold_pa;
 }
 
 void record_tick(struct recorder *r, const struct core *c, double t_mono, double late_s,
@@ -226,7 +219,7 @@ void record_tick(struct recorder *r, const struct core *c, double t_mono, double
 		return; /* metrics only: record_second reads the core once a second */
 	struct core_tick_view v;
 	core_tick_view(c, &v);
-	fill_tick(c, &a->now);
+	fill_tick(&v, &a->now);
 	/* The tick read the queue empty after t_mono: every frame stamped
 	 * before is in the ring ahead of this entry. */
 	a->now.rx_done = !v.rx_behind;
@@ -244,11 +237,11 @@ void record_second(struct recorder *r, const struct core *c, const struct record
 		return;
 	struct rec_metrics *a = &r->acc;
 	double t_unix = a->now.t_unix, late = a->now.late_s;
-	fill_tick(c, &a->now);
-	a->now.t_unix = t_unix;
-	a->now.late_s = late;
 	struct core_tick_view v;
 	core_tick_view(c, &v);
+	fill_tick(&v, &a->now);
+	a->now.t_unix = t_unix;
+	a->now.late_s = late;
 	a->phase = v.phase;
 	a->rx_bad = v.rx_bad;
 	a->rx_foreign = v.rx_foreign;
@@ -264,9 +257,7 @@ void record_second(struct recorder *r, const struct core *c, const struct record
 	a->obs_gated = est->obs.gated;
 	a->adc_loss = est->loss;
 	a->adc_seq_gaps = est->seq_gaps;
-	struct timespec ts;
-	clock_gettime(CLOCK_REALTIME, &ts);
-	a->t_unix = (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+	a->t_unix = clock_s(CLOCK_REALTIME);
 	size_t h = atomic_load_explicit(&r->mhead, memory_order_relaxed);
 	size_t t = atomic_load_explicit(&r->mtail, memory_order_acquire);
 	if (h - t >= METRICS_SLOTS)
@@ -396,7 +387,7 @@ static void files_open(struct recorder *r)
 	}
 	file_put(r, &r->csv, csv_header, sizeof(csv_header) - 1);
 	r->csv.nrec = 0;
-	r->file_t0 = mono_s();
+	r->file_t0 = clock_mono_s();
 }
 
 static int cmp_names(const void *a, const void *b)
@@ -556,7 +547,7 @@ static void held_write(struct recorder *r, bool all)
 		held_pop(r);
 		/* A long stretch let go at once still rotates at its size. */
 		if (r->log.size + r->log.len >= r->cfg.rotate_bytes)
-			maybe_rotate(r, mono_s());
+			maybe_rotate(r, clock_mono_s());
 	}
 }
 
@@ -801,7 +792,7 @@ static void *writer_main(void *arg)
 			nanosleep(&nap, NULL);
 			continue;
 		}
-		double t = mono_s();
+		double t = clock_mono_s();
 		if (stop || flush || t >= next_write) {
 			file_write_out(r, &r->log);
 			file_write_out(r, &r->csv);

@@ -6,8 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sysexits.h>
-#include <time.h>
 
+#include "daemon/clock.h"
 #include "protocol/proto.h"
 
 /* Timestamps are integer nanoseconds: a double of epoch seconds cannot
@@ -16,13 +16,6 @@
  * back over gaps longer than --max-gap. */
 #define REPLAY_NS      1000000000LL
 #define REPLAY_MAX_SEC 10000000000LL /* year 2286: beyond is no kernel timestamp */
-
-static double wall_s(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
 
 /* The regime the observer classified (not on the bus: the status frames
  * carry the mode, not the measured law), "unknown" while its measures are
@@ -329,7 +322,7 @@ int replay_run(struct vibro_config *cfg, const struct replay_opts *o)
 	struct replay r;
 	int64_t *ticks = NULL;
 	size_t n_ticks = 0;
-	double w0 = wall_s();
+	double w0 = clock_mono_s();
 	if (o->ticks && load_ticks(o->ticks, &ticks, &n_ticks) != 0)
 		return 1;
 	FILE *in = strcmp(o->in, "-") ? fopen(o->in, "re") : stdin, *out = NULL;
@@ -362,7 +355,7 @@ int replay_run(struct vibro_config *cfg, const struct replay_opts *o)
 	log_msg(LOG_INFO,
 		"replay: %lu frames over %.3f s in %.3f s wall, %lu bad lines, %lu gaps, %lu "
 		"in handling order (up to 0.1 s back), %lu rows%s%s",
-		r.frames, span, wall_s() - w0, r.bad, r.gaps, r.reordered, r.rows,
+		r.frames, span, clock_mono_s() - w0, r.bad, r.gaps, r.reordered, r.rows,
 		o->out ? " to " : "", o->out ? o->out : "");
 	return r.frames ? 0 : 1;
 }

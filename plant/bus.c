@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "daemon/canbus.h"
+#include "daemon/clock.h"
 #include "plant/deliver.h"
 #include "plant/nodes.h"
 #include "plant/plant.h"
@@ -51,13 +52,6 @@ static void on_stop(int sig)
 {
 	(void)sig;
 	stop_req = 1;
-}
-
-static double clock_s(clockid_t id)
-{
-	struct timespec ts;
-	clock_gettime(id, &ts);
-	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
 static void usage(FILE *to)
@@ -531,7 +525,7 @@ int plant_bus_main(int argc, char **argv)
 	 * origin: a preemption between two plain reads put the demo's truth
 	 * up to 0.75 ms off the frames (docs/observer.md 10). */
 	b.t0_mono = clock_s(CLOCK_MONOTONIC);
-	b.t0_real = b.t0_mono + canbus_rt_offset(NULL);
+	b.t0_real = b.t0_mono + clock_rt_offset(NULL);
 	const uint8_t *id = a.cfg.proto.node;
 	fprintf(stderr,
 		"vibro-plant bus: on %s: REG1 0x%02X, REG2 0x%02X, ADC 0x%02X "
