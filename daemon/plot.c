@@ -18,7 +18,8 @@
 
 struct tick {
 	double t, pk[2], late;
-	int group; /* index into groups[], -1: not scored (idle, ramping, fault) */
+	int group;  /* index into groups[], -1: not scored (idle, ramping, fault) */
+	bool stale; /* the recorder's stale flag: a held estimate, not scored */
 	char mode[24], regime[16];
 };
 
@@ -119,7 +120,7 @@ static int read_csv(struct plot *p, const char *path, FILE *fp)
 	int nh = split(head, h, 40);
 	int it = col(h, nh, "t_unix"), its = col(h, nh, "t_s"), im = col(h, nh, "mode");
 	int il = col(h, nh, "law"), ip1 = col(h, nh, "pk1_pa"), ip2 = col(h, nh, "pk2_pa");
-	int ilate = col(h, nh, "late_s"), ir = col(h, nh, "regime");
+	int ilate = col(h, nh, "late_s"), ir = col(h, nh, "regime"), ist = col(h, nh, "stale");
 	if ((it < 0 && its < 0) || im < 0 || ip1 < 0 || ip2 < 0) {
 		fprintf(stderr,
 			"vibroctl plot: %s: not a recorder CSV (t_unix, mode, pk1_pa, pk2_pa) "
@@ -144,6 +145,7 @@ static int read_csv(struct plot *p, const char *path, FILE *fp)
 		k->pk[0] = strtod(c[ip1], NULL) - 1e5;
 		k->pk[1] = strtod(c[ip2], NULL) - 1e5;
 		k->late = ilate >= 0 ? atof(c[ilate]) : 0;
+		k->stale = ist >= 0 && atoi(c[ist]) != 0;
 		k->group = group_of(p, c[im], il >= 0 ? c[il] : "");
 		if (!isfinite(k->pk[0]) || !isfinite(k->pk[1]))
 			k->group = -1; /* not scored */
@@ -165,6 +167,7 @@ static void status_tick(struct plot *p, double t, const struct proto_status_pres
 	k->pk[0] = sp->pk1_pa;
 	k->pk[1] = sp->pk2_pa;
 	k->late = 0;
+	k->stale = false; /* a status frame carries no flag of its own here */
 	snprintf(k->mode, sizeof(k->mode), "%s",
 		 m->mode <= PROTO_MODE_STOPPING ? proto_mode_name(m->mode) : "FAULT");
 	snprintf(k->regime, sizeof(k->regime), "%s",
@@ -290,7 +293,7 @@ static void mark_settled(struct plot *p, bool *use)
 
 struct score {
 	double se[2], sup[2];
-	size_t n;
+	size_t n, stale; /* scored; held by the recorder's stale flag, not scored */
 };
 
 /* Modes whose pressures swing: the only ones a lag can be read from. */
@@ -310,6 +313,12 @@ static void score(struct plot *p, const bool *use, double lag, int group, struct
 		if (!use[i] || (group >= 0 && k[i].group != group) ||
 		    (group == -2 && !vibrating(p, k[i].group)) || !truth_at(p, k[i].t - lag, &tr))
 			continue;
+		/* A held estimate (its frames not read yet, carried too far) is
+		 * no estimate of the chamber then: vibrod flagged it. */
+		if (k[i].stale) {
+			s->stale++;
+			continue;
+		}
 		for (int c = 0; c < 2; c++) {
 			double d = k[i].pk[c] - tr.pk[c];
 			s->se[c] += d * d;
@@ -613,8 +622,11 @@ static void report(struct plot *p, const bool *use, char *label, size_t len)
 		score(p, use, 0, g, &s);
 		if (!s.n)
 			continue;
-		printf("rmse %-28s P_k1 %5.2f %%  P_k2 %5.2f %% of gauge supply (%zu ticks)\n",
+		printf("rmse %-28s P_k1 %5.2f %%  P_k2 %5.2f %% of gauge supply (%zu ticks",
 		       p->groups[g], pct(&s, 0), pct(&s, 1), s.n);
+		if (s.stale)
+			printf("; %zu stale, not scored", s.stale);
+		printf(")\n");
 		off += (size_t)snprintf(label + off, off < len ? len - off : 0,
 					"%s%s: P_k1 %.1f %%, P_k2 %.1f %%", off ? "\\n" : "",
 					p->groups[g], pct(&s, 0), pct(&s, 1));

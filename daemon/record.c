@@ -32,7 +32,7 @@ struct rec_tick {
 	double t_unix, late_s;
 	uint8_t mode, target, law, regime;
 	uint32_t faults;
-	bool pk_valid, meas_valid;
+	bool pk_valid, pk_stale, meas_valid;
 	bool rx_done; /* the read before this tick emptied the queue (record.c hold) */
 	double sp_pa[2], actual_pa[2], pk_pa[2], f_hz[2], a_m[2], hold_pa;
 };
@@ -196,6 +196,7 @@ static void fill_tick(const struct core_tick_view *v, struct rec_tick *k)
 		k->a_m[i] = v->a_m[i];
 	}
 	k->pk_valid = v->pk_valid;
+	k->pk_stale = v->pk_stale;
 	k->pk_pa[0] = v->pk_pa[0];
 	k->pk_pa[1] = v->pk_pa[1];
 	k->hold_pa = v->hold_pa;
@@ -356,7 +357,7 @@ static void file_close(struct recorder *r, struct rfile *f)
 
 static const char csv_header[] =
     "t_unix,mode,target,law,regime,faults,p1_set_pa,p2_set_pa,p1_actual_pa,p2_actual_pa,"
-    "pk1_pa,pk2_pa,f1_hz,f2_hz,a1_m,a2_m,hold_pa,late_s\n";
+    "pk1_pa,pk2_pa,f1_hz,f2_hz,a1_m,a2_m,hold_pa,late_s,stale\n";
 
 /* A new pair of files named after now; a failure leaves fd -1 (records
  * counted as disk drops) and is retried at the next rotation check. */
@@ -470,15 +471,15 @@ static void put_tick(struct recorder *r, const struct rec_tick *k)
 	 * absolute, as vibro-plant's --trace and vibrod
 	 * --replay --out write them, so the files compare column by column;
 	 * the supplies gauge, as the status frames carry them. */
-	int n =
-	    snprintf(line, sizeof(line),
-		     "%.6f,%s,%s,%s,%s,0x%08" PRIX32
-		     ",%.1f,%.1f,%.1f,%.1f,%.1f,%.1f,%.3f,%.3f,%.6g,%.6g,%.1f,%.6f\n",
-		     k->t_unix, proto_mode_name(k->mode), proto_mode_name(k->target),
-		     proto_law_name(k->law), proto_regime_name(k->regime), k->faults, k->sp_pa[0],
-		     k->sp_pa[1], k->actual_pa[0], k->actual_pa[1],
-		     k->pk_valid ? k->pk_pa[0] + 1e5 : NAN, k->pk_valid ? k->pk_pa[1] + 1e5 : NAN,
-		     k->f_hz[0], k->f_hz[1], k->a_m[0], k->a_m[1], k->hold_pa, k->late_s);
+	int n = snprintf(line, sizeof(line),
+			 "%.6f,%s,%s,%s,%s,0x%08" PRIX32
+			 ",%.1f,%.1f,%.1f,%.1f,%.1f,%.1f,%.3f,%.3f,%.6g,%.6g,%.1f,%.6f,%d\n",
+			 k->t_unix, proto_mode_name(k->mode), proto_mode_name(k->target),
+			 proto_law_name(k->law), proto_regime_name(k->regime), k->faults,
+			 k->sp_pa[0], k->sp_pa[1], k->actual_pa[0], k->actual_pa[1],
+			 k->pk_valid ? k->pk_pa[0] + 1e5 : NAN,
+			 k->pk_valid ? k->pk_pa[1] + 1e5 : NAN, k->f_hz[0], k->f_hz[1], k->a_m[0],
+			 k->a_m[1], k->hold_pa, k->late_s, k->pk_valid && k->pk_stale);
 	if (n > 0 && (size_t)n < sizeof(line))
 		file_put(r, &r->csv, line, (size_t)n);
 }

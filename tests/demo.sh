@@ -104,11 +104,14 @@ echo "demo: scoring and plotting (vibroctl plot)"
 # The replay's own program may part from the live one (its tracking check
 # can FAULT where the live one, a tick later, did not), but its estimates
 # come from the frames alone: score them over the live run's modes
-# (ticks.csv, by time).
+# (ticks.csv, by time), and not at the ticks where vibrod's own estimate
+# was stale (its frames not read yet after a stall: held, flagged, and
+# not scored in the live figure either).
 awk -F, -v OFS=, 'NR == FNR { if (FNR == 1) { t0 = substr($1, 2, length($1) - 2) + 0 }; next }
-	FILENAME ~ /ticks.csv$/ { if (FNR > 1) { n++; T[n] = $1 + 0; M[n] = $2; L[n] = $4 }; next }
+	FILENAME ~ /ticks.csv$/ { if (FNR > 1) { n++; T[n] = $1 + 0; M[n] = $2; L[n] = $4; S[n] = $19 + 0 }; next }
 	FNR == 1 { print; next }
-	{ t = $1 + t0; while (j < n && T[j + 1] <= t) j++
+	{ t = $1 + t0; while (j < n && T[j + 1] <= t + 1e-6) j++
+	  if (j && S[j]) next
 	  $2 = j ? M[j] : "IDLE"; $3 = j ? L[j] : "default"; print }' \
 	"$OUT/frames.log" "$OUT/ticks.csv" "$OUT/replay.csv" >"$OUT/replay-live-modes.csv"
 "$B/vibroctl" plot --no-plots --trace "$OUT/trace.csv" "$OUT/frames.log" "$OUT/replay-live-modes.csv" \
@@ -116,7 +119,8 @@ awk -F, -v OFS=, 'NR == FNR { if (FNR == 1) { t0 = substr($1, 2, length($1) - 2)
 echo
 echo "demo: chamber pressure estimates against the plant's truth, aligned on bus time"
 echo "      (RMSE in % of the gauge supply, each mode from 1 s after it began):"
-awk 'FNR == 1 { f++ } /^rmse/ { m[$2] = 1; v[f, $2] = $4 " " $7 }
+awk 'FNR == 1 { f++ } /^rmse/ { m[$2] = 1; v[f, $2] = $4 " " $7
+	if (f == 1 && match($0, /; [0-9]+ stale/)) stale += substr($0, RSTART + 2, RLENGTH - 8) }
      /^lag/ { lag[f] = $0 }
      END {
 	printf "  %-28s %-22s %-22s %s\n", "mode", "live P_k1 / P_k2", "replay P_k1 / P_k2", "live within 2x"
@@ -129,6 +133,7 @@ awk 'FNR == 1 { f++ } /^rmse/ { m[$2] = 1; v[f, $2] = $4 " " $7 }
 		printf "  %-28s %5.2f %% / %5.2f %%    %5.2f %% / %5.2f %%    %s\n", k, a[1], a[2], b[1], b[2], ok
 	}
 	print "  live:   " lag[1] lagok(lag[1]); print "  replay: " lag[2]
+	if (stale) print "  live:   " stale " ticks scored out as stale (estimate held after a stall; the replay skips them too)"
      }
      # The live estimate against the truth on bus time: goal |lag| <= 1 ms.
      function lagok(l,   w, x, y) {

@@ -202,6 +202,7 @@ static bool tick_pk(struct core *c)
 {
 	if (!c->pk_have || c->t_pk != c->t) {
 		c->pk_ok = est_pk(&c->est, c->t, c->pk);
+		c->pk_stale = c->pk_ok && c->est.stale;
 		c->t_pk = c->t;
 		c->pk_have = true;
 	}
@@ -1110,6 +1111,7 @@ void core_tick_view(const struct core *c, struct core_tick_view *v)
 	v->t = c->t;
 	v->hold_pa = target_view(&c->tgt).u;
 	v->pk_valid = c->pk_ok;
+	v->pk_stale = c->pk_stale;
 	v->pk_t = c->t_pk;
 	v->pk_pa[0] = v->pk_valid ? c->pk[0] : 0;
 	v->pk_pa[1] = v->pk_valid ? c->pk[1] : 0;

@@ -175,7 +175,7 @@ struct core {
 	 * a reader asked for it (core_estimate_every_tick), so that what is
 	 * recorded is what was sent.  pk_have: t_pk is the core's t and no
 	 * frame came since. */
-	bool est_every_tick, pk_have, pk_ok;
+	bool est_every_tick, pk_have, pk_ok, pk_stale;
 	double pk[2], t_pk;
 };
 
@@ -242,6 +242,8 @@ struct core_tick_view {
 	double pk_pa[2];	   /* the chamber pressures at pk_t, gauge: the latest status
 				    * frame's, or this tick's (core_estimate_every_tick) */
 	double pk_t;		   /* the instant pk_pa is for [s] */
+	bool pk_stale;		   /* pk_pa was carried beyond the estimator's stale_s
+				    * and held: no estimate of the chamber at pk_t */
 	unsigned long rx_bad;	   /* frames refused, every reason */
 	unsigned long rx_foreign;  /* frames not for us */
 };

@@ -443,6 +443,13 @@ static void test_tick_row_carries_the_estimate(void **state)
 			if (fabs(pk[0] - want[rows][0]) > 1.0 || fabs(pk[1] - want[rows][1]) > 1.0)
 				fail_msg("tick +%u ms: recorded %.1f/%.1f Pa, est_pk %.1f/%.1f",
 					 rows + 1, pk[0], pk[1], want[rows][0], want[rows][1]);
+			/* The last column flags an estimate carried past stale_s
+			 * (25 ms) from the newest sample and held there. */
+			const char *last = strrchr(line, ',');
+			int stale = last ? atoi(last + 1) : -1;
+			if ((rows + 1 <= 20 && stale != 0) || (rows + 1 >= 30 && stale != 1))
+				fail_msg("tick +%u ms past the newest sample: stale column %d",
+					 rows + 1, stale);
 			rows++;
 		}
 		fclose(fp);
