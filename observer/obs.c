@@ -650,7 +650,8 @@ void obs_pred_start(const struct obs *o, struct obs_pred *p)
 	p->reinits = o->reinits;
 }
 
-int obs_pred_advance(const struct obs *o, struct obs_pred *p, double dt)
+/* obs_pred_advance, with the covariance step or without it. */
+static int pred_advance(const struct obs *o, struct obs_pred *p, double dt, int cov)
 {
 	double A[N][N];
 	struct model_params pm = o->pm;
@@ -665,19 +666,37 @@ int obs_pred_advance(const struct obs *o, struct obs_pred *p, double dt)
 		double step = fmin(dt, o->T);
 		unsigned nsub = (unsigned)ceil(step / o->h - 1e-9);
 		double hh = step / (nsub ? nsub : 1u), t = o->t + p->dt;
-		memcpy(A, o->Ap, sizeof(A));
-		mech_rows(o, &pm, p->s, A);
+		if (cov) {
+			memcpy(A, o->Ap, sizeof(A));
+			mech_rows(o, &pm, p->s, A);
+		}
 		for (unsigned k = 0; k < (nsub ? nsub : 1u); k++, t += hh)
 			if (integ_rk4_step(integ_model_rhs, &mc, t, p->s, MODEL_NX, hh) < 0)
 				return -EDOM;
 		clamp_state(o, p->s);
-		propagate_cov(o, p->s, p->P, A, step);
-		if (condition_p(o, p->P) & OBS_FAULT_NAN)
-			return -EDOM;
+		if (cov) {
+			propagate_cov(o, p->s, p->P, A, step);
+			if (condition_p(o, p->P) & OBS_FAULT_NAN)
+				return -EDOM;
+		} else {
+			for (int i = 0; i < N; i++)
+				if (!isfinite(p->s[i]))
+					return -EDOM;
+		}
 		dt -= step;
 		p->dt += step;
 	}
 	return 0;
+}
+
+int obs_pred_advance(const struct obs *o, struct obs_pred *p, double dt)
+{
+	return pred_advance(o, p, dt, 1);
+}
+
+int obs_pred_advance_state(const struct obs *o, struct obs_pred *p, double dt)
+{
+	return pred_advance(o, p, dt, 0);
 }
 
 int obs_pred_get(const struct obs *o, const struct obs_pred *p, struct obs_estimate *e)

@@ -180,6 +180,8 @@ void obs_pred_start(const struct obs *o, struct obs_pred *p);
  * allocation.  0, -EINVAL for a bad dt, -EDOM when the model failed (p is
  * then unusable: start again). */
 int obs_pred_advance(const struct obs *o, struct obs_pred *p, double dt);
+/* The same for the state only: p->P is left as it was (half the cost). */
+int obs_pred_advance_state(const struct obs *o, struct obs_pred *p, double dt);
 /* The prediction as an estimate (t = the filter's time + p->dt); falls back
  * to obs_get when p is not finite.  0 or -EINVAL. */
 int obs_pred_get(const struct obs *o, const struct obs_pred *p, struct obs_estimate *e);

@@ -12,17 +12,25 @@
  *    filter's own estimate one period (of the measures' frequency) before
  *    the tick, moved by what changed over the last period:
  *    p(n - N + d) + p(n) - p(n - N).  Its error does not grow with the
- *    reach, but it carries the cycle-to-cycle variation and the period's.
+ *    reach, but it carries the cycle-to-cycle variation and the period's;
+ *  - the model's again, from a smoothed start: the filter's state with its
+ *    lifts and velocities averaged with their own forecasts from the
+ *    instants before (time constant OTICK_SMOOTH_S).  What grows with
+ *    the reach in the model's forecast is the filter's lift and velocity
+ *    noise carried forward; the average takes most of it out where the
+ *    model is right, and drifts where it is not.
  *
  * Which is better depends on the rig, the model and how far the tick
  * reaches, so neither is assumed: every forecast is kept until the filter
  * reaches the tick's instant and scored against the filter's estimate
  * there, per bin of reach (bins doubling in width), and the tick reads the
- * two blended with the weight that minimises the scored error variance of
- * the blend (0: the model alone, until a bin has OTICK_MIN_N scores, or
- * when there is no period).  Pure C11, fixed size, no allocation; the cost
- * of the cycle's forecast and the scoring is a few dozen flops a tick next
- * to the model's RK4.
+ * three blended with the weights (>= 0, summing to 1) that minimise the
+ * scored error variance of the blend (the model alone until a bin has
+ * OTICK_MIN_N scores, or when there is no period).  Pure C11, fixed size,
+ * no allocation; the smoothed start costs a state-only forecast over one
+ * sample period per filter instant and the smoothed forecast about half
+ * the model's per tick; the cycle's forecast and the scoring a few dozen
+ * flops a tick.
  */
 #ifndef VIBRO_TICK_H
 #define VIBRO_TICK_H
@@ -32,27 +40,34 @@
 #include "observer/measure.h"
 #include "observer/obs.h"
 
-#define OTICK_HIST  2048 /* filter instants kept: 1 s at 2 kHz (periods up to that) */
-#define OTICK_NBIN  8	 /* reach bins: [0,1), [1,3), [3,7) ... sample periods */
-#define OTICK_NPEND 64	 /* forecasts waiting for the filter to reach them */
-#define OTICK_MIN_N 8	 /* scores of a bin before its weight is used */
-#define OTICK_TAU_N 256	 /* scores a bin's statistics average over (EMA) */
+#define OTICK_HIST     2048 /* filter instants kept: 1 s at 2 kHz (periods up to that) */
+#define OTICK_NBIN     8    /* reach bins: [0,1), [1,3), [3,7) ... sample periods */
+#define OTICK_NPEND    64   /* forecasts waiting for the filter to reach them */
+#define OTICK_MIN_N    8    /* scores of a bin before its weight is used */
+#define OTICK_TAU_N    256  /* scores a bin's statistics average over (EMA) */
+#define OTICK_SMOOTH_S 8e-3 /* time constant of the smoothed start's lifts and velocities [s] */
+
+enum { OTICK_FM, OTICK_FS, OTICK_FC, OTICK_NF }; /* model, smoothed start, cycle */
 
 struct otick_bin {
-	double mm[2], cc[2], mc[2]; /* mean e_m^2, e_c^2, e_m e_c per chamber [Pa^2] */
-	double n;		    /* scores so far */
+	double m[2][OTICK_NF][OTICK_NF]; /* mean e_a e_b per chamber [Pa^2] */
+	double n;			 /* scores so far */
 };
 
 struct otick_pend {
-	double at;	     /* filter instant (fractional) the forecast is of */
-	unsigned bin;	     /* its reach bin */
-	double pm[2], pc[2]; /* the model's and the cycle's pk [Pa] */
+	double at;		/* filter instant (fractional) the forecast is of */
+	unsigned bin;		/* its reach bin */
+	double pk[OTICK_NF][2]; /* each forecast's pk [Pa] */
 };
 
 struct otick {
 	double stale_s;
 	struct obs_pred pred; /* the model's forecast carried to the last tick */
 	int pred_ok;
+	struct obs_pred zs; /* the smoothed start at the newest instant */
+	int zs_ok;
+	struct obs_pred spred; /* the forecast from it carried to the last tick */
+	int spred_ok;
 	double hist[OTICK_HIST][2]; /* the filter's pk by instant [Pa] */
 	uint64_t h_from, h_to;	    /* instants [h_from, h_to) held */
 	uint32_t reinits;
@@ -60,9 +75,9 @@ struct otick {
 	struct otick_pend pend[OTICK_NPEND];
 	unsigned ph, pn;
 	/* the last tick */
-	double reach; /* how far it lay past the newest instant [s] */
-	int stale;    /* beyond stale_s: held at stale_s */
-	double w[2];  /* weight of the cycle's forecast it used */
+	double reach;	       /* how far it lay past the newest instant [s] */
+	int stale;	       /* beyond stale_s: held at stale_s */
+	double w[2][OTICK_NF]; /* the weights it used per chamber */
 	struct obs_estimate last;
 	int last_ok;
 	uint64_t last_samples;

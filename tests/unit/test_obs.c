@@ -430,13 +430,10 @@ static void test_health_wrong_sensor_is_gated_then_faults(void **st)
 
 /* The 10 ms burst rows of docs/observer.md's delivery tables (obs-score
  * --deliver): the estimate carried to the tick stays within 1.2x of the
- * as-sent figure with +-15 % mismatch (the issue's goal; so do 99 % of its
- * ticks, the second table) and with a matched
- * model within 1.2x or 0.1 % of gauge supply (its as-sent figure, 0.1-0.3 %,
- * is near the filter's own, and a forecast of up to 10 ms from the
- * filter's uncertain state adds about 0.05 %: docs/observer.md 10), at most
- * a quarter of the estimate held at the newest instant, never stale; and
- * as sent, at the tick is within 1.2x of the estimate's own instant. */
+ * as-sent figure, matched and +-15 % alike (the issue's goal; so do 99 % of
+ * its ticks, the second table), at most a quarter of the estimate held at
+ * the newest instant, never stale; and as sent, at the tick is within 1.2x
+ * of the estimate's own instant. */
 static void test_tick_estimate_under_10ms_bursts(void **st)
 {
 	(void)st;
@@ -450,21 +447,19 @@ static void test_tick_estimate_under_10ms_bursts(void **st)
 			if (ra.rmse_tick[j] > 1.2 * ra.rmse[j] + 1e-3 * g)
 				fail_msg("as sent, pk%d at tick %.2f %% vs %.2f %% at its instant",
 					 j + 1, 100 * sent / g, 100 * ra.rmse[j] / g);
-			if (m == 0 && tick > 1.2 * sent && tick > sent + 1e-3 * g)
-				fail_msg("matched, 10 ms bursts: pk%d %.2f %% at tick vs %.2f %% "
+			if (tick > 1.2 * sent)
+				fail_msg("%s, 10 ms bursts: pk%d %.2f %% at tick vs %.2f %% "
 					 "as sent",
-					 j + 1, 100 * tick / g, 100 * sent / g);
-			if (m == 1 && tick > 1.2 * sent)
-				fail_msg("+-15 %%, 10 ms bursts: pk%d %.2f %% at tick vs %.2f %% "
-					 "as sent",
-					 j + 1, 100 * tick / g, 100 * sent / g);
+					 m ? "+-15 %" : "matched", j + 1, 100 * tick / g,
+					 100 * sent / g);
 			/* The same without the 1 % worst ticks (seat contacts). */
 			double sb = ra.rmse_tick_body[j], tb = rb.rmse_tick_body[j];
 			assert_true(sb <= sent && tb <= tick);
-			if (m == 1 && tb > 1.2 * sb)
-				fail_msg("+-15 %%, 10 ms bursts, 99 %% of ticks: pk%d %.2f %% vs "
+			if (tb > 1.2 * sb)
+				fail_msg("%s, 10 ms bursts, 99 %% of ticks: pk%d %.2f %% vs "
 					 "%.2f %% as sent",
-					 j + 1, 100 * tb / g, 100 * sb / g);
+					 m ? "+-15 %" : "matched", j + 1, 100 * tb / g,
+					 100 * sb / g);
 			if (tick > 0.25 * rb.rmse_held[j])
 				fail_msg("10 ms bursts: pk%d carried %.2f %%, held %.2f %%", j + 1,
 					 100 * tick / g, 100 * rb.rmse_held[j] / g);
@@ -508,6 +503,12 @@ static void test_pred_consistent(void **st)
 	assert_true(fabs(e1.t - e0.t - 3e-3) < 1e-12);
 	assert_true(e1.pk_sd[0] > e0.pk_sd[0] && e1.pk_sd[1] > e0.pk_sd[1]);
 	assert_memory_equal(&o, &before, sizeof(o));
+	/* The state-only carry is the same state, its covariance untouched. */
+	obs_pred_start(&o, &q);
+	assert_int_equal(obs_pred_advance_state(&o, &q, 3e-3), 0);
+	assert_memory_equal(q.s, p.s, sizeof(q.s));
+	assert_memory_equal(q.P, o.P, sizeof(q.P));
+	assert_true(fabs(q.dt - 3e-3) < 1e-12);
 	/* The prediction is the model's: 3 ms more of obs_update without a
 	 * measurement is the same state. */
 	for (int i = 0; i < 6; i++)
