@@ -192,6 +192,11 @@ sc_reg1_silent() { node_silent reg1 0x10 hb_reg1; }
 
 sc_reg_stuck() {
 	real_track
+	# Pressurised at a quarter of the ramp rate: with the real 1 s track
+	# time a starved plant lagged the 200 kPa/s ramp by over 20 kPa for
+	# 1 s (one virtual CPU: FAULT track_reg1,track_reg2 before the fault
+	# was injected).  The scenario's fault comes at steady state.
+	printf '[modes]\nramp_pa_s = 50000\n' >>"$T/vibrod.conf"
 	base
 	pressurize
 	t0=$(now_s)
