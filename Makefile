@@ -270,8 +270,12 @@ sanitize-vcan: san-build
 valgrind-quick: all
 	@VG_SKIP_VCAN=1 B=$(B) sh tests/sanitize/valgrind.sh
 
+# Atomic counters: the plant's calib, targets and map run the model in
+# threads, and plain counters raced there gave gcov negative branch counts
+# that gcovr refuses (model/integrate.c "branch 1 taken -1516").
+COV_FLAGS := --coverage -fprofile-update=atomic
 coverage:
-	@$(MAKE) --no-print-directory B=$(COV_B) OPT='-O0 -g --coverage' LDFLAGS='--coverage' all
+	@$(MAKE) --no-print-directory B=$(COV_B) OPT='-O0 -g $(COV_FLAGS)' LDFLAGS='$(COV_FLAGS)' all
 	@find $(COV_B) -name '*.gcda' -delete
 	@B=$(COV_B) ONLY=unit sh tests/run-tests.sh >/dev/null || true
 	@B=$(COV_B) ONLY=host sh tests/run-tests.sh >/dev/null || true

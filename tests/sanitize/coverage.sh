@@ -24,6 +24,22 @@ cat "$COV_B/coverage-branches.txt"
 import json, sys
 s = json.load(open(sys.argv[1]))
 lp, bp = s["line_percent"], s["branch_percent"]
+# By folder, and over the four of issue 16's goal (protocol/, observer/,
+# config/, the core), for docs/reliability.md's table.
+goal = ("protocol/", "observer/", "config/", "daemon/core/")
+dirs = {}
+for f in s["files"]:
+    d = f["filename"].rsplit("/", 1)[0] + "/"
+    for k in (d, "goal") if d in goal else (d,):
+        a = dirs.setdefault(k, [0, 0, 0, 0])
+        for i, key in enumerate(("line_covered", "line_total", "branch_covered", "branch_total")):
+            a[i] += f[key]
+for k in sorted(dirs, key=lambda k: (k == "goal", k)):
+    a = dirs[k]
+    print("coverage: %-14s lines %5.1f %% (%d of %d), branches %5.1f %% (%d of %d)"
+          % ("protocol/ observer/ config/ daemon/core/" if k == "goal" else k,
+             100.0 * a[0] / a[1] if a[1] else 100.0, a[0], a[1],
+             100.0 * a[2] / a[3] if a[3] else 100.0, a[2], a[3]))
 print("coverage: lines %.1f %% (%d of %d), branches %.1f %% (%d of %d); goal %s / %s %%"
       % (lp, s["line_covered"], s["line_total"], bp, s["branch_covered"], s["branch_total"],
          sys.argv[2], sys.argv[3]))

@@ -720,6 +720,27 @@ static void test_amplitude_target_held(void **state)
 	assert_int_equal(target_view(&r->c.tgt).kind, TARGET_NONE);
 }
 
+/* target.c's refusals in autovibration: a value that is no positive
+ * number, and any target once the safe stop has begun. */
+static void test_target_refused_zero_and_stopping(void **state)
+{
+	struct test_rig *r = *state;
+	reach_autovibration(r);
+	struct proto_target_cmd t = { .seq = 2, .freq_valid = true, .freq_hz = 0 };
+	test_rig_clear(r);
+	test_rig_feed(r, PROTO_F_TARGET_CMD, &t);
+	assert_int_equal(last_reply(r), PROTO_REPLY_BAD_TARGET);
+	assert_true(log_has(r, "must be > 0"));
+	assert_int_equal(target_view(&r->c.tgt).kind, TARGET_NONE);
+	core_request_stop(&r->c, r->t, &r->out);
+	struct proto_target_cmd ok = { .seq = 3, .freq_valid = true, .freq_hz = 16 };
+	test_rig_clear(r);
+	test_rig_feed(r, PROTO_F_TARGET_CMD, &ok);
+	assert_int_equal(last_reply(r), PROTO_REPLY_BUSY);
+	assert_true(log_has(r, "stopping"));
+	assert_int_equal(target_view(&r->c.tgt).kind, TARGET_NONE);
+}
+
 static void test_track_fault_from_regulator_values(void **state)
 {
 	struct test_rig *r = *state;
@@ -985,6 +1006,7 @@ int main(void)
 		cmocka_unit_test_setup(test_refusals_are_answered_and_change_nothing,
 				       setup_running),
 		cmocka_unit_test_setup(test_amplitude_target_held, setup_running),
+		cmocka_unit_test_setup(test_target_refused_zero_and_stopping, setup_running),
 		cmocka_unit_test_setup(test_track_fault_from_regulator_values, setup_running),
 		cmocka_unit_test_setup(test_overpressure_and_observer_fault_in_same_call,
 				       setup_running),

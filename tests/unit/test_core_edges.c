@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include <cmocka.h>
+#include <linux/can/error.h>
 
 #include "tests/unit/support.h"
 #include "daemon/core/core.h"
@@ -292,11 +293,47 @@ static void test_status_line_and_names(void **state)
 	assert_true(core_healthy(&r->c)); /* FAULT is a state, not a dead loop */
 }
 
+/* An error frame of the controller (what vibrod's socket receives with
+ * CAN_ERR_MASK) as the bus events it stands for: error passive and a
+ * controller overflow only warn; bus-off faults and vents and is the only
+ * one the shell is told to restart; a restart leaves FAULT in place. */
+static bool error_frame(struct test_rig *r, canid_t id, uint8_t ctrl)
+{
+	struct canfd_frame f;
+	memset(&f, 0, sizeof(f));
+	f.can_id = CAN_ERR_FLAG | id;
+	f.len = CAN_ERR_DLC;
+	f.data[1] = ctrl;
+	test_rig_clear(r);
+	return core_on_error_frame(&r->c, &f, r->t, &r->out);
+}
+
+static void test_error_frames_as_bus_events(void **state)
+{
+	struct test_rig *r = *state;
+	to_air_cushion(r);
+	assert_false(error_frame(r, CAN_ERR_CRTL, 0));
+	assert_int_equal(r->out.n_logs, 0);
+	assert_false(error_frame(r, CAN_ERR_CRTL, CAN_ERR_CRTL_TX_PASSIVE));
+	assert_true(logged(r, "error passive"));
+	assert_false(error_frame(r, CAN_ERR_CRTL, CAN_ERR_CRTL_RX_OVERFLOW));
+	assert_true(logged(r, "receive queue overflowed"));
+	assert_int_equal(r->c.faults, 0);
+	assert_true(core_setpoint(&r->c, 0) > 0.0);
+	assert_true(error_frame(r, CAN_ERR_BUSOFF, 0));
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
+	assert_int_equal(r->c.faults, PROTO_FAULT_BUS_OFF);
+	assert_vented_out(r);
+	assert_false(error_frame(r, CAN_ERR_RESTARTED, 0));
+	assert_int_equal(core_mode(&r->c), PROTO_MODE_FAULT);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test_setup(test_interface_down_faults_and_vents, setup),
 		cmocka_unit_test_setup(test_bus_off_faults_passive_and_overflow_only_warn, setup),
+		cmocka_unit_test_setup(test_error_frames_as_bus_events, setup),
 		cmocka_unit_test_setup(test_emcy_faults_and_error_reset_does_not, setup),
 		cmocka_unit_test_setup(test_safe_stop_waits_for_both_vented, setup),
 		cmocka_unit_test_setup(test_safe_stop_times_out, setup),
