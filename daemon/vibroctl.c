@@ -12,6 +12,7 @@
 #include <time.h>
 
 #include "daemon/canbus.h"
+#include "daemon/clock.h"
 #include "daemon/plot.h"
 #include "gen/gen.h"
 #include "protocol/proto.h"
@@ -367,13 +368,6 @@ static int parse_global(struct ctl *c, int argc, char **argv)
 
 /* ---- bus helpers -------------------------------------------------------------- */
 
-static double now_s(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
-
 static int open_bus(const struct ctl *c, const enum proto_frame *rx, size_t n, int *sock)
 {
 	if (!c->iface)
@@ -400,7 +394,7 @@ static int open_bus(const struct ctl *c, const enum proto_frame *rx, size_t n, i
 static int next_event(const struct ctl *c, int s, double deadline, struct proto_event *ev)
 {
 	for (;;) {
-		double left = deadline - now_s();
+		double left = deadline - clock_mono_s();
 		if (left <= 0)
 			return 0;
 		struct canfd_frame f;
@@ -431,7 +425,7 @@ struct cmd_opts {
 static uint8_t learn_seq(const struct ctl *c, int s)
 {
 	struct proto_event ev;
-	double deadline = now_s() + fmin(c->timeout_s, 1.5);
+	double deadline = clock_mono_s() + fmin(c->timeout_s, 1.5);
 	while (next_event(c, s, deadline, &ev) == 1)
 		if (ev.frame == PROTO_F_STATUS_MODE)
 			return (uint8_t)(ev.u.status_mode.last_seq + 1);
@@ -464,7 +458,7 @@ static int send_frame(const struct ctl *c, int s, enum proto_frame f, const void
 static int wait_reply(const struct ctl *c, int s, enum proto_frame f, uint8_t seq, bool last_try)
 {
 	struct proto_event ev;
-	double deadline = now_s() + c->timeout_s;
+	double deadline = clock_mono_s() + c->timeout_s;
 	int rc;
 	while ((rc = next_event(c, s, deadline, &ev)) == 1) {
 		if (ev.frame != PROTO_F_STATUS_TRACK || ev.u.status_track.reply_seq != seq)
@@ -829,7 +823,7 @@ static void status_take(struct status_view *v, const struct proto_event *ev)
 {
 	unsigned bit = 1u << (ev->frame - PROTO_F_STATUS_MODE);
 	if (!v->have)
-		v->first_t = now_s();
+		v->first_t = clock_mono_s();
 	v->have |= bit;
 	switch (ev->frame) {
 	case PROTO_F_STATUS_MODE:
@@ -855,12 +849,12 @@ static void status_take(struct status_view *v, const struct proto_event *ev)
 static int status_loop(const struct ctl *c, int s, bool follow, bool json)
 {
 	struct status_view v = { 0 };
-	double deadline = now_s() + c->timeout_s;
+	double deadline = clock_mono_s() + c->timeout_s;
 	bool printed = false;
 	for (;;) {
 		/* a burst that started may complete even past the deadline; with
 		 * --follow there is no deadline at all */
-		double until = v.have ? v.first_t + 0.2 : follow ? now_s() + 3600 : deadline;
+		double until = v.have ? v.first_t + 0.2 : follow ? clock_mono_s() + 3600 : deadline;
 		struct proto_event ev;
 		int rc = next_event(c, s, until, &ev);
 		if (rc < 0) {
@@ -869,7 +863,7 @@ static int status_loop(const struct ctl *c, int s, bool follow, bool json)
 		}
 		if (rc == 1 && ev.frame >= PROTO_F_STATUS_MODE && ev.frame <= PROTO_F_STATUS_CLOCK)
 			status_take(&v, &ev);
-		bool burst_over = v.have && (v.have == 0x1F || now_s() >= v.first_t + 0.2);
+		bool burst_over = v.have && (v.have == 0x1F || clock_mono_s() >= v.first_t + 0.2);
 		if (burst_over) {
 			json ? print_status_json(&v) : print_status_text(&v);
 			fflush(stdout);
@@ -1025,10 +1019,10 @@ static int cmd_samples(const struct ctl *c, int argc, char **argv)
 /* Live decode of everything on the bus, one line per frame. */
 static int monitor_loop(const struct ctl *c, int s, bool json, unsigned long count)
 {
-	double deadline = count ? now_s() + c->timeout_s : 0;
+	double deadline = count ? clock_mono_s() + c->timeout_s : 0;
 	unsigned long seen = 0;
 	while (!count || seen < count) {
-		int wait_ms = count ? (int)ceil(fmax(deadline - now_s(), 0) * 1000) : -1;
+		int wait_ms = count ? (int)ceil(fmax(deadline - clock_mono_s(), 0) * 1000) : -1;
 		struct proto_candump r;
 		memset(&r, 0, sizeof(r));
 		struct timespec ts;

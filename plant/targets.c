@@ -32,8 +32,8 @@ static const char *const tgt_paper[TGT_N] = {
 	"lk 10/40 mm, m 1.0/1.5 kg, P/Pa 1.5/1.6, link: element 2 non-harmonic",
 	"lk 10/30 mm, m 0.083 + 1.487 kg, P/Pa 1.0/3.5 read as absolute, link: pulsating",
 	"the same read as gauge (2.0/4.5 absolute): pulsating",
-	"lk 10/30 mm, m 0.083 + 0.947 kg, P/Pa 2.2/6.0 and 2.2/3.0: vibrates; A and f fall "
-	"(33.8 -> 30.3 um, 179 -> 174 Hz)",
+	("lk 10/30 mm, m 0.083 + 0.947 kg, P/Pa 2.2/6.0 and 2.2/3.0: vibrates; A and f fall "
+	 "(33.8 -> 30.3 um, 179 -> 174 Hz)"),
 	"the same read as gauge",
 	"stand, m 1.03 kg, P2 shut, P1/Pa 2.2 -> 2.0: A falls (1.12 -> 0.72 mm)",
 	"the same read as gauge",
