@@ -21,7 +21,12 @@ p1=$(prop vibrod@vcan1.service MainPID)
 tr '\0' ' ' </proc/"$p0"/cmdline | grep -q -- '-i vcan0 -c /etc/vibrod/vibrod.conf' || fail "vcan0's vibrod: $(tr '\0' ' ' </proc/"$p0"/cmdline)"
 tr '\0' ' ' </proc/"$p1"/cmdline | grep -q -- '-i vcan1 -c /etc/vibrod/vcan1.conf' ||
 	fail "vcan1's vibrod does not read vcan1.conf: $(tr '\0' ' ' </proc/"$p1"/cmdline)"
-"$B/vibroctl" -i vcan1 --timeout 30 mode air_cushion >"$T/ctl.log" 2>&1 || fail "mode on vcan1: $(cat "$T/ctl.log")"
+# Asked again once if the command went unanswered: two rigs and two
+# daemons on one virtual CPU starve vibrod past its receive queue (under
+# the unit it gets 416 KiB, not the 2 MiB it asks for), and the kernel
+# dropped the command once (no "mode:" line in 30 s, 2026-12-18).
+ask() { "$B/vibroctl" -i vcan1 --timeout 30 mode air_cushion >"$T/ctl.log" 2>&1; }
+ask || { grep -q 'no reply' "$T/ctl.log" && ask; } || fail "mode on vcan1: $(cat "$T/ctl.log")"
 wait_journal vibrod@vcan1.service 'mode: AIR_CUSHION confirmed' 60 || fail "vcan1's rig not in AIR_CUSHION"
 for i in 0 1; do
 	"$B/vibroctl" -i vcan$i --timeout 30 status --json >"$T/st$i.log" 2>&1 || fail "status on vcan$i: $(cat "$T/st$i.log")"
