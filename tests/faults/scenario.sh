@@ -8,8 +8,12 @@
 NAME=$1
 # The VM runs code ~8x slower and its timers are late: a detection is
 # accepted up to this much after the configured timeout (the figure printed
-# is the measured one).
-SLACK_MS=${VIBRO_FAULT_SLACK_MS:-500}
+# is the measured one).  A guest with one CPU is busy all the time (the
+# rig at 1 kHz, docs/reliability.md "One virtual CPU"): reg_stuck's
+# detection there read 1860 ms for its 1 s track time, the plant and
+# vibrod each late to see the injection; it gets twice the slack.
+[ "$(nproc)" -gt 1 ] && _slack=500 || _slack=1000
+SLACK_MS=${VIBRO_FAULT_SLACK_MS:-$_slack}
 # The timeouts a scenario tests are the real ones, given explicitly; every
 # other node timeout is the harness's (lib.sh), which a starved VM does not
 # trip, so a fault seen is the one injected.
