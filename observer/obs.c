@@ -261,15 +261,43 @@ static int jacobian(struct obs *o, const double *s, double A[N][N], double f[MOD
 	return 0;
 }
 
-static void matmul(double C[N][N], double A[N][N], double B[N][N])
+/* A sparse matrix by rows, its non-zeros only, in column order.  The
+ * covariance step's F = I + A dt + (A dt)^2 / 2 has about 20 (A) and 30
+ * (F) of 64 entries non-zero; dense, its three products were a fifth of
+ * the whole filter's instructions (callgrind, obs-score --bench).  Skipping
+ * a zero term of a sum in column order adds exactly nothing, so these
+ * products are bit for bit the dense ones. */
+struct sparse_rows {
+	unsigned n[N];
+	unsigned k[N][N];
+	double a[N][N];
+};
+
+static void sparse_of(struct sparse_rows *sp, double M[N][N])
 {
-	for (int i = 0; i < N; i++)
-		for (int j = 0; j < N; j++) {
-			double acc = 0.0;
-			for (int k = 0; k < N; k++)
-				acc += A[i][k] * B[k][j];
-			C[i][j] = acc;
+	for (int i = 0; i < N; i++) {
+		sp->n[i] = 0;
+		for (int k = 0; k < N; k++)
+			if (M[i][k] != 0.0) {
+				sp->k[i][sp->n[i]] = (unsigned)k;
+				sp->a[i][sp->n[i]++] = M[i][k];
+			}
+	}
+}
+
+/* C = S B; each C[i][j] summed over k in order, as the dense loop does. */
+static void sparse_mul(double C[N][N], const struct sparse_rows *sp, double B[N][N])
+{
+	for (int i = 0; i < N; i++) {
+		double r[N] = { 0 };
+		for (unsigned q = 0; q < sp->n[i]; q++) {
+			double a = sp->a[i][q];
+			const double *b = B[sp->k[i][q]];
+			for (int j = 0; j < N; j++)
+				r[j] += a * b[j];
 		}
+		memcpy(C[i], r, sizeof(r));
+	}
 }
 
 /* Symmetrise, then keep every variance in [floor, ceil]: a variance above
@@ -317,19 +345,22 @@ static void propagate_cov(const struct obs *o, const double *s, double P[N][N], 
 			  double dt)
 {
 	double F[N][N], AT[N][N], FP[N][N];
+	struct sparse_rows sa, sf;
 	for (int i = 0; i < N; i++)
 		for (int j = 0; j < N; j++)
 			AT[i][j] = A[i][j] * dt;
-	matmul(F, AT, AT);
+	sparse_of(&sa, AT);
+	sparse_mul(F, &sa, AT);
 	for (int i = 0; i < N; i++)
 		for (int j = 0; j < N; j++)
 			F[i][j] = 0.5 * F[i][j] + AT[i][j] + (i == j ? 1.0 : 0.0);
-	matmul(FP, F, P);
+	sparse_of(&sf, F);
+	sparse_mul(FP, &sf, P);
 	for (int i = 0; i < N; i++)
 		for (int j = i; j < N; j++) {
 			double acc = 0.0;
-			for (int k = 0; k < N; k++)
-				acc += FP[i][k] * F[j][k];
+			for (unsigned q = 0; q < sf.n[j]; q++)
+				acc += FP[i][sf.k[j][q]] * sf.a[j][q];
 			P[i][j] = P[j][i] = acc;
 		}
 	const struct obs_cfg *g = &o->cfg;
