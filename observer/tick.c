@@ -11,7 +11,14 @@ int otick_init(struct otick *k, double stale_s)
 		return -EINVAL;
 	memset(k, 0, sizeof(*k));
 	k->stale_s = stale_s;
+	k->cov = 1;
 	return 0;
+}
+
+void otick_set_cov(struct otick *k, int on)
+{
+	if (k)
+		k->cov = on != 0;
 }
 
 /* The filter's pk of chamber j at fractional instant x, linear between
@@ -119,7 +126,9 @@ static int carry(struct otick *k, const struct obs *o, double reach, struct obs_
 	k->reach = reach;
 	k->stale = reach > k->stale_s;
 	double want = fmin(fmax(reach, 0.0), k->stale_s);
-	if (want > k->pred.dt && obs_pred_advance(o, &k->pred, want - k->pred.dt) != 0) {
+	if (want > k->pred.dt &&
+	    (k->cov ? obs_pred_advance(o, &k->pred, want - k->pred.dt)
+		    : obs_pred_advance_state(o, &k->pred, want - k->pred.dt)) != 0) {
 		/* The model failed on the way: the filter's own state, honestly
 		 * flagged as not carried. */
 		obs_pred_start(o, &k->pred);

@@ -62,6 +62,7 @@ struct otick_pend {
 
 struct otick {
 	double stale_s;
+	int cov;	      /* carry the covariance too (otick_set_cov) */
 	struct obs_pred pred; /* the model's forecast carried to the last tick */
 	int pred_ok;
 	struct obs_pred zs; /* the smoothed start at the newest instant */
@@ -86,6 +87,12 @@ struct otick {
 
 /* 0, or -EINVAL for a negative or non-finite stale_s. */
 int otick_init(struct otick *k, double stale_s);
+/* Whether a tick carries the covariance with the state (on after
+ * otick_init).  It is a third of a tick's cost (two sample periods of
+ * covariance steps, callgrind on vibrod --replay) and only the estimate's
+ * pk_sd reads it: off, pk_sd is the newest instant's, not grown by the
+ * reach, and the pressures are the same to the bit. */
+void otick_set_cov(struct otick *k, int on);
 /* After every filter instant, in order (obs_update / obs_push completed
  * one): keeps the filter's pressures and scores the forecasts it reached. */
 void otick_instant(struct otick *k, const struct obs *o);

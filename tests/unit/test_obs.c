@@ -574,6 +574,52 @@ static void test_tick_forecast_from_cycle(void **st)
 	assert_false(k.stale);
 }
 
+/* A tick that does not carry the covariance (otick_set_cov off, as the
+ * daemon's core runs it) reads the same pressures to the bit, in bursts
+ * and with a period to blend, and its pk_sd is the newest instant's; with
+ * the covariance carried, pk_sd is carried too (not always wider: the
+ * chambers' own damping can shrink it). */
+static void test_tick_without_covariance(void **st)
+{
+	(void)st;
+	static struct obs o;
+	static struct otick kc, ks;
+	struct obs_cfg oc;
+	struct model_params mp = model_params_default();
+	obs_cfg_default(&oc, &mp, 2000, 3);
+	assert_int_equal(obs_init(&o, &oc), 0);
+	obs_set_supply_gauge(&o, 0, 0.75e5);
+	obs_set_supply_gauge(&o, 1, 1.15e5);
+	assert_int_equal(otick_init(&kc, 0.025), 0);
+	assert_int_equal(otick_init(&ks, 0.025), 0);
+	otick_set_cov(&ks, 0);
+	int moved = 0;
+	for (int burst = 0; burst < 60; burst++) {
+		for (int s = 0; s < 20; s++) {
+			obs_update(&o, (const double[2]){ 0.0, 0.0 }, 0);
+			o.s[MODEL_PK1] = o.s[MODEL_PK2] = tick_cycle((double)(o.samples - 1));
+			otick_instant(&kc, &o);
+			otick_instant(&ks, &o);
+		}
+		struct obs_estimate e0;
+		obs_get(&o, &e0);
+		for (int m = 0; m < 10; m++) {
+			struct obs_estimate ec, es;
+			double reach = 0.5e-3 + m * 1e-3;
+			assert_int_equal(otick_at(&kc, &o, reach, 1.0 / 18.0, &ec), 0);
+			assert_int_equal(otick_at(&ks, &o, reach, 1.0 / 18.0, &es), 0);
+			assert_memory_equal(ec.x, es.x, sizeof(ec.x));
+			assert_memory_equal(ec.pk_gauge, es.pk_gauge, sizeof(ec.pk_gauge));
+			for (int j = 0; j < 2; j++) {
+				assert_true(es.pk_sd[j] == e0.pk_sd[j]);
+				moved += ec.pk_sd[j] != e0.pk_sd[j];
+			}
+		}
+	}
+	if (moved < 1200)
+		fail_msg("pk_sd carried in %d of 1200 chamber-ticks", moved);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -593,6 +639,7 @@ int main(void)
 		cmocka_unit_test(test_tick_estimate_under_10ms_bursts),
 		cmocka_unit_test(test_pred_consistent),
 		cmocka_unit_test(test_tick_forecast_from_cycle),
+		cmocka_unit_test(test_tick_without_covariance),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
