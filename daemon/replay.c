@@ -219,6 +219,9 @@ void replay_begin(struct replay *r, struct core *core, struct vibro_config *cfg,
 	/* One status row per tick: the estimates at full rate for scoring
 	 * (replay_schedule shortens it: a schedule's ticks come closer). */
 	cfg->core.status_period_s = 1.0 / cfg->control.tick_hz;
+	/* The CSV has no pk_sd: the covariance steps would be a third of
+	 * every tick's forecast (callgrind). */
+	cfg->core.est.tick_state_only = true;
 	if (out)
 		fprintf(out, "t_s,mode,law,state,faults,pk1_pa,pk2_pa,p1_set_pa,p2_set_pa,"
 			     "f1_hz,f2_hz,a1_m,a2_m,regime,regime1,regime2\n");

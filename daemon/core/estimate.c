@@ -24,8 +24,7 @@ int est_init(struct est *e, const struct est_cfg *cfg)
 	sclock_cfg_default(&kc, 1.0 / cfg->fs);
 	if (sclock_init(&e->clk, &kc) != 0 || otick_init(&e->tk, cfg->stale_s) != 0)
 		return -EINVAL;
-	/* Nothing the core sends or decides reads the tick's pk_sd. */
-	otick_set_cov(&e->tk, 0);
+	otick_set_cov(&e->tk, !cfg->tick_state_only);
 	e->on = true;
 	return 0;
 }

@@ -40,6 +40,8 @@ struct est_cfg {
 	double meas_period_s;	 /* measures to the mode machine this often */
 	double warmup_s;	 /* ... from this long after the first sample */
 	double stale_s;		 /* farthest an estimate is carried forward [s] */
+	bool tick_state_only;	 /* carry the tick's state, not its covariance: for a
+				    caller that never reads pk_sd (--replay's CSV) */
 };
 
 struct est {
