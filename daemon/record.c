@@ -479,7 +479,7 @@ static void put_tick(struct recorder *r, const struct rec_tick *k)
 			 k->sp_pa[0], k->sp_pa[1], k->actual_pa[0], k->actual_pa[1],
 			 k->pk_valid ? k->pk_pa[0] + 1e5 : NAN,
 			 k->pk_valid ? k->pk_pa[1] + 1e5 : NAN, k->f_hz[0], k->f_hz[1], k->a_m[0],
-			 k->a_m[1], k->hold_pa, k->late_s, k->pk_valid && k->pk_stale);
+			 k->a_m[1], k->hold_pa, k->late_s, k->pk_stale);
 	if (n > 0 && (size_t)n < sizeof(line))
 		file_put(r, &r->csv, line, (size_t)n);
 }

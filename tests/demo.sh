@@ -106,9 +106,11 @@ echo "demo: scoring and plotting (vibroctl plot)"
 # come from the frames alone: score them over the live run's modes
 # (ticks.csv, by time), and not at the ticks where vibrod's own estimate
 # was stale (its frames not read yet after a stall: held, flagged, and
-# not scored in the live figure either).
+# not scored in the live figure either).  The recorder's columns are found
+# by name, as vibroctl plot finds them.
 awk -F, -v OFS=, 'NR == FNR { if (FNR == 1) { t0 = substr($1, 2, length($1) - 2) + 0 }; next }
-	FILENAME ~ /ticks.csv$/ { if (FNR > 1) { n++; T[n] = $1 + 0; M[n] = $2; L[n] = $4; S[n] = $19 + 0 }; next }
+	FILENAME ~ /ticks.csv$/ { if (FNR == 1) { for (i = 1; i <= NF; i++) c[$i] = i; next }
+	  n++; T[n] = $c["t_unix"] + 0; M[n] = $c["mode"]; L[n] = $c["law"]; S[n] = $c["stale"] + 0; next }
 	FNR == 1 { print; next }
 	{ t = $1 + t0; while (j < n && T[j + 1] <= t + 1e-6) j++
 	  if (j && S[j]) next
