@@ -124,10 +124,18 @@ expect_fault() {
 	FLIST=$FAULTS # for the row: the recovery's status overwrites FAULTS
 }
 
-# The fault has cleared: a reset brings the rig back to IDLE.
+# The fault has cleared: a reset brings the rig back to IDLE.  vibrod
+# refuses it (IN_FAULT) while a node it lost has not been heard again,
+# which a starved vibrod may not have read yet: asked again until the
+# refusal ends (20 s), every refusal logged.
 expect_recovery() {
 	sleep 1
-	ctl reset
+	_end=$(($(date +%s) + 20))
+	until "$B/vibroctl" -i "$IF" --timeout 10 reset >"$T/ctl.log" 2>&1; do
+		echo "reset refused: $(tail -n 1 "$T/ctl.log")"
+		[ "$(date +%s)" -le "$_end" ] || fail "reset refused for 20 s: $(cat "$T/ctl.log")"
+		sleep 0.5
+	done
 	_end=$(($(date +%s) + 20))
 	while status && [ "$MODE" != IDLE ]; do
 		[ "$(date +%s)" -le "$_end" ] || fail "mode $MODE 20 s after the reset, want IDLE"
