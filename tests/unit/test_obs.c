@@ -531,17 +531,24 @@ static double tick_cycle(double i)
 	return MODEL_PA + 30e3 + 5e3 * i * 5e-4 + 10e3 * sin(2.0 * M_PI * 18.0 * i * 5e-4);
 }
 
+/* The tick tests' filter: the default rig at 2 kHz, both accelerometers,
+ * supplies at 75 / 115 kPa. */
+static void tick_filter(struct obs *o)
+{
+	struct obs_cfg oc;
+	struct model_params mp = model_params_default();
+	obs_cfg_default(&oc, &mp, 2000, 3);
+	assert_int_equal(obs_init(o, &oc), 0);
+	obs_set_supply_gauge(o, 0, 0.75e5);
+	obs_set_supply_gauge(o, 1, 1.15e5);
+}
+
 static void test_tick_forecast_from_cycle(void **st)
 {
 	(void)st;
 	static struct obs o;
 	static struct otick k;
-	struct obs_cfg oc;
-	struct model_params mp = model_params_default();
-	obs_cfg_default(&oc, &mp, 2000, 3);
-	assert_int_equal(obs_init(&o, &oc), 0);
-	obs_set_supply_gauge(&o, 0, 0.75e5);
-	obs_set_supply_gauge(&o, 1, 1.15e5);
+	tick_filter(&o);
 	assert_int_equal(otick_init(&k, 0.025), 0);
 	double se_c = 0, se_m = 0, n = 0;
 	for (int burst = 0; burst < 300; burst++) {
@@ -574,8 +581,8 @@ static void test_tick_forecast_from_cycle(void **st)
 	assert_false(k.stale);
 }
 
-/* A tick that does not carry the covariance (otick_set_cov off, as the
- * daemon's core runs it) reads the same pressures to the bit, in bursts
+/* A tick that does not carry the covariance (otick_set_cov off, as
+ * vibrod --replay runs it) reads the same pressures to the bit, in bursts
  * and with a period to blend, and its pk_sd is the newest instant's; with
  * the covariance carried, pk_sd is carried too (not always wider: the
  * chambers' own damping can shrink it). */
@@ -584,12 +591,7 @@ static void test_tick_without_covariance(void **st)
 	(void)st;
 	static struct obs o;
 	static struct otick kc, ks;
-	struct obs_cfg oc;
-	struct model_params mp = model_params_default();
-	obs_cfg_default(&oc, &mp, 2000, 3);
-	assert_int_equal(obs_init(&o, &oc), 0);
-	obs_set_supply_gauge(&o, 0, 0.75e5);
-	obs_set_supply_gauge(&o, 1, 1.15e5);
+	tick_filter(&o);
 	assert_int_equal(otick_init(&kc, 0.025), 0);
 	assert_int_equal(otick_init(&ks, 0.025), 0);
 	otick_set_cov(&ks, 0);
