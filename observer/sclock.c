@@ -16,30 +16,36 @@ void sclock_cfg_default(struct sclock_cfg *cfg, double period)
 	cfg->hold_s = 1.0;
 	cfg->early_n = 3;
 	cfg->max_ppm = 1000.0;
+	/* Above the scatter of a clean edge's minima (0.25 ms when 10 ms
+	 * bursts and frames are commensurate, sclock.h), under step_s. */
+	cfg->drop_s = 1e-3;
 }
 
 int sclock_init(struct sclock *c, const struct sclock_cfg *cfg)
 {
 	if (!c || !cfg || !(cfg->period > 0.0) || !(cfg->block_s > 0.0) || !(cfg->step_s > 0.0) ||
-	    !(cfg->hold_s > 0.0) || !(cfg->max_ppm >= 0.0) || cfg->early_n == 0)
+	    !(cfg->hold_s > 0.0) || !(cfg->max_ppm >= 0.0) || !(cfg->drop_s > 0.0) ||
+	    cfg->early_n == 0)
 		return -EINVAL;
 	memset(c, 0, sizeof(*c));
 	c->cfg = *cfg;
 	return 0;
 }
 
-/* Least squares through the stored minima and the current block's: offset
- * a, drift b (kept from before while there is one point only). */
-static void fit(struct sclock *c, int with_cur)
+/* Least squares through the stored minima marked in c->in and, with_cur,
+ * the current block's: offset a, drift b (b kept while the points span
+ * too little time to say). */
+static void lsq(struct sclock *c, int with_cur)
 {
 	double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0;
-	for (unsigned i = 0; i < c->nb; i++) {
-		sx += c->bx[i];
-		sy += c->by[i];
-		sxx += c->bx[i] * c->bx[i];
-		sxy += c->bx[i] * c->by[i];
-		n += 1;
-	}
+	for (unsigned i = 0; i < c->nb; i++)
+		if (c->in[i]) {
+			sx += c->bx[i];
+			sy += c->by[i];
+			sxx += c->bx[i] * c->bx[i];
+			sxy += c->bx[i] * c->by[i];
+			n += 1;
+		}
 	if (with_cur) {
 		sx += c->cur_mx;
 		sy += c->cur_my;
@@ -54,12 +60,76 @@ static void fit(struct sclock *c, int with_cur)
 	if (n >= 2 && den > n * n * 0.01 * c->cfg.block_s * c->cfg.block_s)
 		c->b = fmin(fmax((n * sxy - sx * sy) / den, -lim), lim);
 	c->a = (sy - c->b * sx) / n;
-	double se = 0;
-	for (unsigned i = 0; i < c->nb; i++) {
-		double r = c->by[i] - c->a - c->b * c->bx[i];
-		se += r * r;
+}
+
+/* Which stored minima are the edge.  Delivery is late-only, so a minimum
+ * above the edge is a block in which no frame came on time (a busy sender
+ * or host), not the clock: least squares through every minimum let three
+ * blocks 1.5-4.5 ms late tilt the 8 s line by 250 ppm (test_sclock
+ * test_starved_sender_keeps_the_drift).  The edge is the line under every
+ * minimum that is highest at their mean time, the lower convex hull's edge
+ * there (as Moon, Skelly and Towsley estimate clock skew from one-way
+ * delays): late minima lie above it whatever their number, as long as
+ * there are on-time ones on both sides of the middle.  The minima within
+ * drop_s above it are fitted (least squares, for a drift less noisy than
+ * one hull edge's), the others left out.  Sixteen points sorted and a
+ * hull, once per stored block (0.5 s). */
+static void select_edge(struct sclock *c)
+{
+	unsigned o[SCLOCK_NBLK], h[SCLOCK_NBLK], nh = 0;
+	double xm = 0.0;
+	for (unsigned k = 0; k < c->nb; k++) {
+		unsigned j = k;
+		for (; j > 0 && c->bx[o[j - 1]] > c->bx[k]; j--)
+			o[j] = o[j - 1];
+		o[j] = k;
+		xm += c->bx[k] / c->nb;
+		c->in[k] = 1;
 	}
-	c->resid = c->nb ? sqrt(se / c->nb) : 0.0;
+	if (c->nb < 3)
+		return;
+	/* Lower hull, monotone chain: drop a vertex the new point sees from
+	 * below (a turn to the right). */
+	for (unsigned q = 0; q < c->nb; q++) {
+		unsigned k = o[q];
+		while (nh >= 2) {
+			unsigned p0 = h[nh - 2], p1 = h[nh - 1];
+			double cr = (c->bx[p1] - c->bx[p0]) * (c->by[k] - c->by[p0]) -
+				    (c->by[p1] - c->by[p0]) * (c->bx[k] - c->bx[p0]);
+			if (cr > 0.0)
+				break;
+			nh--;
+		}
+		h[nh++] = k;
+	}
+	unsigned e = 0;
+	while (e + 2 < nh && c->bx[h[e + 1]] < xm)
+		e++;
+	double dx = c->bx[h[e + 1]] - c->bx[h[e]];
+	if (!(dx > 0.0))
+		return;
+	double sl = (c->by[h[e + 1]] - c->by[h[e]]) / dx;
+	for (unsigned k = 0; k < c->nb; k++)
+		c->in[k] = c->by[k] - c->by[h[e]] - sl * (c->bx[k] - c->bx[h[e]]) <= c->cfg.drop_s;
+}
+
+/* The line through the edge's minima and, once it is within drop_s of
+ * their line, the current block's. */
+static void fit(struct sclock *c, int with_cur)
+{
+	lsq(c, 0);
+	int cur = with_cur && (c->nb < 2 || c->cur_my - c->a - c->b * c->cur_mx <= c->cfg.drop_s);
+	if (cur)
+		lsq(c, 1);
+	double se = 0;
+	unsigned ns = 0;
+	for (unsigned i = 0; i < c->nb; i++)
+		if (c->in[i]) {
+			double r = c->by[i] - c->a - c->b * c->bx[i];
+			se += r * r;
+			ns++;
+		}
+	c->resid = ns ? sqrt(se / ns) : 0.0;
 }
 
 /* Start again from one arrival: no minima, the drift kept. */
@@ -135,6 +205,7 @@ static void add_point(struct sclock *c, double x, double y)
 			c->ib = (c->ib + 1) % SCLOCK_NBLK;
 			if (c->nb < SCLOCK_NBLK)
 				c->nb++;
+			select_edge(c);
 		}
 		c->cur_have = 0;
 	}

@@ -8,7 +8,10 @@
  * busy scheduler), never early.  So the servo tracks the lower edge of
  * d(n) = arrival - n T (T the nominal period): the minimum of d over each
  * block of block_s seconds, and a least-squares line through the last
- * SCLOCK_NBLK block minima (offset and drift).  host(n) = n T + line(n T).
+ * SCLOCK_NBLK block minima (offset and drift) that lie on the edge: the
+ * line through two minima with the most others within drop_s of it says
+ * which (a block in which no frame came on time, a busy sender or host,
+ * lies above it and is left out).  host(n) = n T + line(n T).
  * When frames and the adapter's bursts are commensurate (0.75 ms frames,
  * 10 ms bursts), the minimum of a block can only say where the instants lie
  * to within a fraction of the frame spacing: that is the mapping's floor.
@@ -48,6 +51,7 @@ struct sclock_cfg {
 	double hold_s;	  /* late by more than step_s for this long: a step [s] */
 	unsigned early_n; /* early by more than step_s this many times in a row: a step */
 	double max_ppm;	  /* drift estimates are clamped to +- this */
+	double drop_s;	  /* a block minimum this far above the line is left out of it [s] */
 };
 
 struct sclock_state {
@@ -66,6 +70,7 @@ struct sclock {
 	int have;      /* any arrival yet */
 	double x0, y0; /* origin of the fit: n T and d of the anchor arrival */
 	double bx[SCLOCK_NBLK], by[SCLOCK_NBLK]; /* block minima (x = n T - x0, y = d - y0) */
+	unsigned char in[SCLOCK_NBLK];		 /* on the edge: fitted (select_edge) */
 	unsigned nb, ib;			 /* minima stored, next slot */
 	double cur_x0, cur_mx, cur_my;		 /* the block being collected: start, its minimum */
 	int cur_have;
@@ -84,7 +89,7 @@ struct sclock {
 };
 
 /* Defaults for a node of nominal period T: 0.5 s blocks (an 8 s line), 5 ms steps held
- * 0.5 s, 3 early arrivals, +-1000 ppm. */
+ * 1 s, 3 early arrivals, +-1000 ppm, minima 1 ms above the line left out. */
 void sclock_cfg_default(struct sclock_cfg *cfg, double period);
 /* 0, or -EINVAL for a bad configuration. */
 int sclock_init(struct sclock *c, const struct sclock_cfg *cfg);

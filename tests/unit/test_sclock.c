@@ -172,6 +172,34 @@ static void test_stall_is_no_step(void **st)
 	check_map(c, n, 20.0, 1e-4);
 }
 
+/* A starved sender (a busy rig PC or emulated guest delays the node's
+ * frames, not the node's clock): 100 ppm fast, 0.5 ms of random delay for
+ * 6 s, then 3 s in which every frame is 1.5-4.5 ms late, then 2 s clean.
+ * Whole blocks of minima lie 1.5 ms and more above the edge, under the
+ * 5 ms of a stalled block: they must not tilt the line.  The drift stays
+ * within 15 ppm at every arrival of the late stretch and after it, no step
+ * (a least-squares line through every minimum read up to 270 ppm). */
+static void test_starved_sender_keeps_the_drift(void **st)
+{
+	struct sclock *c = *st;
+	struct sclock_state s;
+	int steps = 0;
+	double n = feed(c, 0, 6.0, 100.0, 0, 5e-4, &steps), worst = 0.0;
+	for (double n0 = n; (n - n0) * T_S < 5.0; n += PER) {
+		int late = (n - n0) * T_S < 3.0;
+		double t = truth(n, 100.0),
+		       a = t + 2e-5 + (late ? 1.5e-3 + 3e-3 * uni() : 5e-4 * uni());
+		if (sclock_arrival(c, n, a) == 1)
+			steps++;
+		sclock_get(c, &s);
+		worst = fmax(worst, fabs(s.drift_ppm - 100.0));
+	}
+	assert_int_equal(steps, 0);
+	if (worst > 15.0)
+		fail_msg("drift off by up to %.1f ppm (tolerance 15 ppm)", worst);
+	check_map(c, n - PER, 100.0, 0.1e-3);
+}
+
 /* The ADC falls silent for 0.5 s: 667 frames, and its 8-bit counter reads
  * 155 of them lost, 512 frames (768 instants) short.  By host time the
  * first frame after the silence cannot be the counter's next; the frames
@@ -279,6 +307,7 @@ int main(void)
 		cmocka_unit_test_setup(test_mapping_at_every_arrival, clock_setup),
 		cmocka_unit_test_setup(test_step_detected, clock_setup),
 		cmocka_unit_test_setup(test_stall_is_no_step, clock_setup),
+		cmocka_unit_test_setup(test_starved_sender_keeps_the_drift, clock_setup),
 		cmocka_unit_test_setup(test_counter_wrap_after_silence, clock_setup),
 		cmocka_unit_test_setup(test_stall_with_counter_is_no_step, clock_setup),
 		cmocka_unit_test_setup(test_step_detected_with_counter, clock_setup),
