@@ -118,6 +118,7 @@ $(B)/tests/test_obs: $(OBS_RUN_O)
 TEST_LIBS_test_measure := $(OBS_A) $(MODEL_A)
 TEST_LIBS_test_sclock := $(OBS_A) $(MODEL_A)
 TEST_LIBS_test_clock := $(SHELL_A)
+TEST_LIBS_test_plant_fmt := $(PLANT_A)
 TEST_LIBS_test_config := $(GEN_A) $(CONFIG_A) $(CORE_A) $(OBS_A) $(MODEL_A) $(PROTO_A)
 $(B)/vibro-plant $(B)/vibrod $(B)/tests/test_record: LDLIBS += -pthread
 define test_rule

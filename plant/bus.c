@@ -18,6 +18,7 @@
 #include "daemon/canbus.h"
 #include "daemon/clock.h"
 #include "plant/deliver.h"
+#include "plant/fmt.h"
 #include "plant/nodes.h"
 #include "plant/plant.h"
 
@@ -361,9 +362,29 @@ static void write_trace(struct bus *b)
 	if (!b->trace || b->pl.t + 1e-9 < b->next_trace)
 		return;
 	plant_supply(&b->pl, u);
-	fprintf(b->trace, "%.4f,%.6f,%.9e,%.6e,%.9e,%.6e,%.2f,%.2f,%.2f,%.2f,%.4f,%.4f\n", b->pl.t,
-		b->t0_real + b->pl.t, x[MODEL_X1], x[MODEL_V1], x[MODEL_X2], x[MODEL_V2],
-		x[MODEL_PK1], x[MODEL_PK2], u[0], u[1], b->pl.acc[0], b->pl.acc[1]);
+	/* "%.4f,%.6f,%.9e,%.6e,%.9e,%.6e,%.2f,%.2f,%.2f,%.2f,%.4f,%.4f\n", at a
+	 * tenth of fprintf's cost (plant/fmt.h: the row was as dear as the
+	 * physics, and the one-CPU test guest is full). */
+	const struct {
+		double v;
+		char sci;
+		unsigned char dec;
+	} col[] = {
+		{ b->pl.t, 0, 4 },	{ b->t0_real + b->pl.t, 0, 6 }, { x[MODEL_X1], 1, 9 },
+		{ x[MODEL_V1], 1, 6 },	{ x[MODEL_X2], 1, 9 },		{ x[MODEL_V2], 1, 6 },
+		{ x[MODEL_PK1], 0, 2 }, { x[MODEL_PK2], 0, 2 },		{ u[0], 0, 2 },
+		{ u[1], 0, 2 },		{ b->pl.acc[0], 0, 4 },		{ b->pl.acc[1], 0, 4 }
+	};
+	char row[12 * 400];
+	size_t n = 0;
+	for (size_t i = 0; i < sizeof(col) / sizeof(col[0]); i++) {
+		if (i)
+			row[n++] = ',';
+		n += col[i].sci ? fmt_sci(row + n, sizeof(row) - n, col[i].v, col[i].dec)
+				: fmt_fixed(row + n, sizeof(row) - n, col[i].v, col[i].dec);
+	}
+	row[n++] = '\n';
+	fwrite(row, 1, n, b->trace);
 	b->next_trace += b->trace_period;
 }
 
