@@ -43,12 +43,17 @@ REAL_TRACK_TIME_S=1      # [limits] track_time_s default
 # (t_daemon_ready's notify listener), which run-all kills after it.
 trap 'kill $PIDS 2>/dev/null; for _p in $PIDS; do wait $_p 2>/dev/null; done' EXIT
 
+# The tails of the test's logs; vibrod's overrun reports (one a second in
+# a starved guest) are counted, not shown, so that its mode and fault
+# lines fit in the tail.
 fail() {
 	echo "FAIL: $*"
 	for f in "$T"/*.log "$T"/*.err; do
 		[ -s "$f" ] || continue
-		echo "--- $f (tail)"
-		tail -n 15 "$f"
+		_ov=$(grep -c 'control loop overrun' "$f")
+		[ "$_ov" -gt 0 ] && _ov=", $_ov overrun reports left out" || _ov=""
+		echo "--- $f (tail$_ov)"
+		grep -v 'control loop overrun' "$f" | tail -n 30
 	done
 	exit 1
 }
