@@ -2,7 +2,8 @@
 # tests/vm/cpu-probe.sh [ADC_HZ] — how much of the guest's CPU the rig of the
 # vcan tests takes: the plant alone (nodes not started: no ADC stream), then
 # the plant and vibrod at rest, then in harmonic autovibration, 10 s each,
-# with the ADC at ADC_HZ (default 2000, the rig's default).  Prints each
+# with the ADC at ADC_HZ (default 2000, the rig's default), the plant
+# writing its trace as in the tests.  Prints each
 # process's CPU time (tick-sampled, so rough in an emulated guest) and
 # vibrod's skipped tick periods (its 1 kHz tick late by a period or more).  Run it in the VM, e.g. with one CPU:
 #   flock /tmp/vibro-vm.lock env VIBRO_VM_CPUS=1 tests/vm/run -- sh tests/vm/cpu-probe.sh 1000
@@ -27,7 +28,11 @@ span() {
 	echo
 }
 echo "guest: $(nproc) CPU(s), ADC at $HZ Hz; CPU time over 10 s:"
-"$B/vibro-plant" bus -i vcan0 --adc-rate "$HZ" --duration 80 >"$T/plant.log" 2>&1 &
+# With its trace, as every vcan test runs it (PROBE_TRACE=0: without).
+_tr="--trace $T/trace.csv"
+[ "${PROBE_TRACE:-1}" = 0 ] && _tr=""
+# shellcheck disable=SC2086
+"$B/vibro-plant" bus -i vcan0 --adc-rate "$HZ" --duration 80 $_tr >"$T/plant.log" 2>&1 &
 p=$!
 sleep 2
 printf 'plant alone:'
