@@ -5,7 +5,11 @@
 . tests/systemd/lib.sh
 ip link show vcan1 >/dev/null 2>&1 || fail "no vcan1 in the VM (tests/vm/stage2 makes it with --systemd)"
 mkdir -p /etc/vibrod
-calm_conf >/etc/vibrod/vibrod.conf
+# vcan0's rig only has to stay at rest (IDLE needs no observer to be
+# confirmed), so its vibrod runs without one: two observers and two
+# plants need more than one emulated CPU (a one-CPU guest starved
+# vibrod@vcan1 past its 2 s watchdog, 2026-12-21).
+{ calm_conf; printf 'observer = false\n'; } >/etc/vibrod/vibrod.conf
 { calm_conf; printf 'status_period_ms = 200\n'; } >/etc/vibrod/vcan1.conf
 # shellcheck disable=SC2086
 start_plant $CALM_PLANT
