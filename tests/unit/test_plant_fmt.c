@@ -73,9 +73,25 @@ static void test_edges(void **st)
 {
 	(void)st;
 	unsigned off = 0;
-	const double v[] = { 0.0,     -0.0,    1.0,	 9.99999999995, 0.5,   1.5,	 2.5,
-			     0.125,   -0.125,  1e-300, 1e300,		  1e-9,	  9.9999999999e-4,
-			     1234.5678, 999.99995, 100000.0, NAN,	  INFINITY, -INFINITY };
+	const double v[] = { 0.0,
+			     -0.0,
+			     1.0,
+			     9.99999999995,
+			     0.5,
+			     1.5,
+			     2.5,
+			     0.125,
+			     -0.125,
+			     1e-300,
+			     1e300,
+			     1e-9,
+			     9.9999999999e-4,
+			     1234.5678,
+			     999.99995,
+			     100000.0,
+			     NAN,
+			     INFINITY,
+			     -INFINITY };
 	for (size_t i = 0; i < sizeof(v) / sizeof(v[0]); i++)
 		for (unsigned d = 0; d <= 9; d++) {
 			char a[400], b[400];
