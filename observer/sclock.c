@@ -11,9 +11,11 @@ void sclock_cfg_default(struct sclock_cfg *cfg, double period)
 	cfg->period = period;
 	cfg->block_s = 0.5;
 	cfg->step_s = 5e-3;
-	/* A busy host can stall delivery for hundreds of milliseconds; only a
-	 * lateness that lasts longer than that is the node's clock. */
-	cfg->hold_s = 1.0;
+	/* A busy host or sender can delay delivery for seconds; only a
+	 * lateness that outlasts the whole line (SCLOCK_NBLK blocks) is taken
+	 * for the node's clock.  A restart the node announces does not wait
+	 * for it (sclock_node_restarted). */
+	cfg->hold_s = SCLOCK_NBLK * cfg->block_s;
 	cfg->early_n = 3;
 	cfg->max_ppm = 1000.0;
 	/* Above the scatter of a clean edge's minima (0.25 ms when 10 ms
@@ -253,6 +255,15 @@ int sclock_arrival_seq(struct sclock *c, double n, double t, double wrap_n)
 	double since = t - c->last_t;
 	c->frames++;
 	c->last_t = t;
+	if (c->have && c->restarted) {
+		c->restarted = 0;
+		c->pend = 0;
+		c->steps++;
+		anchor(c, xa, d);
+		c->last_x = 0.0;
+		c->last_late = 0.0;
+		return 1;
+	}
 	if (!c->have) {
 		c->have = 1;
 		c->first_t = t;
@@ -297,6 +308,12 @@ int sclock_arrival_seq(struct sclock *c, double n, double t, double wrap_n)
 	add_point(c, x, y);
 	c->last_late = y - (c->a + c->b * x);
 	return 0;
+}
+
+void sclock_node_restarted(struct sclock *c)
+{
+	if (c && c->have)
+		c->restarted = 1;
 }
 
 double sclock_host(const struct sclock *c, double n)

@@ -16,10 +16,14 @@
  * 10 ms bursts), the minimum of a block can only say where the instants lie
  * to within a fraction of the frame spacing: that is the mapping's floor.
  *
- * A step of the node's clock (a restart, a counter that jumped) shows as
+ * A step of the node's clock: a restart the node announces (its boot-up,
+ * sclock_node_restarted), or, unannounced (a counter that jumped),
  * arrivals earlier than the line (early_n in a row by more than step_s) or
  * later than it for a whole hold_s (by more than step_s each): the servo
  * then starts again from the arrival (the drift kept) and counts a step.
+ * hold_s is the line's span (8 s): a sender or host starved for seconds
+ * (a one-CPU emulated guest) is late for seconds and then catches up, and
+ * a shorter hold took each such spell for two steps (late, then early).
  *
  * The instants come from a frame counter that wraps (8 bits on the ADC
  * node: 256 frames, about 0.19 s at 2 kHz): after a silence longer than a
@@ -82,6 +86,7 @@ struct sclock {
 	unsigned early_run;
 	double first_t, first_x; /* the first arrival ever, for offset_s */
 	double last_t;		 /* host time of the newest arrival */
+	int restarted;		 /* sclock_node_restarted: anchor at the next arrival */
 	int pend;		 /* after a silence: stall or wrap, the pace will say */
 	double pend_t, pend_x;	 /* the first arrival after it: host time, node time */
 	uint32_t steps, gaps;
@@ -89,7 +94,7 @@ struct sclock {
 };
 
 /* Defaults for a node of nominal period T: 0.5 s blocks (an 8 s line), 5 ms steps held
- * 1 s, 3 early arrivals, +-1000 ppm, minima 1 ms above the line left out. */
+ * 8 s, 3 early arrivals, +-1000 ppm, minima 1 ms above the line left out. */
 void sclock_cfg_default(struct sclock_cfg *cfg, double period);
 /* 0, or -EINVAL for a bad configuration. */
 int sclock_init(struct sclock *c, const struct sclock_cfg *cfg);
@@ -102,6 +107,10 @@ int sclock_arrival(struct sclock *c, double n, double t);
  * than wrap_n / 2 periods of host time after the one before, returns 2
  * when the pace shows the counter wrapped and the mapping restarts. */
 int sclock_arrival_seq(struct sclock *c, double n, double t, double wrap_n);
+/* The node said it restarted (its boot-up): its counter and sample clock
+ * start again, so the next arrival starts the mapping again (the drift
+ * kept: the same oscillator), counted as a step. */
+void sclock_node_restarted(struct sclock *c);
 /* Host time of node instant n (extrapolated past the newest). */
 double sclock_host(const struct sclock *c, double n);
 void sclock_get(const struct sclock *c, struct sclock_state *s);

@@ -403,9 +403,12 @@ static void on_heartbeat(struct core *c, const struct proto_event *ev, struct co
 	if (i < 0)
 		return;
 	struct sup_action a = sup_heartbeat(&c->sup, i, ev->u.hb.state, c->t);
-	if (a.booted_node >= 0)
+	if (a.booted_node >= 0) {
 		logf_(out, LOG_INFO, "node 0x%02X (%s) booted", c->sup.node[i].cfg.id,
 		      proto_node_name(ev->node));
+		if (ev->node == PROTO_NODE_ADC)
+			est_node_restarted(&c->est);
+	}
 	if (a.nmt_start)
 		c->due_nmt |= (uint8_t)(1u << i);
 }

@@ -148,6 +148,15 @@ bool est_at(struct est *e, double t, struct obs_estimate *out)
 	return carry(e, t, out) == 0;
 }
 
+void est_node_restarted(struct est *e)
+{
+	if (!e->on)
+		return;
+	/* Its counter starts again: no gap to count against the last frame. */
+	e->seq_valid = false;
+	sclock_node_restarted(&e->clk);
+}
+
 void est_clock(const struct est *e, struct sclock_state *s)
 {
 	sclock_get(&e->clk, s);

@@ -75,6 +75,9 @@ int est_init(struct est *e, const struct est_cfg *cfg);
 void est_supply(struct est *e, unsigned r, double gauge_pa);
 /* One ADC frame, received at time t. */
 void est_adc(struct est *e, const struct proto_adc *a, double t);
+/* The ADC node announced a restart (its boot-up): the sample clock's
+ * mapping starts again at its next frame, whose counter is not a gap. */
+void est_node_restarted(struct est *e);
 /* The estimate carried forward to time t (at most stale_s, est.stale says
  * whether t lies beyond); false before the first sample. */
 bool est_at(struct est *e, double t, struct obs_estimate *out);

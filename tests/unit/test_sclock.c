@@ -129,9 +129,10 @@ static void test_mapping_at_every_arrival(void **st)
 		fail_msg("mapping off by up to %.1f us (tolerance 100 us)", worst * 1e6);
 }
 
-/* The node restarts: its counter jumps back by 10 s of instants.  The step
- * is seen within the hold time, the drift is kept, and the new mapping is
- * right again a block later. */
+/* The node restarts without saying so: its counter jumps back by 10 s of
+ * instants.  The step is seen within the hold time (8 s: the line's span,
+ * so that a sender late for seconds is not taken for one), the drift is
+ * kept, and the new mapping is right again a block later. */
 static void test_step_detected(void **st)
 {
 	struct sclock *c = *st;
@@ -141,7 +142,7 @@ static void test_step_detected(void **st)
 	assert_int_equal(steps, 0);
 	/* Arrivals from now on belong to instants 20000 lower. */
 	double n2 = n - 20000;
-	for (double k = 0; k < 2.0 / (PER * T_S); k += 1) {
+	for (double k = 0; k < 9.0 / (PER * T_S); k += 1) {
 		double m = n2 + k * PER, t = truth(m + 20000, 80.0) + 2e-5;
 		if (sclock_arrival(c, m, t) == 1)
 			steps++;
@@ -150,7 +151,7 @@ static void test_step_detected(void **st)
 	assert_int_equal(steps, 1);
 	assert_int_equal(s.steps, 1);
 	assert_true(fabs(s.drift_ppm - 80.0) < 5.0);
-	double m = n2 + (2.0 / (PER * T_S) - 1) * PER;
+	double m = n2 + (9.0 / (PER * T_S) - 1) * PER;
 	double err = sclock_host(c, m) - (truth(m + 20000, 80.0));
 	assert_true(fabs(err) < 1e-4);
 }
@@ -269,6 +270,31 @@ static void test_stall_with_counter_is_no_step(void **st)
 	check_map(c, n - PER, 20.0, 1e-4);
 }
 
+/* The node announces its restart (its boot-up, sclock_node_restarted):
+ * its counter starts again from 0, 10 s of instants back, and the very
+ * next arrival starts the mapping again, one step, the drift kept; a
+ * block later the mapping is right (the hold time, 8 s, is not waited
+ * for: without the announcement nothing restarts in that second). */
+static void test_announced_restart(void **st)
+{
+	struct sclock *c = *st;
+	struct sclock_state s;
+	int steps = 0;
+	double n = feed(c, 30000, 3.0, 80.0, 0, 1e-3, &steps);
+	sclock_node_restarted(c);
+	double n2 = n - 20000, m = n2;
+	for (double k = 0; k < 1.0 / (PER * T_S); k += 1) {
+		m = n2 + k * PER;
+		if (sclock_arrival(c, m, truth(m + 20000, 80.0) + 2e-5) == 1)
+			steps++;
+	}
+	sclock_get(c, &s);
+	assert_int_equal(steps, 1);
+	assert_int_equal(s.steps, 1);
+	assert_true(fabs(s.drift_ppm - 80.0) < 5.0);
+	assert_true(fabs(sclock_host(c, m) - truth(m + 20000, 80.0)) < 1e-4);
+}
+
 /* The counter rule leaves steps alone: a node restart without a silence
  * (the counter jumps back by 10 s of instants) is still one step. */
 static void test_step_detected_with_counter(void **st)
@@ -277,7 +303,7 @@ static void test_step_detected_with_counter(void **st)
 	struct sclock_state s;
 	int steps = 0;
 	double n = feed_seq(c, 30000, 3.0, 80.0, 0, 1e-3, WRAP, 0, &steps);
-	n = feed_seq(c, n, 2.0, 80.0, 0, 0, WRAP, 20000, &steps);
+	n = feed_seq(c, n, 9.0, 80.0, 0, 0, WRAP, 20000, &steps);
 	sclock_get(c, &s);
 	assert_int_equal(steps, 1);
 	assert_int_equal(s.steps, 1);
@@ -306,6 +332,7 @@ int main(void)
 		cmocka_unit_test_setup(test_drift_under_jitter, clock_setup),
 		cmocka_unit_test_setup(test_mapping_at_every_arrival, clock_setup),
 		cmocka_unit_test_setup(test_step_detected, clock_setup),
+		cmocka_unit_test_setup(test_announced_restart, clock_setup),
 		cmocka_unit_test_setup(test_stall_is_no_step, clock_setup),
 		cmocka_unit_test_setup(test_starved_sender_keeps_the_drift, clock_setup),
 		cmocka_unit_test_setup(test_counter_wrap_after_silence, clock_setup),
