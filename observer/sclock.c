@@ -146,6 +146,8 @@ static void anchor(struct sclock *c, double x_abs, double d)
 	c->resid = 0.0;
 	c->late_run = 0;
 	c->early_run = 0;
+	c->last_x = 0.0;
+	c->last_late = 0.0;
 }
 
 /* How long the pace of the arrivals after a silence is watched before
@@ -174,8 +176,6 @@ static int after_silence(struct sclock *c, double xa, double d, double t, double
 	c->pend = 0;
 	c->gaps++;
 	anchor(c, xa, d);
-	c->last_x = 0.0;
-	c->last_late = 0.0;
 	return 2;
 }
 
@@ -260,8 +260,6 @@ int sclock_arrival_seq(struct sclock *c, double n, double t, double wrap_n)
 		c->pend = 0;
 		c->steps++;
 		anchor(c, xa, d);
-		c->last_x = 0.0;
-		c->last_late = 0.0;
 		return 1;
 	}
 	if (!c->have) {
@@ -269,7 +267,6 @@ int sclock_arrival_seq(struct sclock *c, double n, double t, double wrap_n)
 		c->first_t = t;
 		c->first_x = xa;
 		anchor(c, xa, d);
-		c->last_x = 0.0;
 		return 0;
 	}
 	/* Host time says the counter may have wrapped: n is only known up to
@@ -278,8 +275,6 @@ int sclock_arrival_seq(struct sclock *c, double n, double t, double wrap_n)
 		if (c->nb < 2) {
 			c->gaps++;
 			anchor(c, xa, d);
-			c->last_x = 0.0;
-			c->last_late = 0.0;
 			return 2;
 		}
 		c->pend = 1;
@@ -298,8 +293,6 @@ int sclock_arrival_seq(struct sclock *c, double n, double t, double wrap_n)
 	if (is_step(c, x, r)) {
 		c->steps++;
 		anchor(c, xa, d);
-		c->last_x = 0.0;
-		c->last_late = 0.0;
 		return 1;
 	}
 	/* A step candidate is not trusted as a minimum. */
