@@ -8,9 +8,9 @@
  * busy scheduler), never early.  So the servo tracks the lower edge of
  * d(n) = arrival - n T (T the nominal period): the minimum of d over each
  * block of block_s seconds, and a least-squares line through the last
- * SCLOCK_NBLK block minima (offset and drift) that lie on the edge: the
- * line through two minima with the most others within drop_s of it says
- * which (a block in which no frame came on time, a busy sender or host,
+ * SCLOCK_NBLK block minima (offset and drift) that lie on the edge: those
+ * within drop_s above the lower convex hull's edge at the minima's mean
+ * time (a block in which no frame came on time, a busy sender or host,
  * lies above it and is left out).  host(n) = n T + line(n T).
  * When frames and the adapter's bursts are commensurate (0.75 ms frames,
  * 10 ms bursts), the minimum of a block can only say where the instants lie
