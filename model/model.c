@@ -225,12 +225,11 @@ static int chamber_dp(const struct model_params *p, const struct model_orifice_k
 	return 0;
 }
 
-int model_deriv(const struct model_params *p, double t, const double x[MODEL_NX],
-		const double u[MODEL_NU], double dx[MODEL_NX])
+/* Both elements' accelerations: the mechanical rows of Eq. (1)-(4), which
+ * need no gas law (model_accel's callers want them alone, at a tenth of
+ * model_deriv's cost). */
+static void accel(const struct model_params *p, const double x[MODEL_NX], double acc[2])
 {
-	(void)t;
-	struct model_orifice_k tmp;
-	const struct model_orifice_k *k = orifice_consts(p, &tmp);
 	/* Link assembled relaxed with both elements seated: stretch x1 - x2. */
 	double flink = -p->c3 * (x[MODEL_X1] - x[MODEL_X2]) - p->k3 * (x[MODEL_V1] - x[MODEL_V2]);
 	for (int j = 0; j < 2; j++) {
@@ -238,8 +237,34 @@ int model_deriv(const struct model_params *p, double t, const double x[MODEL_NX]
 		double xj = x[2 * j], vj = x[2 * j + 1], pk = x[MODEL_PK1 + j];
 		double f = M_PI * c->rk * c->rk * (pk - MODEL_PA) - c->c * (xj + c->lt) -
 			   c->k * vj + seat_force(p, xj, vj) + (j == 0 ? flink : -flink);
+		acc[j] = f / c->m;
+	}
+}
+
+int model_accel(const struct model_params *p, const double x[MODEL_NX], double acc[2])
+{
+	for (int i = 0; i < MODEL_NX; i++)
+		if (!isfinite(x[i]))
+			return -EINVAL;
+	if (!(x[MODEL_PK1] > 0.0) || !(x[MODEL_PK2] > 0.0))
+		return -EINVAL;
+	accel(p, x, acc);
+	return isfinite(acc[0]) && isfinite(acc[1]) ? 0 : -EINVAL;
+}
+
+int model_deriv(const struct model_params *p, double t, const double x[MODEL_NX],
+		const double u[MODEL_NU], double dx[MODEL_NX])
+{
+	(void)t;
+	struct model_orifice_k tmp;
+	const struct model_orifice_k *k = orifice_consts(p, &tmp);
+	double acc[2];
+	accel(p, x, acc);
+	for (int j = 0; j < 2; j++) {
+		const struct model_chamber *c = &p->ch[j];
+		double xj = x[2 * j], vj = x[2 * j + 1], pk = x[MODEL_PK1 + j];
 		dx[2 * j] = vj;
-		dx[2 * j + 1] = f / c->m;
+		dx[2 * j + 1] = acc[j];
 		int rc = chamber_dp(p, k, c, xj, vj, pk, u[j], &dx[MODEL_PK1 + j]);
 		if (rc < 0)
 			return rc;

@@ -99,6 +99,13 @@ struct model_params model_params_default(void);
 int model_deriv(const struct model_params *p, double t, const double x[MODEL_NX],
 		const double u[MODEL_NU], double dx[MODEL_NX]);
 
+/* The elements' accelerations dv1/dt, dv2/dt alone, bit for bit
+ * model_deriv's dx[MODEL_V1], dx[MODEL_V2] (one code computes both), with
+ * no gas law: what an accelerometer reads, for a tenth of the cost.
+ * Returns 0, or -EINVAL on a non-finite state, a non-positive pressure or a
+ * non-finite result. */
+int model_accel(const struct model_params *p, const double x[MODEL_NX], double acc[2]);
+
 /* Rest state: both elements on their seats, chambers at atmospheric pressure. */
 void model_rest_state(double x[MODEL_NX]);
 

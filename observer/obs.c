@@ -635,7 +635,7 @@ long obs_gap(struct obs *o, unsigned long n)
 static void fill_estimate(const struct obs *o, const double *s, const double P[N][N], double t,
 			  struct obs_estimate *e)
 {
-	double f[MODEL_NX];
+	double acc[2];
 	memset(e, 0, sizeof(*e));
 	memcpy(e->x, s, sizeof(e->x));
 	for (int j = 0; j < 2; j++) {
@@ -648,9 +648,9 @@ static void fill_estimate(const struct obs *o, const double *s, const double P[N
 	scaled_params(o, s, &pm);
 	if (spring_mode(o))
 		e->th[0] = 1.0; /* s[OBS_TH1] is g1, chamber 1's exhaust is unscaled */
-	if (model_deriv(&pm, t, s, o->u, f) == 0) {
-		e->acc[0] = f[MODEL_V1];
-		e->acc[1] = f[MODEL_V2];
+	if (model_accel(&pm, s, acc) == 0) {
+		e->acc[0] = acc[0];
+		e->acc[1] = acc[1];
 	}
 	e->nis = isfinite(o->nis) ? o->nis : 0.0;
 	e->t = t;

@@ -252,20 +252,18 @@ static void drift(struct plant *pl, double h)
 static int model_step(struct plant *pl, double h)
 {
 	struct integ_model_ctx mc = { .p = &pl->cfg.model };
-	double dx[MODEL_NX];
 	plant_supply(pl, mc.u);
 	if (pl->model_err)
 		return pl->model_err;
 	int rc = integ_rk4_step(integ_model_rhs, &mc, pl->t, pl->x, MODEL_NX, h);
+	/* The accelerometers' reading at the new state: the mechanics alone,
+	 * not a fifth model_deriv a step (a fifth of the plant's physics, in
+	 * a one-CPU test guest that is full). */
 	if (rc == 0)
-		rc = model_deriv(&pl->cfg.model, pl->t + h, pl->x, mc.u, dx);
-	if (rc != 0) {
+		rc = model_accel(&pl->cfg.model, pl->x, pl->acc);
+	if (rc != 0)
 		pl->model_err = rc;
-		return rc;
-	}
-	pl->acc[0] = dx[MODEL_V1];
-	pl->acc[1] = dx[MODEL_V2];
-	return 0;
+	return rc;
 }
 
 int plant_advance(struct plant *pl, double t, plant_emit_fn emit, void *ctx)

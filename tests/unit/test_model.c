@@ -162,6 +162,44 @@ static void test_deriv_signs(void **st)
 	assert_int_equal(model_deriv(&p, 0.0, x, u, dx), -EINVAL);
 }
 
+/* model_accel is model_deriv's mechanical rows to the bit (the plant's
+ * accelerometers and the observer's predicted accelerations read it), on
+ * states of every branch: seated or lifted, link stretched either way,
+ * each variant; and it refuses what model_deriv refuses of the state. */
+static void test_accel_is_derivs_mechanics(void **st)
+{
+	(void)st;
+	uint64_t r = 0x9E3779B97F4A7C15u;
+	double u[MODEL_NU] = { 2.2e5, 1.8e5 };
+	for (int v = 0; v < MODEL_NVARIANT; v++) {
+		struct model_params p = model_params_default();
+		p.variant = v;
+		for (int i = 0; i < 2000; i++) {
+			double x[MODEL_NX], dx[MODEL_NX], acc[2] = { NAN, NAN };
+			for (int k = 0; k < MODEL_NX; k++) {
+				r ^= r << 13, r ^= r >> 7, r ^= r << 17;
+				double a = (double)(r >> 11) / 9007199254740992.0; /* [0, 1) */
+				x[k] = k == MODEL_PK1 || k == MODEL_PK2 ? 0.8e5 + 2e5 * a
+				       : k == MODEL_X1 || k == MODEL_X2 ? -1e-4 + 4e-3 * a
+									: -0.5 + a;
+			}
+			int rc = model_deriv(&p, 0.0, x, u, dx);
+			assert_int_equal(model_accel(&p, x, acc), 0);
+			if (rc == 0) {
+				assert_memory_equal(&acc[0], &dx[MODEL_V1], sizeof(double));
+				assert_memory_equal(&acc[1], &dx[MODEL_V2], sizeof(double));
+			}
+		}
+		double x[MODEL_NX], acc[2];
+		model_rest_state(x);
+		x[MODEL_PK2] = 0.0;
+		assert_int_equal(model_accel(&p, x, acc), -EINVAL);
+		model_rest_state(x);
+		x[MODEL_V1] = NAN;
+		assert_int_equal(model_accel(&p, x, acc), -EINVAL);
+	}
+}
+
 /* ---- integrators ---------------------------------------------------------- */
 static int rhs_osc(double t, const double *x, double *dx, void *ctx)
 {
@@ -548,6 +586,7 @@ int main(void)
 		cmocka_unit_test(test_param_set_checks_key_and_range),
 		cmocka_unit_test(test_orifice_law),
 		cmocka_unit_test(test_deriv_signs),
+		cmocka_unit_test(test_accel_is_derivs_mechanics),
 		cmocka_unit_test(test_rk4_is_fourth_order),
 		cmocka_unit_test(test_dp45_meets_tolerance),
 		cmocka_unit_test(test_seat_contact_loses_energy_without_chatter),
