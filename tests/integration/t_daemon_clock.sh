@@ -28,8 +28,10 @@ done
 # guest: 50.6 ppm in one run, 165.4 in the next), the median is not.
 sleep 6
 : >"$T/drifts"
+: >"$T/stales"
 for i in 1 2 3 4 5 6 7 8 9; do
 	status_json clock_drift_ppm >>"$T/drifts"
+	sed -n 's/.*"estimate_stale":\([a-z]*\).*/\1/p' "$T/status.log" >>"$T/stales"
 	sleep 1
 done
 echo "status after 15 s locked: $(cat "$T/status.log")"
@@ -38,7 +40,13 @@ drift=$(sort -g "$T/drifts" | sed -n 5p)
 awk -v d="$drift" 'BEGIN { exit !(d > 40 && d < 160) }' ||
 	fail "median drift $drift ppm, +100 expected: readings $(tr '\n' ' ' <"$T/drifts")"
 [ "$(status_json clock_steps)" = 0 ] || fail "a clock step was seen: $(cat "$T/status.log")"
-[ "$(status_json estimate_stale)" = false ] || fail "estimate stale with data: $(cat "$T/status.log")"
+# Fresh with data: in most of the same 9 readings, not in each.  A status
+# frame is stale when its tick came over estimate_stale_ms after the newest
+# sample, which one stall of a starved guest makes true of one tick (one
+# reading of 9 in a one-CPU guest, 2026-12-21) and a broken carry of all.
+n_fresh=$(grep -c '^false$' "$T/stales")
+[ "$n_fresh" -ge 5 ] ||
+	fail "estimate stale with data in $((9 - n_fresh)) of 9 readings: $(tr '\n' ' ' <"$T/stales"); last: $(cat "$T/status.log")"
 plant_cmd "silent adc"
 end=$(($(date +%s) + 20))
 stale=false
@@ -47,4 +55,4 @@ while [ "$(date +%s)" -le "$end" ]; do
 	sleep 0.2
 done
 [ $stale = true ] || fail "estimate not stale with the ADC silent: $(cat "$T/status.log")"
-echo "ok: median drift $drift ppm, stale flagged with the ADC silent"
+echo "ok: median drift $drift ppm, fresh in $n_fresh of 9 readings, stale flagged with the ADC silent"
