@@ -3,7 +3,9 @@
 # vcan tests takes: the plant alone (nodes not started: no ADC stream), then
 # the plant and vibrod at rest, then in harmonic autovibration, 10 s each,
 # with the ADC at ADC_HZ (default 2000, the rig's default), the plant
-# writing its trace as in the tests.  Prints each
+# writing its trace as in the tests.  PROBE_FD=1: the ADC's samples in CAN
+# FD frames (28 a frame, not 3; vcan0's MTU set to 72 for the probe);
+# PROBE_TICK_HZ: vibrod's [control] tick_hz (default 1000).  Prints each
 # process's CPU time (tick-sampled, so rough in an emulated guest) and
 # vibrod's skipped tick periods (its 1 kHz tick late by a period or more).  Run it in the VM, e.g. with one CPU:
 #   flock /tmp/vibro-vm.lock env VIBRO_VM_CPUS=1 tests/vm/run -- sh tests/vm/cpu-probe.sh 1000
@@ -31,13 +33,19 @@ echo "guest: $(nproc) CPU(s), ADC at $HZ Hz; CPU time over 10 s:"
 # With its trace, as every vcan test runs it (PROBE_TRACE=0: without).
 _tr="--trace $T/trace.csv"
 [ "${PROBE_TRACE:-1}" = 0 ] && _tr=""
+_fd="" _can=""
+if [ "${PROBE_FD:-0}" = 1 ]; then
+	ip link set vcan0 down && ip link set vcan0 mtu 72 && ip link set vcan0 up
+	_fd="--fd" _can='[can]\nfd = true\n'
+fi
+echo "ADC frames: $([ -n "$_fd" ] && echo "CAN FD" || echo classic), vibrod tick ${PROBE_TICK_HZ:-1000} Hz"
 # shellcheck disable=SC2086
-"$B/vibro-plant" bus -i vcan0 --adc-rate "$HZ" --duration 80 $_tr >"$T/plant.log" 2>&1 &
+"$B/vibro-plant" bus -i vcan0 --adc-rate "$HZ" --duration 80 $_fd $_tr >"$T/plant.log" 2>&1 &
 p=$!
 sleep 2
 printf 'plant alone:'
 span $p
-printf '[control]\nadc_rate_hz = %s\n' "$HZ" >"$T/vibrod.conf"
+printf "${_can}[control]\nadc_rate_hz = %s\ntick_hz = %s\n" "$HZ" "${PROBE_TICK_HZ:-1000}" >"$T/vibrod.conf"
 "$B/vibrod" -i vcan0 -c "$T/vibrod.conf" >/dev/null 2>"$T/vibrod.err" &
 d=$!
 sleep 5
@@ -52,5 +60,6 @@ kill -TERM $d
 wait $d
 kill $p
 wait $p 2>/dev/null
-sed -n 's/^<[0-9]>\(mode: AUTOVIBRATION confirmed.*\)/vibrod: \1/p; s/^<[0-9]>stopped/vibrod: stopped/p' "$T/vibrod.err"
+sed -n 's/^<[0-9]>\(mode: AUTOVIBRATION confirmed.*\)/vibrod: \1/p; s/^<[0-9]>\(FAULT.*\)/vibrod: \1/p; s/^<[0-9]>stopped/vibrod: stopped/p' "$T/vibrod.err"
+[ -n "$_fd" ] && ip link set vcan0 down && ip link set vcan0 mtu 16 && ip link set vcan0 up
 rm -rf "$T"
