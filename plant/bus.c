@@ -3,6 +3,7 @@
  * around them: a socket, a 1 ms wall-clock tick, a trace file, and a control
  * FIFO for run-time fault switches. */
 #include <errno.h>
+#include <math.h>
 #include <fcntl.h>
 #include <getopt.h>
 #include <poll.h>
@@ -85,7 +86,10 @@ static void usage(FILE *to)
 	    "                         'noise 5', 'drift c1 100' (repeatable)\n"
 	    "  --control FIFO         read the same fault lines at run time ('clear' ends them)\n"
 	    "  --trace FILE.csv       true state every --trace-rate HZ (1000)\n"
-	    "  --duration S           stop after S seconds (default: until SIGTERM)\n");
+	    "  --duration S           stop after S seconds (default: until SIGTERM)\n"
+	    "  --period MS            wake every MS to advance the rig and send its\n"
+	    "                         frames, 1..20 (1); over 1, its frames leave in\n"
+	    "                         bursts of MS, with fewer wake-ups for a slow host\n");
 }
 
 static int parse_num(const char *opt, const char *s, double lo, double hi, double *v)
@@ -137,7 +141,8 @@ enum {
 	O_MBACK,
 	O_DELIVER,
 	O_CPPM,
-	O_CJIT
+	O_CJIT,
+	O_PERIOD
 };
 
 static const struct option bus_opts[] = {
@@ -163,6 +168,7 @@ static const struct option bus_opts[] = {
 	{ "deliver", required_argument, NULL, O_DELIVER },
 	{ "clock-ppm", required_argument, NULL, O_CPPM },
 	{ "clock-jitter", required_argument, NULL, O_CJIT },
+	{ "period", required_argument, NULL, O_PERIOD },
 	{ "help", no_argument, NULL, 'h' },
 	{ NULL, 0, NULL, 0 },
 };
@@ -172,7 +178,7 @@ struct bus_args {
 	const char *faults[16];
 	unsigned n_faults;
 	const char *ctl_path, *trace_path;
-	double trace_rate;
+	double trace_rate, period_ms;
 	struct plant_deliver_cfg deliver;
 };
 
@@ -243,6 +249,8 @@ static int parse_opt(int o, struct bus *b, struct bus_args *a, struct plant_rig 
 		return 0;
 	case O_TRATE:
 		return parse_num("--trace-rate", optarg, 1, 10000, &a->trace_rate);
+	case O_PERIOD:
+		return parse_num("--period", optarg, 1, 20, &a->period_ms);
 	case O_DUR:
 		return parse_num("--duration", optarg, 0.001, 1e7, &b->duration);
 	case O_DELIVER: {
@@ -485,7 +493,9 @@ static int setup(struct bus *b, struct bus_args *a)
 	if (rc < 0)
 		return rc;
 	b->tick = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
-	struct itimerspec its = { .it_interval = { 0, 1000000 }, .it_value = { 0, 1000000 } };
+	long ns = lround(a->period_ms * 1e6);
+	struct itimerspec its = { .it_interval = { ns / 1000000000L, ns % 1000000000L },
+				  .it_value = { ns / 1000000000L, ns % 1000000000L } };
 	if (b->tick < 0 || timerfd_settime(b->tick, 0, &its, NULL) != 0)
 		return -errno;
 	if (a->ctl_path && (rc = open_control(b, a->ctl_path)) != 0)
@@ -507,7 +517,7 @@ static int setup(struct bus *b, struct bus_args *a)
 int plant_bus_main(int argc, char **argv)
 {
 	static struct bus b;
-	struct bus_args a = { .trace_rate = 1000.0 };
+	struct bus_args a = { .trace_rate = 1000.0, .period_ms = 1.0 };
 	struct plant_rig rig;
 	int o;
 	plant_rig_default(&rig);

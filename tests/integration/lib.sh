@@ -29,10 +29,19 @@ TEST_CONFIRM_TIMEOUT_S=${VIBRO_TEST_CONFIRM_TIMEOUT_S:-30}
 # the emulated guest (docs/reliability.md "One virtual CPU": ~100 % busy,
 # vibrod's tick late in most periods, the observer fed late), so a guest
 # with one CPU runs the rig at 1 kHz, as the tests under systemd do.
-if [ -z "${VIBRO_TEST_ADC_RATE_HZ:-}" ] && [ "$(nproc 2>/dev/null || echo 2)" -lt 2 ]; then
-	VIBRO_TEST_ADC_RATE_HZ=1000
+# Wake-ups cost the emulated guest most: the plant's 1 ms loop alone took
+# about half of one CPU (tests/vm/cpu-probe.sh, "left over" 56 % with the
+# plant alone), at 4 ms a fifth.  So with one CPU the plant also wakes every
+# 4 ms (--period 4: its frames leave in 4 ms bursts, as a USB adapter hands
+# them over) and vibrod ticks at 250 Hz ([control] tick_hz), unless
+# VIBRO_TEST_PLANT_PERIOD_MS / VIBRO_TEST_TICK_HZ say otherwise
+# (docs/reliability.md "One virtual CPU").
+if [ "$(nproc 2>/dev/null || echo 2)" -lt 2 ]; then
+	: "${VIBRO_TEST_ADC_RATE_HZ:=1000}" "${VIBRO_TEST_PLANT_PERIOD_MS:=4}" "${VIBRO_TEST_TICK_HZ:=250}"
 fi
 TEST_ADC_RATE_HZ=${VIBRO_TEST_ADC_RATE_HZ:-}
+TEST_PLANT_PERIOD_MS=${VIBRO_TEST_PLANT_PERIOD_MS:-}
+TEST_TICK_HZ=${VIBRO_TEST_TICK_HZ:-}
 REAL_HB_TIMEOUT_MS=500   # [nodes] *_timeout_ms default
 REAL_MASTER_TIMEOUT_S=1  # vibro-plant --master-timeout default
 REAL_TRACK_TIME_S=1      # [limits] track_time_s default
@@ -115,6 +124,10 @@ start_plant() {
 	*" --adc-rate "*) ;;
 	*) [ -n "$TEST_ADC_RATE_HZ" ] && set -- --adc-rate "$TEST_ADC_RATE_HZ" "$@" ;;
 	esac
+	case " $* " in
+	*" --period "*) ;;
+	*) [ -n "$TEST_PLANT_PERIOD_MS" ] && set -- --period "$TEST_PLANT_PERIOD_MS" "$@" ;;
+	esac
 	"$B/vibro-plant" bus -i "$IF" --control "$T/plant.fifo" --trace "$T/trace.csv" "$@" \
 		>"$T/plant.log" 2>&1 &
 	PLANT=$!
@@ -133,7 +146,7 @@ start_dump() {
 # harness_conf FILE: appends to FILE the harness's value of each node
 # timeout (TEST_HB_TIMEOUT_MS), of track_time_s (TEST_TRACK_TIME_S) and of
 # confirm_timeout_s (TEST_CONFIRM_TIMEOUT_S) and, when set, of adc_rate_hz
-# (TEST_ADC_RATE_HZ) that FILE does not set itself.  A test that rewrites its configuration (and
+# (TEST_ADC_RATE_HZ) and tick_hz (TEST_TICK_HZ) that FILE does not set itself.  A test that rewrites its configuration (and
 # sends SIGHUP) calls it again.
 harness_conf() {
 	_nodes=""
@@ -146,6 +159,7 @@ harness_conf() {
 	_has_key "$1" confirm_timeout_s || _modes="confirm_timeout_s = $TEST_CONFIRM_TIMEOUT_S\n"
 	_control=""
 	[ -n "$TEST_ADC_RATE_HZ" ] && ! _has_key "$1" adc_rate_hz && _control="adc_rate_hz = $TEST_ADC_RATE_HZ\n"
+	[ -n "$TEST_TICK_HZ" ] && ! _has_key "$1" tick_hz && _control="${_control}tick_hz = $TEST_TICK_HZ\n"
 	[ -z "$_nodes$_limits$_modes$_control" ] && return 0
 	{
 		printf '\n; test harness (tests/integration/lib.sh): timeouts a starved VM cannot trip\n'

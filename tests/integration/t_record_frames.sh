@@ -59,14 +59,16 @@ cat "$T/check.log"
 [ $rc -eq 0 ] || fail "recording differs from candump: $(cat "$T/check.log")"
 grep -q 'recorder' "$T/vibrod.err" && fail "recorder complained: $(grep recorder "$T/vibrod.err")"
 # One CSV row per tick that ran: the rows and the periods vibrod skipped
-# (a starved VM skips many) make up the span at 1 kHz.
+# (a starved VM skips many) make up the span at the tick rate (1 kHz; the
+# harness's TEST_TICK_HZ in a one-CPU guest).
+hz=${TEST_TICK_HZ:-1000}
 skipped=$(sed -n 's/.*stopped (.*, \([0-9]*\) tick periods skipped).*/\1/p' "$T/vibrod.err")
 [ -n "$skipped" ] || fail "vibrod did not say how many tick periods it skipped"
-awk -F, -v sk="$skipped" 'NR == 1 { if ($1 != "t_unix") exit 1; next }
+awk -F, -v sk="$skipped" -v hz="$hz" 'NR == 1 { if ($1 != "t_unix") exit 1; next }
 	NR == 2 { t0 = $1 } { t1 = $1; n++ }
 	END { span = t1 - t0; printf "csv: %d rows + %d skipped periods over %.3f s\n", n, sk, span
-	      exit !(span > 3 && n + sk > 0.97 * span * 1000 && n + sk < 1.03 * span * 1000 + 50) }' "$csv" ||
-	fail "CSV rows + skipped ticks do not make 1 kHz"
+	      exit !(span > 3 && n + sk > 0.97 * span * hz && n + sk < 1.03 * span * hz + 50) }' "$csv" ||
+	fail "CSV rows + skipped ticks do not make $hz Hz"
 "$B/vibroctl" decode "$log" >"$T/decoded.txt" 2>"$T/decode.err" || fail "vibroctl decode failed"
 grep -q STATUS_PRESSURE "$T/decoded.txt" || fail "decode shows no STATUS_PRESSURE"
 "$B/vibrod" --replay "$log" --out "$T/replay.csv" 2>"$T/replay.err" || fail "replay failed"

@@ -32,6 +32,7 @@ calm_conf() {
 	printf '[nodes]\nreg1_timeout_ms = 3000\nreg2_timeout_ms = 3000\nadc_timeout_ms = 3000\n'
 	printf '[limits]\nadc_loss_max = 1\n'
 	printf '[control]\nadc_rate_hz = 1000\n'
+	[ -z "$TEST_TICK_HZ" ] || printf 'tick_hz = %s\n' "$TEST_TICK_HZ"
 }
 
 prop() { # UNIT PROPERTY

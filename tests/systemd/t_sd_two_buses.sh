@@ -14,7 +14,7 @@ mkdir -p /etc/vibrod
 # shellcheck disable=SC2086
 start_plant $CALM_PLANT
 # shellcheck disable=SC2086
-"$B/vibro-plant" bus -i vcan1 $CALM_PLANT --trace "$T/trace1.csv" >"$T/plant1.log" 2>&1 &
+"$B/vibro-plant" bus -i vcan1 $CALM_PLANT ${TEST_PLANT_PERIOD_MS:+--period $TEST_PLANT_PERIOD_MS} --trace "$T/trace1.csv" >"$T/plant1.log" 2>&1 &
 PIDS="$PIDS $!"
 wait_for "$T/plant1.log" 'vibro-plant bus: on' 20 || fail "the plant on vcan1 did not start"
 sd_start vibrod@vcan0.service
