@@ -596,8 +596,9 @@ static int run(struct daemon *d)
 	log_counters(d);
 	/* The recording's completeness at a glance (t_record_frames reads it). */
 	log_msg(LOG_INFO,
-		"stopped (%lu received frames dropped by the kernel, %lu tick periods skipped)",
-		d->rx_drops, d->overruns);
+		"stopped (%lu received frames dropped by the kernel, %lu sample instants "
+		"not carried to the ticks while behind, %lu tick periods skipped)",
+		d->rx_drops, d->core.est.shed_instants, d->overruns);
 	return 0;
 }
 

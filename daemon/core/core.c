@@ -750,6 +750,7 @@ void core_on_frame(struct core *c, const struct canfd_frame *f, bool fd, double 
 void core_rx_behind(struct core *c, bool behind)
 {
 	c->rx_behind = behind;
+	est_shed(&c->est, behind);
 }
 
 static void check_nodes(struct core *c, struct core_out *out)

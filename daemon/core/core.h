@@ -199,7 +199,8 @@ void core_on_tick(struct core *c, double t, struct core_out *out);
  * read what its time budget allowed).  Until it catches up, a node's
  * silence is judged up to the newest frame read, so a heartbeat still
  * queued is not taken for a lost node; a node really gone is found as
- * soon as the frames after its timeout are read. */
+ * soon as the frames after its timeout are read.  The observer sheds its
+ * tick forecast meanwhile (est_shed). */
 void core_rx_behind(struct core *c, bool behind);
 void core_on_bus(struct core *c, enum core_bus_event ev, double t, struct core_out *out);
 /* An error frame (CAN_ERR_FLAG) as the bus events it reports, live and in

@@ -51,9 +51,18 @@ static void to_meas(struct est *e)
 	if (e->obs.samples == e->seen || obs_get(&e->obs, &est) != 0)
 		return;
 	double x[2] = { est.x[MODEL_X1], est.x[MODEL_X2] };
+	uint64_t n = e->obs.samples - e->seen;
 	for (; e->seen < e->obs.samples; e->seen++)
 		meas_update(&e->meas, x);
-	otick_instant(&e->tk, &e->obs);
+	if (e->shed)
+		e->shed_instants += (unsigned long)n;
+	else
+		otick_instant(&e->tk, &e->obs);
+}
+
+void est_shed(struct est *e, bool on)
+{
+	e->shed = on;
 }
 
 /* Channels the observer uses: the samples of one ADC instant it counts. */

@@ -55,12 +55,14 @@ struct est {
 	bool seq_valid;
 	uint8_t seq; /* last ADC frame counter */
 	unsigned long seq_gaps, samples_ignored;
-	double loss;	       /* fraction of the samples lost, EMA over EST_LOSS_TAU_S */
-	struct sclock clk;     /* the ADC node's clock on the host's */
-	uint64_t node_samples; /* samples of the observer's channels, lost included */
-	struct otick tk;       /* the newest instant carried to the last tick */
-	bool stale;	       /* the last tick was beyond stale_s from the newest instant */
-	double reach;	       /* how far the last tick reached past the newest instant [s] */
+	double loss;		     /* fraction of the samples lost, EMA over EST_LOSS_TAU_S */
+	struct sclock clk;	     /* the ADC node's clock on the host's */
+	uint64_t node_samples;	     /* samples of the observer's channels, lost included */
+	struct otick tk;	     /* the newest instant carried to the last tick */
+	bool stale;		     /* the last tick was beyond stale_s from the newest instant */
+	double reach;		     /* how far the last tick reached past the newest instant [s] */
+	bool shed;		     /* behind the bus: the tick's forecast left out (est_shed) */
+	unsigned long shed_instants; /* sample instants it was left out for */
 };
 
 /* Time constant of est.loss, the fraction of ADC samples lost [s]. */
@@ -75,6 +77,13 @@ int est_init(struct est *e, const struct est_cfg *cfg);
 void est_supply(struct est *e, unsigned r, double gauge_pa);
 /* One ADC frame, received at time t. */
 void est_adc(struct est *e, const struct proto_adc *a, double t);
+/* The shell is behind its receive queue (on), or caught up (off).  While
+ * behind, the instants are filtered and measured as always, but not given
+ * to the tick's forecast (observer/tick.h: its smoothed start is a third of
+ * the observer's work), so that a starved daemon catches up sooner: until
+ * it has, its ticks get the model's forecast from the newest instant
+ * alone, and the forecast's history starts again after. */
+void est_shed(struct est *e, bool on);
 /* The ADC node announced a restart (its boot-up): the sample clock's
  * mapping starts again at its next frame, whose counter is not a gap. */
 void est_node_restarted(struct est *e);

@@ -93,6 +93,43 @@ static void test_pressures_tracked_in_autovibration(void **state)
 	assert_true(ms.a_m[1] > 3e-3);
 }
 
+/* est_shed: a daemon behind its bus leaves the tick's forecast out, and
+ * nothing else.  The filter and the measures see every instant as they
+ * would have (bit for bit the run that never shed), the estimate at a tick
+ * is still there and still tracks, the instants left out are counted, and
+ * the forecast takes every instant again once the daemon caught up. */
+static void test_shed_leaves_filter_and_measures_alone(void **state)
+{
+	(void)state;
+	static struct bench a, b;
+	setup_bench(&a, 60e3, 100e3, 3u);
+	setup_bench(&b, 60e3, 100e3, 3u);
+	run(&a, 2.0, 10.0);
+	run(&b, 2.0, 10.0);
+	uint64_t from = b.est.obs.samples;
+	est_shed(&b.est, true);
+	run(&a, 2.5, 2.0);
+	run(&b, 2.5, 2.0);
+	/* The forecast took no instant since: its history ends where the
+	 * shedding began. */
+	assert_true(b.est.tk.h_to <= from);
+	est_shed(&b.est, false);
+	assert_int_equal(b.est.shed_instants, b.est.obs.samples - from);
+	assert_true(b.est.shed_instants > 900); /* 0.5 s at 2 kHz */
+	assert_int_equal(a.est.shed_instants, 0);
+	/* Shedding, the tick's estimate still tracked the chambers. */
+	assert_true(b.n > 400);
+	assert_true(sqrt(b.se[0] / b.n) < 0.03 * 60e3);
+	assert_true(sqrt(b.se[1] / b.n) < 0.03 * 100e3);
+	run(&a, 3.0, 10.0);
+	run(&b, 3.0, 10.0);
+	assert_memory_equal(a.est.obs.s, b.est.obs.s, sizeof(a.est.obs.s));
+	assert_memory_equal(&a.est.meas, &b.est.meas, sizeof(a.est.meas));
+	/* Caught up: every instant goes to the forecast again. */
+	assert_int_equal(b.est.tk.h_to, b.est.obs.samples);
+	assert_true(b.est.tk.h_to - b.est.tk.h_from > 900);
+}
+
 static void test_rest_gives_rest_and_no_pressure(void **state)
 {
 	(void)state;
@@ -485,6 +522,7 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_pressures_tracked_in_autovibration),
+		cmocka_unit_test(test_shed_leaves_filter_and_measures_alone),
 		cmocka_unit_test(test_rest_gives_rest_and_no_pressure),
 		cmocka_unit_test(test_measures_wait_for_warmup_and_period),
 		cmocka_unit_test(test_lost_frames_predicted_through),
