@@ -277,7 +277,7 @@ rig_conf() {
 # line per plateau and sets SEQ to the
 # letters L of the plateaus matching a P1/P2:LAW entry in time order ('?'
 # for a plateau with a law that is not the one listed for its supplies; the
-# rest at 0/0 is skipped).
+# rest at 0/0 and supplies no entry lists are skipped).
 judge_plateaus() {
 	/usr/bin/python3 tests/integration/plateaus.py "$T/trace.csv" 3 >"$T/plateaus" ||
 		fail "trace analysis failed"
@@ -288,6 +288,19 @@ judge_plateaus() {
 		# program starts after the trace does depends on the CPU).
 		if [ "$_p1/$_p2" = 0/0 ]; then
 			echo "supplies 0/0 kPa, $_t0..$_t1 s: at rest, not judged"
+			continue
+		fi
+		# Supplies no step asked for: a ramp between two steps held
+		# still, which only a stalled guest does (the plant's time runs
+		# on while neither it nor vibrod is scheduled: a one-CPU guest
+		# held 245/245 kPa for 3.3 s between 400/400 kPa and rest,
+		# 2026-12-21).  Not a regime of the program's: not judged.
+		_step=false
+		for _e in $1; do
+			[ "${_e%%:*}" = "$_p1/$_p2" ] && _step=true
+		done
+		if [ $_step = false ]; then
+			echo "supplies $_p1/$_p2 kPa, $_t0..$_t1 s: no step's supplies (a ramp held still), not judged"
 			continue
 		fi
 		_a=$(echo "$_t1" | awk '{ printf "%.3f", $1 - 2.2 }')
