@@ -9,6 +9,18 @@ mkdir -p /etc/vibrod
 # confirmed), so its vibrod runs without one: two observers and two
 # plants need more than one emulated CPU (a one-CPU guest starved
 # vibrod@vcan1 past its 2 s watchdog, 2026-12-21).
+# With one CPU, two rigs and two daemons starve vibrod@vcan1 past its 2 s
+# watchdog even so (systemd killed it twice, 2026-12-21, one-CPU fc5):
+# this test is about two instances side by side, not about the watchdog
+# (t_sd_watchdog is), so a one-CPU guest gives both units 30 s.
+if [ "$(nproc)" -lt 2 ]; then
+	for i in 0 1; do
+		mkdir -p "/etc/systemd/system/vibrod@vcan$i.service.d"
+		printf '[Service]\nWatchdogSec=30\n' >"/etc/systemd/system/vibrod@vcan$i.service.d/one-cpu.conf"
+	done
+	trap '_r=$?; rm -rf /etc/systemd/system/vibrod@vcan[01].service.d/one-cpu.conf; systemctl daemon-reload; (exit $_r); sd_cleanup' EXIT
+	systemctl daemon-reload
+fi
 { calm_conf; printf 'observer = false\n'; } >/etc/vibrod/vibrod.conf
 { calm_conf; printf 'status_period_ms = 200\n'; } >/etc/vibrod/vcan1.conf
 # shellcheck disable=SC2086
