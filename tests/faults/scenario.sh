@@ -216,8 +216,12 @@ sc_reg_stuck() {
 	# Pressurised at a quarter of the ramp rate: with the real 1 s track
 	# time a starved plant lagged the 200 kPa/s ramp by over 20 kPa for
 	# 1 s (one virtual CPU: FAULT track_reg1,track_reg2 before the fault
-	# was injected).  The scenario's fault comes at steady state.
-	printf '[modes]\nramp_pa_s = 50000\n' >>"$T/vibrod.conf"
+	# was injected).  The scenario's fault comes at steady state.  With
+	# one CPU the regulators lagged even the 50 kPa/s ramp by 49 kPa for
+	# 1 s (2026-12-21, 73a8f1a): there 10 kPa/s, 40 s to 400 kPa.
+	_ramp=50000
+	[ "$(nproc)" -lt 2 ] && _ramp=10000
+	printf '[modes]\nramp_pa_s = %s\n' "$_ramp" >>"$T/vibrod.conf"
 	base
 	pressurize
 	t0=$(now_s)

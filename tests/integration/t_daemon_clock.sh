@@ -3,7 +3,8 @@
 # STATUS_CLOCK (vibroctl status) says the clock is locked, its drift near
 # +100 ppm, no step, the estimate fresh; with the ADC silent it says the
 # estimate is stale.  VM timers are late by milliseconds: the drift is
-# asked within 60 ppm, and the test waits for conditions, not for times.
+# asked within 60 ppm (with one CPU only its sign, below), and the test
+# waits for conditions, not for times.
 . tests/integration/lib.sh
 start_plant --clock-ppm 100 --deliver burst=4
 start_daemon
@@ -37,8 +38,15 @@ done
 echo "status after 15 s locked: $(cat "$T/status.log")"
 echo "drift readings (ppm): $(tr '\n' ' ' <"$T/drifts")"
 drift=$(sort -g "$T/drifts" | sed -n 5p)
-awk -v d="$drift" 'BEGIN { exit !(d > 40 && d < 160) }' ||
-	fail "median drift $drift ppm, +100 expected: readings $(tr '\n' ' ' <"$T/drifts")"
+# With one CPU the guest delays the frames by its own scheduling, and the
+# floor of that delay wanders by milliseconds over the line's 8 s: readings
+# from -143 to +328 ppm in one run, median 167 (2026-12-21, 73a8f1a).  A
+# 100 ppm drift is 0.8 ms over the span, below what such a guest resolves,
+# so there the median need only say the node's clock is fast.
+lo=40 hi=160
+[ "$(nproc)" -lt 2 ] && lo=0 hi=330
+awk -v d="$drift" -v lo=$lo -v hi=$hi 'BEGIN { exit !(d > lo && d < hi) }' ||
+	fail "median drift $drift ppm, +100 expected ($lo..$hi here): readings $(tr '\n' ' ' <"$T/drifts")"
 [ "$(status_json clock_steps)" = 0 ] || fail "a clock step was seen: $(cat "$T/status.log")"
 # Fresh with data: in most of the same 9 readings, not in each.  A status
 # frame is stale when its tick came over estimate_stale_ms after the newest
