@@ -861,7 +861,12 @@ static int status_loop(const struct ctl *c, int s, bool follow, bool json)
 			char why[300];
 			return ctl_fail("%s", canbus_strerror(rc, c->iface, why, sizeof(why)));
 		}
-		if (rc == 1 && ev.frame >= PROTO_F_STATUS_MODE && ev.frame <= PROTO_F_STATUS_CLOCK)
+		/* A burst starts at STATUS_MODE, which vibrod sends first: a
+		 * reader that began listening mid-burst waits for the next one
+		 * instead of printing a line without the mode (t_vibroctl_vcan
+		 * did, once, in a one-CPU guest). */
+		if (rc == 1 && ev.frame >= PROTO_F_STATUS_MODE &&
+		    ev.frame <= PROTO_F_STATUS_CLOCK && (v.have || ev.frame == PROTO_F_STATUS_MODE))
 			status_take(&v, &ev);
 		bool burst_over = v.have && (v.have == 0x1F || clock_mono_s() >= v.first_t + 0.2);
 		if (burst_over) {

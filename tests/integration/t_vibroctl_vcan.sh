@@ -37,10 +37,19 @@ while_running() {
 	done
 }
 
-# 1. one decoded status line, JSON
+# 1. one decoded status line, JSON.  Each round sends a burst's tail first
+# (no STATUS_MODE: what a reader that starts listening mid-burst sees) and
+# the whole burst 0.3 s later: the line must be the whole burst's (a line
+# without the mode was printed once in a one-CPU guest, 2026-12-21).
+sed 1d "$T/burst.log" >"$T/tail.log"
+tail_then_burst() {
+	canplayer -t -I "$T/tail.log"
+	sleep 0.3
+	burst
+}
 "$ctl" -i vcan0 --timeout 15 status --json >"$T/st.json" 2>"$T/st.err" &
 pid=$!
-while_running $pid burst
+while_running $pid tail_then_burst
 wait $pid || fail "status --json failed: $(cat "$T/st.err")"
 grep -q '"mode":"AUTOVIBRATION".*"law":"harmonic".*"state":"CONFIRMED"' "$T/st.json" || fail "status --json: $(cat "$T/st.json")"
 grep -q '"pk1_pa":60000,"pk2_pa":10000' "$T/st.json" || fail "status --json pressures: $(cat "$T/st.json")"
