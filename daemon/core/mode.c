@@ -171,6 +171,10 @@ static void a_start_ramp(struct mode *m, struct mode_result *r)
 {
 	const struct mode_cmd *c = m->cmd;
 	m->relost = false;
+	/* A new target mid-ramp ramps on from the last tick; from rest, from
+	 * the command. */
+	if (m->st != MODE_S_RAMPING)
+		m->t_ramp = m->t;
 	m->from = mode_reported(m);
 	m->target = c->mode;
 	m->law = resolve_law(m, c);
@@ -458,7 +462,13 @@ static void track_monitor(struct mode *m, const struct mode_regs *regs, struct m
 
 void mode_tick(struct mode *m, const struct mode_regs *regs, double t, struct mode_result *r)
 {
-	double dt = t > m->t ? t - m->t : 0.0;
+	/* The ramp keeps its own clock: m->t also moves with the measures and
+	 * commands, and a tick whose measures came first (core.c observes,
+	 * then ticks the modes) ramped by nothing.  A daemon ticking late
+	 * (a starved guest: 0.2-0.4 s apart) then ramped at a third of
+	 * ramp_pa_s. */
+	double dt = t > m->t_ramp ? t - m->t_ramp : 0.0;
+	m->t_ramp = t > m->t_ramp ? t : m->t_ramp;
 	m->t = t > m->t ? t : m->t;
 	if (m->st == MODE_S_RAMPING) {
 		for (int k = 0; k < 2; k++) {

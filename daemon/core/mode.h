@@ -143,6 +143,7 @@ struct mode {
 	double sp_pa[2];	    /* set points commanded now */
 	double offset_pa;	    /* hold loop offset added to goal in AUTOVIBRATION */
 	double t;		    /* time of the last call */
+	double t_ramp;		    /* time the set points were last ramped to */
 	double t_confirm;	    /* start of the current confirmation attempt */
 	unsigned attempt;	    /* 1 = first, 2 = retry */
 	unsigned match_n;	    /* consecutive measures showing the target */

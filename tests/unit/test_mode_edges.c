@@ -119,6 +119,28 @@ static void test_tick_without_time_does_not_ramp(void **state)
 	assert_true(m.sp_pa[0] == 3125.0 && m.sp_pa[1] == 3125.0);
 }
 
+/* The core hands the tick's measures in before it ticks the modes, at the
+ * same instant: the ramp still moves by ramp_pa_s times the time since the
+ * last tick, however late the ticks come (a starved vibrod ticked 0.2-0.4 s
+ * apart and ramped at a third of the rate). */
+static void test_measures_before_tick_do_not_slow_the_ramp(void **state)
+{
+	(void)state;
+	struct mode m;
+	struct mode_cfg c = cfg();
+	assert_int_equal(mode_init(&m, &c, 0.0), 0);
+	struct mode_cmd cmd = { .mode = PROTO_MODE_AIR_CUSHION_HIGH };
+	assert_int_equal(set(&m, &cmd), PROTO_REPLY_ACCEPTED);
+	struct mode_result r;
+	for (int i = 1; i <= 4; i++) {
+		double t = 0.125 * i;
+		measure_at(&m, t, PROTO_RG_AIR_CUSHION, &r);
+		tick_at(&m, t, NULL, &r);
+		double want = c.ramp_pa_s * t;
+		assert_true(fabs(m.sp_pa[0] - want) < 1e-6 && fabs(m.sp_pa[1] - want) < 1e-6);
+	}
+}
+
 /* Tracking: a regulator off by exactly track_tol_pa is following; off by
  * more for exactly track_time_s is a TRACK fault. */
 static void test_track_tolerance_and_time_exact(void **state)
@@ -299,6 +321,7 @@ int main(void)
 		cmocka_unit_test(test_override_exactly_at_limit),
 		cmocka_unit_test(test_non_harmonic_reachable),
 		cmocka_unit_test(test_tick_without_time_does_not_ramp),
+		cmocka_unit_test(test_measures_before_tick_do_not_slow_the_ramp),
 		cmocka_unit_test(test_track_tolerance_and_time_exact),
 		cmocka_unit_test(test_idle_confirmed_at_vent_tolerance),
 		cmocka_unit_test(test_confirm_timeout_exact),
