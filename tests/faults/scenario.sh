@@ -375,7 +375,7 @@ sc_ifdown() {
 	# (vibrod reopens on its 1 Hz housekeeping, after this candump starts).
 	t_up=$(now_s)
 	ip link set "$IF" up
-	candump -L -r 4194304 "$IF" >"$T/bus2.log" 2>&1 &
+	candump -L -r 4194304 "$DUMP_FILTER" >"$T/bus2.log" 2>&1 &
 	PIDS="$PIDS $!"
 	wait_for "$T/vibrod.err" "CAN interface $IF is up again: reopened" 20 || fail "no reopen"
 	sleep 2

@@ -136,9 +136,15 @@ start_plant() {
 }
 
 # A large receive buffer (-r), as vibrod has: a candump the loaded host
-# delays must not lose the frames the test then judges.
+# delays must not lose the frames the test then judges.  The ADC's sample
+# frames (0x1A0, 0x2A0: two thirds of the bus at 1 kHz) stay out, by the
+# kernel's filter (two inverse filters, joined: every identifier but
+# those), because no test judges them from bus.log and a candump woken for
+# each of them took a sixth of a one-CPU guest (top, reg_stuck, session
+# 10).  A test that needs them runs its own candump (t_record_frames).
+DUMP_FILTER="$IF,1A0~7FF,2A0~7FF,j"
 start_dump() {
-	candump -L -r 4194304 "$IF" >"$T/bus.log" 2>&1 &
+	candump -L -r 4194304 "$DUMP_FILTER" >"$T/bus.log" 2>&1 &
 	DUMP=$!
 	PIDS="$PIDS $DUMP"
 }
