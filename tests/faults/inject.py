@@ -11,7 +11,7 @@ usage: inject.py IFACE LOG WHAT [ARGS]
                  AIR_CUSHION_HIGH: both must be ignored (a plain IDLE is never
                  stale, docs/protocol.md, so it would be obeyed)
   busoff         one error frame with CAN_ERR_BUSOFF
-Every frame sent is written to LOG in candump -L format, with the time it
+Every frame sent is written to LOG in candump -L format, with the time just before it
 was sent, so the judge (judge.py --injected) can tell it from vibrod's and
 a scenario can take its fault time from the first one (python starts
 slowly in the VM).
@@ -36,6 +36,11 @@ class Bus:
 
     def send(self, cid, data, flags=0):
         frame = struct.pack("=IB3x8s", cid | flags, len(data), bytes(data).ljust(8, b"\0"))
+        # Stamped before the send: no reaction can precede it.  Stamped
+        # after, a one-CPU guest ran vibrod's whole reaction (a set point
+        # 2.3 ms before the stamp) before this process read the clock, and
+        # the judge, which counts from the stamp, took the next one.
+        t = time.time()
         while True:
             try:
                 self.s.send(frame)
@@ -43,7 +48,7 @@ class Bus:
             except OSError:  # ENOBUFS: the queue is full, wait a little
                 time.sleep(0.001)
         self.n += 1
-        self.log.write("(%.6f) %s %03X#%s\n" % (time.time(), self.iface, cid | flags,
+        self.log.write("(%.6f) %s %03X#%s\n" % (t, self.iface, cid | flags,
                                                  bytes(data).hex().upper()))
         self.log.flush()
 
