@@ -12,7 +12,7 @@ NAME=$1
 # rig at 1 kHz, docs/reliability.md "One virtual CPU"): reg_stuck's
 # detection there read 1860 ms for its 1 s track time, the plant and
 # vibrod each late to see the injection; it gets twice the slack.
-[ "$(nproc)" -gt 1 ] && _slack=500 || _slack=1000
+[ "$ONE_CPU" = 1 ] && _slack=1000 || _slack=500
 SLACK_MS=${VIBRO_FAULT_SLACK_MS:-$_slack}
 # The timeouts a scenario tests are the real ones, given explicitly; every
 # other node timeout is the harness's (lib.sh), which a starved VM does not
@@ -54,7 +54,7 @@ pressurize() {
 	_end=$(($(date +%s) + 90))
 	until tail -n 1 "$T/trace.csv" | awk -F, '{ exit !($9 > 490000 && $10 > 490000) }'; do
 		[ "$(date +%s)" -le "$_end" ] || fail "supplies not at 400 kPa 90 s after the mode command"
-		sleep 0.2
+		sleep "$POLL_S"
 	done
 }
 
@@ -220,7 +220,7 @@ sc_reg_stuck() {
 	# one CPU the regulators lagged even the 50 kPa/s ramp by 49 kPa for
 	# 1 s (2026-12-21, 73a8f1a): there 10 kPa/s, 40 s to 400 kPa.
 	_ramp=50000
-	[ "$(nproc)" -lt 2 ] && _ramp=10000
+	[ "$ONE_CPU" = 1 ] && _ramp=10000
 	printf '[modes]\nramp_pa_s = %s\n' "$_ramp" >>"$T/vibrod.conf"
 	base
 	pressurize

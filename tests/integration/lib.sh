@@ -36,7 +36,15 @@ TEST_CONFIRM_TIMEOUT_S=${VIBRO_TEST_CONFIRM_TIMEOUT_S:-30}
 # them over) and vibrod ticks at 250 Hz ([control] tick_hz), unless
 # VIBRO_TEST_PLANT_PERIOD_MS / VIBRO_TEST_TICK_HZ say otherwise
 # (docs/reliability.md "One virtual CPU").
+# ONE_CPU=1 in such a guest: every one-CPU adaptation of the tests reads it.
+# The wait loops below poll every POLL_S: each poll is a fork and exec (grep,
+# tail), which the emulated guest pays for dearly, ten of them a second
+# beside a rig that already fills its one CPU.
+ONE_CPU=0
+POLL_S=0.2
 if [ "$(nproc 2>/dev/null || echo 2)" -lt 2 ]; then
+	ONE_CPU=1
+	POLL_S=0.5
 	: "${VIBRO_TEST_ADC_RATE_HZ:=1000}" "${VIBRO_TEST_PLANT_PERIOD_MS:=4}" "${VIBRO_TEST_TICK_HZ:=250}"
 fi
 TEST_ADC_RATE_HZ=${VIBRO_TEST_ADC_RATE_HZ:-}
@@ -72,7 +80,7 @@ wait_for() {
 	_end=$(($(date +%s) + $3))
 	while [ "$(date +%s)" -le "$_end" ]; do
 		grep -Eq "$2" "$1" 2>/dev/null && return 0
-		sleep 0.2
+		sleep "$POLL_S"
 	done
 	return 1
 }
@@ -85,7 +93,7 @@ wait_after() {
 	_end=$(($(date +%s) + $4))
 	while [ "$(date +%s)" -le "$_end" ]; do
 		tail -n +"$(($2 + 1))" "$1" 2>/dev/null | grep -Eq "$3" && return 0
-		sleep 0.2
+		sleep "$POLL_S"
 	done
 	return 1
 }
@@ -100,7 +108,7 @@ wait_at_least() {
 	shift 2
 	while [ "$(date +%s)" -le "$_end" ]; do
 		[ "$("$@")" -ge "$_n" ] 2>/dev/null && return 0
-		sleep 0.2
+		sleep "$POLL_S"
 	done
 	return 1
 }

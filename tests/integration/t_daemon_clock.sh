@@ -44,7 +44,7 @@ drift=$(sort -g "$T/drifts" | sed -n 5p)
 # 100 ppm drift is 0.8 ms over the span, below what such a guest resolves,
 # so there the median need only say the node's clock is fast.
 lo=40 hi=160
-[ "$(nproc)" -lt 2 ] && lo=0 hi=330
+[ "$ONE_CPU" = 1 ] && lo=0 hi=330
 awk -v d="$drift" -v lo=$lo -v hi=$hi 'BEGIN { exit !(d > lo && d < hi) }' ||
 	fail "median drift $drift ppm, +100 expected ($lo..$hi here): readings $(tr '\n' ' ' <"$T/drifts")"
 [ "$(status_json clock_steps)" = 0 ] || fail "a clock step was seen: $(cat "$T/status.log")"

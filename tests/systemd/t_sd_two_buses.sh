@@ -13,7 +13,7 @@ mkdir -p /etc/vibrod
 # watchdog even so (systemd killed it twice, 2026-12-21, one-CPU fc5):
 # this test is about two instances side by side, not about the watchdog
 # (t_sd_watchdog is), so a one-CPU guest gives both units 30 s.
-if [ "$(nproc)" -lt 2 ]; then
+if [ "$ONE_CPU" = 1 ]; then
 	for i in 0 1; do
 		mkdir -p "/etc/systemd/system/vibrod@vcan$i.service.d"
 		printf '[Service]\nWatchdogSec=30\n' >"/etc/systemd/system/vibrod@vcan$i.service.d/one-cpu.conf"
