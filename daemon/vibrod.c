@@ -251,7 +251,7 @@ static bool read_frames(struct daemon *d, int max, double budget_s)
 	struct cansock_rx rx;
 	double end = budget_s > 0 ? clock_mono_s() + budget_s : 0;
 	for (int i = 0; i < max && d->sock_open; i++) {
-		if (end > 0 && (i & 31) == 31 && clock_mono_s() > end)
+		if (end > 0 && i > 0 && clock_mono_s() > end)
 			return true;
 		int rc = cansock_recv(&d->sock, &rx);
 		if (rc == 0)
@@ -281,7 +281,11 @@ static bool read_frames(struct daemon *d, int max, double budget_s)
 	return d->sock_open;
 }
 
-/* Bounded per event, so one busy bus cannot starve the tick. */
+/* Bounded per event by one tick period, so one busy bus cannot starve the
+ * tick: what is left waits for the tick's own drain.  A bound in frames
+ * alone (256) took over 500 ms in a one-CPU emulated guest (three
+ * observer instants per frame), and the tick, late by that much, reported
+ * a stall of vibrod's own making. */
 static void on_can(struct daemon *d, uint32_t events)
 {
 	if (events & EPOLLERR) {
@@ -291,7 +295,7 @@ static void on_can(struct daemon *d, uint32_t events)
 		bus_lost(d, err ? -err : -EIO);
 		return;
 	}
-	read_frames(d, 256, 0);
+	read_frames(d, 256, 1.0 / d->cfg.control.tick_hz);
 }
 
 /* ---- carrying out the core's decisions ---------------------------------------- */
