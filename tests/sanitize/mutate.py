@@ -44,8 +44,10 @@ EXPLAINED = {
         "law is at most 2 here: g_bad_cmd, the row before, refuses laws above NON_HARMONIC",
     ("toward", "x < goal", "<="):
         "at x == goal both branches return goal",
-    ("mode_tick", "t > m->t ? t - m->t", ">="):
-        "at t == m->t both give dt = 0",
+    ("mode_tick", "t > m->t_ramp ? t - m->t_ramp", ">="):
+        "at t == m->t_ramp both give dt = 0",
+    ("mode_tick", "t > m->t_ramp ? t : m->t_ramp", ">="):
+        "at t == m->t_ramp both keep m->t_ramp",
     ("mode_tick", "t > m->t ? t : m->t", ">="):
         "at t == m->t both keep m->t",
     ("mode_on_measures", "t > m->t", ">="):
