@@ -226,7 +226,7 @@ static int chamber_dp(const struct model_params *p, const struct model_orifice_k
 }
 
 /* Both elements' accelerations: the mechanical rows of Eq. (1)-(4), which
- * need no gas law (model_accel's callers want them alone, at a tenth of
+ * need no gas law (model_accel's callers want them alone, at about an eighth of
  * model_deriv's cost). */
 static void accel(const struct model_params *p, const double x[MODEL_NX], double acc[2])
 {

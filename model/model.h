@@ -101,7 +101,8 @@ int model_deriv(const struct model_params *p, double t, const double x[MODEL_NX]
 
 /* The elements' accelerations dv1/dt, dv2/dt alone, bit for bit
  * model_deriv's dx[MODEL_V1], dx[MODEL_V2] (one code computes both), with
- * no gas law: what an accelerometer reads, for a tenth of the cost.
+ * no gas law: what an accelerometer reads, for about an eighth of the cost
+ * (134 against 1035 instructions a call under callgrind, session 10).
  * Returns 0, or -EINVAL on a non-finite state, a non-positive pressure or a
  * non-finite result. */
 int model_accel(const struct model_params *p, const double x[MODEL_NX], double acc[2]);
