@@ -23,6 +23,7 @@ while [ "$(date +%s)" -le "$end" ]; do
 	sleep 0.5
 done
 [ $locked = true ] || fail "clock never locked: $(cat "$T/status.log")"
+steps0=$(sed -n 's/.*"clock_steps":\([0-9]*\).*/\1/p' "$T/status.log")
 # The drift is judged on the median of 9 readings a second apart from 6 s
 # after the lock on: one reading is one instant of a servo fed frames whose
 # delivery a busy guest delays by milliseconds (one reading in a one-CPU
@@ -47,7 +48,17 @@ lo=40 hi=160
 [ "$ONE_CPU" = 1 ] && lo=0 hi=330
 awk -v d="$drift" -v lo=$lo -v hi=$hi 'BEGIN { exit !(d > lo && d < hi) }' ||
 	fail "median drift $drift ppm, +100 expected ($lo..$hi here): readings $(tr '\n' ' ' <"$T/drifts")"
-[ "$(status_json clock_steps)" = 0 ] || fail "a clock step was seen: $(cat "$T/status.log")"
+# No step at all; with one CPU none after the lock.  There the plant, which
+# plays the node, is starved itself, most at start-up, when vibrod starts
+# too: frames that left late for the servo's first line and then on time
+# come early against it by more than step_s, a step.  A real node sends on
+# time.  (One run had clock_steps 1 in its readings, 2026-12-21, 097e360;
+# whether before the lock, its log does not say.)  A step in the locked
+# span is still a failure.
+steps_ok=0
+[ "$ONE_CPU" = 1 ] && steps_ok=$steps0
+[ "$(status_json clock_steps)" = "$steps_ok" ] ||
+	fail "a clock step was seen ($steps_ok allowed, $steps0 at the lock): $(cat "$T/status.log")"
 # Fresh with data: in most of the same 9 readings, not in each.  A status
 # frame is stale when its tick came over estimate_stale_ms after the newest
 # sample, which one stall of a starved guest makes true of one tick (one
