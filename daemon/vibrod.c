@@ -243,6 +243,10 @@ static bool impostor(struct daemon *d, const struct canfd_frame *f)
 	return false;
 }
 
+/* The longest one read of the socket may take (20 ticks at 1 kHz): far
+ * below the nodes' timeouts, long enough to catch up. */
+#define READ_BUDGET_S 0.02
+
 /* Reads up to max frames, fewer when the socket is empty or, with
  * budget_s > 0, once that much time has gone by.  True when it stopped
  * with frames possibly left in the queue. */
@@ -281,11 +285,14 @@ static bool read_frames(struct daemon *d, int max, double budget_s)
 	return d->sock_open;
 }
 
-/* Bounded per event by one tick period, so one busy bus cannot starve the
- * tick: what is left waits for the tick's own drain.  A bound in frames
- * alone (256) took over 500 ms in a one-CPU emulated guest (three
- * observer instants per frame), and the tick, late by that much, reported
- * a stall of vibrod's own making. */
+/* Bounded per event, so one busy bus cannot starve the tick: by frames,
+ * and by the tick's own read budget.  A bound in frames alone (256) took
+ * over 500 ms in a one-CPU emulated guest (three observer instants per
+ * frame), and the tick, late by that much, reported a stall of vibrod's
+ * own making.  With a bound of one tick period instead, a run beside two
+ * CPU hogs recorded a step back of 0.3 s between a frame vibrod sent and
+ * one it read next, more than a replay takes: vibrod behind its bus,
+ * likely because it then ticked after every millisecond of reading. */
 static void on_can(struct daemon *d, uint32_t events)
 {
 	if (events & EPOLLERR) {
@@ -295,7 +302,7 @@ static void on_can(struct daemon *d, uint32_t events)
 		bus_lost(d, err ? -err : -EIO);
 		return;
 	}
-	read_frames(d, 256, 1.0 / d->cfg.control.tick_hz);
+	read_frames(d, 256, READ_BUDGET_S);
 }
 
 /* ---- carrying out the core's decisions ---------------------------------------- */
@@ -392,7 +399,7 @@ static void on_tick(struct daemon *d)
 	 * host), a heartbeat waiting in the queue proves its node alive.  The
 	 * time budget (20 ticks) keeps a daemon that is behind from holding
 	 * back its own heartbeat, which the regulators time out after 1 s. */
-	core_rx_behind(&d->core, d->sock_open && read_frames(d, 8192, 0.02));
+	core_rx_behind(&d->core, d->sock_open && read_frames(d, 8192, READ_BUDGET_S));
 	/* The tick runs at the time after that drain: frames stamped while it
 	 * ran are in the core, and a tick at the earlier time would carry the
 	 * estimate to an instant before the newest sample (in a busy VM the
